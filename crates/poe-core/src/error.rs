@@ -1,0 +1,143 @@
+//! The core's error type: small, `Copy`, allocation-free, carrying numbers rather than strings.
+
+use core::fmt;
+
+/// Everything that can go wrong in poe-core. Hot paths only ever return the first two kinds
+/// ([`Error::SizeMismatch`], [`Error::NonFinite`]); the rest come from model construction and
+/// loading, which validate the model once so that computing on it cannot fail later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// An input slice had the wrong length: `what` expected `expected` entries, got `got`.
+    SizeMismatch {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// An input contained NaN or ±∞ at `index`.
+    NonFinite { what: &'static str, index: usize },
+    /// The model has no joints, or more than [`crate::MAX_DOF`].
+    DofOutOfRange { dof: usize, max: usize },
+    /// Too many extra frames (link CGs plus virtual points exceed [`crate::MAX_FRAMES`]).
+    TooManyFrames { max: usize },
+    /// Joint `joint`'s screw axis is not a unit axis (‖ω‖ = 1 for revolute, ω = 0 and ‖v‖ = 1 for
+    /// prismatic); `norm` is the offending norm.
+    NotUnitAxis { joint: usize, norm: f64 },
+    /// Joint `joint` is revolute with non-zero pitch ω·v = `pitch` (screw joints are unsupported).
+    NonZeroPitch { joint: usize, pitch: f64 },
+    /// A pose given to the model is not in SE(3): its rotation deviates from orthonormal by
+    /// `deviation`. `which` names the pose (e.g. "tool home pose", "link CG frame").
+    NotSe3 {
+        which: &'static str,
+        index: usize,
+        deviation: f64,
+    },
+    /// Link `link` has a non-positive or non-finite mass.
+    BadMass { link: usize, mass: f64 },
+    /// Link `link`'s rotational inertia is not symmetric positive definite (`min_eigenvalue`).
+    InertiaNotPositiveDefinite { link: usize, min_eigenvalue: f64 },
+    /// Link `link`'s principal moments violate the triangle inequality I₁ + I₂ ≥ I₃.
+    InertiaTriangle { link: usize },
+    /// Joint `joint`'s limits are inconsistent (lower > upper, or a negative velocity/effort).
+    BadLimits { joint: usize },
+    /// A frame was attached to link `link`, which does not exist.
+    NoSuchLink { link: usize },
+    /// The mass matrix was not positive definite during a Cholesky solve (a degenerate model).
+    SingularMassMatrix,
+}
+
+pub type Result<T> = core::result::Result<T, Error>;
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::SizeMismatch {
+                what,
+                expected,
+                got,
+            } => {
+                write!(
+                    f,
+                    "wrong size for {what}: expected {expected} values, got {got}"
+                )
+            }
+            Error::NonFinite { what, index } => {
+                write!(
+                    f,
+                    "{what}[{index}] is not a finite number (NaN or infinity)"
+                )
+            }
+            Error::DofOutOfRange { dof, max } => {
+                write!(f, "a chain must have 1 to {max} joints, this one has {dof}")
+            }
+            Error::TooManyFrames { max } => {
+                write!(f, "too many frames: at most {max} are supported")
+            }
+            Error::NotUnitAxis { joint, norm } => write!(
+                f,
+                "joint {joint}: screw axis is not a unit axis (norm {norm}); revolute joints need ‖ω‖ = 1, prismatic ones ω = 0 and ‖v‖ = 1"
+            ),
+            Error::NonZeroPitch { joint, pitch } => write!(
+                f,
+                "joint {joint}: revolute screw axis has non-zero pitch ω·v = {pitch}; only pure rotations are supported"
+            ),
+            Error::NotSe3 {
+                which,
+                index,
+                deviation,
+            } => write!(
+                f,
+                "{which} {index} is not a rigid transform: its rotation deviates from orthonormal by {deviation}"
+            ),
+            Error::BadMass { link, mass } => {
+                write!(
+                    f,
+                    "link {link}: mass must be positive and finite, got {mass}"
+                )
+            }
+            Error::InertiaNotPositiveDefinite {
+                link,
+                min_eigenvalue,
+            } => write!(
+                f,
+                "link {link}: rotational inertia is not symmetric positive definite (smallest eigenvalue {min_eigenvalue})"
+            ),
+            Error::InertiaTriangle { link } => write!(
+                f,
+                "link {link}: principal moments of inertia violate the triangle inequality"
+            ),
+            Error::BadLimits { joint } => write!(
+                f,
+                "joint {joint}: limits are inconsistent (lower > upper, NaN, or negative velocity/effort)"
+            ),
+            Error::NoSuchLink { link } => write!(f, "link {link} does not exist in this chain"),
+            Error::SingularMassMatrix => write!(f, "the mass matrix is not positive definite"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}
+
+/// Checks that `x` has `n` finite entries.
+#[inline]
+pub(crate) fn check_vec(what: &'static str, x: &[f64], n: usize) -> Result<()> {
+    if x.len() != n {
+        return Err(Error::SizeMismatch {
+            what,
+            expected: n,
+            got: x.len(),
+        });
+    }
+    for (index, v) in x.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(Error::NonFinite { what, index });
+        }
+    }
+    Ok(())
+}
+
+/// Checks that every entry of `x` is finite.
+#[inline]
+pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
+    check_vec(what, x, x.len())
+}

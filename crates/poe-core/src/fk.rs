@@ -1,0 +1,134 @@
+//! Forward kinematics by the product of exponentials, space form (Eq. 1.7) and body form
+//! (Eq. 1.8), for the tool and for every frame in one pass.
+
+use crate::data::Data;
+use crate::error::{Result, check_vec};
+use crate::math::sin_cos;
+use crate::model::{JointKind, Model};
+use crate::se3::{Pose, exp6};
+use nalgebra::Matrix3;
+
+/// X·Rot_z(θ) (revolute) or X·Trans_z(θ) (prismatic): the joint-frame transform T_{i−1,i}(θ).
+#[inline(always)]
+pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64) -> Pose {
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = sin_cos(theta);
+            let r = &x.rotation;
+            // Columns: c0' = c·c0 + s·c1, c1' = −s·c0 + c·c1, c2' = c2.
+            let rotation = Matrix3::new(
+                c * r[(0, 0)] + s * r[(0, 1)],
+                c * r[(0, 1)] - s * r[(0, 0)],
+                r[(0, 2)],
+                c * r[(1, 0)] + s * r[(1, 1)],
+                c * r[(1, 1)] - s * r[(1, 0)],
+                r[(1, 2)],
+                c * r[(2, 0)] + s * r[(2, 1)],
+                c * r[(2, 1)] - s * r[(2, 0)],
+                r[(2, 2)],
+            );
+            Pose {
+                rotation,
+                translation: x.translation,
+            }
+        }
+        JointKind::Prismatic => {
+            let r = &x.rotation;
+            let t = x.translation + r.column(2) * theta;
+            Pose {
+                rotation: x.rotation,
+                translation: t,
+            }
+        }
+    }
+}
+
+impl Model {
+    /// Fills the relative joint-frame transforms T_{i−1,i}(θ) (no input checks).
+    #[inline]
+    pub(crate) fn relative_transforms(&self, data: &mut Data, q: &[f64]) {
+        for i in 0..self.n {
+            data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, q[i]);
+        }
+    }
+
+    /// Fills T_{i−1,i}(θ), the joint frames in {s} and the tool pose (no input checks).
+    #[inline]
+    pub(crate) fn forward_pass(&self, data: &mut Data, q: &[f64]) {
+        let mut t = Pose::IDENTITY;
+        for i in 0..self.n {
+            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, q[i]);
+            data.t_rel[i] = rel;
+            t = if i == 0 { rel } else { t.mul(&rel) };
+            data.t_sj[i] = t;
+        }
+        data.tool = t.mul(&self.tool_in_joint);
+    }
+
+    /// Tool pose T_sb(θ) = e^{[S_1]θ_1} ⋯ e^{[S_n]θ_n} M (Eq. 1.7), in {s}.
+    ///
+    /// `q`: joint positions (dim `dof()`), rad or m. Also stores the joint frames in `data` for a
+    /// following Jacobian call. Never allocates. Evaluated through the joint frames described in
+    /// [`crate::model`], which regroup the same product.
+    ///
+    /// ```
+    /// use poe_core::{Data, robots};
+    /// let model = robots::sawyer();
+    /// let mut data = Data::new(&model);
+    /// let t = model.fk_space(&mut data, &[0.0; 7]).unwrap();
+    /// assert!((t.translation - model.tool_home().translation).norm() < 1e-12);
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
+    pub fn fk_space(&self, data: &mut Data, q: &[f64]) -> Result<Pose> {
+        check_vec("joint positions", q, self.n)?;
+        self.forward_pass(data, q);
+        Ok(data.tool)
+    }
+
+    /// Tool pose T_sb(θ) = M e^{[B_1]θ_1} ⋯ e^{[B_n]θ_n} (Eq. 1.8), with the body screws B_i of
+    /// Eq. 1.9 and a general matrix exponential per joint. Same result as [`Model::fk_space`]
+    /// by a different algorithm (tests compare the two).
+    pub fn fk_body(&self, q: &[f64]) -> Result<Pose> {
+        check_vec("joint positions", q, self.n)?;
+        let mut t = self.tool_home;
+        for (b, &qi) in self.body_screws[..self.n].iter().zip(q) {
+            t = t.mul(&exp6(b, qi));
+        }
+        Ok(t)
+    }
+
+    /// Forward kinematics of every frame in one pass: the tool, each joint frame, each link CG
+    /// frame and each virtual point T_sj = e^{[S_1]θ_1} ⋯ e^{[S_m]θ_m} M_sj (Eq. 5.9). Read them
+    /// with [`Data::tool_pose`] and [`Data::frame_poses`]. Never allocates.
+    pub fn fk_all(&self, data: &mut Data, q: &[f64]) -> Result<()> {
+        check_vec("joint positions", q, self.n)?;
+        self.forward_pass(data, q);
+        for k in 0..self.n_frames {
+            let link = self.frames[k].link;
+            data.frames[k] = if link == 0 {
+                self.frame_in_joint[k]
+            } else {
+                data.t_sj[link - 1].mul(&self.frame_in_joint[k])
+            };
+        }
+        data.n_frames = self.n_frames;
+        Ok(())
+    }
+
+    /// Pose in {s} of frame `k` of [`Model::frames`] at θ (one frame only).
+    pub fn fk_frame(&self, data: &mut Data, q: &[f64], k: usize) -> Result<Pose> {
+        check_vec("joint positions", q, self.n)?;
+        if k >= self.n_frames {
+            return Err(crate::Error::NoSuchLink { link: k });
+        }
+        self.forward_pass(data, q);
+        let link = self.frames[k].link;
+        Ok(if link == 0 {
+            self.frame_in_joint[k]
+        } else {
+            data.t_sj[link - 1].mul(&self.frame_in_joint[k])
+        })
+    }
+}

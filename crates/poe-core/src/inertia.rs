@@ -1,0 +1,97 @@
+//! Spatial inertia G = [[I_o, [h]], [[h]ᵀ, m·1]] about a frame's origin, with h = m·c, stored in
+//! its ten-number form. Expressed in a CG frame (c = 0) it is MR's G = diag(I_b, m·1) (Eq. 3.3).
+
+use crate::se3::{Pose, Twist, Wrench, angular, linear, stack};
+use crate::so3::hat;
+use nalgebra::{Matrix3, Matrix6, Vector3};
+
+/// A spatial inertia about the origin of the frame it is expressed in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpatialInertia {
+    /// Mass m [kg].
+    pub mass: f64,
+    /// First moment h = m·c [kg·m], c the centre of gravity in this frame.
+    pub h: Vector3<f64>,
+    /// Rotational inertia about this frame's origin, in its axes [kg·m²]: I_o = I_c − m[c]².
+    pub i_o: Matrix3<f64>,
+}
+
+impl SpatialInertia {
+    /// The zero inertia (a massless body).
+    pub const ZERO: SpatialInertia = SpatialInertia {
+        mass: 0.0,
+        h: Vector3::new(0.0, 0.0, 0.0),
+        i_o: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    };
+
+    /// The inertia of a body of mass `m` whose rotational inertia about its CG is `i_cg` in the
+    /// axes of the CG frame `t_cg` (the CG frame's pose in the frame of the result).
+    pub fn from_cg(mass: f64, i_cg: &Matrix3<f64>, t_cg: &Pose) -> Self {
+        let r = &t_cg.rotation;
+        let c = t_cg.translation;
+        let hc = hat(&c);
+        SpatialInertia {
+            mass,
+            h: c * mass,
+            i_o: r * i_cg * r.transpose() - hc * hc * mass,
+        }
+    }
+
+    /// G V = (I_o ω + h × v, m v − h × ω): the momentum of the body moving with twist V.
+    #[inline(always)]
+    pub fn mul_twist(&self, v: &Twist) -> Wrench {
+        let w = angular(v);
+        let l = linear(v);
+        stack(
+            &(self.i_o * w + self.h.cross(&l)),
+            &(l * self.mass - self.h.cross(&w)),
+        )
+    }
+
+    /// This inertia, given in frame b, expressed in frame a, where `t_ab` = (R, p) is b in a:
+    /// G_a = Ad_{T_ba}ᵀ G_b Ad_{T_ba}. No division: I_o' = R I_o Rᵀ − ([Rh][p] + [p][Rh]) − m[p]².
+    #[inline]
+    pub fn transformed(&self, t_ab: &Pose) -> SpatialInertia {
+        let r = &t_ab.rotation;
+        let p = t_ab.translation;
+        let rh = r * self.h;
+        let i_rot = r * self.i_o * r.transpose();
+        // [a][b] + [b][a] = b aᵀ + a bᵀ − 2(a·b)1 and [p]² = p pᵀ − |p|² 1.
+        let cross = rh * p.transpose() + p * rh.transpose();
+        let ab = rh.dot(&p);
+        let pp = p * p.transpose();
+        let p2 = p.norm_squared();
+        let mut i_o = i_rot - cross - pp * self.mass;
+        let diag = 2.0 * ab + self.mass * p2;
+        i_o[(0, 0)] += diag;
+        i_o[(1, 1)] += diag;
+        i_o[(2, 2)] += diag;
+        SpatialInertia {
+            mass: self.mass,
+            h: rh + p * self.mass,
+            i_o,
+        }
+    }
+
+    /// Sum of two inertias expressed in the same frame.
+    #[inline]
+    pub fn add(&self, o: &SpatialInertia) -> SpatialInertia {
+        SpatialInertia {
+            mass: self.mass + o.mass,
+            h: self.h + o.h,
+            i_o: self.i_o + o.i_o,
+        }
+    }
+
+    /// The 6×6 matrix [[I_o, [h]], [[h]ᵀ, m·1]] in (ω, v) order.
+    pub fn to_matrix(&self) -> Matrix6<f64> {
+        let mut g = Matrix6::zeros();
+        let hh = hat(&self.h);
+        g.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.i_o);
+        g.fixed_view_mut::<3, 3>(0, 3).copy_from(&hh);
+        g.fixed_view_mut::<3, 3>(3, 0).copy_from(&hh.transpose());
+        g.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        g
+    }
+}

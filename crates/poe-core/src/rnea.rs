@@ -1,0 +1,213 @@
+//! Recursive Newton–Euler inverse dynamics (Eq. 1.1, §3.1.1; MR §8.3.2, Featherstone 2008 ch. 5).
+
+use crate::data::Data;
+use crate::error::{Result, check_finite, check_vec};
+use crate::model::{JointKind, Model};
+use crate::se3::{Twist, Wrench, angular, linear, stack};
+use nalgebra::Vector3;
+
+/// The world a chain moves in: gravity, a wrench at the tool, viscous joint friction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Environment {
+    /// Gravitational acceleration g in {s} [m/s²]. Default (0, 0, −9.81).
+    pub gravity: Vector3<f64>,
+    /// F_tip = (m, f): the wrench the tool applies to the environment, in the tool frame
+    /// [N·m, N] (as MR's `Ftip`). Default zero.
+    pub f_tip: Wrench,
+    /// η ≥ 0 of the viscous friction τ_fr = −η θ̇ at every joint (§3.1.2) [N·m·s/rad]. Default 0.
+    pub friction: f64,
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Environment {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            f_tip: Wrench::zeros(),
+            friction: 0.0,
+        }
+    }
+}
+
+impl Environment {
+    /// No gravity, no tip wrench, no friction.
+    pub const NONE: Environment = Environment {
+        gravity: Vector3::new(0.0, 0.0, 0.0),
+        f_tip: Wrench::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        friction: 0.0,
+    };
+
+    /// Gravity only.
+    pub fn gravity(g: Vector3<f64>) -> Environment {
+        Environment {
+            gravity: g,
+            ..Environment::NONE
+        }
+    }
+
+    pub(crate) fn check(&self) -> Result<()> {
+        check_finite("gravity", self.gravity.as_slice())?;
+        check_finite("tip wrench", self.f_tip.as_slice())?;
+        check_finite("friction", core::slice::from_ref(&self.friction))
+    }
+}
+
+impl Model {
+    /// RNEA without input checks; `qdd = None` means θ̈ = 0.
+    pub(crate) fn rnea_unchecked(
+        &self,
+        data: &mut Data,
+        q: &[f64],
+        qd: &[f64],
+        qdd: Option<&[f64]>,
+        env: &Environment,
+    ) {
+        let n = self.n;
+        self.relative_transforms(data, q);
+        // Forward: V_i = Ad_{T_{i,i−1}} V_{i−1} + A_i θ̇_i,
+        //          V̇_i = Ad_{T_{i,i−1}} V̇_{i−1} + ad_{V_i} A_i θ̇_i + A_i θ̈_i, with V̇_0 = (0, −g).
+        let mut v_prev = Twist::zeros();
+        let mut a_prev = stack(&Vector3::zeros(), &(-env.gravity));
+        for i in 0..n {
+            let t = &data.t_rel[i];
+            let mut v = t.inv_act_twist(&v_prev);
+            let mut a = t.inv_act_twist(&a_prev);
+            let (qdi, qddi) = (qd[i], qdd.map_or(0.0, |x| x[i]));
+            match self.joints[i].kind {
+                JointKind::Revolute => {
+                    // ad_V (e_z θ̇, 0) = θ̇ (ω_y, −ω_x, 0; v_y, −v_x, 0), V before adding θ̇.
+                    a[0] += v[1] * qdi;
+                    a[1] -= v[0] * qdi;
+                    a[3] += v[4] * qdi;
+                    a[4] -= v[3] * qdi;
+                    a[2] += qddi;
+                    v[2] += qdi;
+                }
+                JointKind::Prismatic => {
+                    // ad_V (0, e_z θ̇) = θ̇ (0; ω_y, −ω_x, 0).
+                    a[3] += v[1] * qdi;
+                    a[4] -= v[0] * qdi;
+                    a[5] += qddi;
+                    v[5] += qdi;
+                }
+            }
+            data.vel[i] = v;
+            data.acc[i] = a;
+            v_prev = v;
+            a_prev = a;
+        }
+        // Backward: F_i = G_i V̇_i − ad_{V_i}ᵀ G_i V_i + Ad_{T_{i+1,i}}ᵀ F_{i+1}, τ_i = A_iᵀ F_i.
+        let mut f_child = self.tool_in_joint.act_wrench(&env.f_tip);
+        for i in (0..n).rev() {
+            let g = &self.inertia_j[i];
+            let v = &data.vel[i];
+            let p = g.mul_twist(v);
+            let (w, l) = (angular(v), linear(v));
+            let (pm, pf) = (angular(&p), linear(&p));
+            let mut f = g.mul_twist(&data.acc[i]);
+            let bias = stack(&(w.cross(&pm) + l.cross(&pf)), &w.cross(&pf));
+            f += bias + f_child;
+            data.force[i] = f;
+            data.tau[i] = match self.joints[i].kind {
+                JointKind::Revolute => f[2],
+                JointKind::Prismatic => f[5],
+            } + env.friction * qd[i];
+            f_child = data.t_rel[i].act_wrench(&f);
+        }
+    }
+
+    /// Inverse dynamics τ = M(θ)θ̈ + h(θ, θ̇) + J_bᵀ(θ)F_tip (Eq. 1.1), by recursive Newton–Euler.
+    ///
+    /// h holds the Coriolis, centripetal and gravity terms and the viscous friction η θ̇ the
+    /// actuators must overcome (§3.1.2). Inputs `q`, `qd`, `qdd` have `dof()` entries [rad, rad/s,
+    /// rad/s²]; returns τ [N·m] (stored in `data`). Never allocates.
+    ///
+    /// ```
+    /// use poe_core::{Data, Environment, robots};
+    /// let model = robots::sawyer();
+    /// let mut data = Data::new(&model);
+    /// let z = [0.0; 7];
+    /// let tau = model.rnea(&mut data, &z, &z, &z, &Environment::default()).unwrap();
+    /// assert!(tau[1] < -30.0); // joint 2 holds the outstretched arm against gravity
+    /// ```
+    ///
+    /// # Errors
+    /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad input.
+    pub fn rnea<'d>(
+        &self,
+        data: &'d mut Data,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        env: &Environment,
+    ) -> Result<&'d [f64]> {
+        check_vec("joint positions", q, self.n)?;
+        check_vec("joint velocities", qd, self.n)?;
+        check_vec("joint accelerations", qdd, self.n)?;
+        env.check()?;
+        self.rnea_unchecked(data, q, qd, Some(qdd), env);
+        Ok(data.tau())
+    }
+
+    /// h(θ, θ̇) = RNEA(θ, θ̇, 0) (Eq. 3.2): Coriolis, centripetal, gravity and friction torques,
+    /// plus J_bᵀF_tip when `env` has a tip wrench.
+    pub fn bias<'d>(
+        &self,
+        data: &'d mut Data,
+        q: &[f64],
+        qd: &[f64],
+        env: &Environment,
+    ) -> Result<&'d [f64]> {
+        check_vec("joint positions", q, self.n)?;
+        check_vec("joint velocities", qd, self.n)?;
+        env.check()?;
+        self.rnea_unchecked(data, q, qd, None, env);
+        Ok(data.tau())
+    }
+
+    /// Gravity torques g(θ) = RNEA(θ, 0, 0) with gravity `g` only (MR `GravityForces`).
+    pub fn gravity_torques<'d>(
+        &self,
+        data: &'d mut Data,
+        q: &[f64],
+        g: &Vector3<f64>,
+    ) -> Result<&'d [f64]> {
+        check_vec("joint positions", q, self.n)?;
+        check_finite("gravity", g.as_slice())?;
+        let zero = [0.0; crate::MAX_DOF];
+        self.rnea_unchecked(data, q, &zero[..self.n], None, &Environment::gravity(*g));
+        Ok(data.tau())
+    }
+
+    /// J_bᵀ(θ) F_tip: the joint torques that make the tool apply the wrench `f_tip` (tool frame),
+    /// computed by RNEA without gravity or motion (MR `EndEffectorForces`).
+    pub fn tip_torques<'d>(
+        &self,
+        data: &'d mut Data,
+        q: &[f64],
+        f_tip: &Wrench,
+    ) -> Result<&'d [f64]> {
+        check_vec("joint positions", q, self.n)?;
+        check_finite("tip wrench", f_tip.as_slice())?;
+        let zero = [0.0; crate::MAX_DOF];
+        let env = Environment {
+            f_tip: *f_tip,
+            ..Environment::NONE
+        };
+        self.rnea_unchecked(data, q, &zero[..self.n], None, &env);
+        Ok(data.tau())
+    }
+
+    /// c(θ, θ̇) = RNEA(θ, θ̇, 0) without gravity, tip wrench or friction: the Coriolis and
+    /// centripetal torques (MR `VelQuadraticForces`).
+    pub fn velocity_torques<'d>(
+        &self,
+        data: &'d mut Data,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<&'d [f64]> {
+        check_vec("joint positions", q, self.n)?;
+        check_vec("joint velocities", qd, self.n)?;
+        self.rnea_unchecked(data, q, qd, None, &Environment::NONE);
+        Ok(data.tau())
+    }
+}

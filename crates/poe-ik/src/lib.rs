@@ -1,0 +1,1 @@
+//! poe-ik: inverse kinematics and trajectory generation. Not implemented yet (see the IK issue).

@@ -1,0 +1,1 @@
+//! poe_py: Python bindings. Not implemented yet (see the wheel issue); nothing is exported.
