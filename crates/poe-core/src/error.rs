@@ -9,11 +9,7 @@ use core::fmt;
 #[non_exhaustive]
 pub enum Error {
     /// An input slice had the wrong length: `what` expected `expected` entries, got `got`.
-    SizeMismatch {
-        what: &'static str,
-        expected: usize,
-        got: usize,
-    },
+    SizeMismatch { what: &'static str, expected: usize, got: usize },
     /// An input contained NaN or ±∞ at `index`.
     NonFinite { what: &'static str, index: usize },
     /// The model has no joints, or more than [`crate::MAX_DOF`].
@@ -27,11 +23,7 @@ pub enum Error {
     NonZeroPitch { joint: usize, pitch: f64 },
     /// A pose given to the model is not in SE(3): its rotation deviates from orthonormal by
     /// `deviation`. `which` names the pose (e.g. "tool home pose", "link CG frame").
-    NotSe3 {
-        which: &'static str,
-        index: usize,
-        deviation: f64,
-    },
+    NotSe3 { which: &'static str, index: usize, deviation: f64 },
     /// Link `link` has a non-positive or non-finite mass.
     BadMass { link: usize, mass: f64 },
     /// Link `link`'s rotational inertia is not symmetric positive definite (`min_eigenvalue`).
@@ -51,21 +43,11 @@ pub type Result<T> = core::result::Result<T, Error>;
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Error::SizeMismatch {
-                what,
-                expected,
-                got,
-            } => {
-                write!(
-                    f,
-                    "wrong size for {what}: expected {expected} values, got {got}"
-                )
+            Error::SizeMismatch { what, expected, got } => {
+                write!(f, "wrong size for {what}: expected {expected} values, got {got}")
             }
             Error::NonFinite { what, index } => {
-                write!(
-                    f,
-                    "{what}[{index}] is not a finite number (NaN or infinity)"
-                )
+                write!(f, "{what}[{index}] is not a finite number (NaN or infinity)")
             }
             Error::DofOutOfRange { dof, max } => {
                 write!(f, "a chain must have 1 to {max} joints, this one has {dof}")
@@ -81,35 +63,23 @@ impl fmt::Display for Error {
                 f,
                 "joint {joint}: revolute screw axis has non-zero pitch ω·v = {pitch}; only pure rotations are supported"
             ),
-            Error::NotSe3 {
-                which,
-                index,
-                deviation,
-            } => write!(
+            Error::NotSe3 { which, index, deviation } => write!(
                 f,
                 "{which} {index} is not a rigid transform: its rotation deviates from orthonormal by {deviation}"
             ),
             Error::BadMass { link, mass } => {
-                write!(
-                    f,
-                    "link {link}: mass must be positive and finite, got {mass}"
-                )
+                write!(f, "link {link}: mass must be positive and finite, got {mass}")
             }
-            Error::InertiaNotPositiveDefinite {
-                link,
-                min_eigenvalue,
-            } => write!(
+            Error::InertiaNotPositiveDefinite { link, min_eigenvalue } => write!(
                 f,
                 "link {link}: rotational inertia is not symmetric positive definite (smallest eigenvalue {min_eigenvalue})"
             ),
-            Error::InertiaTriangle { link } => write!(
-                f,
-                "link {link}: principal moments of inertia violate the triangle inequality"
-            ),
-            Error::BadLimits { joint } => write!(
-                f,
-                "joint {joint}: limits are inconsistent (lower > upper, NaN, or negative velocity/effort)"
-            ),
+            Error::InertiaTriangle { link } => {
+                write!(f, "link {link}: principal moments of inertia violate the triangle inequality")
+            }
+            Error::BadLimits { joint } => {
+                write!(f, "joint {joint}: limits are inconsistent (lower > upper, NaN, or negative velocity/effort)")
+            }
             Error::NoSuchLink { link } => write!(f, "link {link} does not exist in this chain"),
             Error::SingularMassMatrix => write!(f, "the mass matrix is not positive definite"),
         }
@@ -122,11 +92,7 @@ impl core::error::Error for Error {}
 #[inline]
 pub(crate) fn check_vec(what: &'static str, x: &[f64], n: usize) -> Result<()> {
     if x.len() != n {
-        return Err(Error::SizeMismatch {
-            what,
-            expected: n,
-            got: x.len(),
-        });
+        return Err(Error::SizeMismatch { what, expected: n, got: x.len() });
     }
     for (index, v) in x.iter().enumerate() {
         if !v.is_finite() {

@@ -27,18 +27,12 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64) -> Pose {
                 c * r[(2, 1)] - s * r[(2, 0)],
                 r[(2, 2)],
             );
-            Pose {
-                rotation,
-                translation: x.translation,
-            }
+            Pose { rotation, translation: x.translation }
         }
         JointKind::Prismatic => {
             let r = &x.rotation;
             let t = x.translation + r.column(2) * theta;
-            Pose {
-                rotation: x.rotation,
-                translation: t,
-            }
+            Pose { rotation: x.rotation, translation: t }
         }
     }
 }
@@ -107,11 +101,8 @@ impl Model {
         self.forward_pass(data, q);
         for k in 0..self.n_frames {
             let link = self.frames[k].link;
-            data.frames[k] = if link == 0 {
-                self.frame_in_joint[k]
-            } else {
-                data.t_sj[link - 1].mul(&self.frame_in_joint[k])
-            };
+            data.frames[k] =
+                if link == 0 { self.frame_in_joint[k] } else { data.t_sj[link - 1].mul(&self.frame_in_joint[k]) };
         }
         data.n_frames = self.n_frames;
         Ok(())
@@ -125,10 +116,6 @@ impl Model {
         }
         self.forward_pass(data, q);
         let link = self.frames[k].link;
-        Ok(if link == 0 {
-            self.frame_in_joint[k]
-        } else {
-            data.t_sj[link - 1].mul(&self.frame_in_joint[k])
-        })
+        Ok(if link == 0 { self.frame_in_joint[k] } else { data.t_sj[link - 1].mul(&self.frame_in_joint[k]) })
     }
 }

@@ -30,11 +30,7 @@ impl SpatialInertia {
         let r = &t_cg.rotation;
         let c = t_cg.translation;
         let hc = hat(&c);
-        SpatialInertia {
-            mass,
-            h: c * mass,
-            i_o: r * i_cg * r.transpose() - hc * hc * mass,
-        }
+        SpatialInertia { mass, h: c * mass, i_o: r * i_cg * r.transpose() - hc * hc * mass }
     }
 
     /// G V = (I_o ω + h × v, m v − h × ω): the momentum of the body moving with twist V.
@@ -42,10 +38,7 @@ impl SpatialInertia {
     pub fn mul_twist(&self, v: &Twist) -> Wrench {
         let w = angular(v);
         let l = linear(v);
-        stack(
-            &(self.i_o * w + self.h.cross(&l)),
-            &(l * self.mass - self.h.cross(&w)),
-        )
+        stack(&(self.i_o * w + self.h.cross(&l)), &(l * self.mass - self.h.cross(&w)))
     }
 
     /// This inertia, given in frame b, expressed in frame a, where `t_ab` = (R, p) is b in a:
@@ -66,21 +59,13 @@ impl SpatialInertia {
         i_o[(0, 0)] += diag;
         i_o[(1, 1)] += diag;
         i_o[(2, 2)] += diag;
-        SpatialInertia {
-            mass: self.mass,
-            h: rh + p * self.mass,
-            i_o,
-        }
+        SpatialInertia { mass: self.mass, h: rh + p * self.mass, i_o }
     }
 
     /// Sum of two inertias expressed in the same frame.
     #[inline]
     pub fn add(&self, o: &SpatialInertia) -> SpatialInertia {
-        SpatialInertia {
-            mass: self.mass + o.mass,
-            h: self.h + o.h,
-            i_o: self.i_o + o.i_o,
-        }
+        SpatialInertia { mass: self.mass + o.mass, h: self.h + o.h, i_o: self.i_o + o.i_o }
     }
 
     /// The 6×6 matrix [[I_o, [h]], [[h]ᵀ, m·1]] in (ω, v) order.
@@ -90,8 +75,7 @@ impl SpatialInertia {
         g.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.i_o);
         g.fixed_view_mut::<3, 3>(0, 3).copy_from(&hh);
         g.fixed_view_mut::<3, 3>(3, 0).copy_from(&hh.transpose());
-        g.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * self.mass));
+        g.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * self.mass));
         g
     }
 }

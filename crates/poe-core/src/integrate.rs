@@ -35,11 +35,7 @@ impl Model {
                 _ => dt,
             };
             for i in 0..n {
-                let (dq, dv) = if stage == 0 {
-                    (0.0, 0.0)
-                } else {
-                    (kq[stage - 1][i], kv[stage - 1][i])
-                };
+                let (dq, dv) = if stage == 0 { (0.0, 0.0) } else { (kq[stage - 1][i], kv[stage - 1][i]) };
                 qs[i] = q[i] + h * dq;
                 vs[i] = qd[i] + h * dv;
             }
@@ -81,13 +77,7 @@ impl Model {
 
     /// Mechanical energy (kinetic ½θ̇ᵀM(θ)θ̇, potential −Σ m_i gᵀ p_cg,i) [J] at (θ, θ̇) under
     /// gravity `g`. Uses `data` for M and FK; never allocates.
-    pub fn energy(
-        &self,
-        data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
-        g: &nalgebra::Vector3<f64>,
-    ) -> Result<(f64, f64)> {
+    pub fn energy(&self, data: &mut Data, q: &[f64], qd: &[f64], g: &nalgebra::Vector3<f64>) -> Result<(f64, f64)> {
         let n = self.n;
         check_vec("joint positions", q, n)?;
         check_vec("joint velocities", qd, n)?;

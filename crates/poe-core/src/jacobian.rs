@@ -50,12 +50,7 @@ impl Model {
     /// J̇_s(θ, θ̇): column i is ad_{V_{i−1}} J_s,i with V_{i−1} = Σ_{k<i} J_s,k θ̇_k the space twist
     /// of the link before joint i. Then θ̈ of a task is exact: J_s θ̈ = V̇_s − J̇_s θ̇. Also leaves
     /// J_s in [`Data::jacobian`]. Never allocates.
-    pub fn jacobian_dot_space<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Result<JacobianView<'d>> {
+    pub fn jacobian_dot_space<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<JacobianView<'d>> {
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         self.forward_pass(data, q);
@@ -71,12 +66,7 @@ impl Model {
 
     /// J̇_b(θ, θ̇) = Ad_{T_sb⁻¹} J̇_s − ad_{V_b} J_b, with V_b = J_b θ̇ the body twist of the tool
     /// (from d/dt Ad_{T⁻¹} = −ad_{V_b} Ad_{T⁻¹}). Also leaves J_b in [`Data::jacobian`].
-    pub fn jacobian_dot_body<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Result<JacobianView<'d>> {
+    pub fn jacobian_dot_body<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<JacobianView<'d>> {
         self.jacobian_dot_space(data, q, qd)?;
         let tool = data.tool;
         let mut vb = Twist::zeros();
@@ -89,8 +79,7 @@ impl Model {
         for i in 0..self.n {
             let d: Twist = data.jac_dot.column(i).into_owned();
             let jb: Twist = data.jac.column(i).into_owned();
-            data.jac_dot
-                .set_column(i, &(tool.inv_act_twist(&d) - ad_mul(&vb, &jb)));
+            data.jac_dot.set_column(i, &(tool.inv_act_twist(&d) - ad_mul(&vb, &jb)));
         }
         Ok(data.jacobian_dot())
     }

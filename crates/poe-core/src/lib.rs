@@ -30,6 +30,8 @@
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+// `!(x > 0.0)` is deliberate throughout: it is true for NaN, which must be rejected too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod data;
 mod error;
@@ -47,6 +49,8 @@ pub mod robots;
 pub mod se3;
 pub mod so3;
 pub mod tolerance;
+#[cfg(feature = "std")]
+pub mod urdf;
 
 pub use data::{Data, JacobianView, MassMatrixView};
 pub use error::{Error, Result};

@@ -28,14 +28,8 @@ impl Model {
             let ic = &data.ic[i];
             // F = I^c_i A_i.
             let mut f: Wrench = match self.joints[i].kind {
-                JointKind::Revolute => stack(
-                    &ic.i_o.column(2).into_owned(),
-                    &Vector3::new(-ic.h.y, ic.h.x, 0.0),
-                ),
-                JointKind::Prismatic => stack(
-                    &Vector3::new(ic.h.y, -ic.h.x, 0.0),
-                    &Vector3::new(0.0, 0.0, ic.mass),
-                ),
+                JointKind::Revolute => stack(&ic.i_o.column(2).into_owned(), &Vector3::new(-ic.h.y, ic.h.x, 0.0)),
+                JointKind::Prismatic => stack(&Vector3::new(ic.h.y, -ic.h.x, 0.0), &Vector3::new(0.0, 0.0, ic.mass)),
             };
             data.mass[(i, i)] = select(self.joints[i].kind, &f);
             for j in (0..i).rev() {

@@ -59,12 +59,8 @@ pub struct JointLimits {
 
 impl JointLimits {
     /// No limits at all.
-    pub const NONE: JointLimits = JointLimits {
-        lower: f64::NEG_INFINITY,
-        upper: f64::INFINITY,
-        velocity: f64::INFINITY,
-        effort: f64::INFINITY,
-    };
+    pub const NONE: JointLimits =
+        JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY };
 }
 
 impl Default for JointLimits {
@@ -86,21 +82,11 @@ pub struct Joint {
 impl Joint {
     /// A revolute joint with space screw axis `screw`.
     pub fn revolute(name: &str, screw: Twist) -> Joint {
-        Joint {
-            name: Name::new(name),
-            kind: JointKind::Revolute,
-            screw,
-            limits: JointLimits::NONE,
-        }
+        Joint { name: Name::new(name), kind: JointKind::Revolute, screw, limits: JointLimits::NONE }
     }
     /// A prismatic joint with space screw axis `screw` = (0, v̂).
     pub fn prismatic(name: &str, screw: Twist) -> Joint {
-        Joint {
-            name: Name::new(name),
-            kind: JointKind::Prismatic,
-            screw,
-            limits: JointLimits::NONE,
-        }
+        Joint { name: Name::new(name), kind: JointKind::Prismatic, screw, limits: JointLimits::NONE }
     }
     /// The same joint with limits.
     pub fn with_limits(mut self, limits: JointLimits) -> Joint {
@@ -123,21 +109,11 @@ pub struct Link {
 
 impl Link {
     pub fn new(name: &str, mass: f64, cg_home: Pose, inertia: Matrix3<f64>) -> Link {
-        Link {
-            name: Name::new(name),
-            mass,
-            cg_home,
-            inertia,
-        }
+        Link { name: Name::new(name), mass, cg_home, inertia }
     }
     /// A link without mass (e.g. a URDF link with no `<inertial>`), its frame at `home`.
     pub fn massless(name: &str, home: Pose) -> Link {
-        Link {
-            name: Name::new(name),
-            mass: 0.0,
-            cg_home: home,
-            inertia: Matrix3::zeros(),
-        }
+        Link { name: Name::new(name), mass: 0.0, cg_home: home, inertia: Matrix3::zeros() }
     }
 }
 
@@ -182,19 +158,11 @@ const NO_LINK: Link = Link {
     cg_home: Pose::IDENTITY,
     inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
 };
-const NO_FRAME: Frame = Frame {
-    name: Name::EMPTY,
-    link: 0,
-    home: Pose::IDENTITY,
-};
+const NO_FRAME: Frame = Frame { name: Name::EMPTY, link: 0, home: Pose::IDENTITY };
 
 /// A unit vector perpendicular to the unit vector `z`, chosen deterministically.
 fn perpendicular(z: &Vector3<f64>) -> Vector3<f64> {
-    let a = if z.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
+    let a = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
     let x = a - z * z.dot(&a);
     x / x.norm()
 }
@@ -210,11 +178,7 @@ fn check_pose(which: &'static str, index: usize, t: &Pose) -> Result<()> {
     let dev = so3_deviation(&t.rotation);
     let finite = t.translation.iter().all(|x| x.is_finite());
     if !(dev <= tolerance::ROTATION) || !finite {
-        return Err(Error::NotSe3 {
-            which,
-            index,
-            deviation: if finite { dev } else { f64::INFINITY },
-        });
+        return Err(Error::NotSe3 { which, index, deviation: if finite { dev } else { f64::INFINITY } });
     }
     Ok(())
 }
@@ -232,18 +196,12 @@ fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
     let sym = (i - i.transpose()).abs().max();
     let scale = i.abs().max().max(f64::MIN_POSITIVE);
     if sym > 1e-9 * scale {
-        return Err(Error::InertiaNotPositiveDefinite {
-            link,
-            min_eigenvalue: f64::NAN,
-        });
+        return Err(Error::InertiaNotPositiveDefinite { link, min_eigenvalue: f64::NAN });
     }
     let eig = i.symmetric_eigenvalues();
     let min = eig.min();
     if !(min > 0.0) {
-        return Err(Error::InertiaNotPositiveDefinite {
-            link,
-            min_eigenvalue: min,
-        });
+        return Err(Error::InertiaNotPositiveDefinite { link, min_eigenvalue: min });
     }
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     let tol = tolerance::TRIANGLE * (a + b + c);
@@ -265,26 +223,16 @@ impl Model {
     pub fn new(joints: &[Joint], links: &[Link], tool_home: Pose) -> Result<Model> {
         let n = joints.len();
         if n == 0 || n > MAX_DOF {
-            return Err(Error::DofOutOfRange {
-                dof: n,
-                max: MAX_DOF,
-            });
+            return Err(Error::DofOutOfRange { dof: n, max: MAX_DOF });
         }
         if links.len() != n {
-            return Err(Error::SizeMismatch {
-                what: "links",
-                expected: n,
-                got: links.len(),
-            });
+            return Err(Error::SizeMismatch { what: "links", expected: n, got: links.len() });
         }
         for (i, j) in joints.iter().enumerate() {
             let w = angular(&j.screw);
             let v = linear(&j.screw);
             if !j.screw.iter().all(|x| x.is_finite()) {
-                return Err(Error::NotUnitAxis {
-                    joint: i,
-                    norm: f64::NAN,
-                });
+                return Err(Error::NotUnitAxis { joint: i, norm: f64::NAN });
             }
             match j.kind {
                 JointKind::Revolute => {
@@ -300,20 +248,12 @@ impl Model {
                 JointKind::Prismatic => {
                     let nv = v.norm();
                     if w.norm() > tolerance::UNIT_AXIS || (nv - 1.0).abs() > tolerance::UNIT_AXIS {
-                        return Err(Error::NotUnitAxis {
-                            joint: i,
-                            norm: if w.norm() > 0.0 { w.norm() } else { nv },
-                        });
+                        return Err(Error::NotUnitAxis { joint: i, norm: if w.norm() > 0.0 { w.norm() } else { nv } });
                     }
                 }
             }
             let l = &j.limits;
-            if l.lower.is_nan()
-                || l.upper.is_nan()
-                || l.lower > l.upper
-                || !(l.velocity >= 0.0)
-                || !(l.effort >= 0.0)
-            {
+            if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper || !(l.velocity >= 0.0) || !(l.effort >= 0.0) {
                 return Err(Error::BadLimits { joint: i });
             }
         }
@@ -363,14 +303,9 @@ impl Model {
                 JointKind::Prismatic => frame_from_axis(&v, prev_origin),
             };
             prev_origin = m.joint_home[i].translation;
-            m.x_rel[i] = if i == 0 {
-                m.joint_home[0]
-            } else {
-                m.joint_home[i - 1].inv_mul(&m.joint_home[i])
-            };
+            m.x_rel[i] = if i == 0 { m.joint_home[0] } else { m.joint_home[i - 1].inv_mul(&m.joint_home[i]) };
             let cg_in_joint = m.joint_home[i].inv_mul(&m.links[i].cg_home);
-            m.inertia_j[i] =
-                SpatialInertia::from_cg(m.links[i].mass, &m.links[i].inertia, &cg_in_joint);
+            m.inertia_j[i] = SpatialInertia::from_cg(m.links[i].mass, &m.links[i].inertia, &cg_in_joint);
         }
         m.tool_in_joint = m.joint_home[n - 1].inv_mul(&tool_home);
         for i in 0..n {
@@ -390,11 +325,7 @@ impl Model {
         check_pose("frame", self.n_frames, &home)?;
         let k = self.n_frames;
         self.frames[k] = Frame { name, link, home };
-        self.frame_in_joint[k] = if link == 0 {
-            home
-        } else {
-            self.joint_home[link - 1].inv_mul(&home)
-        };
+        self.frame_in_joint[k] = if link == 0 { home } else { self.joint_home[link - 1].inv_mul(&home) };
         self.n_frames += 1;
         Ok(k)
     }
@@ -449,33 +380,18 @@ impl Model {
     }
     /// The spatial inertia G_i of link i in its CG frame: diag(I_b, m·1) (Eq. 3.3).
     pub fn spatial_inertia_cg(&self, i: usize) -> SpatialInertia {
-        SpatialInertia {
-            mass: self.links[i].mass,
-            h: Vector3::zeros(),
-            i_o: self.links[i].inertia,
-        }
+        SpatialInertia { mass: self.links[i].mass, h: Vector3::zeros(), i_o: self.links[i].inertia }
     }
     /// M_{i−1,i}: the home pose of CG frame i seen from CG frame i−1 ({s} for i = 0), and for
     /// i = dof the tool seen from the last CG frame, as in MR's `Mlist` (n + 1 entries).
     pub fn relative_cg_home(&self, i: usize) -> Pose {
-        let prev = if i == 0 {
-            Pose::IDENTITY
-        } else {
-            self.links[i - 1].cg_home
-        };
-        let next = if i == self.n {
-            self.tool_home
-        } else {
-            self.links[i].cg_home
-        };
+        let prev = if i == 0 { Pose::IDENTITY } else { self.links[i - 1].cg_home };
+        let next = if i == self.n { self.tool_home } else { self.links[i].cg_home };
         prev.inv_mul(&next)
     }
     /// Whether `q` has `dof()` entries, each within its joint's position limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.len() == self.n
-            && q.iter()
-                .zip(self.joints())
-                .all(|(x, j)| *x >= j.limits.lower && *x <= j.limits.upper)
+        q.len() == self.n && q.iter().zip(self.joints()).all(|(x, j)| *x >= j.limits.lower && *x <= j.limits.upper)
     }
     /// The total mass of the chain [kg].
     pub fn total_mass(&self) -> f64 {

@@ -16,10 +16,7 @@ impl Name {
     pub const CAPACITY: usize = 63;
 
     /// An empty name.
-    pub const EMPTY: Name = Name {
-        len: 0,
-        buf: [0; Name::CAPACITY],
-    };
+    pub const EMPTY: Name = Name { len: 0, buf: [0; Name::CAPACITY] };
 
     /// Copies `s`, cut to at most [`Name::CAPACITY`] bytes at a character boundary.
     pub fn new(s: &str) -> Name {
@@ -29,10 +26,7 @@ impl Name {
         }
         let mut buf = [0; Self::CAPACITY];
         buf[..end].copy_from_slice(&s.as_bytes()[..end]);
-        Name {
-            len: end as u8,
-            buf,
-        }
+        Name { len: end as u8, buf }
     }
 
     /// The name as a string slice.

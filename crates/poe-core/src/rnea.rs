@@ -20,11 +20,7 @@ pub struct Environment {
 
 impl Default for Environment {
     fn default() -> Self {
-        Environment {
-            gravity: Vector3::new(0.0, 0.0, -9.81),
-            f_tip: Wrench::zeros(),
-            friction: 0.0,
-        }
+        Environment { gravity: Vector3::new(0.0, 0.0, -9.81), f_tip: Wrench::zeros(), friction: 0.0 }
     }
 }
 
@@ -38,10 +34,7 @@ impl Environment {
 
     /// Gravity only.
     pub fn gravity(g: Vector3<f64>) -> Environment {
-        Environment {
-            gravity: g,
-            ..Environment::NONE
-        }
+        Environment { gravity: g, ..Environment::NONE }
     }
 
     pub(crate) fn check(&self) -> Result<()> {
@@ -150,13 +143,7 @@ impl Model {
 
     /// h(θ, θ̇) = RNEA(θ, θ̇, 0) (Eq. 3.2): Coriolis, centripetal, gravity and friction torques,
     /// plus J_bᵀF_tip when `env` has a tip wrench.
-    pub fn bias<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        qd: &[f64],
-        env: &Environment,
-    ) -> Result<&'d [f64]> {
+    pub fn bias<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64], env: &Environment) -> Result<&'d [f64]> {
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         env.check()?;
@@ -165,12 +152,7 @@ impl Model {
     }
 
     /// Gravity torques g(θ) = RNEA(θ, 0, 0) with gravity `g` only (MR `GravityForces`).
-    pub fn gravity_torques<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        g: &Vector3<f64>,
-    ) -> Result<&'d [f64]> {
+    pub fn gravity_torques<'d>(&self, data: &'d mut Data, q: &[f64], g: &Vector3<f64>) -> Result<&'d [f64]> {
         check_vec("joint positions", q, self.n)?;
         check_finite("gravity", g.as_slice())?;
         let zero = [0.0; crate::MAX_DOF];
@@ -180,31 +162,18 @@ impl Model {
 
     /// J_bᵀ(θ) F_tip: the joint torques that make the tool apply the wrench `f_tip` (tool frame),
     /// computed by RNEA without gravity or motion (MR `EndEffectorForces`).
-    pub fn tip_torques<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        f_tip: &Wrench,
-    ) -> Result<&'d [f64]> {
+    pub fn tip_torques<'d>(&self, data: &'d mut Data, q: &[f64], f_tip: &Wrench) -> Result<&'d [f64]> {
         check_vec("joint positions", q, self.n)?;
         check_finite("tip wrench", f_tip.as_slice())?;
         let zero = [0.0; crate::MAX_DOF];
-        let env = Environment {
-            f_tip: *f_tip,
-            ..Environment::NONE
-        };
+        let env = Environment { f_tip: *f_tip, ..Environment::NONE };
         self.rnea_unchecked(data, q, &zero[..self.n], None, &env);
         Ok(data.tau())
     }
 
     /// c(θ, θ̇) = RNEA(θ, θ̇, 0) without gravity, tip wrench or friction: the Coriolis and
     /// centripetal torques (MR `VelQuadraticForces`).
-    pub fn velocity_torques<'d>(
-        &self,
-        data: &'d mut Data,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Result<&'d [f64]> {
+    pub fn velocity_torques<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<&'d [f64]> {
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         self.rnea_unchecked(data, q, qd, None, &Environment::NONE);

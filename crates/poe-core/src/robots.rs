@@ -26,12 +26,10 @@ use nalgebra::{Matrix3, Vector3};
 pub const SAWYER_J7_OFFSET: f64 = 0.17453;
 
 /// Joint names of the Sawyer arm, as on the robot.
-pub const SAWYER_JOINT_NAMES: [&str; 7] = [
-    "right_j0", "right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6",
-];
-const SAWYER_LINK_NAMES: [&str; 7] = [
-    "right_l0", "right_l1", "right_l2", "right_l3", "right_l4", "right_l5", "right_l6",
-];
+pub const SAWYER_JOINT_NAMES: [&str; 7] =
+    ["right_j0", "right_j1", "right_j2", "right_j3", "right_j4", "right_j5", "right_j6"];
+const SAWYER_LINK_NAMES: [&str; 7] =
+    ["right_l0", "right_l1", "right_l2", "right_l3", "right_l4", "right_l5", "right_l6"];
 
 /// The 7-DoF Rethink Sawyer of the dissertation (see the module docs for every number's source).
 pub fn sawyer() -> Model {
@@ -53,12 +51,7 @@ pub fn sawyer() -> Model {
         [-3.0439, 3.0439, 1.957, 40.0],
         [-2.9761, 2.9761, 3.485, 9.0],
         [-2.9761, 2.9761, 3.485, 9.0],
-        [
-            -4.7124 - SAWYER_J7_OFFSET,
-            4.7124 - SAWYER_J7_OFFSET,
-            4.545,
-            9.0,
-        ],
+        [-4.7124 - SAWYER_J7_OFFSET, 4.7124 - SAWYER_J7_OFFSET, 4.545, 9.0],
     ];
     // Table 1.1 masses [kg] and CG positions [m] (CG 3 x and CG 5 x corrected).
     let masses = [5.32, 4.51, 1.75, 2.51, 1.12, 1.56, 0.33];
@@ -93,25 +86,14 @@ pub fn sawyer() -> Model {
     for i in 0..7 {
         let [lo, hi, vel, eff] = limits[i];
         joints[i] = Joint::revolute(SAWYER_JOINT_NAMES[i], Twist::from_row_slice(&screws[i]))
-            .with_limits(JointLimits {
-                lower: lo,
-                upper: hi,
-                velocity: vel,
-                effort: eff,
-            });
+            .with_limits(JointLimits { lower: lo, upper: hi, velocity: vel, effort: eff });
         let [ixx, ixy, ixz, iyy, iyz, izz] = inertia_gm2[i].map(|x| x * 1e-3);
         let inertia = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-        let home = Pose::new(
-            Matrix3::from_row_slice(&rot[i]),
-            Vector3::from_row_slice(&cg[i]),
-        );
+        let home = Pose::new(Matrix3::from_row_slice(&rot[i]), Vector3::from_row_slice(&cg[i]));
         links[i] = Link::new(SAWYER_LINK_NAMES[i], masses[i], home, inertia);
     }
     // Eq. 1.15.
-    let tool = Pose::new(
-        Matrix3::from_row_slice(&r_7),
-        Vector3::new(0.9860, 0.1517, 0.3170),
-    );
+    let tool = Pose::new(Matrix3::from_row_slice(&r_7), Vector3::new(0.9860, 0.1517, 0.3170));
     // The numbers above are fixed and valid: construction cannot fail (a unit test checks it).
     let mut model = match Model::new(&joints, &links, tool) {
         Ok(m) => m,

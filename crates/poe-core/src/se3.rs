@@ -55,19 +55,13 @@ impl Pose {
     /// Builds a pose from R and p without checking R.
     #[inline]
     pub const fn new(rotation: Matrix3<f64>, translation: Vector3<f64>) -> Self {
-        Pose {
-            rotation,
-            translation,
-        }
+        Pose { rotation, translation }
     }
 
     /// A pure translation.
     #[inline]
     pub fn from_translation(p: Vector3<f64>) -> Self {
-        Pose {
-            rotation: Matrix3::identity(),
-            translation: p,
-        }
+        Pose { rotation: Matrix3::identity(), translation: p }
     }
 
     /// Builds a pose from a 4×4 homogeneous matrix, checking that it is in SE(3) to within `tol`
@@ -75,16 +69,12 @@ impl Pose {
     pub fn try_from_matrix(m: &Matrix4<f64>, tol: f64) -> Result<Self, f64> {
         let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
         let p = Vector3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]);
-        let last = (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs())
-            .max(0.0);
+        let last = (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()).max(0.0);
         let dev = so3_deviation(&r) + last;
         if !(dev <= tol) || !p.iter().all(|x| x.is_finite()) {
             return Err(if dev.is_finite() { dev } else { f64::INFINITY });
         }
-        Ok(Pose {
-            rotation: r,
-            translation: p,
-        })
+        Ok(Pose { rotation: r, translation: p })
     }
 
     /// Builds a pose from a 4×4 matrix without checks.
@@ -110,20 +100,14 @@ impl Pose {
     #[must_use]
     pub fn inverse(&self) -> Pose {
         let rt = self.rotation.transpose();
-        Pose {
-            rotation: rt,
-            translation: -(rt * self.translation),
-        }
+        Pose { rotation: rt, translation: -(rt * self.translation) }
     }
 
     /// T₁·T₂.
     #[inline]
     #[must_use]
     pub fn mul(&self, rhs: &Pose) -> Pose {
-        Pose {
-            rotation: self.rotation * rhs.rotation,
-            translation: self.rotation * rhs.translation + self.translation,
-        }
+        Pose { rotation: self.rotation * rhs.rotation, translation: self.rotation * rhs.translation + self.translation }
     }
 
     /// T₁⁻¹·T₂, computed without forming the inverse (as nalgebra's `inv_mul`).
@@ -131,10 +115,7 @@ impl Pose {
     #[must_use]
     pub fn inv_mul(&self, rhs: &Pose) -> Pose {
         let rt = self.rotation.transpose();
-        Pose {
-            rotation: rt * rhs.rotation,
-            translation: rt * (rhs.translation - self.translation),
-        }
+        Pose { rotation: rt * rhs.rotation, translation: rt * (rhs.translation - self.translation) }
     }
 
     /// Transforms a point: R x + p.
@@ -168,9 +149,7 @@ impl Pose {
     pub fn inv_act_twist(&self, v: &Twist) -> Twist {
         let w = angular(v);
         let wb = self.rotation.tr_mul(&w);
-        let vb = self
-            .rotation
-            .tr_mul(&(linear(v) - self.translation.cross(&w)));
+        let vb = self.rotation.tr_mul(&(linear(v) - self.translation.cross(&w)));
         stack(&wb, &vb)
     }
 
@@ -204,14 +183,7 @@ pub fn hat6(v: &Twist) -> Matrix4<f64> {
 
 /// V from `[V]` (the "un-wedge" of Eq. 3.18).
 pub fn vee6(m: &Matrix4<f64>) -> Twist {
-    Vector6::new(
-        m[(2, 1)],
-        m[(0, 2)],
-        m[(1, 0)],
-        m[(0, 3)],
-        m[(1, 3)],
-        m[(2, 3)],
-    )
+    Vector6::new(m[(2, 1)], m[(0, 2)], m[(1, 0)], m[(0, 3)], m[(1, 3)], m[(2, 3)])
 }
 
 /// `ad_V` ∈ ℝ⁶ˣ⁶ = [[[ω], 0], [[v], [ω]]] (MR Eq. 8.38), the Lie bracket matrix.
@@ -253,10 +225,7 @@ pub fn exp6(s: &Twist, theta: f64) -> Pose {
     let rotation = exp3(&w);
     // G(θ)v with exponential coordinates folded in: (1 + b[ω] + c[ω]²) v.
     let translation = v + k * v * b + kk * v * c;
-    Pose {
-        rotation,
-        translation,
-    }
+    Pose { rotation, translation }
 }
 
 /// `exp([S]θ)` for a unit revolute screw S = (ω̂, v) with ‖ω̂‖ = 1 (cheaper than [`exp6`]).
@@ -269,10 +238,7 @@ pub fn exp6_unit_revolute(s: &Twist, theta: f64) -> Pose {
     let kk = k * k;
     let rotation = Matrix3::identity() + k * st + kk * (1.0 - ct);
     let translation = v * theta + k * v * (1.0 - ct) + kk * v * (theta - st);
-    Pose {
-        rotation,
-        translation,
-    }
+    Pose { rotation, translation }
 }
 
 /// `log(T)` as the exponential coordinates Sθ = (ω̂θ, vθ) ∈ ℝ⁶ (MR Algorithm §3.3.3.2), for every

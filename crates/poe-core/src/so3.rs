@@ -18,11 +18,7 @@ pub fn hat(w: &Vector3<f64>) -> Matrix3<f64> {
 /// ω from `[ω]` (the skew part of `m` is read; its symmetric part is ignored).
 #[inline]
 pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        0.5 * (m[(2, 1)] - m[(1, 2)]),
-        0.5 * (m[(0, 2)] - m[(2, 0)]),
-        0.5 * (m[(1, 0)] - m[(0, 1)]),
-    )
+    Vector3::new(0.5 * (m[(2, 1)] - m[(1, 2)]), 0.5 * (m[(0, 2)] - m[(2, 0)]), 0.5 * (m[(1, 0)] - m[(0, 1)]))
 }
 
 /// Coefficients (sin θ/θ, (1 − cos θ)/θ², (θ − sin θ)/θ³) of Rodrigues' formula and of the SE(3)
@@ -90,11 +86,7 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
     // Near π: R + Rᵀ = 2(cos θ)1 + 2(1 − cos θ) ω̂ω̂ᵀ, so ω̂ω̂ᵀ = (B − cos θ·1)/(1 − cos θ).
     let b = (r + r.transpose()) * 0.5;
     let one_minus_c = 1.0 - c;
-    let d = Vector3::new(
-        (b[(0, 0)] - c) / one_minus_c,
-        (b[(1, 1)] - c) / one_minus_c,
-        (b[(2, 2)] - c) / one_minus_c,
-    );
+    let d = Vector3::new((b[(0, 0)] - c) / one_minus_c, (b[(1, 1)] - c) / one_minus_c, (b[(2, 2)] - c) / one_minus_c);
     let k = if d.x >= d.y && d.x >= d.z {
         0
     } else if d.y >= d.z {
@@ -105,11 +97,7 @@ pub fn log3(r: &Matrix3<f64>) -> Vector3<f64> {
     let dk = sqrt(d[k].max(0.0));
     let mut axis = Vector3::zeros();
     for j in 0..3 {
-        axis[j] = if j == k {
-            dk
-        } else {
-            b[(k, j)] / (one_minus_c * dk)
-        };
+        axis[j] = if j == k { dk } else { b[(k, j)] / (one_minus_c * dk) };
     }
     axis /= axis.norm();
     // The skew part carries sin θ > 0 times the true axis: use it for the sign.
@@ -165,11 +153,7 @@ pub fn rotation_to_rpy(r: &Matrix3<f64>) -> (f64, f64, f64) {
     let cp = sqrt(r[(0, 0)] * r[(0, 0)] + r[(1, 0)] * r[(1, 0)]);
     let pitch = atan2(sp, cp);
     if cp > 1e-12 {
-        (
-            atan2(r[(2, 1)], r[(2, 2)]),
-            pitch,
-            atan2(r[(1, 0)], r[(0, 0)]),
-        )
+        (atan2(r[(2, 1)], r[(2, 2)]), pitch, atan2(r[(1, 0)], r[(0, 0)]))
     } else {
         (0.0, pitch, atan2(-r[(0, 1)], r[(1, 1)]))
     }

@@ -1,0 +1,89 @@
+//! The hot paths never touch the heap: run them under a counting global allocator.
+
+mod common;
+use common::{Rng, random_chain};
+use poe_core::{Data, Environment, Model, robots};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.with(|c| c.get()) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    (ALLOCATIONS.load(Ordering::SeqCst) - before, r)
+}
+
+fn exercise(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) -> f64 {
+    let env = Environment { friction: 0.05, ..Environment::default() };
+    let mut acc = 0.0;
+    acc += model.fk_space(data, q).unwrap().translation.x;
+    acc += model.fk_body(q).unwrap().translation.y;
+    model.fk_all(data, q).unwrap();
+    acc += data.frame_poses()[0].translation.z;
+    acc += model.jacobian_space(data, q).unwrap()[(0, 0)];
+    acc += model.jacobian_body(data, q).unwrap()[(1, 0)];
+    acc += model.jacobian_dot_space(data, q, qd).unwrap()[(2, 0)];
+    acc += model.jacobian_dot_body(data, q, qd).unwrap()[(3, 0)];
+    acc += model.rnea(data, q, qd, qdd, &env).unwrap()[0];
+    acc += model.bias(data, q, qd, &env).unwrap()[0];
+    acc += model.gravity_torques(data, q, &env.gravity).unwrap()[0];
+    acc += model.mass_matrix(data, q).unwrap()[(0, 0)];
+    acc += model.forward_dynamics(data, q, qd, qdd, &env).unwrap()[0];
+    let (mut qs, mut vs) = ([0.0; poe_core::MAX_DOF], [0.0; poe_core::MAX_DOF]);
+    let n = model.dof();
+    qs[..n].copy_from_slice(q);
+    vs[..n].copy_from_slice(qd);
+    model.rk4_step(data, &mut qs[..n], &mut vs[..n], qdd, &env, 0.01).unwrap();
+    model.semi_implicit_euler_step(data, &mut qs[..n], &mut vs[..n], qdd, &env, 0.01).unwrap();
+    acc += model.energy(data, q, qd, &env.gravity).unwrap().0;
+    // Error paths do not allocate either.
+    assert!(model.rnea(data, &q[..n - 1], qd, qdd, &env).is_err());
+    acc + qs[0]
+}
+
+#[test]
+fn hot_paths_do_not_allocate() {
+    let mut rng = Rng(1);
+    let models = [robots::sawyer(), random_chain(&mut rng, 16, |i| i % 5 == 2), random_chain(&mut rng, 1, |_| false)];
+    for model in &models {
+        let n = model.dof();
+        let (q, qd, qdd) = (rng.vec(n, -2.0, 2.0), rng.vec(n, -1.0, 1.0), rng.vec(n, -1.0, 1.0));
+        let mut data = Data::new(model);
+        let (allocations, acc) = count(|| exercise(model, &mut data, &q, &qd, &qdd));
+        assert!(acc.is_finite());
+        assert_eq!(allocations, 0, "{n}-DoF chain: {allocations} heap allocations on the hot paths");
+    }
+    // The counter works: a Vec allocates.
+    let (allocations, v) = count(|| vec![1.0f64; 8]);
+    assert_eq!(v.len(), 8);
+    assert!(allocations >= 1);
+}

@@ -1,0 +1,115 @@
+//! Shared test fixtures: a seeded RNG, random chains and configurations, and comparison helpers.
+#![allow(dead_code, clippy::needless_range_loop)]
+
+use nalgebra::{Matrix3, Matrix4, Vector3};
+use poe_core::{Joint, JointLimits, Link, Model, Pose, Twist};
+
+/// SplitMix64: small, seeded, reproducible.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    pub fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(lo, hi)).collect()
+    }
+    pub fn unit_vector(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0));
+            let n = v.norm();
+            if n > 0.1 && n <= 1.0 {
+                return v / n;
+            }
+        }
+    }
+    pub fn rotation(&mut self) -> Matrix3<f64> {
+        let axis = self.unit_vector();
+        let angle = self.uniform(-3.1, 3.1);
+        poe_core::so3::exp3_axis_angle(&axis, angle)
+    }
+    pub fn pose(&mut self, scale: f64) -> Pose {
+        Pose::new(
+            self.rotation(),
+            Vector3::new(self.uniform(-scale, scale), self.uniform(-scale, scale), self.uniform(-scale, scale)),
+        )
+    }
+    /// A random positive-definite inertia tensor satisfying the triangle inequality.
+    pub fn inertia(&mut self) -> Matrix3<f64> {
+        let a = self.uniform(0.01, 0.1);
+        let b = self.uniform(0.01, 0.1);
+        let c = self.uniform((a - b).abs() + 1e-3, a + b - 1e-3);
+        let r = self.rotation();
+        r * Matrix3::from_diagonal(&Vector3::new(a, b, c)) * r.transpose()
+    }
+}
+
+/// A random serial chain of `n` joints (revolute, or prismatic where `prismatic(i)`), with random
+/// axes, CG frames and inertias, links spread along ~0.3 m each.
+pub fn random_chain(rng: &mut Rng, n: usize, prismatic: impl Fn(usize) -> bool) -> Model {
+    let mut joints = Vec::new();
+    let mut links = Vec::new();
+    let mut point = Vector3::zeros();
+    for i in 0..n {
+        point += Vector3::new(rng.uniform(-0.1, 0.3), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.3));
+        let w = rng.unit_vector();
+        let screw = if prismatic(i) {
+            Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z)
+        } else {
+            let v = -w.cross(&point);
+            Twist::new(w.x, w.y, w.z, v.x, v.y, v.z)
+        };
+        let lim = JointLimits { lower: -3.0, upper: 3.0, velocity: 2.0, effort: 100.0 };
+        joints.push(
+            if prismatic(i) {
+                Joint::prismatic(&format!("j{i}"), screw)
+            } else {
+                Joint::revolute(&format!("j{i}"), screw)
+            }
+            .with_limits(lim),
+        );
+        let cg = Pose::new(
+            rng.rotation(),
+            point + Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)),
+        );
+        links.push(Link::new(&format!("l{i}"), rng.uniform(0.5, 5.0), cg, rng.inertia()));
+    }
+    let tool = Pose::new(rng.rotation(), point + Vector3::new(0.1, 0.0, 0.05));
+    Model::new(&joints, &links, tool).expect("random chain is valid")
+}
+
+pub fn max_abs_diff4(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
+    (a - b).abs().max()
+}
+
+pub fn max_abs(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// Eq. 1.7 evaluated literally: e^{[S_1]θ_1} ⋯ e^{[S_n]θ_n} M with general exponentials.
+pub fn literal_space_poe(model: &Model, q: &[f64], m: &Pose, upto: usize) -> Pose {
+    let mut t = Pose::IDENTITY;
+    for i in 0..upto {
+        t = t.mul(&poe_core::se3::exp6(&model.space_screw(i), q[i]));
+    }
+    t.mul(m)
+}
+
+/// max |a − b| relative to 1 + max |b|: the comparison for quantities whose size grows with the
+/// chain (torques, inertias), where summation order alone moves the last bits.
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    max_abs(a, b) / scale
+}
