@@ -1,0 +1,128 @@
+//! The command line: global flags and one subcommand per variant. Doc comments become `--help`.
+
+use crate::commands::{dynamics::DynamicsCommand, fk::FkCommand, jacobian::JacobianCommand, model::ModelCommand};
+use clap::{Parser, Subcommand};
+
+const ABOUT: &str = "Product-of-Exponentials kinematics and dynamics of serial robot arms";
+
+const LONG_ABOUT: &str = "\
+Product-of-Exponentials kinematics and dynamics of serial robot arms.
+
+Conventions (the same in every command, in text and in JSON):
+  - SI units: angles in rad, lengths in m, masses in kg, time in s, torques in N·m, forces in N.
+  - Twists and screw axes are (ω, v): angular part first. Wrenches are (m, f): moment first.
+  - Poses are 4×4 homogeneous matrices [[R, p], [0, 0, 0, 1]], row by row, in the space
+    frame {s} (the robot's base frame) unless a command says otherwise.
+  - Joint vectors are comma-separated numbers, one per joint in chain order, e.g.
+    --joints 0.1,0,-0.2,0,0,0,0 (spaces after the commas are fine if you quote the list).
+
+Robot selection: the built-in Rethink Sawyer (--robot sawyer, the default), or a serial chain
+read from a URDF file (--urdf FILE, optionally --base LINK and --tip LINK).
+
+Every command prints readable text by default and JSON with --json. Bad input gives one
+message on stderr and exit code 2.";
+
+/// The `poe` command line.
+#[derive(Parser, Debug)]
+#[command(name = "poe", version, about = ABOUT, long_about = LONG_ABOUT, propagate_version = true)]
+pub struct Cli {
+    /// Print JSON on stdout instead of text (numbers at full f64 precision; ±∞ as null).
+    #[arg(long, global = true)]
+    pub json: bool,
+
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// What every command needs besides its own flags.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Context {
+    /// Print JSON instead of text.
+    pub json: bool,
+}
+
+impl Cli {
+    pub fn context(&self) -> Context {
+        Context { json: self.json }
+    }
+}
+
+/// The subcommands (each one's help comes from its struct's doc comment).
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    Model(ModelCommand),
+    Fk(FkCommand),
+    Jacobian(JacobianCommand),
+    Dynamics(DynamicsCommand),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::args::Frame;
+    use clap::CommandFactory;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("poe").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn negative_leading_joint_value_is_a_value_not_a_flag() {
+        let cli = parse(&["fk", "--joints", "-0.1,0.2,0,0,0,0,0"]).unwrap();
+        let Command::Fk(fk) = cli.command else { panic!("not fk") };
+        assert_eq!(fk.joints.0, vec![-0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn equals_form_and_spaces_are_accepted() {
+        let cli = parse(&["jacobian", "--joints=0.1, 0, -0.2", "--frame", "body", "--json"]).unwrap();
+        assert!(cli.json);
+        let Command::Jacobian(j) = cli.command else { panic!("not jacobian") };
+        assert_eq!(j.joints.0, vec![0.1, 0.0, -0.2]);
+        assert_eq!(j.frame, Frame::Body);
+    }
+
+    #[test]
+    fn json_is_global() {
+        assert!(parse(&["--json", "model"]).unwrap().json);
+        assert!(parse(&["model", "--json"]).unwrap().json);
+        assert!(!parse(&["model"]).unwrap().json);
+    }
+
+    #[test]
+    fn dynamics_defaults() {
+        let cli = parse(&["dynamics", "--joints", "0,0,0,0,0,0,0"]).unwrap();
+        let Command::Dynamics(d) = cli.command else { panic!("not dynamics") };
+        assert_eq!(d.gravity, [0.0, 0.0, -9.81]);
+        assert_eq!(d.ftip, [0.0; 6]);
+        assert_eq!(d.friction, 0.0);
+        assert!(d.velocities.is_none() && d.accelerations.is_none());
+    }
+
+    #[test]
+    fn negative_gravity_and_friction_values_reach_the_parsers() {
+        let cli = parse(&["dynamics", "--joints", "0", "--gravity", "-9.81,0,0"]).unwrap();
+        let Command::Dynamics(d) = cli.command else { panic!("not dynamics") };
+        assert_eq!(d.gravity, [-9.81, 0.0, 0.0]);
+        let e = parse(&["dynamics", "--joints", "0", "--friction", "-1"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
+    }
+
+    #[test]
+    fn base_and_tip_need_a_urdf() {
+        assert!(parse(&["model", "--tip", "tool"]).is_err());
+        assert!(parse(&["model", "--urdf", "x.urdf", "--tip", "tool"]).is_ok());
+        assert!(parse(&["model", "--urdf", "x.urdf", "--robot", "sawyer"]).is_err());
+    }
+
+    #[test]
+    fn joints_are_required() {
+        let e = parse(&["fk"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::MissingRequiredArgument);
+    }
+}

@@ -1,0 +1,26 @@
+//! One module per subcommand, each with its clap `Args` struct and a `dispatch`.
+
+pub mod dynamics;
+pub mod fk;
+pub mod jacobian;
+pub mod model;
+
+use crate::cli::{Command, Context};
+use crate::output::Report;
+use anyhow::Result;
+
+/// Runs `command`; returns what to print, or the error to report (exit code 2).
+pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
+    match command {
+        Command::Model(cmd) => model::dispatch(ctx, &cmd),
+        Command::Fk(cmd) => fk::dispatch(ctx, &cmd),
+        Command::Jacobian(cmd) => jacobian::dispatch(ctx, &cmd),
+        Command::Dynamics(cmd) => dynamics::dispatch(ctx, &cmd),
+    }
+}
+
+/// Maps a poe-core error (only size or finiteness problems can reach here, since the CLI checks
+/// its inputs first) into an error that names the command.
+pub(crate) fn core_error(what: &str, e: poe_core::Error) -> anyhow::Error {
+    anyhow::anyhow!("{what}: {e}")
+}
