@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The whole test suite, from a clean clone: installs the Python oracle, regenerates the
+# modern-robotics golden values and checks them against the committed ones, then runs formatting,
+# lints, the no_std build and every Rust test. Exits non-zero on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+echo "== Python oracle (modern-robotics) =="
+python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24"
+python3 crates/poe-core/tests/golden/gen_mr_golden.py --check
+
+echo "== cargo fmt / clippy =="
+cargo fmt --all --check
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+echo "== poe-core without std (libm) =="
+cargo build -p poe-core --no-default-features --features libm --locked
+
+echo "== cargo test =="
+cargo test --workspace --locked
