@@ -3,10 +3,17 @@
 //! Inverse kinematics and trajectory generation on top of [`poe_core`]: time scaling (Eq.
 //! 3.13–3.15), joint-space, screw and Cartesian straight lines (Eq. 3.7–3.12), Bézier paths with
 //! least-squares fitting and MAAPE (Eq. 3.20), Newton–Raphson IK (Eq. 3.18–3.19) and IK along a
-//! trajectory, and the computed-torque simulation of §3.2.5.
+//! trajectory with exact joint rates, the computed-torque and open-loop simulations of §3.1 and
+//! §3.2.5, and the plan and path-file types that the CLI and the Python wheel share.
 //!
 //! Conventions are poe-core's: twist (ω, v), SI units, poses in the space frame {s}.
+#![allow(clippy::too_many_arguments)]
 
 pub mod bezier;
+pub mod control;
 pub mod ik;
+pub mod plan;
+pub mod task_file;
 pub mod time_scaling;
+pub mod tracking;
+pub mod trajectory;

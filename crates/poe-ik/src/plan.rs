@@ -1,0 +1,148 @@
+//! A planned joint trajectory with its torques, the poses it reaches and the metrics a user
+//! checks before sending it to a robot. Shared by the CLI and the Python wheel.
+
+use crate::tracking::{JointTrajectory, rotation_error};
+use crate::trajectory::TaskSample;
+use poe_core::{Data, Environment, Model, Pose};
+use std::io::Write;
+
+/// What to check about a plan, computed from the plan itself and the model's limits.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct PlanMetrics {
+    /// Number of samples.
+    pub samples: usize,
+    /// t_f [s].
+    pub duration_s: f64,
+    /// max_k ‖p(θ_k) − p_d(t_k)‖ [m].
+    pub max_position_error_m: f64,
+    /// mean_k ‖p(θ_k) − p_d(t_k)‖ [m].
+    pub mean_position_error_m: f64,
+    /// max_k angle(R(θ_k)ᵀR_d(t_k)) [rad]; 0 is reported for position-only tasks as `null`.
+    pub max_orientation_error_rad: Option<f64>,
+    /// Smallest distance of any joint to a position limit over the plan [rad or m] (negative:
+    /// a limit is violated); `null` when no joint has finite limits.
+    pub min_joint_limit_margin: Option<f64>,
+    /// Per joint max |θ̇| [rad/s].
+    pub peak_joint_speed: Vec<f64>,
+    /// max over joints of peak |θ̇| / velocity limit (≤ 1 means within limits).
+    pub peak_speed_ratio: f64,
+    /// Per joint max |τ| [N·m].
+    pub peak_torque: Vec<f64>,
+    /// max over joints of peak |τ| / effort limit (≤ 1 means within limits).
+    pub peak_torque_ratio: f64,
+    /// Positions, speeds and torques all within the model's limits.
+    pub within_limits: bool,
+    /// Wall-clock time spent planning [s].
+    pub compute_time_s: f64,
+}
+
+/// A joint trajectory with torques, desired and achieved tool poses, and metrics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The planner that produced it ("nr", "si-poe", …).
+    pub method: String,
+    /// Joint names in chain order.
+    pub joint_names: Vec<String>,
+    /// θ, θ̇, θ̈ at the sample times.
+    pub trajectory: JointTrajectory,
+    /// Inverse-dynamics torques τ_k = RNEA(θ_k, θ̇_k, θ̈_k) (Eq. 1.1), N × n row-major [N·m].
+    pub tau: Vec<f64>,
+    /// Desired tool poses T_sd(t_k).
+    pub desired: Vec<Pose>,
+    /// Tool poses reached, T_sb(θ_k).
+    pub achieved: Vec<Pose>,
+    /// Summary.
+    pub metrics: PlanMetrics,
+}
+
+impl Plan {
+    /// Evaluates a joint trajectory against its task: torques by RNEA in `env`, tool poses by FK,
+    /// errors and limit checks. `orientation_tracked = false` reports no orientation error.
+    pub fn evaluate(
+        model: &Model,
+        method: &str,
+        joint_names: Vec<String>,
+        trajectory: JointTrajectory,
+        task: &[TaskSample],
+        env: &Environment,
+        orientation_tracked: bool,
+        compute_time_s: f64,
+    ) -> Result<Plan, poe_core::Error> {
+        let n = model.dof();
+        let mut data = Data::new(model);
+        let samples = trajectory.len();
+        let mut tau = Vec::with_capacity(samples * n);
+        let mut achieved = Vec::with_capacity(samples);
+        let (mut max_p, mut sum_p, mut max_r) = (0.0f64, 0.0, 0.0f64);
+        let mut peak_speed = vec![0.0f64; n];
+        let mut peak_torque = vec![0.0f64; n];
+        let mut margin: Option<f64> = None;
+        for k in 0..samples {
+            let (q, qd, qdd) = (trajectory.q(k), trajectory.qd(k), trajectory.qdd(k));
+            tau.extend_from_slice(model.rnea(&mut data, q, qd, qdd, env)?);
+            let t = model.fk_space(&mut data, q)?;
+            let d = &task[k].pose;
+            let ep = (t.translation - d.translation).norm();
+            max_p = max_p.max(ep);
+            sum_p += ep;
+            max_r = max_r.max(rotation_error(&t.rotation, &d.rotation));
+            achieved.push(t);
+            for i in 0..n {
+                let lim = &model.joints()[i].limits;
+                peak_speed[i] = peak_speed[i].max(qd[i].abs());
+                peak_torque[i] = peak_torque[i].max(tau[k * n + i].abs());
+                if lim.lower.is_finite() || lim.upper.is_finite() {
+                    let m = (q[i] - lim.lower).min(lim.upper - q[i]);
+                    margin = Some(margin.map_or(m, |x: f64| x.min(m)));
+                }
+            }
+        }
+        let ratio = |peaks: &[f64], limit: fn(&poe_core::JointLimits) -> f64| {
+            peaks.iter().zip(model.joints()).map(|(p, j)| p / limit(&j.limits)).fold(0.0f64, f64::max)
+        };
+        let peak_speed_ratio = ratio(&peak_speed, |l| l.velocity);
+        let peak_torque_ratio = ratio(&peak_torque, |l| l.effort);
+        let metrics = PlanMetrics {
+            samples,
+            duration_s: trajectory.t.last().copied().unwrap_or(0.0) - trajectory.t.first().copied().unwrap_or(0.0),
+            max_position_error_m: max_p,
+            mean_position_error_m: if samples > 0 { sum_p / samples as f64 } else { 0.0 },
+            max_orientation_error_rad: orientation_tracked.then_some(max_r),
+            min_joint_limit_margin: margin,
+            peak_joint_speed: peak_speed,
+            peak_speed_ratio,
+            peak_torque,
+            peak_torque_ratio,
+            within_limits: margin.is_none_or(|m| m >= 0.0) && peak_speed_ratio <= 1.0 && peak_torque_ratio <= 1.0,
+            compute_time_s,
+        };
+        Ok(Plan { method: method.to_string(), joint_names, trajectory, tau, desired: task.iter().map(|s| s.pose).collect(), achieved, metrics })
+    }
+
+    /// τ at sample k.
+    pub fn tau(&self, k: usize) -> &[f64] {
+        let n = self.trajectory.dof;
+        &self.tau[k * n..(k + 1) * n]
+    }
+
+    /// Writes the plan as CSV with the header `t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z`
+    /// (x, y, z: the tool position reached, in {s}, m). Numbers in shortest round-trip form.
+    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
+        let n = self.trajectory.dof;
+        let mut header = vec!["t".to_string()];
+        for prefix in ["q", "qd", "qdd", "tau"] {
+            header.extend((1..=n).map(|i| format!("{prefix}{i}")));
+        }
+        header.extend(["x", "y", "z"].map(String::from));
+        writeln!(w, "{}", header.join(","))?;
+        for k in 0..self.trajectory.len() {
+            let mut row = vec![self.trajectory.t[k].to_string()];
+            for x in self.trajectory.q(k).iter().chain(self.trajectory.qd(k)).chain(self.trajectory.qdd(k)).chain(self.tau(k)) {
+                row.push(x.to_string());
+            }
+            row.extend(self.achieved[k].translation.iter().map(|x| x.to_string()));
+            writeln!(w, "{}", row.join(","))?;
+        }
+        Ok(())
+    }
+}
