@@ -45,7 +45,12 @@ impl SplitMix {
 /// vectors of the relative CG frames M_{i−1,i} (i = 1..n, and the tool frame M_{n,n+1}) and of
 /// gravity scaled by (1 + u), u uniform in [−fraction, fraction]. Screw axes, masses and inertias
 /// are unchanged, as in the thesis. Returns the perturbed model and gravity.
-pub fn perturbed_model(model: &Model, gravity: &Vector3<f64>, fraction: f64, seed: u64) -> Result<(Model, Vector3<f64>), poe_core::Error> {
+pub fn perturbed_model(
+    model: &Model,
+    gravity: &Vector3<f64>,
+    fraction: f64,
+    seed: u64,
+) -> Result<(Model, Vector3<f64>), poe_core::Error> {
     let n = model.dof();
     let mut rng = SplitMix(seed);
     let mut links: Vec<Link> = model.links().to_vec();

@@ -116,7 +116,15 @@ impl Plan {
             within_limits: margin.is_none_or(|m| m >= 0.0) && peak_speed_ratio <= 1.0 && peak_torque_ratio <= 1.0,
             compute_time_s,
         };
-        Ok(Plan { method: method.to_string(), joint_names, trajectory, tau, desired: task.iter().map(|s| s.pose).collect(), achieved, metrics })
+        Ok(Plan {
+            method: method.to_string(),
+            joint_names,
+            trajectory,
+            tau,
+            desired: task.iter().map(|s| s.pose).collect(),
+            achieved,
+            metrics,
+        })
     }
 
     /// τ at sample k.
@@ -137,7 +145,14 @@ impl Plan {
         writeln!(w, "{}", header.join(","))?;
         for k in 0..self.trajectory.len() {
             let mut row = vec![self.trajectory.t[k].to_string()];
-            for x in self.trajectory.q(k).iter().chain(self.trajectory.qd(k)).chain(self.trajectory.qdd(k)).chain(self.tau(k)) {
+            for x in self
+                .trajectory
+                .q(k)
+                .iter()
+                .chain(self.trajectory.qd(k))
+                .chain(self.trajectory.qdd(k))
+                .chain(self.tau(k))
+            {
                 row.push(x.to_string());
             }
             row.extend(self.achieved[k].translation.iter().map(|x| x.to_string()));

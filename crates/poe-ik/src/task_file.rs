@@ -78,7 +78,14 @@ fn finite(what: &str, xs: &[f64]) -> Result<(), TaskError> {
 impl Task {
     /// A straight Cartesian line from the tool pose at `start_joints` to position `to` [m], with
     /// the orientation slerped to `to_rpy` or kept fixed (Eq. 3.10), run by the quintic scaling.
-    pub fn line(model: &Model, start_joints: &[f64], to: [f64; 3], to_rpy: Option<[f64; 3]>, duration: f64, dt: f64) -> Result<Task, TaskError> {
+    pub fn line(
+        model: &Model,
+        start_joints: &[f64],
+        to: [f64; 3],
+        to_rpy: Option<[f64; 3]>,
+        duration: f64,
+        dt: f64,
+    ) -> Result<Task, TaskError> {
         finite("to", &to)?;
         if let Some(r) = to_rpy {
             finite("to rpy", &r)?;
@@ -115,13 +122,16 @@ impl Task {
         let times = sample_times(raw.duration, raw.dt).map_err(|e| fail(e.to_string()))?;
         let mut data = Data::new(model);
         let start = model.fk_space(&mut data, &start_joints).map_err(|e| fail(format!("start_joints: {e}")))?;
-        let law = raw.orientation.as_deref().unwrap_or("fixed");
+        let mut line_rpy = None;
         let path = match (raw.bezier, raw.line) {
             (Some(_), Some(_)) => return Err(fail("give either [bezier] or [line], not both".into())),
             (None, None) => return Err(fail("missing the path: add a [bezier] or a [line] table".into())),
             (Some(b), None) => {
                 if b.control_points.len() < 2 {
-                    return Err(fail(format!("bezier.control_points: need at least 2 points, got {}", b.control_points.len())));
+                    return Err(fail(format!(
+                        "bezier.control_points: need at least 2 points, got {}",
+                        b.control_points.len()
+                    )));
                 }
                 for (i, p) in b.control_points.iter().enumerate() {
                     finite(&format!("bezier.control_points[{i}]"), p).map_err(|e| fail(e.0))?;
@@ -147,34 +157,49 @@ impl Task {
                 if let (Some(_), Some(_)) = (l.to_rpy, raw.end_rpy) {
                     return Err(fail("give the end orientation once: line.to_rpy or end_rpy".into()));
                 }
+                line_rpy = l.to_rpy;
                 PathLaw::Line { from: start.translation, to: Vector3::from(l.to) }
             }
         };
-        let end_rpy = raw.end_rpy.or(match &path {
-            PathLaw::Line { .. } => None,
-            _ => None,
-        });
+        let end_rpy = raw.end_rpy.or(line_rpy);
+        // A line's `to_rpy` implies the slerp law; otherwise the default is "fixed".
+        let law = raw.orientation.as_deref().unwrap_or(if line_rpy.is_some() { "slerp" } else { "fixed" });
         let orientation = match law {
             "fixed" => {
                 if end_rpy.is_some() {
-                    return Err(fail("end_rpy is only used with orientation = \"slerp\"".into()));
+                    return Err(fail("end_rpy / to_rpy are only used with orientation = \"slerp\"".into()));
                 }
                 OrientationLaw::Fixed(start.rotation)
             }
             "free" => OrientationLaw::Free(start.rotation),
             "slerp" => {
-                let rpy = end_rpy.ok_or_else(|| fail("orientation = \"slerp\" needs end_rpy = [roll, pitch, yaw]".into()))?;
+                let rpy =
+                    end_rpy.ok_or_else(|| fail("orientation = \"slerp\" needs end_rpy = [roll, pitch, yaw]".into()))?;
                 finite("end_rpy", &rpy).map_err(|e| fail(e.0))?;
                 OrientationLaw::Slerp { from: start.rotation, to: rpy_to_rotation(rpy[0], rpy[1], rpy[2]) }
             }
-            other => return Err(fail(format!("orientation: unknown law \"{other}\" (expected \"fixed\", \"slerp\" or \"free\")"))),
+            other => {
+                return Err(fail(format!(
+                    "orientation: unknown law \"{other}\" (expected \"fixed\", \"slerp\" or \"free\")"
+                )));
+            }
         };
-        Ok(Task { trajectory: CartesianTrajectory { path, orientation, duration: raw.duration, scaling: TimeScaling::Quintic }, times, start_joints })
+        Ok(Task {
+            trajectory: CartesianTrajectory {
+                path,
+                orientation,
+                duration: raw.duration,
+                scaling: TimeScaling::Quintic,
+            },
+            times,
+            start_joints,
+        })
     }
 
     /// Reads and parses a path file.
     pub fn from_file(path: &std::path::Path, model: &Model) -> Result<Task, TaskError> {
-        let text = std::fs::read_to_string(path).map_err(|e| TaskError(format!("cannot read path file {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| TaskError(format!("cannot read path file {}: {e}", path.display())))?;
         Task::from_toml(&text, &path.display().to_string(), model)
     }
 }

@@ -5,12 +5,13 @@
 //! continuous branch of the redundant IK. A step in which any joint moves by more than
 //! [`TrackingOptions::max_joint_step`] is refused as a configuration jump, naming the sample.
 //! Joint velocities and accelerations come from the task's exact twist and its derivative:
-//! θ̇ = J_s†V_s and θ̈ = J_s†(V̇_s − J̇_sθ̇), J† = Jᵀ(JJᵀ)⁻¹ the minimum-norm pseudo-inverse
+//! θ̇ = J_s†V_s (J† = Jᵀ(JJᵀ)⁻¹, the minimum-norm pseudo-inverse) and θ̈ = d/dt(J_s†V_s)
+//! = J_s†(V̇_s − J̇_sθ̇) + (1 − J_s†J_s)J̇_sᵀ(J_sJ_sᵀ)⁻¹V_s, so that θ̈ is the true derivative of θ̇
 //! (position-only tasks use the 3×n point Jacobian J_p = J_v − [p]J_ω with ṗ and p̈).
 
 use crate::ik::{IkError, IkOptions, IkTask, ik};
 use crate::trajectory::{CartesianTrajectory, TaskSample};
-use nalgebra::{Matrix3, SMatrix, Vector3, Vector6};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use poe_core::{Data, MAX_DOF, Model};
 
 /// Options of [`track`].
@@ -96,7 +97,9 @@ pub enum TrackingError {
     )]
     Jump { step: usize, t: f64, joint: usize, delta: f64, limit: f64, partial: Box<JointTrajectory> },
     /// JJᵀ is singular at sample `step`: the rates are undefined there.
-    #[error("singular Jacobian at sample {step} (t = {t:.3} s): joint rates are undefined; move the path away from the singularity or set rate damping")]
+    #[error(
+        "singular Jacobian at sample {step} (t = {t:.3} s): joint rates are undefined; move the path away from the singularity or set rate damping"
+    )]
     Singular { step: usize, t: f64, partial: Box<JointTrajectory> },
     /// The start joints are not valid for the model.
     #[error("start joints: {0}")]
@@ -107,16 +110,22 @@ impl TrackingError {
     /// The trajectory solved before the failure.
     pub fn partial(&self) -> Option<&JointTrajectory> {
         match self {
-            TrackingError::Ik { partial, .. } | TrackingError::Jump { partial, .. } | TrackingError::Singular { partial, .. } => {
-                Some(partial)
-            }
+            TrackingError::Ik { partial, .. }
+            | TrackingError::Jump { partial, .. }
+            | TrackingError::Singular { partial, .. } => Some(partial),
             TrackingError::Input(_) => None,
         }
     }
 }
 
-/// Minimum-norm solution x of A x = b for a full-row-rank A (r × n, r = 3 or 6): x = Aᵀ(AAᵀ + λ²)⁻¹b.
-fn pinv_solve<const R: usize>(a: &SMatrix<f64, R, MAX_DOF>, b: &SMatrix<f64, R, 1>, n: usize, damping: f64) -> Option<[f64; MAX_DOF]> {
+/// Minimum-norm solution of A x = b for a full-row-rank A (r × n, r = 3 or 6):
+/// x = Aᵀy with y = (AAᵀ + λ²1)⁻¹b. Returns (x, y).
+fn pinv_solve<const R: usize>(
+    a: &SMatrix<f64, R, MAX_DOF>,
+    b: &SMatrix<f64, R, 1>,
+    n: usize,
+    damping: f64,
+) -> Option<([f64; MAX_DOF], SMatrix<f64, R, 1>)> {
     let mut aat = SMatrix::<f64, R, R>::zeros();
     for i in 0..R {
         for j in 0..R {
@@ -129,7 +138,42 @@ fn pinv_solve<const R: usize>(a: &SMatrix<f64, R, MAX_DOF>, b: &SMatrix<f64, R, 
     for k in 0..n {
         x[k] = (0..R).map(|i| a[(i, k)] * y[i]).sum();
     }
-    Some(x)
+    Some((x, y))
+}
+
+/// θ̇ = J†V and θ̈ = d/dt(J†V) for task rows J (r × n) with derivative J̇, task rate `v` and its
+/// derivative `v_dot`. Differentiating J† = Jᵀ(JJᵀ + λ²)⁻¹ gives
+/// θ̈ = J†(V̇ − J̇θ̇) + (1 − J†J) J̇ᵀy with y = (JJᵀ + λ²)⁻¹V: the minimum-norm acceleration plus
+/// the null-space term that keeps θ̈ the true derivative of the minimum-norm rate (without it a
+/// redundant arm's θ̈ disagrees with the differenced θ̇).
+fn min_norm_rates<const R: usize>(
+    j: &SMatrix<f64, R, MAX_DOF>,
+    jd: &SMatrix<f64, R, MAX_DOF>,
+    v: &SMatrix<f64, R, 1>,
+    v_dot: &SMatrix<f64, R, 1>,
+    n: usize,
+    damping: f64,
+) -> Option<([f64; MAX_DOF], [f64; MAX_DOF])> {
+    let (qd, y) = pinv_solve(j, v, n, damping)?;
+    let mut bias = SMatrix::<f64, R, 1>::zeros();
+    for k in 0..n {
+        bias += jd.column(k) * qd[k];
+    }
+    let (mut qdd, _) = pinv_solve(j, &(v_dot - bias), n, damping)?;
+    // z = J̇ᵀy; add z − J†(J z).
+    let mut z = [0.0; MAX_DOF];
+    for k in 0..n {
+        z[k] = (0..R).map(|i| jd[(i, k)] * y[i]).sum();
+    }
+    let mut jz = SMatrix::<f64, R, 1>::zeros();
+    for k in 0..n {
+        jz += j.column(k) * z[k];
+    }
+    let (proj, _) = pinv_solve(j, &jz, n, damping)?;
+    for k in 0..n {
+        qdd[k] += z[k] - proj[k];
+    }
+    Some((qd, qdd))
 }
 
 /// θ̇ and θ̈ at `q` for the task sample (exact, through J† and J̇); `None` when JJᵀ is singular.
@@ -144,43 +188,42 @@ pub fn joint_rates(
     let n = model.dof();
     model.jacobian_space(data, q).ok()?;
     let j = data.jacobian().into_owned();
+    let p = data.tool_pose().translation;
     if position_only {
         // Point Jacobian of the tool origin p: J_p = J_v − [p] J_ω (ṗ = v_s + ω_s × p).
-        let p = data.tool_pose().translation;
         let mut jp = SMatrix::<f64, 3, MAX_DOF>::zeros();
         for k in 0..n {
             let w = Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]);
             let v = Vector3::new(j[(3, k)], j[(4, k)], j[(5, k)]);
             jp.set_column(k, &(v + w.cross(&p)));
         }
-        let qd = pinv_solve(&jp, &sample.p_dot, n, damping)?;
-        // p̈ = J_p θ̈ + J̇_p θ̇ with J̇_p θ̇ = J̇_v θ̇ + J̇_ω θ̇ × p + ω × ṗ (ω = J_ω θ̇).
+        // J̇_p needs θ̇ (through ṗ and J̇), which needs J_p only: solve the rate first.
+        let (qd, _) = pinv_solve(&jp, &sample.p_dot, n, damping)?;
         model.jacobian_dot_space(data, q, &qd[..n]).ok()?;
         let jd = data.jacobian_dot().into_owned();
-        let (mut wd_qd, mut vd_qd, mut w) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
-        for k in 0..n {
-            wd_qd += Vector3::new(jd[(0, k)], jd[(1, k)], jd[(2, k)]) * qd[k];
-            vd_qd += Vector3::new(jd[(3, k)], jd[(4, k)], jd[(5, k)]) * qd[k];
-            w += Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]) * qd[k];
-        }
         let p_dot: Vector3<f64> = (0..n).map(|k| jp.column(k) * qd[k]).sum();
-        let bias = vd_qd + wd_qd.cross(&p) + w.cross(&p_dot);
-        let qdd = pinv_solve(&jp, &(sample.p_ddot - bias), n, damping)?;
-        return Some((qd, qdd));
+        // d/dt (v_k + ω_k × p) = v̇_k + ω̇_k × p + ω_k × ṗ.
+        let mut jpd = SMatrix::<f64, 3, MAX_DOF>::zeros();
+        for k in 0..n {
+            let w = Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]);
+            let wd = Vector3::new(jd[(0, k)], jd[(1, k)], jd[(2, k)]);
+            let vd = Vector3::new(jd[(3, k)], jd[(4, k)], jd[(5, k)]);
+            jpd.set_column(k, &(vd + wd.cross(&p) + w.cross(&p_dot)));
+        }
+        return min_norm_rates(&jp, &jpd, &sample.p_dot, &sample.p_ddot, n, damping);
     }
     let mut js = SMatrix::<f64, 6, MAX_DOF>::zeros();
     for k in 0..n {
         js.set_column(k, &j.column(k));
     }
-    let qd = pinv_solve(&js, &sample.twist, n, damping)?;
+    let (qd, _) = pinv_solve(&js, &sample.twist, n, damping)?;
     model.jacobian_dot_space(data, q, &qd[..n]).ok()?;
     let jd = data.jacobian_dot().into_owned();
-    let mut bias = Vector6::zeros();
+    let mut jsd = SMatrix::<f64, 6, MAX_DOF>::zeros();
     for k in 0..n {
-        bias += jd.column(k) * qd[k];
+        jsd.set_column(k, &jd.column(k));
     }
-    let qdd = pinv_solve(&js, &(sample.accel - bias), n, damping)?;
-    Some((qd, qdd))
+    min_norm_rates(&js, &jsd, &sample.twist, &sample.accel, n, damping)
 }
 
 /// Solves `trajectory` at `times` from the start joints `q0`: IK per sample, continuity check,
@@ -232,7 +275,8 @@ pub fn track(
                 }
             }
         }
-        let Some((qd, qdd)) = joint_rates(model, &mut data, &sol.joints, sample, position_only, opts.rate_damping) else {
+        let Some((qd, qdd)) = joint_rates(model, &mut data, &sol.joints, sample, position_only, opts.rate_damping)
+        else {
             return Err(TrackingError::Singular { step: k, t: sample.t, partial: Box::new(out) });
         };
         out.push(sample.t, &sol.joints, &qd[..n], &qdd[..n]);
@@ -252,7 +296,10 @@ pub fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 /// derivatives (chain rule 1/t_f, 1/t_f²). Positions stay the IK solutions. Returns the
 /// trajectory with the fitted rates and the MAAPE of the fit per joint (Eq. 3.20, over samples
 /// k = 1..N as in Eq. 3.21, i.e. leaving out t₀).
-pub fn bezier_rates(traj: &JointTrajectory, order: usize) -> Result<(JointTrajectory, Vec<f64>), crate::bezier::BezierError> {
+pub fn bezier_rates(
+    traj: &JointTrajectory,
+    order: usize,
+) -> Result<(JointTrajectory, Vec<f64>), crate::bezier::BezierError> {
     use crate::bezier::{Bezier, maape};
     let n = traj.dof;
     let len = traj.len();

@@ -81,7 +81,13 @@ pub struct CartesianTrajectory {
 
 /// Spatial twist of a pose moving with origin velocity `p_dot` and angular velocity `w`, and its
 /// derivative: v_s = ṗ − ω × p, v̇_s = p̈ − ω̇ × p − ω × ṗ.
-fn spatial(p: &Vector3<f64>, p_dot: &Vector3<f64>, p_ddot: &Vector3<f64>, w: &Vector3<f64>, w_dot: &Vector3<f64>) -> (Twist, Twist) {
+fn spatial(
+    p: &Vector3<f64>,
+    p_dot: &Vector3<f64>,
+    p_ddot: &Vector3<f64>,
+    w: &Vector3<f64>,
+    w_dot: &Vector3<f64>,
+) -> (Twist, Twist) {
     let v = p_dot - w.cross(p);
     let a = p_ddot - w_dot.cross(p) - w.cross(p_dot);
     (stack(w, &v), stack(w_dot, &a))

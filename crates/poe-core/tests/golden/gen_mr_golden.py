@@ -498,7 +498,26 @@ def oracle_info():
             "generator": "crates/poe-core/tests/golden/gen_mr_golden.py", "seed": SEED}
 
 
+def build_table31():
+    """Table 3.1 of the dissertation: theta_i = sin t (odd joints) / cos t (even joints), with
+    their exact derivatives, through MR's InverseDynamics on the Sawyer (the torques of
+    Fig. 3.17), at t = 0, 0.1, ..., 10 s."""
+    s, m, mlist, glist, source = sawyer()
+    cases = []
+    for k in range(101):
+        t = 0.1 * k
+        th = np.array([np.sin(t) if i % 2 == 0 else np.cos(t) for i in range(7)])
+        dth = np.array([np.cos(t) if i % 2 == 0 else -np.sin(t) for i in range(7)])
+        ddth = np.array([-np.sin(t) if i % 2 == 0 else -np.cos(t) for i in range(7)])
+        g = np.array([0.0, 0.0, -9.81])
+        tau = mr.InverseDynamics(th, dth, ddth, g, np.zeros(6), mlist, glist, s)
+        cases.append({"t": t, "thetalist": f(th), "dthetalist": f(dth), "ddthetalist": f(ddth),
+                      "g": f(g), "InverseDynamics": f(tau)})
+    return {"oracle": oracle_info(), "robot": "sawyer", "cases": cases}
+
+
 FILES = {
+    "mr_table31.json": build_table31,
     "mr_sawyer.json": build_sawyer,
     "mr_textbook.json": build_textbook,
     "mr_random6.json": build_random6,

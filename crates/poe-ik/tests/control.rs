@@ -1,0 +1,127 @@
+//! Closed- and open-loop simulation: computed torque tracks exactly with an exact model, the
+//! thesis's closed-loop case is reproduced, uncertainty is seeded and bounded, and the open-loop
+//! run is poe-core's RK4 integration of the zero-torque arm.
+
+use nalgebra::{Matrix4, Vector3};
+use poe_core::{Data, Environment, Model, Pose, robots};
+use poe_ik::control::{Gains, perturbed_model, simulate_computed_torque, simulate_open_loop};
+use poe_ik::time_scaling::{TimeScaling, sample_times};
+use poe_ik::tracking::{JointTrajectory, TrackingOptions, bezier_rates, track};
+use poe_ik::trajectory::{CartesianTrajectory, TaskSample};
+
+const G: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
+
+/// (max joint error [deg], max tool position error [m]) of a simulation against its reference.
+fn errors(model: &Model, sim: &JointTrajectory, reference: &JointTrajectory, samples: &[TaskSample]) -> (f64, f64) {
+    let mut data = Data::new(model);
+    let (mut ej, mut ep) = (0.0f64, 0.0f64);
+    for k in 0..reference.len() {
+        for i in 0..model.dof() {
+            ej = ej.max((sim.q(k)[i] - reference.q(k)[i]).abs());
+        }
+        let p = model.fk_space(&mut data, sim.q(k)).unwrap().translation;
+        ep = ep.max((p - samples[k].pose.translation).norm());
+    }
+    (ej.to_degrees(), ep)
+}
+
+fn bent_line(model: &Model) -> (JointTrajectory, Vec<TaskSample>) {
+    let a = model.fk_space(&mut Data::new(model), &BENT).unwrap();
+    let b = Pose::new(a.rotation, a.translation + Vector3::new(-0.2, 0.15, 0.2));
+    let traj = CartesianTrajectory::line(&a, &b, 5.0, TimeScaling::Quintic);
+    track(model, &traj, &sample_times(5.0, 0.01).unwrap(), &BENT, &TrackingOptions::default()).unwrap()
+}
+
+/// The dissertation's closed-loop case: from M_s7 (Eq. 3.16, θ = 0) along a straight line to
+/// T(t_f = 10) of Eq. 3.17, dt = 0.01, quintic scaling.
+fn thesis_case(model: &Model) -> (JointTrajectory, Vec<TaskSample>) {
+    #[rustfmt::skip]
+    let m = Matrix4::new(-0.8192, 0.0, 0.5736, 0.6001, 0.0, -1.0, 0.0, 0.1517, 0.5736, 0.0, 0.8192, 1.0584, 0.0, 0.0, 0.0, 1.0);
+    let end = Pose::from_matrix_unchecked(&m);
+    // The printed matrix is orthonormal to 4 d.p.; project it onto SO(3).
+    let end = Pose::new(poe_core::so3::project_to_so3(&end.rotation).unwrap(), end.translation);
+    let traj = CartesianTrajectory::line(model.tool_home(), &end, 10.0, TimeScaling::Quintic);
+    track(model, &traj, &sample_times(10.0, 0.01).unwrap(), &[0.0; 7], &TrackingOptions::default()).unwrap()
+}
+
+#[test]
+fn computed_torque_with_an_exact_model_tracks_exact_references() {
+    // With exact θ̈_d the closed loop is e'' + k_d e' + k_p e + k_i ∫e = 0 from e(0) = 0: only the
+    // zero-order hold of τ over each 10 ms control period disturbs it (measured 0.041°, 0.12 mm).
+    let model = robots::sawyer();
+    let (reference, samples) = bent_line(&model);
+    let sim = simulate_computed_torque(&model, &Environment::default(), &model, &G, &reference, &Gains::default(), 2)
+        .unwrap();
+    let (ej, ep) = errors(&model, &sim.states, &reference, &samples);
+    assert!(ej < 0.08 && ep < 2.5e-4, "joint {ej}°, position {ep} m");
+    assert_eq!(sim.tau.len(), reference.len() * 7);
+}
+
+#[test]
+fn thesis_closed_loop_case_is_reproduced() {
+    // Thesis (Figs. 3.11-3.12): max joint error 0.2°, position errors ~2 mm peaking at 6 mm.
+    // θ = 0 is singular (the arm is stretched), so exact θ̈_d is unbounded as t → 0; the thesis
+    // differentiates Bézier fits of θ(t) (§3.2.4), and so do we here (order 9). Measured:
+    // 0.17° and 0.26 mm.
+    let model = robots::sawyer();
+    let (exact, samples) = thesis_case(&model);
+    let (reference, maape) = bezier_rates(&exact, 9).unwrap();
+    assert!(maape.iter().all(|m| *m < 0.05), "{maape:?}");
+    let sim = simulate_computed_torque(&model, &Environment::default(), &model, &G, &reference, &Gains::default(), 2)
+        .unwrap();
+    let (ej, ep) = errors(&model, &sim.states, &reference, &samples);
+    assert!(ej < 0.3 && ep < 1e-3, "joint {ej}°, position {ep} m");
+    // The plan itself meets the IK tolerance everywhere.
+    let mut data = Data::new(&model);
+    for k in 0..exact.len() {
+        let p = model.fk_space(&mut data, exact.q(k)).unwrap().translation;
+        assert!((p - samples[k].pose.translation).norm() < 1.001e-6);
+    }
+}
+
+#[test]
+fn uncertainty_is_seeded_bounded_and_hurts_the_light_wrist_most() {
+    let model = robots::sawyer();
+    let (a, ga) = perturbed_model(&model, &G, 0.02, 3).unwrap();
+    let (b, _) = perturbed_model(&model, &G, 0.02, 3).unwrap();
+    let (c, gc) = perturbed_model(&model, &G, 0.02, 4).unwrap();
+    assert_eq!(a.links()[3].cg_home, b.links()[3].cg_home);
+    assert_ne!(a.links()[3].cg_home, c.links()[3].cg_home);
+    assert!(ga != gc && (ga - G).norm() <= 0.02 * G.norm() + 1e-12);
+    for i in 0..=7 {
+        let (p, q) = (model.relative_cg_home(i).translation, a.relative_cg_home(i).translation);
+        for k in 0..3 {
+            assert!((q[k] - p[k]).abs() <= 0.02 * p[k].abs() + 1e-12, "frame {i} axis {k}");
+        }
+    }
+    let (reference, samples) = bent_line(&model);
+    let exact = simulate_computed_torque(&model, &Environment::default(), &model, &G, &reference, &Gains::default(), 2)
+        .unwrap();
+    let perturbed =
+        simulate_computed_torque(&model, &Environment::default(), &a, &ga, &reference, &Gains::default(), 2).unwrap();
+    let (e0, _) = errors(&model, &exact.states, &reference, &samples);
+    let (e1, p1) = errors(&model, &perturbed.states, &reference, &samples);
+    assert!(e1 > 10.0 * e0, "{e0}° vs {e1}°");
+    // A 2 % error in where the controller thinks the link-7 CG is becomes a gravity torque it
+    // does not cancel on the 3.6e-4 kg·m² wrist, so joint 7 errs by degrees while the tool stays
+    // within centimetres (the thesis: "errors are the largest for the joints closest to the
+    // end-effector").
+    assert!(e1 < 45.0 && p1 < 0.03, "{e1}°, {p1} m");
+}
+
+#[test]
+fn open_loop_is_rk4_of_the_zero_torque_arm() {
+    // §3.1.2: θ(0) = 0, τ = 0, η = 0.05, 10 s at 0.01 s: joint 2 falls toward +90°.
+    let model = robots::sawyer();
+    let env = Environment { friction: 0.05, ..Environment::default() };
+    let times = sample_times(10.0, 0.01).unwrap();
+    let sim = simulate_open_loop(&model, &env, &[0.0; 7], &[0.0; 7], &[0.0; 7], &times, 1).unwrap();
+    let mut data = Data::new(&model);
+    let (mut q, mut qd) = ([0.0; 7], [0.0; 7]);
+    for k in 1..times.len() {
+        model.rk4_step(&mut data, &mut q, &mut qd, &[0.0; 7], &env, times[k] - times[k - 1]).unwrap();
+        assert_eq!(sim.states.q(k), &q[..], "sample {k}");
+    }
+    assert!(sim.states.q(500)[1] > 0.5);
+}
