@@ -12,6 +12,7 @@
 pub mod bezier;
 pub mod control;
 pub mod ik;
+pub mod obstacles;
 pub mod plan;
 pub mod task_file;
 pub mod time_scaling;
