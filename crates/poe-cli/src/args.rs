@@ -7,6 +7,9 @@
 
 use anyhow::{Result, bail};
 use clap::ValueEnum;
+use nalgebra::Matrix4;
+use poe_core::Pose;
+use poe_core::so3::{project_to_so3, so3_deviation};
 
 /// A comma-separated list of finite numbers, e.g. `0.1, 0, -0.2`.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +83,69 @@ pub fn parse_non_negative(s: &str) -> Result<f64, String> {
     Ok(x)
 }
 
+/// Parses a finite number > 0 (a duration or time step in s).
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let x = parse_item(1, s).map_err(|_| format!("'{}' is not a finite number", s.trim()))?;
+    if x <= 0.0 {
+        return Err(format!("must be > 0, got {x}"));
+    }
+    Ok(x)
+}
+
+/// Parses a fraction in [0, 1), e.g. the model uncertainty 0.02 (= ±2 %).
+pub fn parse_fraction(s: &str) -> Result<f64, String> {
+    let x = parse_non_negative(s)?;
+    if x >= 1.0 {
+        return Err(format!("must be a fraction below 1 (0.02 means ±2 %), got {x}"));
+    }
+    Ok(x)
+}
+
+/// A target position with an optional orientation: `x,y,z` [m] or `x,y,z,roll,pitch,yaw`
+/// [m, rad] (URDF convention, R = Rz(yaw)·Ry(pitch)·Rx(roll), fixed axes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseSpec {
+    pub position: [f64; 3],
+    pub rpy: Option<[f64; 3]>,
+}
+
+/// Parses `x,y,z` or `x,y,z,roll,pitch,yaw`.
+pub fn parse_pose(s: &str) -> Result<PoseSpec, String> {
+    let Values(v) = parse_list(s)?;
+    match v.len() {
+        3 => Ok(PoseSpec { position: [v[0], v[1], v[2]], rpy: None }),
+        6 => Ok(PoseSpec { position: [v[0], v[1], v[2]], rpy: Some([v[3], v[4], v[5]]) }),
+        n => Err(format!("expected 3 values (x, y, z) or 6 (x, y, z, roll, pitch, yaw), got {n}")),
+    }
+}
+
+/// How far a `--pose-matrix` may be from SE(3) (‖RᵀR − 1‖_max + |det R − 1| + the deviation of
+/// the last row from (0, 0, 0, 1)): loose enough for rotations typed with 4 decimals, such as
+/// the dissertation's Eq. 3.17; the rotation is then orthonormalised (nearest rotation).
+pub const POSE_MATRIX_TOL: f64 = 1.0e-3;
+
+/// A `--pose-matrix` rotation this close to SO(3) (rounding of a printed f64 matrix) is used as
+/// given; anything further is replaced by the nearest rotation.
+const EXACT_ROTATION: f64 = 1.0e-12;
+
+/// Parses a 4×4 homogeneous matrix given as 16 numbers, row by row, and checks that it is in
+/// SE(3) to [`POSE_MATRIX_TOL`].
+pub fn parse_pose_matrix(s: &str) -> Result<Pose, String> {
+    let m: [f64; 16] = parse_fixed(s, "r11, r12, .., r44: a 4×4 matrix row by row")?;
+    let m = Matrix4::from_row_slice(&m);
+    let pose = Pose::try_from_matrix(&m, POSE_MATRIX_TOL).map_err(|dev| {
+        format!(
+            "not a rigid transform: the rotation is not orthonormal with det +1, or the last row is not \
+             (0, 0, 0, 1) (deviation {dev:.3e}, tolerance {POSE_MATRIX_TOL:e})"
+        )
+    })?;
+    if so3_deviation(&pose.rotation) <= EXACT_ROTATION {
+        return Ok(pose);
+    }
+    let r = project_to_so3(&pose.rotation).ok_or("not a rigid transform: the rotation block is singular")?;
+    Ok(Pose::new(r, pose.translation))
+}
+
 /// Checks that `flag` got one value per joint of `robot` (n = `dof`).
 pub fn expect_len(flag: &str, values: &[f64], dof: usize, robot: &str) -> Result<()> {
     if values.len() != dof {
@@ -146,6 +212,40 @@ mod tests {
         assert!(parse_non_negative("-1").unwrap_err().contains(">= 0"));
         assert!(parse_non_negative("nan").unwrap_err().contains("not a finite number"));
         assert!(parse_non_negative("x").unwrap_err().contains("not a finite number"));
+    }
+
+    #[test]
+    fn positive_scalars_and_fractions() {
+        assert_eq!(parse_positive("0.01").unwrap(), 0.01);
+        assert!(parse_positive("0").unwrap_err().contains("> 0"));
+        assert!(parse_positive("-1").unwrap_err().contains("> 0"));
+        assert!(parse_positive("inf").unwrap_err().contains("not a finite number"));
+        assert_eq!(parse_fraction("0.02").unwrap(), 0.02);
+        assert!(parse_fraction("1").unwrap_err().contains("below 1"));
+        assert!(parse_fraction("-0.1").unwrap_err().contains(">= 0"));
+    }
+
+    #[test]
+    fn poses_have_3_or_6_values() {
+        assert_eq!(parse_pose("0.6,0.1,1").unwrap(), PoseSpec { position: [0.6, 0.1, 1.0], rpy: None });
+        assert_eq!(parse_pose("1,2,3,0.1,-0.2,3").unwrap().rpy, Some([0.1, -0.2, 3.0]));
+        for bad in ["1,2", "1,2,3,4", "1,2,3,4,5,6,7"] {
+            assert!(parse_pose(bad).unwrap_err().contains("expected 3 values"), "{bad}");
+        }
+    }
+
+    #[test]
+    fn pose_matrices_must_be_rigid_transforms() {
+        let identity = "1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1";
+        assert_eq!(parse_pose_matrix(identity).unwrap(), Pose::IDENTITY);
+        // Eq. 3.17, typed with 4 decimals: accepted and orthonormalised.
+        let thesis = "-0.8192,0,0.5736,0.6001, 0,-1,0,0.1517, 0.5736,0,0.8192,1.0584, 0,0,0,1";
+        let t = parse_pose_matrix(thesis).unwrap();
+        assert!((t.rotation.transpose() * t.rotation - nalgebra::Matrix3::identity()).abs().max() < 1e-12);
+        assert!(parse_pose_matrix("2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1").unwrap_err().contains("not a rigid"));
+        assert!(parse_pose_matrix("1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,1,1").unwrap_err().contains("not a rigid"));
+        assert!(parse_pose_matrix("-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1").unwrap_err().contains("not a rigid"));
+        assert!(parse_pose_matrix("1,0,0").unwrap_err().contains("expected 16 values"));
     }
 
     #[test]

@@ -1,6 +1,9 @@
 //! The command line: global flags and one subcommand per variant. Doc comments become `--help`.
 
-use crate::commands::{dynamics::DynamicsCommand, fk::FkCommand, jacobian::JacobianCommand, model::ModelCommand};
+use crate::commands::{
+    dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, jacobian::JacobianCommand, model::ModelCommand,
+    plan::PlanCommand, simulate::SimulateCommand,
+};
 use clap::{Parser, Subcommand};
 
 const ABOUT: &str = "Product-of-Exponentials kinematics and dynamics of serial robot arms";
@@ -19,8 +22,10 @@ Conventions (the same in every command, in text and in JSON):
 Robot selection: the built-in Rethink Sawyer (--robot sawyer, the default), or a serial chain
 read from a URDF file (--urdf FILE, optionally --base LINK and --tip LINK).
 
-Every command prints readable text by default and JSON with --json. Bad input gives one
-message on stderr and exit code 2.";
+Every command prints readable text by default and JSON with --json. Bad input (a flag, a
+value, a file) gives one message on stderr and exit code 2. A command that runs but cannot do
+its job (IK does not converge, planning or the simulation fails) gives exit code 1 and a
+message that names the sample and the residual.";
 
 /// The `poe` command line.
 #[derive(Parser, Debug)]
@@ -54,6 +59,9 @@ pub enum Command {
     Fk(FkCommand),
     Jacobian(JacobianCommand),
     Dynamics(DynamicsCommand),
+    Ik(IkCommand),
+    Plan(PlanCommand),
+    Simulate(SimulateCommand),
 }
 
 #[cfg(test)]
@@ -118,6 +126,54 @@ mod tests {
         assert!(parse(&["model", "--tip", "tool"]).is_err());
         assert!(parse(&["model", "--urdf", "x.urdf", "--tip", "tool"]).is_ok());
         assert!(parse(&["model", "--urdf", "x.urdf", "--robot", "sawyer"]).is_err());
+    }
+
+    #[test]
+    fn plan_defaults() {
+        let cli = parse(&["plan", "--to", "0.6,0.3,0.6"]).unwrap();
+        let Command::Plan(p) = cli.command else { panic!("not plan") };
+        assert_eq!(p.method, crate::commands::plan::Method::Nr);
+        assert_eq!(p.task.to.unwrap().rpy, None);
+        assert!(p.task.duration.is_none() && p.task.dt.is_none() && p.task.start_joints.is_none());
+        assert_eq!(p.task.rates().unwrap(), crate::task::Rates::Exact);
+        let cli = parse(&["plan", "--to", "0.6,0.3,0.6", "--derivatives", "bezier"]).unwrap();
+        let Command::Plan(p) = cli.command else { panic!("not plan") };
+        assert_eq!(p.task.rates().unwrap(), crate::task::Rates::Bezier { order: 9 });
+    }
+
+    #[test]
+    fn plan_accepts_unavailable_methods_and_negative_coordinates() {
+        let cli = parse(&["plan", "--method", "si-poe", "--to", "-0.6,0.3,0.6,0,0,-1"]).unwrap();
+        let Command::Plan(p) = cli.command else { panic!("not plan") };
+        assert_eq!(p.method, crate::commands::plan::Method::SiPoe);
+        assert_eq!(p.task.to.unwrap().position, [-0.6, 0.3, 0.6]);
+    }
+
+    #[test]
+    fn path_excludes_the_timing_flags() {
+        for flag in [["--duration", "5"], ["--dt", "0.1"], ["--start-joints", "0,0,0,0,0,0,0"], ["--to", "1,2,3"]] {
+            let e = parse(&["plan", "--path", "p.toml", flag[0], flag[1]]).unwrap_err();
+            assert_eq!(e.kind(), clap::error::ErrorKind::ArgumentConflict, "{flag:?}");
+        }
+    }
+
+    #[test]
+    fn simulate_needs_a_controller_and_has_defaults() {
+        let e = parse(&["simulate"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::MissingRequiredArgument);
+        let cli = parse(&["simulate", "--controller", "ctc"]).unwrap();
+        let Command::Simulate(s) = cli.command else { panic!("not simulate") };
+        assert_eq!((s.seed, s.substeps, s.uncertainty, s.friction), (1, 2, None, None));
+    }
+
+    #[test]
+    fn ik_needs_exactly_one_target() {
+        assert_eq!(parse(&["ik"]).unwrap_err().kind(), clap::error::ErrorKind::MissingRequiredArgument);
+        let both = ["ik", "--pose", "1,2,3", "--pose-matrix", "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1"];
+        assert_eq!(parse(&both).unwrap_err().kind(), clap::error::ErrorKind::ArgumentConflict);
+        let cli = parse(&["ik", "--pose", "-0.5,0.2,0.4", "--position-only"]).unwrap();
+        let Command::Ik(ik) = cli.command else { panic!("not ik") };
+        assert!(ik.position_only && ik.pose.is_some());
     }
 
     #[test]

@@ -2,21 +2,28 @@
 //! line. This file only parses the command line, runs the chosen command and turns the outcome
 //! into an exit code; it is the only place that sets one.
 //!
-//! Exit codes: 0 on success (and for `--help` / `--version`), 2 for any bad input (clap usage
-//! errors, malformed numbers, wrong vector lengths, unreadable or invalid URDF files).
+//! Exit codes: 0 on success (and for `--help` / `--version`); 1 when a command ran but could not
+//! do its job (IK did not converge, planning or the simulation failed: an
+//! [`output::Failed`] error, whose message names the sample and the residual) or the output could
+//! not be written; 2 for any bad input (clap usage errors, malformed numbers, wrong vector
+//! lengths, unreadable or invalid URDF and path files, methods that are not available).
 
 mod args;
 mod cli;
 mod commands;
 mod output;
 mod robot;
+mod task;
 
 use clap::Parser;
+use output::{Failed, Report};
 use std::io::{self, Write};
 use std::process::ExitCode;
 
 /// Exit code for every kind of bad input, the same as clap's usage errors.
 const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code when a command ran but failed (IK, planning, simulation).
+const EXIT_FAILED: u8 = 1;
 /// Exit code when the output could not be written (other than a closed pipe).
 const EXIT_IO: u8 = 1;
 
@@ -29,25 +36,38 @@ fn main() -> ExitCode {
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_BAD_INPUT));
         }
     };
-    let report = match commands::dispatch(&cli.context(), cli.command) {
-        Ok(report) => report,
-        Err(e) => {
-            let _ = writeln!(io::stderr(), "error: {e:#}");
-            return ExitCode::from(EXIT_BAD_INPUT);
-        }
-    };
+    match commands::dispatch(&cli.context(), cli.command) {
+        Ok(report) => ExitCode::from(print(&report)),
+        Err(e) => match e.downcast::<Failed>() {
+            Ok(failed) => {
+                // What the command still has to say (e.g. the best IK solution as JSON), then why
+                // it failed.
+                let _ = print(&failed.report);
+                let _ = writeln!(io::stderr(), "error: {}", failed.message);
+                ExitCode::from(EXIT_FAILED)
+            }
+            Err(e) => {
+                let _ = writeln!(io::stderr(), "error: {e:#}");
+                ExitCode::from(EXIT_BAD_INPUT)
+            }
+        },
+    }
+}
+
+/// Prints the notes on stderr and the output on stdout; returns the exit code.
+fn print(report: &Report) -> u8 {
     let mut stderr = io::stderr().lock();
     for note in &report.notes {
         let _ = writeln!(stderr, "note: {note}");
     }
     let mut stdout = io::stdout().lock();
     match stdout.write_all(report.stdout.as_bytes()).and_then(|()| stdout.flush()) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => 0,
         // `poe model | head` closes the pipe early; that is not an error.
-        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => 0,
         Err(e) => {
             let _ = writeln!(stderr, "error: cannot write the output: {e}");
-            ExitCode::from(EXIT_IO)
+            EXIT_IO
         }
     }
 }

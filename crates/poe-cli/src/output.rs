@@ -3,10 +3,15 @@
 //! Text numbers have 6 decimals and are right-aligned so that columns line up. JSON numbers keep
 //! full f64 precision (shortest round-trip form); ±∞ (e.g. a missing joint limit) become `null`.
 
-use nalgebra::{Dim, Matrix, RawStorage};
+use anyhow::{Result, bail};
+use nalgebra::{Dim, Matrix, RawStorage, Vector3};
 use poe_core::Pose;
+use poe_ik::tracking::JointTrajectory;
 use serde_json::Value;
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
 
 /// Decimals in text output.
 pub const DECIMALS: usize = 6;
@@ -27,6 +32,82 @@ impl Report {
         let stdout = if json { to_json(&value()) } else { text() };
         Report { stdout, notes }
     }
+}
+
+/// A command that ran but could not do its job: IK did not converge, planning or the simulation
+/// failed. `main` prints `report` (e.g. the best IK solution as JSON), then the message, and exits
+/// with code 1. Every other error is bad input (exit code 2).
+#[derive(Debug)]
+pub struct Failed {
+    pub message: String,
+    pub report: Report,
+}
+
+impl Failed {
+    /// A failure with nothing on stdout.
+    pub fn new(message: impl Into<String>) -> Failed {
+        Failed { message: message.into(), report: Report::default() }
+    }
+}
+
+impl fmt::Display for Failed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Failed {}
+
+/// Writes `path` atomically: `write` fills `PATH.tmp-<pid>` in the same directory, which is then
+/// renamed to `path`. On any error the temporary file is removed and `path` is left as it was (no
+/// half-written file). `flag` names the option in the message.
+pub fn write_atomically(flag: &str, path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
+    let Some(name) = path.file_name() else {
+        bail!("{flag} {}: not a file name", path.display());
+    };
+    let mut tmp_name = name.to_os_string();
+    tmp_name.push(format!(".tmp-{}", std::process::id()));
+    let tmp = path.with_file_name(tmp_name);
+    let result = (|| -> io::Result<()> {
+        let mut w = BufWriter::new(File::create(&tmp)?);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(io::IntoInnerError::into_error)?;
+        file.sync_all()?;
+        drop(file);
+        fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = fs::remove_file(&tmp);
+        bail!("{flag} {}: cannot write the file: {e}", path.display());
+    }
+    Ok(())
+}
+
+/// Writes a joint trajectory with its torques and tool positions as CSV, with the header of
+/// `poe_ik::plan::Plan::write_csv`: `t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z` (tool position
+/// in {s}, m). Numbers in shortest round-trip form.
+pub fn write_trajectory_csv(
+    w: &mut dyn Write,
+    traj: &JointTrajectory,
+    tau: &[f64],
+    positions: &[Vector3<f64>],
+) -> io::Result<()> {
+    let n = traj.dof;
+    let mut header = vec!["t".to_string()];
+    for prefix in ["q", "qd", "qdd", "tau"] {
+        header.extend((1..=n).map(|i| format!("{prefix}{i}")));
+    }
+    header.extend(["x", "y", "z"].map(String::from));
+    writeln!(w, "{}", header.join(","))?;
+    for k in 0..traj.len() {
+        let mut row = vec![traj.t[k].to_string()];
+        let tau_k = &tau[k * n..(k + 1) * n];
+        for x in traj.q(k).iter().chain(traj.qd(k)).chain(traj.qdd(k)).chain(tau_k).chain(positions[k].iter()) {
+            row.push(x.to_string());
+        }
+        writeln!(w, "{}", row.join(","))?;
+    }
+    Ok(())
 }
 
 /// `x` with [`DECIMALS`] decimals; never prints "-0.000000"; ±∞ as "inf" / "-inf".
@@ -76,6 +157,22 @@ pub fn tuple(xs: &[f64]) -> String {
 pub fn short(x: f64) -> String {
     let s = num(x);
     if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
+/// Metres as millimetres, in a readable form.
+pub fn mm(x: f64) -> String {
+    sci(x * 1e3)
+}
+
+/// A number with 4 significant digits, scientific below 1e-3.
+pub fn sci(x: f64) -> String {
+    if x == 0.0 {
+        "0".to_string()
+    } else if x.abs() >= 1e-3 {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.2e}")
+    }
 }
 
 /// A JSON number (`null` for NaN or ±∞).
@@ -168,6 +265,13 @@ mod tests {
     }
 
     #[test]
+    fn small_numbers_read_well() {
+        assert_eq!(mm(2.5e-3), "2.5000");
+        assert_eq!(mm(1.2e-10), "1.20e-7");
+        assert_eq!(sci(0.0), "0");
+    }
+
+    #[test]
     fn tuples_echo_inputs_compactly() {
         assert_eq!(tuple(&[0.0, 0.0, -9.81]), "(0, 0, -9.81)");
     }
@@ -179,6 +283,39 @@ mod tests {
         assert!(s.contains("[1.0, 0.1]"), "{s}");
         let back: Value = serde_json::from_str(&s).unwrap();
         assert_eq!(back, v);
+    }
+
+    #[test]
+    fn atomic_writes_leave_no_file_on_failure() {
+        let dir = std::env::temp_dir().join(format!("poe-cli-atomic-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("out.csv");
+        write_atomically("--csv", &path, |w| w.write_all(b"a,b\n")).unwrap();
+        assert_eq!(fs::read_to_string(&path).unwrap(), "a,b\n");
+        let failed = dir.join("failed.csv");
+        let e = write_atomically("--csv", &failed, |w| {
+            w.write_all(b"partial")?;
+            Err(io::Error::other("disk full"))
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("disk full"), "{e}");
+        let left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("out.csv")]);
+        let e = write_atomically("--csv", &dir.join("no/such/dir.csv"), |_| Ok(())).unwrap_err();
+        assert!(e.to_string().starts_with("--csv "), "{e}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn trajectory_csv_header() {
+        let mut traj = JointTrajectory::new(2);
+        traj.push(0.0, &[0.1, 0.2], &[0.0, 0.0], &[1.0, -1.0]);
+        let mut out = Vec::new();
+        write_trajectory_csv(&mut out, &traj, &[3.0, 4.0], &[Vector3::new(1.0, 2.0, 3.5)]).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2,x,y,z\n0,0.1,0.2,0,0,1,-1,3,4,1,2,3.5\n"
+        );
     }
 
     #[test]

@@ -299,7 +299,7 @@ fn bad_inputs_fail_with_exit_code_2_and_one_clear_message() {
         ("--gravity with 2 values", &["dynamics", "--joints", ZERO7, "--gravity", "0,-9.81"], "expected 3 values"),
         ("--ftip with 5 values", &["dynamics", "--joints", ZERO7, "--ftip", "1,2,3,4,5"], "expected 6 values"),
         ("negative --friction", &["dynamics", "--joints", ZERO7, "--friction", "-0.1"], "must be >= 0"),
-        ("unknown subcommand", &["ik", "--joints", ZERO7], "unrecognized subcommand"),
+        ("unknown subcommand", &["invkin", "--joints", ZERO7], "unrecognized subcommand"),
         ("unknown robot", &["model", "--robot", "ur5"], "invalid value"),
         ("--base without --urdf", &["model", "--base", "base"], "--urdf"),
         ("missing --joints", &["fk"], "--joints"),

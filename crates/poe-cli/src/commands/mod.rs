@@ -2,20 +2,27 @@
 
 pub mod dynamics;
 pub mod fk;
+pub mod ik;
 pub mod jacobian;
 pub mod model;
+pub mod plan;
+pub mod simulate;
 
 use crate::cli::{Command, Context};
 use crate::output::Report;
 use anyhow::Result;
 
-/// Runs `command`; returns what to print, or the error to report (exit code 2).
+/// Runs `command`; returns what to print, or the error to report: an [`crate::output::Failed`]
+/// when the command ran but failed (exit code 1), anything else for bad input (exit code 2).
 pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
     match command {
         Command::Model(cmd) => model::dispatch(ctx, &cmd),
         Command::Fk(cmd) => fk::dispatch(ctx, &cmd),
         Command::Jacobian(cmd) => jacobian::dispatch(ctx, &cmd),
         Command::Dynamics(cmd) => dynamics::dispatch(ctx, &cmd),
+        Command::Ik(cmd) => ik::dispatch(ctx, &cmd),
+        Command::Plan(cmd) => plan::dispatch(ctx, &cmd),
+        Command::Simulate(cmd) => simulate::dispatch(ctx, &cmd),
     }
 }
 

@@ -1,0 +1,242 @@
+//! `poe plan`: a joint trajectory that moves the tool along a Cartesian task.
+
+use crate::cli::Context;
+use crate::output::{Report, json_vec, mm, num, sci, short, tuple, write_atomically};
+use crate::robot::{Robot, RobotArgs};
+use crate::task::{LoadedTask, Planned, TaskArgs, plan_nr};
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use poe_ik::plan::Plan;
+use serde_json::{Map, Value};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Planning methods of the dissertation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Newton–Raphson IK at every sample (Eq. 3.18–3.19), warm-started from the previous one,
+    /// with configuration jumps refused (chapter 3).
+    Nr,
+    /// Swarm-intelligence PoE IK (chapter 4); not available yet.
+    #[value(name = "si-poe")]
+    SiPoe,
+    /// Constant-screw-axis trajectories learnt by ML (chapter 5); not available yet.
+    Csa,
+    /// Deep Q-learning IK (chapter 6); not available yet.
+    Dqn,
+}
+
+impl Method {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Nr => "nr",
+            Method::SiPoe => "si-poe",
+            Method::Csa => "csa",
+            Method::Dqn => "dqn",
+        }
+    }
+}
+
+/// Plan a joint trajectory along a Cartesian task and check it against the robot's limits
+///
+/// The task is a straight line (--to x,y,z[,roll,pitch,yaw] from the tool pose at --start-joints,
+/// over --duration with samples every --dt, quintic time scaling) or a path file (--path, a
+/// Bézier curve or a line with its orientation law and timing). Each sample is solved by IK,
+/// warm-started from the previous one; θ̇ and θ̈ come exactly from the task's twist
+/// (--derivatives exact) or from the dissertation's Bézier fit of θ(t) (--derivatives bezier),
+/// and the torques τ = RNEA(θ, θ̇, θ̈) with gravity −9.81 m/s² along z.
+///
+/// Prints the tracking errors, the joint-limit margin, peak joint speeds and torques against the
+/// limits, and the compute time. A task the IK cannot follow (out of reach, a configuration jump,
+/// a singular Jacobian) fails with exit code 1, naming the sample, its time and the residual.
+///
+/// The default start θ = 0 (the Sawyer's home posture) is singular: the arm is stretched out,
+/// and the exact accelerations of a path that starts there are unbounded in the first samples
+/// (so are the torques: see "within limits"). Start slightly bent, e.g. --start-joints
+/// 0,-0.3,0,0.6,0,-0.3,0, or use --derivatives bezier as the dissertation does.
+///
+/// JSON: {"method", "robot", "derivatives", "samples", "duration_s", "max_position_error_m",
+/// "mean_position_error_m", "max_orientation_error_rad" (null for position-only paths),
+/// "min_joint_limit_margin" (rad or m), "peak_joint_speed" [n] (rad/s), "peak_speed_ratio",
+/// "peak_torque" [n] (N·m), "peak_torque_ratio", "within_limits", "compute_time_s",
+/// "final_joints" [n], and "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier}.
+/// Ratios are peak / limit (≤ 1 is within the limit).
+///
+/// --csv FILE writes every sample: t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z (SI units; x,y,z
+/// the tool position reached, in {s}). The file is written only when planning succeeds, and
+/// atomically (no partial file is left behind).
+#[derive(Args, Debug)]
+#[command(after_help = "Examples:\n  poe plan --to 0.6,0.3,0.6\n  \
+poe plan --to 0.7,0.2,0.6,3.1416,0,0 --duration 5 --dt 0.005 --json\n  \
+poe plan --path assets/paths/bezier_demo.toml --csv plan.csv\n  \
+poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9")]
+pub struct PlanCommand {
+    /// Planning method. Only nr is available so far; si-poe, csa and dqn are rejected.
+    #[arg(long, value_enum, default_value_t = Method::Nr)]
+    pub method: Method,
+
+    /// Also write the planned samples to this CSV file (written atomically, only on success).
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub task: TaskArgs,
+
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
+    if cmd.method != Method::Nr {
+        bail!("method '{}' is not available yet (use --method nr)", cmd.method.as_str());
+    }
+    let robot = cmd.robot.load()?;
+    let rates = cmd.task.rates()?;
+    let Some(task) = cmd.task.load(&robot)? else {
+        bail!("no task: give --to x,y,z[,roll,pitch,yaw] or --path FILE");
+    };
+    let planned = plan_nr(&robot, &task.task, rates)?;
+    if let Some(path) = &cmd.csv {
+        write_atomically("--csv", path, |w| planned.plan.write_csv(w))?;
+    }
+    Ok(Report::new(
+        ctx.json,
+        || text(&robot, cmd, &task, &planned),
+        || json(&robot, cmd.method, &planned),
+        robot.notes_for(ctx.json),
+    ))
+}
+
+fn final_joints(plan: &Plan) -> &[f64] {
+    let t = &plan.trajectory;
+    if t.is_empty() { &[] } else { t.q(t.len() - 1) }
+}
+
+fn json(robot: &Robot, method: Method, planned: &Planned) -> Value {
+    let mut v = Map::new();
+    v.insert("method".into(), method.as_str().into());
+    v.insert("robot".into(), robot.name.clone().into());
+    v.insert("derivatives".into(), planned.rates.as_str().into());
+    if let Ok(Value::Object(metrics)) = serde_json::to_value(&planned.plan.metrics) {
+        v.extend(metrics);
+    }
+    v.insert("final_joints".into(), json_vec(final_joints(&planned.plan).iter().copied()));
+    if let Some(maape) = &planned.bezier_maape {
+        v.insert("bezier_maape".into(), json_vec(maape.iter().copied()));
+    }
+    Value::Object(v)
+}
+
+/// `part` as a percentage of `whole` ("-" when the limit is missing).
+fn percent(part: f64, whole: f64) -> String {
+    if whole.is_finite() && whole > 0.0 { format!("{:.0} %", 100.0 * part / whole) } else { "-".to_string() }
+}
+
+fn limit(x: f64) -> String {
+    if x.is_finite() { short(x) } else { "none".to_string() }
+}
+
+fn text(robot: &Robot, cmd: &PlanCommand, task: &LoadedTask, planned: &Planned) -> String {
+    let plan = &planned.plan;
+    let m = &plan.metrics;
+    let mut o = String::new();
+    let _ = writeln!(o, "Robot: {}", robot.describe());
+    let _ = writeln!(o, "Task: {}", task.describe());
+    let _ = writeln!(o, "Method: {} (Newton–Raphson IK per sample, Eq. 3.18–3.19)", cmd.method.as_str());
+    let _ = writeln!(o, "Joint rates: {}", planned.rates.describe());
+
+    let _ = writeln!(o, "\nTracking ({} samples over {} s):", m.samples, short(m.duration_s));
+    let _ = writeln!(
+        o,
+        "  position error      max {} mm, mean {} mm",
+        mm(m.max_position_error_m),
+        mm(m.mean_position_error_m)
+    );
+    match m.max_orientation_error_rad {
+        Some(e) => {
+            let _ = writeln!(o, "  orientation error   max {} rad ({}°)", sci(e), sci(e.to_degrees()));
+        }
+        None => {
+            let _ = writeln!(o, "  orientation error   not tracked (position-only path)");
+        }
+    }
+    match m.min_joint_limit_margin {
+        Some(margin) => {
+            let state = if margin >= 0.0 { "inside the limits" } else { "VIOLATES a limit" };
+            let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
+            let _ = writeln!(
+                o,
+                "  joint-limit margin  {} {unit} (closest approach to a position limit; {state})",
+                num(margin)
+            );
+        }
+        None => {
+            let _ = writeln!(o, "  joint-limit margin  no position limits");
+        }
+    }
+
+    let w = robot.joint_names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(5);
+    let _ = writeln!(o, "\nPer joint (peak |θ̇| and |τ| against the velocity and effort limits):");
+    let _ = writeln!(
+        o,
+        "  {:>2}  {:<w$}  {:>12} {:>10} {:>6}  {:>12} {:>10} {:>6}{}",
+        "#",
+        "joint",
+        "peak speed",
+        "limit",
+        "",
+        "peak torque",
+        "limit",
+        "",
+        if planned.bezier_maape.is_some() { "    MAAPE" } else { "" }
+    );
+    for (i, name) in robot.joint_names.iter().enumerate() {
+        let lim = &robot.model.joints()[i].limits;
+        let (speed, torque) = (m.peak_joint_speed[i], m.peak_torque[i]);
+        let maape = planned.bezier_maape.as_ref().map(|e| format!("  {:.1e}", e[i])).unwrap_or_default();
+        let _ = writeln!(
+            o,
+            "  {:>2}  {name:<w$}  {:>12} {:>10} {:>6}  {:>12} {:>10} {:>6}{maape}",
+            i + 1,
+            format!("{:.4}", speed),
+            limit(lim.velocity),
+            percent(speed, lim.velocity),
+            format!("{:.3}", torque),
+            limit(lim.effort),
+            percent(torque, lim.effort),
+        );
+    }
+    let units = if robot.all_revolute() { "(rad/s and N·m)" } else { "(rad/s or m/s, N·m or N by joint kind)" };
+    let _ = writeln!(o, "  {units}");
+    if planned.bezier_maape.is_some() {
+        let _ = writeln!(o, "  MAAPE: mean arctangent absolute percentage error of the Bézier fit of θ(t) (Eq. 3.20)");
+    }
+    let verdict = if m.within_limits {
+        "yes".to_string()
+    } else {
+        format!(
+            "NO (peak speed {} and torque {} of the limits)",
+            percent(m.peak_speed_ratio, 1.0),
+            percent(m.peak_torque_ratio, 1.0)
+        )
+    };
+    let _ = writeln!(o, "\nWithin limits: {verdict}");
+    let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
+    let _ = writeln!(o, "Final θ = {} {unit}", tuple(final_joints(plan)));
+    let _ = writeln!(o, "Compute time: {:.1} ms", m.compute_time_s * 1e3);
+    if let Some(path) = &cmd.csv {
+        let _ = writeln!(o, "CSV written to {}", path.display());
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_well() {
+        assert_eq!(percent(0.5, 2.0), "25 %");
+        assert_eq!(percent(0.5, f64::INFINITY), "-");
+    }
+}

@@ -1,0 +1,323 @@
+//! The task flags shared by `poe plan` and `poe simulate` (where the tool goes, when, and how the
+//! joint rates are made), and the Newton–Raphson planning pipeline both run.
+
+use crate::args::{PoseSpec, Values, expect_len, parse_list, parse_pose, parse_positive};
+use crate::output::{Failed, tuple};
+use crate::robot::Robot;
+use anyhow::{Result, anyhow, bail};
+use clap::builder::RangedU64ValueParser;
+use clap::{Args, ValueEnum};
+use poe_core::Environment;
+use poe_core::so3::rotation_to_rpy;
+use poe_ik::plan::Plan;
+use poe_ik::task_file::Task;
+use poe_ik::time_scaling::{TimeScaling, sample_times};
+use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
+use poe_ik::trajectory::{OrientationLaw, PathLaw, TaskSample};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// t_f when neither `--duration` nor a path file gives one [s].
+pub const DEFAULT_DURATION: f64 = 10.0;
+/// Sample period when neither `--dt` nor a path file gives one [s].
+pub const DEFAULT_DT: f64 = 0.01;
+/// Order of the Bézier fit of θ(t) with `--derivatives bezier` (the dissertation's choice).
+pub const DEFAULT_BEZIER_ORDER: usize = 9;
+
+/// The dissertation's closed-loop case (§3.2.5): the straight line from the home pose M_s7
+/// (Eq. 3.16) to T(t_f) of Eq. 3.17, t_f = 10 s, dt = 0.01 s. Built in for the Sawyer.
+pub const THESIS_LINE: &str = include_str!("../../../assets/paths/thesis_line.toml");
+/// How the built-in thesis case is named in messages.
+pub const THESIS_LINE_ORIGIN: &str = "built-in thesis case (assets/paths/thesis_line.toml)";
+
+/// How θ̇ and θ̈ of a planned trajectory are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Derivatives {
+    /// Exactly, from the task's twist V and its derivative V̇: θ̇ = J†V and θ̈ = d/dt(J†V)
+    /// = J†(V̇ − J̇θ̇) plus its null-space term.
+    Exact,
+    /// As the dissertation (§3.2.4): each joint's θ(t) is fitted by a least-squares Bézier curve
+    /// of order --bezier-order, and θ̇, θ̈ are the curve's derivatives (MAAPE of the fit reported).
+    Bezier,
+}
+
+/// The rate method with its parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rates {
+    Exact,
+    Bezier { order: usize },
+}
+
+impl Rates {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Rates::Exact => "exact",
+            Rates::Bezier { .. } => "bezier",
+        }
+    }
+
+    /// For the text output.
+    pub fn describe(self) -> String {
+        match self {
+            Rates::Exact => "exact (θ̇ = J†V, θ̈ = d/dt(J†V) from V and V̇)".to_string(),
+            Rates::Bezier { order } => format!("Bézier fit of θ(t), order {order} (§3.2.4)"),
+        }
+    }
+}
+
+/// Where the tool goes and when: a straight line (--to) or a path file (--path).
+#[derive(Args, Clone, Debug)]
+#[command(next_help_heading = "Task")]
+pub struct TaskArgs {
+    /// Straight Cartesian line (Eq. 3.10) from the tool pose at --start-joints to the position
+    /// x,y,z [m]. With roll,pitch,yaw [rad] (R = Rz(yaw)·Ry(pitch)·Rx(roll), fixed axes, as URDF)
+    /// the orientation is slerped to it; without, the start orientation is kept. Quintic time
+    /// scaling over --duration.
+    #[arg(long, value_name = "x,y,z[,roll,pitch,yaw]", value_parser = parse_pose, allow_hyphen_values = true,
+          conflicts_with = "path")]
+    pub to: Option<PoseSpec>,
+
+    /// Path file (TOML): a Bézier curve or a line, its orientation law, duration, dt and start
+    /// joints (see assets/paths/*.toml). Not together with --duration, --dt or --start-joints,
+    /// which the file gives.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["duration", "dt", "start_joints"])]
+    pub path: Option<PathBuf>,
+
+    /// Duration t_f of the motion, in s [default: 10].
+    #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub duration: Option<f64>,
+
+    /// Sample period, in s; samples at 0, dt, 2dt, …, t_f [default: 0.01].
+    #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+
+    /// Joint positions θ at t = 0, comma-separated, in rad (m for prismatic joints)
+    /// [default: all zeros, the home posture].
+    #[arg(long, value_name = "q1,..,qn", value_parser = parse_list, allow_hyphen_values = true)]
+    pub start_joints: Option<Values>,
+
+    /// How the joint velocities and accelerations are computed [default: exact].
+    #[arg(long, value_enum)]
+    pub derivatives: Option<Derivatives>,
+
+    /// Order of the Bézier fit of θ(t), with --derivatives bezier [default: 9].
+    #[arg(long, value_name = "K", value_parser = RangedU64ValueParser::<usize>::new().range(1..=30))]
+    pub bezier_order: Option<usize>,
+}
+
+/// A task ready to plan, and how to describe it.
+pub struct LoadedTask {
+    pub task: Task,
+    /// Where it came from: "--to", "path file FILE" or the built-in thesis case.
+    pub source: String,
+}
+
+impl TaskArgs {
+    /// Whether any flag that only makes sense with a planned reference was given.
+    pub fn has_rate_flags(&self) -> bool {
+        self.derivatives.is_some() || self.bezier_order.is_some()
+    }
+
+    /// Whether --duration, --dt or --start-joints was given.
+    pub fn has_timing_flags(&self) -> bool {
+        self.duration.is_some() || self.dt.is_some() || self.start_joints.is_some()
+    }
+
+    /// The rate method, checking that --bezier-order comes with --derivatives bezier.
+    pub fn rates(&self) -> Result<Rates> {
+        match (self.derivatives.unwrap_or(Derivatives::Exact), self.bezier_order) {
+            (Derivatives::Exact, Some(_)) => bail!("--bezier-order needs --derivatives bezier"),
+            (Derivatives::Exact, None) => Ok(Rates::Exact),
+            (Derivatives::Bezier, order) => Ok(Rates::Bezier { order: order.unwrap_or(DEFAULT_BEZIER_ORDER) }),
+        }
+    }
+
+    /// θ at t = 0 from --start-joints (checked against the robot), or zeros.
+    pub fn start_joints(&self, robot: &Robot) -> Result<Vec<f64>> {
+        match &self.start_joints {
+            Some(Values(q)) => {
+                expect_len("--start-joints", q, robot.dof(), &robot.name)?;
+                Ok(q.clone())
+            }
+            None => Ok(vec![0.0; robot.dof()]),
+        }
+    }
+
+    /// The sample times from --duration and --dt (or their defaults).
+    pub fn times(&self) -> Result<Vec<f64>> {
+        let (duration, dt) = (self.duration.unwrap_or(DEFAULT_DURATION), self.dt.unwrap_or(DEFAULT_DT));
+        sample_times(duration, dt).map_err(|e| anyhow!("--duration {duration} / --dt {dt}: {e}"))
+    }
+
+    /// The task of --to or --path, or `None` when neither was given.
+    ///
+    /// # Errors
+    /// Bad input: a wrong --start-joints length, bad timing, an unreadable or invalid path file.
+    pub fn load(&self, robot: &Robot) -> Result<Option<LoadedTask>> {
+        let model = &robot.model;
+        if let Some(to) = &self.to {
+            let q0 = self.start_joints(robot)?;
+            // Check the timing first, for a message that names the flags.
+            self.times()?;
+            let (duration, dt) = (self.duration.unwrap_or(DEFAULT_DURATION), self.dt.unwrap_or(DEFAULT_DT));
+            let task = Task::line(model, &q0, to.position, to.rpy, duration, dt).map_err(|e| anyhow!("--to: {e}"))?;
+            return Ok(Some(LoadedTask { task, source: "--to".to_string() }));
+        }
+        if let Some(path) = &self.path {
+            let task = Task::from_file(path, model).map_err(|e| anyhow!("--path: {e}"))?;
+            return Ok(Some(LoadedTask { task, source: format!("path file {}", path.display()) }));
+        }
+        Ok(None)
+    }
+}
+
+/// The dissertation's closed-loop case, for the built-in Sawyer only.
+pub fn thesis_task(robot: &Robot) -> Result<LoadedTask> {
+    if robot.source != "built-in" || robot.name != "sawyer" {
+        bail!("the built-in thesis case is for the built-in Sawyer; give the task with --to or --path");
+    }
+    let task = Task::from_toml(THESIS_LINE, THESIS_LINE_ORIGIN, &robot.model).map_err(|e| anyhow!("{e}"))?;
+    Ok(LoadedTask { task, source: THESIS_LINE_ORIGIN.to_string() })
+}
+
+fn xyz(p: &nalgebra::Vector3<f64>) -> String {
+    tuple(&[p.x, p.y, p.z])
+}
+
+impl LoadedTask {
+    /// One or two lines describing the path, orientation law and timing.
+    pub fn describe(&self) -> String {
+        let traj = &self.task.trajectory;
+        let path = match &traj.path {
+            PathLaw::Line { from, to } => format!("straight line from {} to {} m", xyz(from), xyz(to)),
+            PathLaw::Bezier(b) => {
+                let last = b.control_point(b.order());
+                format!("Bézier curve of order {} from {} to {} m", b.order(), tuple(b.control_point(0)), tuple(last))
+            }
+            PathLaw::Screw { .. } => "constant-screw motion".to_string(),
+        };
+        let orientation = match &traj.orientation {
+            OrientationLaw::Fixed(_) => "orientation kept".to_string(),
+            OrientationLaw::Slerp { to, .. } => {
+                let (r, p, y) = rotation_to_rpy(to);
+                format!("orientation slerped to roll, pitch, yaw = {} rad", tuple(&[r, p, y]))
+            }
+            OrientationLaw::Free(_) => "position only (orientation free)".to_string(),
+        };
+        let scaling = match traj.scaling {
+            TimeScaling::Cubic => "cubic",
+            TimeScaling::Quintic => "quintic",
+        };
+        let times = &self.task.times;
+        let dt = if times.len() > 1 { times[1] - times[0] } else { traj.duration };
+        format!(
+            "{path}, {orientation}\n      ({}; {scaling} time scaling, t_f = {} s, dt = {} s, {} samples, from θ = {})",
+            self.source,
+            crate::output::short(traj.duration),
+            crate::output::short(dt),
+            times.len(),
+            tuple(&self.task.start_joints)
+        )
+    }
+}
+
+/// A plan by Newton–Raphson IK along the task, with its rates and their fit errors.
+pub struct Planned {
+    pub plan: Plan,
+    pub rates: Rates,
+    /// MAAPE of the Bézier fit per joint (Eq. 3.20), with `Rates::Bezier`.
+    pub bezier_maape: Option<Vec<f64>>,
+    /// The desired tool states at the sample times.
+    pub samples: Vec<TaskSample>,
+}
+
+/// Plans `task` by NR IK per sample (warm-started, continuity checked) and computes the rates,
+/// torques (RNEA, gravity −9.81 m/s² along z) and metrics.
+///
+/// # Errors
+/// [`Failed`] when the IK fails at a sample, the configuration jumps, the Jacobian is singular or
+/// the result is not finite (the message names the sample and the residual); bad input for a
+/// Bézier order the samples cannot support.
+pub fn plan_nr(robot: &Robot, task: &Task, rates: Rates) -> Result<Planned> {
+    let model = &robot.model;
+    let start = Instant::now();
+    let (traj, samples) = track(model, &task.trajectory, &task.times, &task.start_joints, &TrackingOptions::default())
+        .map_err(|e| match e {
+            TrackingError::Input(e) => anyhow!("start joints: {e}"),
+            e => Failed::new(format!("planning failed: {e}")).into(),
+        })?;
+    let (traj, bezier_maape) = match rates {
+        Rates::Exact => (traj, None),
+        Rates::Bezier { order } => {
+            let (traj, maape) = bezier_rates(&traj, order).map_err(|e| anyhow!("--bezier-order {order}: {e}"))?;
+            (traj, Some(maape))
+        }
+    };
+    let compute_time_s = start.elapsed().as_secs_f64();
+    if let Some((k, what)) = first_non_finite(&traj, None) {
+        return Err(Failed::new(format!(
+            "planning failed: {what} is not finite at sample {k} (t = {:.3} s); the path passes through a singularity",
+            traj.t[k]
+        ))
+        .into());
+    }
+    let tracked = task.trajectory.orientation.tracks_orientation();
+    let env = Environment::default();
+    let plan = Plan::evaluate(model, "nr", robot.joint_names.clone(), traj, &samples, &env, tracked, compute_time_s)
+        .map_err(|e| Failed::new(format!("planning failed: cannot evaluate the plan: {e}")))?;
+    if let Some(k) = (0..plan.trajectory.len()).find(|&k| plan.tau(k).iter().any(|x| !x.is_finite())) {
+        return Err(Failed::new(format!(
+            "planning failed: the torque is not finite at sample {k} (t = {:.3} s)",
+            plan.trajectory.t[k]
+        ))
+        .into());
+    }
+    Ok(Planned { plan, rates, bezier_maape, samples })
+}
+
+/// The first sample whose θ, θ̇, θ̈ (or τ, if given, n per sample) has a NaN or ±∞, and what.
+pub fn first_non_finite(traj: &JointTrajectory, tau: Option<&[f64]>) -> Option<(usize, &'static str)> {
+    let bad = |xs: &[f64]| xs.iter().any(|x| !x.is_finite());
+    let n = traj.dof;
+    (0..traj.len()).find_map(|k| {
+        if bad(traj.q(k)) {
+            Some((k, "θ"))
+        } else if bad(traj.qd(k)) {
+            Some((k, "θ̇"))
+        } else if bad(traj.qdd(k)) {
+            Some((k, "θ̈"))
+        } else if tau.is_some_and(|tau| bad(&tau[k * n..(k + 1) * n])) {
+            Some((k, "τ"))
+        } else {
+            None
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thesis_case_parses_and_ends_at_eq_3_17() {
+        let model = poe_core::robots::sawyer();
+        let task = Task::from_toml(THESIS_LINE, THESIS_LINE_ORIGIN, &model).unwrap();
+        assert_eq!(task.times.len(), 1001);
+        let end = task.trajectory.end_pose();
+        #[rustfmt::skip]
+        let r = nalgebra::Matrix3::new(-0.8192, 0.0, 0.5736, 0.0, -1.0, 0.0, 0.5736, 0.0, 0.8192);
+        assert!((end.rotation - r).abs().max() < 1e-4, "{}", end.rotation);
+        assert!((end.translation - nalgebra::Vector3::new(0.6001, 0.1517, 1.0584)).norm() < 1e-12);
+        assert!((task.trajectory.start_pose().translation - model.tool_home().translation).norm() < 1e-12);
+    }
+
+    #[test]
+    fn non_finite_samples_are_found() {
+        let mut traj = JointTrajectory::new(2);
+        traj.push(0.0, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]);
+        traj.push(0.1, &[0.0, 0.0], &[0.0, f64::NAN], &[0.0, 0.0]);
+        assert_eq!(first_non_finite(&traj, None), Some((1, "θ̇")));
+        let tau = [0.0, f64::INFINITY, 0.0, 0.0];
+        assert_eq!(first_non_finite(&traj, Some(&tau)), Some((0, "τ")));
+    }
+}
