@@ -20,6 +20,9 @@
 //!   lower = upper = 0 (URDF < 1.2 omitted limits) is treated as unlimited too (and noted).
 //! - Every link on the chain and every fixed child of it becomes a named frame of the model
 //!   (after the link CG frames), so `fk_all` reports them.
+//! - The `<collision>` elements of the same links (the chain and its fixed children, as for the
+//!   inertials) are listed in [`LoadedUrdf::collisions`], each placed in {s} at θ = 0 and tagged
+//!   with the body it moves with; `poe-ik`'s collision checker builds on them.
 
 use crate::error::Error;
 use crate::model::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
@@ -134,6 +137,68 @@ pub struct LoadedUrdf {
     pub joint_names: Vec<String>,
     /// Things the loader decided that a user may want to know (skipped branches, placeholders).
     pub notes: Vec<String>,
+    /// The collision primitives of every link on the chain and of its fixed children, in file
+    /// order within each link (links in the loader's walk order).
+    pub collisions: Vec<CollisionPrimitive>,
+}
+
+/// One `<collision>` element of a link on the chain (or of a fixed child of one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionPrimitive {
+    /// The body it moves with, as [`crate::Frame::link`]: 0 is the base, i the body after
+    /// movable joint i.
+    pub link: usize,
+    /// The URDF link that carries the element.
+    pub name: String,
+    /// The primitive's frame (link frame × `<collision><origin>`) in {s} at θ = 0.
+    pub home: Pose,
+    /// The shape in that frame.
+    pub geometry: CollisionGeometry,
+}
+
+/// A URDF collision shape, centred on its frame (URDF conventions), sizes in metres.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CollisionGeometry {
+    /// `<sphere radius>`.
+    Sphere { radius: f64 },
+    /// `<box size>`, given here as half the size along x, y, z.
+    Box { half_extents: Vector3<f64> },
+    /// `<cylinder radius length>`: the axis is the local z, |z| ≤ length / 2.
+    Cylinder { radius: f64, length: f64 },
+    /// `<capsule radius length>` (a URDF extension): the cylinder part of `length` along the local
+    /// z axis, capped by hemispheres of `radius`.
+    Capsule { radius: f64, length: f64 },
+    /// `<mesh filename>`: not read (the scale is ignored too).
+    Mesh { filename: String },
+}
+
+fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
+    let check = |what: &str, xs: &[f64]| {
+        if xs.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(UrdfError::NonFinite { what: format!("collision {what} of link '{link}'") })
+        }
+    };
+    Ok(match g {
+        urdf_rs::Geometry::Sphere { radius } => {
+            check("sphere radius", &[*radius])?;
+            CollisionGeometry::Sphere { radius: *radius }
+        }
+        urdf_rs::Geometry::Box { size } => {
+            check("box size", &size.0)?;
+            CollisionGeometry::Box { half_extents: Vector3::from(size.0) * 0.5 }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            check("cylinder size", &[*radius, *length])?;
+            CollisionGeometry::Cylinder { radius: *radius, length: *length }
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            check("capsule size", &[*radius, *length])?;
+            CollisionGeometry::Capsule { radius: *radius, length: *length }
+        }
+        urdf_rs::Geometry::Mesh { filename, .. } => CollisionGeometry::Mesh { filename: filename.clone() },
+    })
 }
 
 fn finite3(what: &str, v: &[f64; 3]) -> Result<(), UrdfError> {
@@ -417,6 +482,20 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
             .add_frame(&names[l], b, home[l].unwrap_or_default())
             .map_err(|error| UrdfError::Model { context: format!("link '{}'", names[l]), error })?;
     }
+    // Collision primitives of the same links, placed like the inertials.
+    let mut collisions = Vec::new();
+    for &l in &order {
+        let Some(b) = body_of[l] else { continue };
+        for c in &robot.links[l].collision {
+            let origin = urdf_pose(&format!("link '{}' collision", names[l]), &c.origin)?;
+            collisions.push(CollisionPrimitive {
+                link: b,
+                name: names[l].clone(),
+                home: home[l].unwrap_or_default().mul(&origin),
+                geometry: collision_geometry(&names[l], &c.geometry)?,
+            });
+        }
+    }
     Ok(LoadedUrdf {
         model,
         robot_name: robot.name,
@@ -424,6 +503,7 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         tip: names[tip_idx].clone(),
         joint_names,
         notes,
+        collisions,
     })
 }
 

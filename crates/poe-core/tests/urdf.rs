@@ -224,3 +224,53 @@ fn malformed_urdfs_are_specific_errors() {
     let two_parents = ok.replace("<parent link=\"b\"/><child link=\"c\"/>", "<parent link=\"b\"/><child link=\"b\"/>");
     assert!(load_str(&two_parents, None, None).is_err());
 }
+
+#[test]
+fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
+    use poe_core::urdf::CollisionGeometry;
+    // a (base) —j1 at 0→ b —j2 at z 0.3→ c —weld at z 0.2→ d; e hangs off b through a movable
+    // joint (a skipped branch, so its collision is not listed).
+    let text = two_link(
+        r#"<link name="d"><collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.02" length="0.1"/></geometry></collision>
+    <collision><geometry><mesh filename="package://x/d.stl" scale="2 2 2"/></geometry></collision></link>
+  <joint name="weld" type="fixed"><origin xyz="0 0 0.2"/><parent link="c"/><child link="d"/></joint>
+  <link name="e"><collision><geometry><sphere radius="0.3"/></geometry></collision></link>
+  <joint name="branch" type="revolute"><parent link="b"/><child link="e"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+        r#"<collision><origin xyz="0.1 0 0" rpy="0 0 1.5707963267948966"/><geometry><sphere radius="0.05"/></geometry></collision>"#,
+    )
+    .replace(
+        r#"<link name="a"/>"#,
+        r#"<link name="a"><collision><origin xyz="0 0 -0.1"/><geometry><box size="0.2 0.4 0.6"/></geometry></collision></link>"#,
+    );
+    let loaded = load_str(&text, Some("a"), Some("c")).unwrap();
+    let mut got: Vec<_> =
+        loaded.collisions.iter().map(|c| (c.name.as_str(), c.link, c.home, c.geometry.clone())).collect();
+    got.sort_by(|x, y| x.0.cmp(y.0));
+    assert_eq!(got.len(), 4, "{got:?}");
+    let close = |p: &Pose, t: [f64; 3]| (p.translation - Vector3::from(t)).norm() < 1e-12;
+    // Base link: body 0, the box's half extents.
+    assert_eq!((got[0].0, got[0].1), ("a", 0));
+    assert!(close(&got[0].2, [0.0, 0.0, -0.1]));
+    assert_eq!(got[0].3, CollisionGeometry::Box { half_extents: Vector3::new(0.1, 0.2, 0.3) });
+    // c: after j2 (body 2), at j2's origin + the collision origin, rotated by its rpy.
+    assert_eq!((got[1].0, got[1].1), ("c", 2));
+    assert!(close(&got[1].2, [0.1, 0.0, 0.3]));
+    assert!((got[1].2.rotation * Vector3::x() - Vector3::y()).norm() < 1e-12);
+    assert_eq!(got[1].3, CollisionGeometry::Sphere { radius: 0.05 });
+    // d is welded to c: body 2, both of its elements (the mesh as a file name).
+    let d: Vec<_> = got.iter().filter(|c| c.0 == "d").collect();
+    assert!(d.iter().all(|c| c.1 == 2));
+    assert!(
+        d.iter()
+            .any(|c| close(&c.2, [0.0, 0.0, 0.55]) && c.3 == CollisionGeometry::Cylinder { radius: 0.02, length: 0.1 })
+    );
+    assert!(d.iter().any(
+        |c| close(&c.2, [0.0, 0.0, 0.5]) && c.3 == CollisionGeometry::Mesh { filename: "package://x/d.stl".into() }
+    ));
+    // A NaN size is an error naming the link.
+    let nan = text.replace("radius=\"0.05\"", "radius=\"NaN\"");
+    let e = load_str(&nan, Some("a"), Some("c")).unwrap_err();
+    assert!(matches!(e, UrdfError::NonFinite { .. }) && e.to_string().contains("link 'c'"), "{e}");
+    // The shipped asset has no collision elements.
+    assert!(load_file(ASSET, None, None).unwrap().collisions.is_empty());
+}

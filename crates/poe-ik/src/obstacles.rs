@@ -187,11 +187,24 @@ impl Scene {
             };
             let (shape, pose) = match o.shape.as_str() {
                 "sphere" => {
-                    unused(&[("half_extents", o.half_extents.is_some()), ("half_length", o.half_length.is_some()), ("point", o.point.is_some()), ("normal", o.normal.is_some())])?;
-                    (Shape::Sphere { radius: need(o.radius, "radius")? }, Pose::new(rotation()?, vec3(o.center, "center")?))
+                    unused(&[
+                        ("half_extents", o.half_extents.is_some()),
+                        ("half_length", o.half_length.is_some()),
+                        ("point", o.point.is_some()),
+                        ("normal", o.normal.is_some()),
+                    ])?;
+                    (
+                        Shape::Sphere { radius: need(o.radius, "radius")? },
+                        Pose::new(rotation()?, vec3(o.center, "center")?),
+                    )
                 }
                 "box" => {
-                    unused(&[("radius", o.radius.is_some()), ("half_length", o.half_length.is_some()), ("point", o.point.is_some()), ("normal", o.normal.is_some())])?;
+                    unused(&[
+                        ("radius", o.radius.is_some()),
+                        ("half_length", o.half_length.is_some()),
+                        ("point", o.point.is_some()),
+                        ("normal", o.normal.is_some()),
+                    ])?;
                     let h = vec3(o.half_extents, "half_extents")?;
                     if let Some(k) = h.iter().position(|x| *x <= 0.0) {
                         return Err(SceneError(format!("{}[{k}] must be positive, got {}", at("half_extents"), h[k])));
@@ -199,13 +212,27 @@ impl Scene {
                     (Shape::Cuboid { half_extents: h }, Pose::new(rotation()?, vec3(o.center, "center")?))
                 }
                 "capsule" | "cylinder" => {
-                    unused(&[("half_extents", o.half_extents.is_some()), ("point", o.point.is_some()), ("normal", o.normal.is_some())])?;
+                    unused(&[
+                        ("half_extents", o.half_extents.is_some()),
+                        ("point", o.point.is_some()),
+                        ("normal", o.normal.is_some()),
+                    ])?;
                     let (radius, half_length) = (need(o.radius, "radius")?, need(o.half_length, "half_length")?);
-                    let shape = if o.shape == "capsule" { Shape::Capsule { radius, half_length } } else { Shape::Cylinder { radius, half_length } };
+                    let shape = if o.shape == "capsule" {
+                        Shape::Capsule { radius, half_length }
+                    } else {
+                        Shape::Cylinder { radius, half_length }
+                    };
                     (shape, Pose::new(rotation()?, vec3(o.center, "center")?))
                 }
                 "half_space" => {
-                    unused(&[("radius", o.radius.is_some()), ("half_extents", o.half_extents.is_some()), ("half_length", o.half_length.is_some()), ("center", o.center.is_some()), ("rpy", o.rpy.is_some())])?;
+                    unused(&[
+                        ("radius", o.radius.is_some()),
+                        ("half_extents", o.half_extents.is_some()),
+                        ("half_length", o.half_length.is_some()),
+                        ("center", o.center.is_some()),
+                        ("rpy", o.rpy.is_some()),
+                    ])?;
                     let p = vec3(o.point, "point")?;
                     let nrm = vec3(o.normal, "normal")?;
                     if nrm.norm() < 1e-9 {
@@ -217,8 +244,14 @@ impl Scene {
                     (Shape::HalfSpace, Pose::new(Matrix3::from_columns(&[x, z.cross(&x), z]), p))
                 }
                 other => {
-                    let hint = poe_core::urdf::closest(other, &SHAPES.map(String::from)).map(|s| format!(" (did you mean \"{s}\"?)")).unwrap_or_default();
-                    return Err(SceneError(format!("{}: unknown shape \"{other}\"{hint}; expected one of {}", at("shape"), SHAPES.join(", "))));
+                    let hint = poe_core::urdf::closest(other, &SHAPES.map(String::from))
+                        .map(|s| format!(" (did you mean \"{s}\"?)"))
+                        .unwrap_or_default();
+                    return Err(SceneError(format!(
+                        "{}: unknown shape \"{other}\"{hint}; expected one of {}",
+                        at("shape"),
+                        SHAPES.join(", ")
+                    )));
                 }
             };
             obstacles.push(Obstacle { name, shape, pose });
@@ -228,7 +261,8 @@ impl Scene {
 
     /// Reads and parses an obstacle file.
     pub fn from_file(path: &std::path::Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError(format!("cannot read obstacle file {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError(format!("cannot read obstacle file {}: {e}", path.display())))?;
         Scene::from_toml(&text, &path.display().to_string())
     }
 
