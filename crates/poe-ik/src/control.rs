@@ -73,6 +73,21 @@ pub fn perturbed_model(
     Ok((Model::new(&joints, &links, tool)?, g))
 }
 
+/// A simulation that could not continue: the inputs were invalid or the state became non-finite
+/// (the integration blew up). Names the sample and keeps the states simulated before it.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("at sample {step} (t = {t:.3} s): {source}")]
+pub struct SimulationError {
+    /// The sample at which it failed.
+    pub step: usize,
+    /// Its time [s].
+    pub t: f64,
+    /// What poe-core reported.
+    pub source: poe_core::Error,
+    /// The simulation up to the failing sample.
+    pub partial: Box<Simulation>,
+}
+
 /// The result of a simulation: the plant's states and the applied torques at the sample times.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation {
@@ -94,7 +109,7 @@ pub fn simulate_computed_torque(
     reference: &JointTrajectory,
     gains: &Gains,
     substeps: usize,
-) -> Result<Simulation, poe_core::Error> {
+) -> Result<Simulation, SimulationError> {
     let n = model.dof();
     let mut plant = Data::new(model);
     let mut ctrl = Data::new(ctrl_model);
@@ -118,8 +133,20 @@ pub fn simulate_computed_torque(
             cmd[i] = qddr[i] + gains.kp * e + gains.ki * integral[i] + gains.kd * ed;
         }
         // τ = M̃ cmd + h̃ = RNEÃ(θ, θ̇, cmd).
-        let tau: Vec<f64> = ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env)?.to_vec();
-        let qdd = model.forward_dynamics(&mut plant, &q[..n], &qd[..n], &tau, env)?.to_vec();
+        let fail = |source, states: &JointTrajectory, taus: &Vec<f64>| SimulationError {
+            step: k,
+            t: reference.t[k],
+            source,
+            partial: Box::new(Simulation { states: states.clone(), tau: taus.clone() }),
+        };
+        let tau: Vec<f64> = match ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env) {
+            Ok(t) => t.to_vec(),
+            Err(e) => return Err(fail(e, &states, &taus)),
+        };
+        let qdd = match model.forward_dynamics(&mut plant, &q[..n], &qd[..n], &tau, env) {
+            Ok(a) => a.to_vec(),
+            Err(e) => return Err(fail(e, &states, &taus)),
+        };
         states.push(reference.t[k], &q[..n], &qd[..n], &qdd);
         taus.extend_from_slice(&tau);
         if k + 1 < reference.len() {
@@ -129,7 +156,9 @@ pub fn simulate_computed_torque(
             }
             let h = dt / substeps as f64;
             for _ in 0..substeps {
-                model.rk4_step(&mut plant, &mut q[..n], &mut qd[..n], &tau, env, h)?;
+                if let Err(e) = model.rk4_step(&mut plant, &mut q[..n], &mut qd[..n], &tau, env, h) {
+                    return Err(fail(e, &states, &taus));
+                }
             }
         }
     }
@@ -146,7 +175,7 @@ pub fn simulate_open_loop(
     tau: &[f64],
     times: &[f64],
     substeps: usize,
-) -> Result<Simulation, poe_core::Error> {
+) -> Result<Simulation, SimulationError> {
     let n = model.dof();
     let mut data = Data::new(model);
     let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
@@ -154,13 +183,24 @@ pub fn simulate_open_loop(
     let mut taus = Vec::with_capacity(times.len() * n);
     let substeps = substeps.max(1);
     for (k, &t) in times.iter().enumerate() {
-        let qdd = model.forward_dynamics(&mut data, &q, &qd, tau, env)?.to_vec();
+        let fail = |source, states: &JointTrajectory, taus: &Vec<f64>| SimulationError {
+            step: k,
+            t,
+            source,
+            partial: Box::new(Simulation { states: states.clone(), tau: taus.clone() }),
+        };
+        let qdd = match model.forward_dynamics(&mut data, &q, &qd, tau, env) {
+            Ok(a) => a.to_vec(),
+            Err(e) => return Err(fail(e, &states, &taus)),
+        };
         states.push(t, &q, &qd, &qdd);
         taus.extend_from_slice(tau);
         if k + 1 < times.len() {
             let h = (times[k + 1] - t) / substeps as f64;
             for _ in 0..substeps {
-                model.rk4_step(&mut data, &mut q, &mut qd, tau, env, h)?;
+                if let Err(e) = model.rk4_step(&mut data, &mut q, &mut qd, tau, env, h) {
+                    return Err(fail(e, &states, &taus));
+                }
             }
         }
     }

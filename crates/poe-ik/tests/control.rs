@@ -125,3 +125,15 @@ fn open_loop_is_rk4_of_the_zero_torque_arm() {
     }
     assert!(sim.states.q(500)[1] > 0.5);
 }
+
+#[test]
+fn a_failing_simulation_names_the_sample_and_keeps_what_ran() {
+    let model = robots::sawyer();
+    let (mut reference, _) = bent_line(&model);
+    reference.qdd[5 * 7 + 2] = f64::NAN;
+    let err = simulate_computed_torque(&model, &Environment::default(), &model, &G, &reference, &Gains::default(), 1)
+        .unwrap_err();
+    assert_eq!(err.step, 5);
+    assert_eq!(err.partial.states.len(), 5);
+    assert!(err.to_string().starts_with("at sample 5 (t = 0.050 s)"), "{err}");
+}

@@ -231,7 +231,7 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
 
 /// A simulation error: with checked inputs, only a state that became NaN/∞ or a mass matrix
 /// that stopped being positive definite can get here.
-fn diverged(e: poe_core::Error) -> anyhow::Error {
+fn diverged(e: impl std::fmt::Display) -> anyhow::Error {
     Failed::new(format!("simulation diverged: {e} (the integration blew up; try a smaller --dt or more --substeps)"))
         .into()
 }
