@@ -17,10 +17,10 @@ pub enum Method {
     /// Newton–Raphson IK at every sample (Eq. 3.18–3.19), warm-started from the previous one,
     /// with configuration jumps refused (chapter 3).
     Nr,
-    /// Swarm-intelligence PoE IK (chapter 4); not available yet.
+    /// Swarm-intelligence PoE IK with obstacle avoidance (chapter 5); not available yet.
     #[value(name = "si-poe")]
     SiPoe,
-    /// Constant-screw-axis trajectories learnt by ML (chapter 5); not available yet.
+    /// Constant-screw-axis trajectories fitted by PSO, Q-learning or DQN (chapter 4); not available yet.
     Csa,
     /// Deep Q-learning IK (chapter 6); not available yet.
     Dqn,
