@@ -25,6 +25,12 @@ fn main() {
     println!(
         "exact rates: peak |qdd| = {peak_qdd:.1} rad/s^2 (theta = 0 is singular: exact qdd is unbounded as t -> 0)"
     );
+    // Fig. 3.7: MAAPE of the Bézier fit of each joint's θ(t) against the fit order.
+    println!("MAAPE [rad] per joint by Bezier order (Fig. 3.7):");
+    for order in [3, 5, 7, 9, 11, 13] {
+        let (_, m) = bezier_rates(&exact, order).expect("fit");
+        println!("  order {order:2}: {m:.4?}");
+    }
     let (reference, maape) = bezier_rates(&exact, 9).expect("fit");
     println!("Bezier order-9 rates, MAAPE per joint [rad]: {maape:.4?}");
     let g = Vector3::new(0.0, 0.0, -9.81);
