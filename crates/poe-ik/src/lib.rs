@@ -10,13 +10,11 @@
 #![allow(clippy::too_many_arguments)]
 
 pub mod bezier;
-pub mod collision;
 pub mod control;
 pub mod ik;
 pub mod mcap_io;
 pub mod obstacles;
 pub mod plan;
-pub mod si_poe;
 pub mod task_file;
 pub mod time_scaling;
 pub mod tracking;
