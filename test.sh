@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 echo "== Python oracle (modern-robotics) =="
-python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24"
+python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24" \
+    "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5"
 python3 crates/poe-core/tests/golden/gen_mr_golden.py --check
 
 echo "== cargo fmt / clippy =="
@@ -18,3 +19,6 @@ cargo build -p poe-core --no-default-features --features libm --locked
 
 echo "== cargo test =="
 cargo test --workspace --locked
+
+echo "== Python readers of poe's MCAP files =="
+python3 -m pytest -q tests/python
