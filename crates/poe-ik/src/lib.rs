@@ -10,6 +10,7 @@
 #![allow(clippy::too_many_arguments)]
 
 pub mod bezier;
+pub mod collision;
 pub mod control;
 pub mod ik;
 pub mod mcap_io;

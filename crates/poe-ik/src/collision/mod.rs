@@ -1,0 +1,32 @@
+//! Collision geometry of the arm and clearance queries against a [`crate::obstacles::Scene`]
+//! (the "real link geometry" of SI-PoE, issue 5, replacing the point membership of Eq. 5.9–5.10).
+//!
+//! - [`RobotGeometry`]: collision parts (sphere, capsule, cylinder, box) rigidly attached to
+//!   links, placed at θ = 0: the built-in Sawyer's URDF primitives ([`RobotGeometry::sawyer`]),
+//!   a URDF's `<collision>` elements ([`RobotGeometry::from_urdf`]) or a capsule per link
+//!   ([`RobotGeometry::capsules_along_chain`]).
+//! - [`CollisionChecker`]: the signed distance between every part and every obstacle by
+//!   parry3d-f64, the minimum ([`CollisionChecker::clearance`]), the pairs below a cutoff (for
+//!   gradients), the minimum along a joint-space segment with a travel bound that prevents
+//!   tunnelling ([`CollisionChecker::swept_clearance`]), and the part poses.
+//!
+//! Distances are signed: negative is penetration. Self-collision is not checked.
+//!
+//! ```
+//! use poe_core::{Data, robots};
+//! use poe_ik::collision::{CollisionChecker, RobotGeometry};
+//! use poe_ik::obstacles::Scene;
+//! let model = robots::sawyer();
+//! let checker = CollisionChecker::new(&model, &RobotGeometry::sawyer(), &Scene::thesis_spheres());
+//! let mut data = Data::new(&model);
+//! // At home the arm runs through the first thesis sphere.
+//! let c = checker.clearance(&mut data, &[0.0; 7]).unwrap();
+//! assert!(c.distance < 0.0 && c.obstacle == 0);
+//! ```
+
+mod checker;
+mod geometry;
+mod narrow;
+
+pub use checker::{Clearance, CollisionChecker, MAX_SWEEP_STEPS};
+pub use geometry::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry};
