@@ -16,6 +16,7 @@ pub mod ik;
 pub mod mcap_io;
 pub mod obstacles;
 pub mod plan;
+pub mod si_poe;
 pub mod task_file;
 pub mod time_scaling;
 pub mod tracking;

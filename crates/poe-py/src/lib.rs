@@ -1,1 +1,35 @@
-//! poe_py: Python bindings. Not implemented yet (see the wheel issue); nothing is exported.
+//! poe_py: the Python binding of poe (module `poe_py._poe`, re-exported by the `poe_py`
+//! package). It converts NumPy arrays to and from the library's types and maps errors; all
+//! math lives in poe-core and poe-ik.
+//!
+//! One file per area: [`robot`] (the `Robot` class: model, kinematics, dynamics, IK calls),
+//! [`ik`] (IK results and options), [`plan`] (`plan()` and `Plan`), [`trajectory`] (time
+//! scalings and point-to-point trajectories), [`lie`] (SO(3)/SE(3) functions), [`convert`]
+//! (arrays, shapes, the rayon batch driver) and [`errors`] (the exception hierarchy).
+#![allow(clippy::too_many_arguments)]
+
+mod convert;
+mod errors;
+mod ik;
+mod lie;
+mod plan;
+mod robot;
+mod trajectory;
+
+use pyo3::prelude::*;
+
+/// Native module of poe_py; import `poe_py` instead.
+#[pymodule]
+fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<robot::Robot>()?;
+    m.add_class::<ik::IkResult>()?;
+    m.add_class::<ik::IkBatchResult>()?;
+    m.add_class::<plan::Plan>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    lie::register(m)?;
+    trajectory::register(m)?;
+    m.add("MAX_DOF", poe_core::MAX_DOF)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

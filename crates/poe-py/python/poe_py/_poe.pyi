@@ -1,0 +1,331 @@
+"""Type stubs of the native module poe_py._poe (checked with `python -m mypy.stubtest poe_py._poe`).
+
+Arrays are float64 NumPy arrays; shapes are in the docstrings of the compiled module. Twists and
+screw axes are (ω, v), wrenches (m, f); poses are (4, 4) [[R, p], [0, 0, 0, 1]].
+"""
+
+import os
+from typing import Any, Optional, Sequence, Tuple, Union, final
+
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+_F64 = NDArray[np.float64]
+_Path = Union[str, "os.PathLike[str]"]
+
+__all__ = [
+    "MAX_DOF",
+    "IkBatchResult",
+    "IkResult",
+    "InfeasiblePlanError",
+    "InvalidInputError",
+    "InvalidModelError",
+    "NotConvergedError",
+    "Plan",
+    "PoeError",
+    "Robot",
+    "__version__",
+    "ad",
+    "adjoint",
+    "cartesian_trajectory",
+    "exp3",
+    "exp6",
+    "hat",
+    "hat6",
+    "joint_line",
+    "log3",
+    "log6",
+    "plan",
+    "pose_inverse",
+    "project_to_so3",
+    "rotation_angle",
+    "rotation_to_rpy",
+    "rpy_to_rotation",
+    "sample_times",
+    "time_scaling",
+    "vee",
+    "vee6",
+]
+
+MAX_DOF: int
+__version__: str
+
+class PoeError(Exception): ...
+class InvalidModelError(PoeError): ...
+
+class NotConvergedError(PoeError):
+    joints: Any
+    residual: Any
+    iterations: int
+    result: Any
+
+class InfeasiblePlanError(PoeError):
+    waypoint: int
+    t: float
+    reason: str
+    partial: Any
+
+class InvalidInputError(PoeError, ValueError): ...
+
+@final
+class IkResult:
+    @property
+    def joints(self) -> _F64: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def attempts(self) -> int: ...
+    @property
+    def error_omega(self) -> float: ...
+    @property
+    def error_v(self) -> float: ...
+
+@final
+class IkBatchResult:
+    @property
+    def joints(self) -> _F64: ...
+    @property
+    def converged(self) -> NDArray[np.bool_]: ...
+    @property
+    def iterations(self) -> NDArray[np.int64]: ...
+    @property
+    def attempts(self) -> NDArray[np.int64]: ...
+    @property
+    def error_omega(self) -> _F64: ...
+    @property
+    def error_v(self) -> _F64: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, k: int, /) -> IkResult: ...
+
+@final
+class Robot:
+    @staticmethod
+    def sawyer() -> Robot: ...
+    @staticmethod
+    def from_urdf(path: _Path, base: Optional[str] = None, tip: Optional[str] = None) -> Robot: ...
+    @staticmethod
+    def from_urdf_str(text: str, base: Optional[str] = None, tip: Optional[str] = None) -> Robot: ...
+    @staticmethod
+    def from_screws(
+        S: ArrayLike,
+        M: Optional[ArrayLike] = None,
+        Mlist: Optional[ArrayLike] = None,
+        Glist: Optional[ArrayLike] = None,
+        joint_limits: Optional[ArrayLike] = None,
+        joint_names: Optional[Sequence[str]] = None,
+        name: str = "robot",
+    ) -> Robot: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def joint_kinds(self) -> list[str]: ...
+    @property
+    def link_names(self) -> list[str]: ...
+    @property
+    def frame_names(self) -> list[str]: ...
+    @property
+    def base_link(self) -> Optional[str]: ...
+    @property
+    def tip_link(self) -> Optional[str]: ...
+    @property
+    def notes(self) -> list[str]: ...
+    @property
+    def screw_axes(self) -> _F64: ...
+    @property
+    def body_screw_axes(self) -> _F64: ...
+    @property
+    def home_pose(self) -> _F64: ...
+    @property
+    def joint_limits(self) -> dict[str, _F64]: ...
+    @property
+    def masses(self) -> _F64: ...
+    @property
+    def inertias(self) -> _F64: ...
+    @property
+    def cg_home_poses(self) -> _F64: ...
+    @property
+    def spatial_inertias(self) -> _F64: ...
+    @property
+    def total_mass(self) -> float: ...
+    def to_mr(self) -> Tuple[_F64, _F64, _F64]: ...
+    def to_urdf(self, robot_name: Optional[str] = None) -> str: ...
+    def within_limits(self, q: ArrayLike) -> bool: ...
+    def fk_space(self, q: ArrayLike) -> _F64: ...
+    def fk_body(self, q: ArrayLike) -> _F64: ...
+    def fk_all(self, q: ArrayLike) -> _F64: ...
+    def jacobian_space(self, q: ArrayLike) -> _F64: ...
+    def jacobian_body(self, q: ArrayLike) -> _F64: ...
+    def jacobian_dot_space(self, q: ArrayLike, qd: ArrayLike) -> _F64: ...
+    def jacobian_dot_body(self, q: ArrayLike, qd: ArrayLike) -> _F64: ...
+    def rnea(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        *,
+        gravity: Optional[ArrayLike] = None,
+        f_tip: Optional[ArrayLike] = None,
+        friction: float = 0.0,
+    ) -> _F64: ...
+    def mass_matrix(self, q: ArrayLike) -> _F64: ...
+    def bias(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        *,
+        gravity: Optional[ArrayLike] = None,
+        f_tip: Optional[ArrayLike] = None,
+        friction: float = 0.0,
+    ) -> _F64: ...
+    def gravity_torques(self, q: ArrayLike, gravity: Optional[ArrayLike] = None) -> _F64: ...
+    def velocity_torques(self, q: ArrayLike, qd: ArrayLike) -> _F64: ...
+    def tip_torques(self, q: ArrayLike, f_tip: ArrayLike) -> _F64: ...
+    def forward_dynamics(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        tau: ArrayLike,
+        *,
+        gravity: Optional[ArrayLike] = None,
+        f_tip: Optional[ArrayLike] = None,
+        friction: float = 0.0,
+    ) -> _F64: ...
+    def rk4_step(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        tau: ArrayLike,
+        dt: float,
+        *,
+        gravity: Optional[ArrayLike] = None,
+        f_tip: Optional[ArrayLike] = None,
+        friction: float = 0.0,
+    ) -> Tuple[_F64, _F64]: ...
+    def ik(
+        self,
+        target: ArrayLike,
+        seed: Optional[ArrayLike] = None,
+        *,
+        eps_omega: Optional[float] = None,
+        eps_v: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        damping: Optional[float] = None,
+        error_damping: Optional[float] = None,
+        max_step: Optional[float] = None,
+        restarts: Optional[int] = None,
+        rng_seed: Optional[int] = None,
+        frame: Optional[str] = None,
+        task: Optional[str] = None,
+        orientation_weight: Optional[float] = None,
+        respect_limits: Optional[bool] = None,
+        nullspace: Union[None, str, ArrayLike] = None,
+        nullspace_gain: Optional[float] = None,
+        raise_on_failure: bool = True,
+    ) -> IkResult: ...
+    def ik_batch(
+        self,
+        targets: ArrayLike,
+        seeds: Optional[ArrayLike] = None,
+        *,
+        eps_omega: Optional[float] = None,
+        eps_v: Optional[float] = None,
+        max_iterations: Optional[int] = None,
+        damping: Optional[float] = None,
+        error_damping: Optional[float] = None,
+        max_step: Optional[float] = None,
+        restarts: Optional[int] = None,
+        rng_seed: Optional[int] = None,
+        frame: Optional[str] = None,
+        task: Optional[str] = None,
+        orientation_weight: Optional[float] = None,
+        respect_limits: Optional[bool] = None,
+        nullspace: Union[None, str, ArrayLike] = None,
+        nullspace_gain: Optional[float] = None,
+    ) -> IkBatchResult: ...
+
+@final
+class Plan:
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def qdd(self) -> _F64: ...
+    @property
+    def tau(self) -> _F64: ...
+    @property
+    def tool_pose(self) -> _F64: ...
+    @property
+    def desired_pose(self) -> _F64: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def derivatives(self) -> str: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def robot(self) -> Robot: ...
+    @property
+    def has_obstacles(self) -> bool: ...
+    @property
+    def metrics(self) -> dict[str, Any]: ...
+    def to_csv(self, path: _Path) -> None: ...
+    def to_mcap(self, path: _Path) -> Tuple[int, int]: ...
+    def __len__(self) -> int: ...
+
+def plan(
+    robot: Robot,
+    method: str = "nr",
+    path: Optional[_Path] = None,
+    to: Optional[Sequence[float]] = None,
+    obstacles: Optional[_Path] = None,
+    seed: int = 0,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    start_joints: Optional[ArrayLike] = None,
+    derivatives: str = "exact",
+    **options: Any,
+) -> Plan: ...
+
+# SO(3) / SE(3)
+def hat(omega: ArrayLike) -> _F64: ...
+def vee(m: ArrayLike) -> _F64: ...
+def exp3(omega: ArrayLike) -> _F64: ...
+def log3(r: ArrayLike) -> _F64: ...
+def rotation_angle(r: ArrayLike) -> float: ...
+def rpy_to_rotation(roll: float, pitch: float, yaw: float) -> _F64: ...
+def rotation_to_rpy(r: ArrayLike) -> Tuple[float, float, float]: ...
+def hat6(v: ArrayLike) -> _F64: ...
+def vee6(m: ArrayLike) -> _F64: ...
+def exp6(s: ArrayLike, theta: float = 1.0) -> _F64: ...
+def log6(t: ArrayLike) -> _F64: ...
+def adjoint(t: ArrayLike) -> _F64: ...
+def ad(v: ArrayLike) -> _F64: ...
+def pose_inverse(t: ArrayLike) -> _F64: ...
+def project_to_so3(m: ArrayLike) -> _F64: ...
+
+# time scaling and trajectories
+def time_scaling(t: Union[float, ArrayLike], duration: float, scaling: str = "quintic") -> Tuple[Any, Any, Any, Any]: ...
+def sample_times(duration: float, dt: float) -> _F64: ...
+def joint_line(
+    start: ArrayLike, end: ArrayLike, t: Union[float, ArrayLike], duration: float, scaling: str = "quintic"
+) -> Tuple[_F64, _F64, _F64]: ...
+def cartesian_trajectory(
+    start: ArrayLike,
+    end: ArrayLike,
+    t: Union[float, ArrayLike],
+    duration: float,
+    scaling: str = "quintic",
+    path: str = "line",
+) -> Tuple[_F64, _F64, _F64]: ...

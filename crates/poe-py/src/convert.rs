@@ -1,0 +1,243 @@
+//! NumPy ⇄ Rust conversions, shape checks and the rayon batch driver. No math lives here.
+//!
+//! Inputs: any object that `numpy.asarray` turns into an array of real numbers (bool, int,
+//! unsigned or float dtype) is accepted and converted to a C-contiguous float64 array; a float64
+//! C-contiguous `ndarray` is used in place without a copy. Other dtypes (complex, object,
+//! strings) raise `TypeError`; wrong shapes raise `ValueError`. Outputs are fresh C-contiguous
+//! float64 arrays, row-major (a 4×4 pose is `[[R, p], [0, 0, 0, 1]]`).
+
+use crate::errors;
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector6};
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use poe_core::{Data, Model, Pose};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyModule};
+use rayon::prelude::*;
+
+/// Rows per rayon task in batch calls: below this a row is too cheap to be worth a split.
+const MIN_ROWS_PER_TASK: usize = 64;
+
+static NUMPY: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
+
+fn numpy_module(py: Python<'_>) -> PyResult<&Bound<'_, PyModule>> {
+    Ok(NUMPY.get_or_try_init(py, || py.import("numpy").map(Bound::unbind))?.bind(py))
+}
+
+/// A C-contiguous float64 array borrowed from (or converted for) Python.
+pub struct In<'py> {
+    arr: Bound<'py, PyArrayDyn<f64>>,
+    pub name: &'static str,
+}
+
+impl<'py> In<'py> {
+    pub fn shape(&self) -> &[usize] {
+        self.arr.shape()
+    }
+    pub fn ndim(&self) -> usize {
+        self.arr.ndim()
+    }
+    /// The elements in C order.
+    pub fn slice(&self) -> &[f64] {
+        // SAFETY: the array is C-contiguous and aligned (checked on construction), we hold the
+        // GIL while the slice lives (callers copy before releasing it), and no Rust code holds a
+        // mutable view of it.
+        unsafe { self.arr.as_slice() }.unwrap_or(&[])
+    }
+    /// ValueError naming the argument, the expected shape and the received one.
+    pub fn shape_error(&self, expected: &str) -> PyErr {
+        PyValueError::new_err(format!(
+            "{}: expected an array of shape {expected}, got shape {}",
+            self.name,
+            fmt_shape(self.shape())
+        ))
+    }
+    /// Checks that the shape is exactly `shape`.
+    pub fn expect(self, shape: &[usize]) -> PyResult<Self> {
+        if self.shape() != shape { Err(self.shape_error(&fmt_shape(shape))) } else { Ok(self) }
+    }
+    /// Single (`tail`) or batch (`(N, *tail)`): returns `None` for single, `Some(N)` for batch.
+    pub fn single_or_batch(&self, tail: &[usize]) -> PyResult<Option<usize>> {
+        let s = self.shape();
+        let expected = || format!("{} or (N, {})", fmt_shape(tail), fmt_dims(tail));
+        if s == tail {
+            Ok(None)
+        } else if s.len() == tail.len() + 1 && &s[1..] == tail {
+            Ok(Some(s[0]))
+        } else {
+            Err(self.shape_error(&expected()))
+        }
+    }
+}
+
+pub fn fmt_dims(s: &[usize]) -> String {
+    s.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
+}
+
+pub fn fmt_shape(s: &[usize]) -> String {
+    if s.len() == 1 { format!("({},)", s[0]) } else { format!("({})", fmt_dims(s)) }
+}
+
+/// Reads `obj` as a float64 array (see the module docs for what is accepted).
+pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
+        && a.is_c_contiguous()
+        && unsafe { a.as_slice() }.is_ok()
+    {
+        return Ok(In { arr: a.clone(), name });
+    }
+    let py = obj.py();
+    let np = numpy_module(py)?;
+    let a = np.call_method1("asarray", (obj,)).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "{name}: expected an array of real numbers (float64), but it cannot be read as an array: {e}"
+        ))
+    })?;
+    let kind: String = a.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+        let dtype = a.getattr("dtype")?.str()?.to_string();
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected an array of real numbers (float64), got dtype {dtype}"
+        )));
+    }
+    let kw = PyDict::new(py);
+    kw.set_item("dtype", "float64")?;
+    let a = np.call_method("ascontiguousarray", (a,), Some(&kw))?;
+    let a = a.cast_into::<PyArrayDyn<f64>>().map_err(|e| PyTypeError::new_err(format!("{name}: {e}")))?;
+    Ok(In { arr: a, name })
+}
+
+/// An optional array argument.
+pub fn opt_array<'py>(obj: Option<&Bound<'py, PyAny>>, name: &'static str) -> PyResult<Option<In<'py>>> {
+    match obj {
+        None => Ok(None),
+        Some(o) if o.is_none() => Ok(None),
+        Some(o) => array(o, name).map(Some),
+    }
+}
+
+/// A fresh C-contiguous float64 array of `shape`, filled by `fill` (which must write every
+/// element).
+pub fn new_array<'py>(py: Python<'py>, shape: &[usize], fill: impl FnOnce(&mut [f64])) -> Bound<'py, PyAny> {
+    let arr = PyArray::<f64, _>::zeros(py, IxDyn(shape), false);
+    // SAFETY: the array was just created and is not shared with Python or other Rust code yet.
+    if let Ok(s) = unsafe { arr.as_slice_mut() } {
+        fill(s);
+    }
+    arr.into_any()
+}
+
+/// Wraps a Vec (C order) as an array of `shape` without copying.
+pub fn from_vec<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let a = ArrayD::from_shape_vec(IxDyn(shape), v).map_err(|e| errors::internal(format!("array shape: {e}")))?;
+    Ok(PyArray::from_owned_array(py, a).into_any())
+}
+
+pub fn vec1<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyAny> {
+    PyArray::from_slice(py, v).into_any()
+}
+
+/// Writes T as a row-major 4×4 homogeneous matrix.
+#[inline]
+pub fn write_pose(out: &mut [f64], t: &Pose) {
+    for i in 0..3 {
+        for j in 0..3 {
+            out[4 * i + j] = t.rotation[(i, j)];
+        }
+        out[4 * i + 3] = t.translation[i];
+    }
+    out[12] = 0.0;
+    out[13] = 0.0;
+    out[14] = 0.0;
+    out[15] = 1.0;
+}
+
+pub fn pose_to_py<'py>(py: Python<'py>, t: &Pose) -> Bound<'py, PyAny> {
+    new_array(py, &[4, 4], |o| write_pose(o, t))
+}
+
+pub fn poses_to_py<'py>(py: Python<'py>, ts: &[Pose]) -> PyResult<Bound<'py, PyAny>> {
+    let mut v = vec![0.0; 16 * ts.len()];
+    for (o, t) in v.chunks_mut(16).zip(ts) {
+        write_pose(o, t);
+    }
+    from_vec(py, v, &[ts.len(), 4, 4])
+}
+
+/// A row-major 4×4 slice as a matrix.
+pub fn matrix4(s: &[f64]) -> Matrix4<f64> {
+    Matrix4::from_row_slice(&s[..16])
+}
+
+/// A row-major 3×3 slice as a matrix.
+pub fn matrix3(s: &[f64]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(&s[..9])
+}
+
+/// Reads a 4×4 pose, checking it is in SE(3) to `poe_core::tolerance::ROTATION`
+/// (InvalidInputError otherwise).
+pub fn pose_from_slice(s: &[f64], name: &str) -> PyResult<Pose> {
+    if let Some(i) = s.iter().position(|x| !x.is_finite()) {
+        return Err(errors::invalid_input(format!("{name}[{}, {}] is not a finite number", i / 4, i % 4)));
+    }
+    Pose::try_from_matrix(&matrix4(s), poe_core::tolerance::ROTATION).map_err(|dev| {
+        errors::invalid_input(format!(
+            "{name} is not a rigid transform in SE(3): its rotation deviates from orthonormal (or its last row from [0, 0, 0, 1]) by {dev:.3e}"
+        ))
+    })
+}
+
+/// A 4×4 pose argument.
+pub fn pose_arg(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Pose> {
+    let a = array(obj, name)?.expect(&[4, 4])?;
+    pose_from_slice(a.slice(), name)
+}
+
+/// A 3-vector argument (`default` when None).
+pub fn vec3_arg(obj: Option<&Bound<'_, PyAny>>, name: &'static str, default: Vector3<f64>) -> PyResult<Vector3<f64>> {
+    match opt_array(obj, name)? {
+        None => Ok(default),
+        Some(a) => Ok(Vector3::from_row_slice(a.expect(&[3])?.slice())),
+    }
+}
+
+/// A 6-vector argument (`default` when None).
+pub fn vec6_arg(obj: Option<&Bound<'_, PyAny>>, name: &'static str, default: Vector6<f64>) -> PyResult<Vector6<f64>> {
+    match opt_array(obj, name)? {
+        None => Ok(default),
+        Some(a) => Ok(Vector6::from_row_slice(a.expect(&[6])?.slice())),
+    }
+}
+
+/// Runs `f(model, data, row, out_row)` for every row of a batch on the rayon pool with the GIL
+/// released, one [`Data`] per worker. `out` has `rows · stride` entries. Returns the first
+/// failing row and its error.
+pub fn batch<F>(
+    py: Python<'_>,
+    model: &Model,
+    rows: usize,
+    stride: usize,
+    f: F,
+) -> Result<Vec<f64>, (usize, poe_core::Error)>
+where
+    F: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<(), poe_core::Error> + Sync + Send,
+{
+    let mut out = vec![0.0; rows * stride];
+    if rows == 0 || stride == 0 {
+        return Ok(out);
+    }
+    py.detach(|| {
+        out.par_chunks_mut(stride)
+            .enumerate()
+            .with_min_len(MIN_ROWS_PER_TASK)
+            .try_for_each_init(|| Data::new(model), |data, (k, o)| f(model, data, k, o).map_err(|e| (k, e)))
+    })?;
+    Ok(out)
+}
+
+/// Maps a batch error to the exception of its kind, naming the row.
+pub fn batch_error((row, e): (usize, poe_core::Error)) -> PyErr {
+    errors::core_with_context(&e, &format!("row {row}"))
+}

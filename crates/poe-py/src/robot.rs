@@ -1,0 +1,1010 @@
+//! `Robot`: a poe-core `Model` with its names, constructors, properties, and the kinematics,
+//! dynamics and IK calls in single and batch form. Every method converts its arguments, calls
+//! the library, and converts the result back.
+
+use crate::convert::{
+    In, array, batch, batch_error, fmt_shape, from_vec, matrix3, new_array, opt_array, pose_arg, pose_from_slice,
+    pose_to_py, vec1, vec3_arg, write_pose,
+};
+use crate::errors::{self, core, guard};
+use crate::ik::{self, IkBatchResult, IkResult};
+use nalgebra::{Matrix3, Vector3, Vector6};
+use poe_core::se3::{Twist, Wrench};
+use poe_core::{Data, Environment, Joint, JointKind, JointLimits, Link, MAX_DOF, Model, Pose, robots, tolerance};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::{Mutex, TryLockError};
+
+/// Most array inputs one call takes (q, qd, qdd/tau, f_tip).
+const MAX_INPUTS: usize = 4;
+
+/// Gravity when none is given [m/s²]: poe-core's `Environment::default()`.
+fn default_gravity() -> Vector3<f64> {
+    Environment::default().gravity
+}
+
+/// A serial chain: screw axes, home poses, limits and inertias (a validated poe-core `Model`).
+///
+/// Conventions: twists are (ω, v) and wrenches (m, f), angular part first; poses are 4×4
+/// homogeneous float64 arrays [[R, p], [0, 0, 0, 1]] in the space frame {s}; SI units (rad, m,
+/// kg, s, N, N·m). Every method that takes joint vectors of shape (n,) also takes a batch of
+/// shape (N, n) and then returns results with a leading N; batches run in Rust on all cores with
+/// the GIL released. Arguments of shape (n,) next to (N, n) ones are shared by every row.
+#[pyclass(module = "poe_py._poe", frozen)]
+pub struct Robot {
+    pub model: Box<Model>,
+    pub name: String,
+    pub joint_names: Vec<String>,
+    pub source: String,
+    pub base_link: Option<String>,
+    pub tip_link: Option<String>,
+    pub notes: Vec<String>,
+    /// The URDF load, kept for its collision primitives (SI-PoE geometry).
+    pub urdf: Option<Box<poe_core::urdf::LoadedUrdf>>,
+    data: Mutex<Box<Data>>,
+}
+
+impl Robot {
+    pub fn new(model: Model, name: &str, joint_names: Vec<String>, source: &str) -> Robot {
+        let data = Mutex::new(Box::new(Data::new(&model)));
+        Robot {
+            model: Box::new(model),
+            name: name.to_string(),
+            joint_names,
+            source: source.to_string(),
+            base_link: None,
+            tip_link: None,
+            notes: Vec::new(),
+            urdf: None,
+            data,
+        }
+    }
+
+    fn from_loaded(l: poe_core::urdf::LoadedUrdf, source: String) -> Robot {
+        let mut r = Robot::new(l.model.clone(), &l.robot_name, l.joint_names.clone(), &source);
+        r.base_link = Some(l.base.clone());
+        r.tip_link = Some(l.tip.clone());
+        r.notes = l.notes.clone();
+        r.urdf = Some(Box::new(l));
+        r
+    }
+
+    /// The collision geometry SI-PoE uses: the built-in Sawyer's URDF primitives, a URDF's
+    /// `<collision>` elements, or (for other models, or a URDF without any) a capsule of
+    /// `poe_ik::collision::MESH_CAPSULE_RADIUS` along each link.
+    pub fn geometry(&self) -> poe_ik::collision::RobotGeometry {
+        use poe_ik::collision::{MESH_CAPSULE_RADIUS, RobotGeometry};
+        if self.source == "built-in" && self.name == "sawyer" {
+            return RobotGeometry::sawyer();
+        }
+        if let Some(l) = &self.urdf {
+            let g = RobotGeometry::from_urdf(l);
+            if !g.parts.is_empty() {
+                return g;
+            }
+        }
+        RobotGeometry::capsules_along_chain(&self.model, MESH_CAPSULE_RADIUS)
+    }
+
+    /// Runs `f` with this robot's scratch `Data` (a fresh one if another thread holds it).
+    pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
+        match self.data.try_lock() {
+            Ok(mut d) => f(&mut d),
+            Err(TryLockError::Poisoned(p)) => {
+                let mut d = p.into_inner();
+                **d = Data::new(&self.model);
+                f(&mut d)
+            }
+            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
+        }
+    }
+
+    /// Evaluates `f` on inputs of widths `w_i`, each of shape (w_i,) or (N, w_i), as one call or
+    /// a batch (see the class docs); the output of one row has shape `out_tail`.
+    fn eval<'py, F>(
+        &self,
+        py: Python<'py>,
+        inputs: &[(&In<'py>, usize)],
+        out_tail: &[usize],
+        f: F,
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), poe_core::Error> + Sync + Send,
+    {
+        let mut rows: Option<(usize, &'static str)> = None;
+        for (a, w) in inputs {
+            if let Some(r) = a.single_or_batch(&[*w])? {
+                match rows {
+                    None => rows = Some((r, a.name)),
+                    Some((r0, name0)) if r0 != r => {
+                        return Err(PyValueError::new_err(format!(
+                            "{}: batch of {r} rows does not match {name0}'s {r0} rows (shape {})",
+                            a.name,
+                            fmt_shape(a.shape())
+                        )));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let stride: usize = out_tail.iter().product();
+        match rows {
+            None => {
+                let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
+                for (i, (a, _)) in inputs.iter().enumerate() {
+                    sl[i] = a.slice();
+                }
+                let mut err = None;
+                let out = self.with_data(|d| {
+                    new_array(py, out_tail, |o| {
+                        if let Err(e) = f(&self.model, d, &sl[..inputs.len()], o) {
+                            err = Some(e);
+                        }
+                    })
+                });
+                match err {
+                    Some(e) => Err(core(&e)),
+                    None => Ok(out),
+                }
+            }
+            Some((rows, _)) => {
+                let owned: Vec<(Vec<f64>, usize, bool)> =
+                    inputs.iter().map(|(a, w)| (a.slice().to_vec(), *w, a.ndim() == 2)).collect();
+                let out = batch(py, &self.model, rows, stride, |m, d, k, o| {
+                    let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
+                    for (i, (v, w, batched)) in owned.iter().enumerate() {
+                        sl[i] = if *batched { &v[k * w..(k + 1) * w] } else { &v[..] };
+                    }
+                    f(m, d, &sl[..owned.len()], o)
+                })
+                .map_err(batch_error)?;
+                let mut shape = vec![rows];
+                shape.extend_from_slice(out_tail);
+                from_vec(py, out, &shape)
+            }
+        }
+    }
+
+    fn env(gravity: Option<&Bound<'_, PyAny>>, friction: f64) -> PyResult<Environment> {
+        let g = vec3_arg(gravity, "gravity", default_gravity())?;
+        Ok(Environment { gravity: g, f_tip: Wrench::zeros(), friction })
+    }
+}
+
+fn copy_into(out: &mut [f64], x: &[f64]) {
+    out.copy_from_slice(x);
+}
+
+/// `f_tip` as an input of width 6 (zeros when None).
+fn f_tip_input<'py>(py: Python<'py>, f_tip: Option<&Bound<'py, PyAny>>) -> PyResult<In<'py>> {
+    match opt_array(f_tip, "f_tip")? {
+        Some(a) => Ok(a),
+        None => array(&vec1(py, &[0.0; 6]), "f_tip"),
+    }
+}
+
+fn pose_input<'py>(target: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
+    array(target, name)
+}
+
+fn kind_name(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute => "revolute",
+        JointKind::Prismatic => "prismatic",
+    }
+}
+
+fn check_finite(a: &In<'_>) -> PyResult<()> {
+    match a.slice().iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(errors::invalid_input(format!("{}: entry {i} (flat index) is not a finite number", a.name))),
+        None => Ok(()),
+    }
+}
+
+#[pymethods]
+impl Robot {
+    // ---------------------------------------------------------------- constructors
+
+    /// The 7-DoF Rethink Sawyer of the dissertation (poe_core::robots::sawyer): screw axes of
+    /// Eq. 1.13–1.14, tool home pose M of Eq. 1.15 (the link-7 CG frame), masses, CG frames and
+    /// inertias of Tables 1.1–1.2, joint limits of the official URDF.
+    #[staticmethod]
+    fn sawyer() -> PyResult<Robot> {
+        guard(|| {
+            let model = robots::sawyer();
+            let names = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
+            Ok(Robot::new(model, "sawyer", names, "built-in"))
+        })
+    }
+
+    /// Loads the serial chain from link `base` (default: the root) to link `tip` (default: the
+    /// end of the longest chain) of a URDF file (poe_core::urdf::load_file). Fixed joints are
+    /// folded into their links; the tool frame is the tip link.
+    ///
+    /// Raises InvalidInputError for an unreadable or invalid file or an unknown link, and
+    /// InvalidModelError for a chain poe cannot represent.
+    #[staticmethod]
+    #[pyo3(signature = (path, base=None, tip=None))]
+    fn from_urdf(path: std::path::PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+        guard(|| {
+            let l = poe_core::urdf::load_file(&path, base, tip).map_err(|e| errors::urdf(&e))?;
+            Ok(Robot::from_loaded(l, format!("urdf:{}", path.display())))
+        })
+    }
+
+    /// As `from_urdf`, from the URDF text itself.
+    #[staticmethod]
+    #[pyo3(signature = (text, base=None, tip=None))]
+    fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+        guard(|| {
+            let l = poe_core::urdf::load_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
+            Ok(Robot::from_loaded(l, "urdf:<string>".to_string()))
+        })
+    }
+
+    /// A chain from its space screw axes and tool home pose (poe_core::Model::new).
+    ///
+    /// - S: (n, 6), row i the space screw axis S_i = (ω, v) of joint i at θ = 0. A row with
+    ///   ω = 0 is a prismatic joint (‖v‖ = 1), any other a revolute one (‖ω‖ = 1, zero pitch
+    ///   ω·v = 0). Non-unit or pitched axes raise InvalidModelError (poe_py.mr rescales
+    ///   non-unit axes for MR's functions; screw joints are not supported).
+    /// - M: (4, 4), the tool home pose in {s}; may be None when Mlist is given (then it is
+    ///   M_01·…·M_n,n+1).
+    /// - Mlist: (n + 1, 4, 4), MR's relative CG home frames M_{i-1,i} (M_01 … M_n,n+1), and
+    ///   Glist: (n, 6, 6), MR's spatial inertias G_i = diag(I_b, m·1) in those CG frames. Give
+    ///   both or neither; with them, M must equal M_01·…·M_n,n+1 (to 1e-6).
+    ///   Without them the model is kinematic only and gets **unit inertias**: every link has
+    ///   G_i = 1₆ (1 kg, 1 kg·m² about each axis) with its CG frame at M. Dynamics then run but
+    ///   describe no real robot.
+    /// - joint_limits: (n, 2) [lower, upper] or (n, 4) [lower, upper, velocity, effort];
+    ///   default none (±∞).
+    /// - joint_names: n names (default "joint1", …); name: the robot's name.
+    #[staticmethod]
+    #[pyo3(signature = (S, M=None, Mlist=None, Glist=None, joint_limits=None, joint_names=None, name="robot"))]
+    #[allow(non_snake_case)]
+    fn from_screws(
+        S: &Bound<'_, PyAny>,
+        M: Option<&Bound<'_, PyAny>>,
+        Mlist: Option<&Bound<'_, PyAny>>,
+        Glist: Option<&Bound<'_, PyAny>>,
+        joint_limits: Option<&Bound<'_, PyAny>>,
+        joint_names: Option<Vec<String>>,
+        name: &str,
+    ) -> PyResult<Robot> {
+        guard(|| {
+            let s = array(S, "S")?;
+            if s.ndim() != 2 || s.shape()[1] != 6 {
+                return Err(s.shape_error("(n, 6)"));
+            }
+            let n = s.shape()[0];
+            if n == 0 || n > MAX_DOF {
+                return Err(errors::invalid_model(format!("a chain must have 1 to {MAX_DOF} joints, S has {n} rows")));
+            }
+            check_finite(&s)?;
+            let given_tool = match opt_array(M, "M")? {
+                Some(m) => {
+                    let m = m.expect(&[4, 4])?;
+                    check_finite(&m)?;
+                    Some(pose_from_slice(m.slice(), "M").map_err(|e| errors::invalid_model(e.to_string()))?)
+                }
+                None => None,
+            };
+            let names = match joint_names {
+                Some(v) if v.len() != n => {
+                    return Err(PyValueError::new_err(format!("joint_names: expected {n} names, got {}", v.len())));
+                }
+                Some(v) => v,
+                None => (1..=n).map(|i| format!("joint{i}")).collect(),
+            };
+            let mut limits = vec![JointLimits::NONE; n];
+            if let Some(l) = opt_array(joint_limits, "joint_limits")? {
+                let w = match l.shape() {
+                    [r, 2] if *r == n => 2,
+                    [r, 4] if *r == n => 4,
+                    _ => return Err(l.shape_error(&format!("({n}, 2) or ({n}, 4)"))),
+                };
+                for (i, row) in l.slice().chunks(w).enumerate() {
+                    limits[i].lower = row[0];
+                    limits[i].upper = row[1];
+                    if w == 4 {
+                        limits[i].velocity = row[2];
+                        limits[i].effort = row[3];
+                    }
+                }
+            }
+            let mut joints = Vec::with_capacity(n);
+            for (i, row) in s.slice().chunks(6).enumerate() {
+                let screw = Twist::from_row_slice(row);
+                let w = Vector3::new(row[0], row[1], row[2]);
+                let j = if w.norm() <= tolerance::UNIT_AXIS {
+                    Joint::prismatic(&names[i], screw)
+                } else {
+                    Joint::revolute(&names[i], screw)
+                };
+                joints.push(j.with_limits(limits[i]));
+            }
+            let (links, tool): (Vec<Link>, Pose) = match (opt_array(Mlist, "Mlist")?, opt_array(Glist, "Glist")?) {
+                (None, None) => {
+                    let Some(tool) = given_tool else {
+                        return Err(PyValueError::new_err("M (the tool home pose) is needed when Mlist is not given"));
+                    };
+                    let links =
+                        (1..=n).map(|i| Link::new(&format!("link{i}"), 1.0, tool, Matrix3::identity())).collect();
+                    (links, tool)
+                }
+                (Some(ml), Some(gl)) => {
+                    let ml = ml.expect(&[n + 1, 4, 4])?;
+                    let gl = gl.expect(&[n, 6, 6])?;
+                    check_finite(&ml)?;
+                    check_finite(&gl)?;
+                    let mut links = Vec::with_capacity(n);
+                    let mut t = Pose::IDENTITY;
+                    for (i, mi) in ml.slice().chunks(16).enumerate() {
+                        let rel = pose_from_slice(mi, &format!("Mlist[{i}]"))
+                            .map_err(|e| errors::invalid_model(e.to_string()))?;
+                        t = t.mul(&rel);
+                        if i < n {
+                            let g = &gl.slice()[36 * i..36 * (i + 1)];
+                            let (mass, inertia) = cg_inertia(g, i)?;
+                            links.push(Link::new(&format!("link{}", i + 1), mass, t, inertia));
+                        }
+                    }
+                    let tool = match given_tool {
+                        None => t,
+                        Some(tool) => {
+                            let dev = (t.to_homogeneous() - tool.to_homogeneous()).abs().max();
+                            if dev > 1e-6 {
+                                return Err(errors::invalid_model(format!(
+                                    "M does not equal the product Mlist[0]·…·Mlist[{n}] of the relative CG frames (they differ by {dev:.3e})"
+                                )));
+                            }
+                            tool
+                        }
+                    };
+                    (links, tool)
+                }
+                _ => return Err(PyValueError::new_err("give both Mlist and Glist, or neither")),
+            };
+            let model = Model::new(&joints, &links, tool).map_err(|e| core(&e))?;
+            Ok(Robot::new(model, name, names, "screws"))
+        })
+    }
+
+    // ---------------------------------------------------------------- properties
+
+    /// The robot's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+    /// Where the model came from: "built-in", "urdf:<path>" or "screws".
+    #[getter]
+    fn source(&self) -> &str {
+        &self.source
+    }
+    /// Number of joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+    /// Joint names, in chain order.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.joint_names.clone()
+    }
+    /// "revolute" or "prismatic" per joint.
+    #[getter]
+    fn joint_kinds(&self) -> Vec<&'static str> {
+        self.model.joints().iter().map(|j| kind_name(j.kind)).collect()
+    }
+    /// Link names (link i moves with joint i).
+    #[getter]
+    fn link_names(&self) -> Vec<String> {
+        self.model.links().iter().map(|l| l.name.as_str().to_string()).collect()
+    }
+    /// Names of the frames `fk_all` returns: the link CG frames, then any extra frames.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
+    }
+    /// The URDF base link (None for other models).
+    #[getter]
+    fn base_link(&self) -> Option<String> {
+        self.base_link.clone()
+    }
+    /// The URDF tip link, the tool frame (None for other models).
+    #[getter]
+    fn tip_link(&self) -> Option<String> {
+        self.tip_link.clone()
+    }
+    /// What the URDF loader decided that a user may want to know.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+    /// Space screw axes S_i, shape (n, 6), rows (ω, v) in {s} at θ = 0 (MR's Slist is its
+    /// transpose).
+    #[getter]
+    fn screw_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.model.dof();
+        new_array(py, &[n, 6], |o| {
+            for i in 0..n {
+                copy_into(&mut o[6 * i..6 * i + 6], self.model.space_screw(i).as_slice());
+            }
+        })
+    }
+    /// Body screw axes B_i = Ad_{M⁻¹} S_i, shape (n, 6), rows (ω, v) in the tool frame at θ = 0.
+    #[getter]
+    fn body_screw_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.model.dof();
+        new_array(py, &[n, 6], |o| {
+            for i in 0..n {
+                copy_into(&mut o[6 * i..6 * i + 6], self.model.body_screw(i).as_slice());
+            }
+        })
+    }
+    /// Tool home pose M, (4, 4).
+    #[getter]
+    fn home_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        pose_to_py(py, self.model.tool_home())
+    }
+    /// Joint limits as a dict of (n,) arrays: "lower", "upper" [rad or m], "velocity"
+    /// [rad/s or m/s], "effort" [N·m or N]; missing limits are ±inf.
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let j = self.model.joints();
+        d.set_item("lower", vec1(py, &j.iter().map(|j| j.limits.lower).collect::<Vec<_>>()))?;
+        d.set_item("upper", vec1(py, &j.iter().map(|j| j.limits.upper).collect::<Vec<_>>()))?;
+        d.set_item("velocity", vec1(py, &j.iter().map(|j| j.limits.velocity).collect::<Vec<_>>()))?;
+        d.set_item("effort", vec1(py, &j.iter().map(|j| j.limits.effort).collect::<Vec<_>>()))?;
+        Ok(d)
+    }
+    /// Link masses m_i [kg], shape (n,).
+    #[getter]
+    fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        vec1(py, &self.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
+    }
+    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (n, 3, 3).
+    #[getter]
+    fn inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.model.dof();
+        new_array(py, &[n, 3, 3], |o| {
+            for (i, l) in self.model.links().iter().enumerate() {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        o[9 * i + 3 * r + c] = l.inertia[(r, c)];
+                    }
+                }
+            }
+        })
+    }
+    /// Home poses M_si of the link CG frames in {s}, (n, 4, 4).
+    #[getter]
+    fn cg_home_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.model.dof();
+        new_array(py, &[n, 4, 4], |o| {
+            for (i, l) in self.model.links().iter().enumerate() {
+                write_pose(&mut o[16 * i..16 * i + 16], &l.cg_home);
+            }
+        })
+    }
+    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (n, 6, 6), rows (ω, v).
+    #[getter]
+    fn spatial_inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        let n = self.model.dof();
+        new_array(py, &[n, 6, 6], |o| {
+            for i in 0..n {
+                let g = self.model.spatial_inertia_cg(i).to_matrix();
+                for r in 0..6 {
+                    for c in 0..6 {
+                        o[36 * i + 6 * r + c] = g[(r, c)];
+                    }
+                }
+            }
+        })
+    }
+    /// Total mass [kg].
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// The model in Modern Robotics' form: (Mlist (n+1, 4, 4), Glist (n, 6, 6), Slist (6, n)),
+    /// Mlist the relative CG home frames M_{i-1,i} ending with the tool seen from the last CG
+    /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
+    #[allow(non_snake_case)]
+    fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let n = self.model.dof();
+        let mlist = new_array(py, &[n + 1, 4, 4], |o| {
+            for i in 0..=n {
+                write_pose(&mut o[16 * i..16 * i + 16], &self.model.relative_cg_home(i));
+            }
+        });
+        let glist = self.spatial_inertias(py);
+        let slist = new_array(py, &[6, n], |o| {
+            for i in 0..n {
+                let s = self.model.space_screw(i);
+                for r in 0..6 {
+                    o[r * n + i] = s[r];
+                }
+            }
+        });
+        Ok((mlist, glist, slist))
+    }
+
+    /// The model as URDF text (poe_core::urdf::to_urdf).
+    #[pyo3(signature = (robot_name=None))]
+    fn to_urdf(&self, robot_name: Option<&str>) -> PyResult<String> {
+        guard(|| Ok(poe_core::urdf::to_urdf(&self.model, robot_name.unwrap_or(&self.name))))
+    }
+
+    /// Whether q (n,) lies within the position limits.
+    fn within_limits(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let q = array(q, "q")?.expect(&[self.model.dof()])?;
+        Ok(self.model.within_limits(q.slice()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Robot(name={:?}, dof={}, source={:?})", self.name, self.model.dof(), self.source)
+    }
+
+    // ---------------------------------------------------------------- kinematics
+
+    /// Tool pose T_sb(θ) = e^{[S_1]θ_1}⋯e^{[S_n]θ_n} M (space PoE), (4, 4); q (n,) → (4, 4),
+    /// (N, n) → (N, 4, 4).
+    fn fk_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            self.eval(py, &[(&q, self.model.dof())], &[4, 4], |m, d, x, o| {
+                write_pose(o, &m.fk_space(d, x[0])?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Tool pose T_sb(θ) = M e^{[B_1]θ_1}⋯e^{[B_n]θ_n} (body PoE; same pose as fk_space by
+    /// another algorithm); q (n,) → (4, 4), (N, n) → (N, 4, 4).
+    fn fk_body<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            self.eval(py, &[(&q, self.model.dof())], &[4, 4], |m, _d, x, o| {
+                write_pose(o, &m.fk_body(x[0])?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Poses in {s} of every frame in `frame_names` (link CG frames, then extra frames);
+    /// q (n,) → (F, 4, 4), (N, n) → (N, F, 4, 4).
+    fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let f = self.model.frames().len();
+            self.eval(py, &[(&q, self.model.dof())], &[f, 4, 4], |m, d, x, o| {
+                m.fk_all(d, x[0])?;
+                for (k, t) in d.frame_poses().iter().enumerate() {
+                    write_pose(&mut o[16 * k..16 * k + 16], t);
+                }
+                Ok(())
+            })
+        })
+    }
+
+    /// Space Jacobian J_s(θ), (6, n): rows (ω, v) in {s}, V_s = J_s θ̇; q (N, n) → (N, 6, n).
+    fn jacobian_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
+                write_jacobian(o, &m.jacobian_space(d, x[0])?, n);
+                Ok(())
+            })
+        })
+    }
+
+    /// Body Jacobian J_b(θ) = Ad_{T_sb⁻¹} J_s, (6, n): rows (ω, v) in the tool frame,
+    /// V_b = J_b θ̇; q (N, n) → (N, 6, n).
+    fn jacobian_body<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
+                write_jacobian(o, &m.jacobian_body(d, x[0])?, n);
+                Ok(())
+            })
+        })
+    }
+
+    /// J̇_s(θ, θ̇), (6, n), rows (ω, v) in {s}; batch (N, n) → (N, 6, n).
+    fn jacobian_dot_space<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
+                write_jacobian(o, &m.jacobian_dot_space(d, x[0], x[1])?, n);
+                Ok(())
+            })
+        })
+    }
+
+    /// J̇_b(θ, θ̇), (6, n), rows (ω, v) in the tool frame; batch (N, n) → (N, 6, n).
+    fn jacobian_dot_body<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
+                write_jacobian(o, &m.jacobian_dot_body(d, x[0], x[1])?, n);
+                Ok(())
+            })
+        })
+    }
+
+    // ---------------------------------------------------------------- dynamics
+
+    /// Inverse dynamics τ = M(θ)θ̈ + c(θ, θ̇) + g(θ) + J_bᵀF_tip + η θ̇ by recursive Newton–Euler.
+    ///
+    /// q, qd, qdd: (n,) [rad, rad/s, rad/s²] or (N, n); gravity: (3,) in {s} [m/s²], default
+    /// (0, 0, −9.81); f_tip: (6,) or (N, 6), the wrench (m, f) the tool applies to the
+    /// environment, in the tool frame (MR's Ftip); friction: viscous coefficient η ≥ 0.
+    /// Returns τ (n,) [N·m] or (N, n).
+    #[pyo3(signature = (q, qd, qdd, *, gravity=None, f_tip=None, friction=0.0))]
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        f_tip: Option<&Bound<'py, PyAny>>,
+        friction: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd, qdd) = (array(q, "q")?, array(qd, "qd")?, array(qdd, "qdd")?);
+            let ft = f_tip_input(py, f_tip)?;
+            let env = Robot::env(gravity, friction)?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], |m, d, x, o| {
+                let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
+                copy_into(o, m.rnea(d, x[0], x[1], x[2], &env)?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Mass matrix M(θ) (n, n), symmetric positive definite (CRBA); q (N, n) → (N, n, n).
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n)], &[n, n], |m, d, x, o| {
+                let mm = m.mass_matrix(d, x[0])?;
+                for i in 0..n {
+                    for j in 0..n {
+                        o[i * n + j] = mm[(i, j)];
+                    }
+                }
+                Ok(())
+            })
+        })
+    }
+
+    /// h(θ, θ̇) = RNEA(θ, θ̇, 0): Coriolis, centripetal, gravity, friction and tip-wrench
+    /// torques (n,) [N·m]; batch (N, n). Arguments as `rnea`.
+    #[pyo3(signature = (q, qd, *, gravity=None, f_tip=None, friction=0.0))]
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        f_tip: Option<&Bound<'py, PyAny>>,
+        friction: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
+            let ft = f_tip_input(py, f_tip)?;
+            let env = Robot::env(gravity, friction)?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n), (&ft, 6)], &[n], |m, d, x, o| {
+                let env = Environment { f_tip: Vector6::from_row_slice(x[2]), ..env };
+                copy_into(o, m.bias(d, x[0], x[1], &env)?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Gravity torques g(θ) (n,) [N·m] under gravity (3,) [m/s²] (default (0, 0, −9.81));
+    /// batch (N, n) (MR's GravityForces).
+    #[pyo3(signature = (q, gravity=None))]
+    fn gravity_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        gravity: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let g = vec3_arg(gravity, "gravity", default_gravity())?;
+            self.eval(py, &[(&q, self.model.dof())], &[self.model.dof()], |m, d, x, o| {
+                copy_into(o, m.gravity_torques(d, x[0], &g)?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Coriolis and centripetal torques c(θ, θ̇) (n,) [N·m] (no gravity, tip wrench or
+    /// friction; MR's VelQuadraticForces); batch (N, n).
+    fn velocity_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n)], &[n], |m, d, x, o| {
+                copy_into(o, m.velocity_torques(d, x[0], x[1])?);
+                Ok(())
+            })
+        })
+    }
+
+    /// J_bᵀ(θ) F_tip (n,) [N·m]: the torques that make the tool apply the wrench f_tip (6,)
+    /// = (m, f) in the tool frame (MR's EndEffectorForces); batch (N, n), f_tip (6,) or (N, 6).
+    fn tip_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        f_tip: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, ft) = (array(q, "q")?, array(f_tip, "f_tip")?);
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&ft, 6)], &[n], |m, d, x, o| {
+                copy_into(o, m.tip_torques(d, x[0], &Vector6::from_row_slice(x[1]))?);
+                Ok(())
+            })
+        })
+    }
+
+    /// Forward dynamics θ̈ = M(θ)⁻¹(τ − h(θ, θ̇) − J_bᵀF_tip) (n,) [rad/s²]; batch (N, n).
+    /// Arguments as `rnea` with tau (n,) or (N, n) [N·m] in place of qdd. Raises
+    /// InvalidModelError if M(θ) is singular (massless end links).
+    #[pyo3(signature = (q, qd, tau, *, gravity=None, f_tip=None, friction=0.0))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        f_tip: Option<&Bound<'py, PyAny>>,
+        friction: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let (q, qd, tau) = (array(q, "q")?, array(qd, "qd")?, array(tau, "tau")?);
+            let ft = f_tip_input(py, f_tip)?;
+            let env = Robot::env(gravity, friction)?;
+            let n = self.model.dof();
+            self.eval(py, &[(&q, n), (&qd, n), (&tau, n), (&ft, 6)], &[n], |m, d, x, o| {
+                let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
+                copy_into(o, m.forward_dynamics(d, x[0], x[1], x[2], &env)?);
+                Ok(())
+            })
+        })
+    }
+
+    /// One classical RK4 step of the forward dynamics over dt [s] with τ held constant:
+    /// returns (q, qd) at t + dt, each (n,). Single state only.
+    #[pyo3(signature = (q, qd, tau, dt, *, gravity=None, f_tip=None, friction=0.0))]
+    fn rk4_step<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        dt: f64,
+        gravity: Option<&Bound<'py, PyAny>>,
+        f_tip: Option<&Bound<'py, PyAny>>,
+        friction: f64,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        guard(|| {
+            let n = self.model.dof();
+            let (q, qd, tau) =
+                (array(q, "q")?.expect(&[n])?, array(qd, "qd")?.expect(&[n])?, array(tau, "tau")?.expect(&[n])?);
+            let mut env = Robot::env(gravity, friction)?;
+            env.f_tip = crate::convert::vec6_arg(f_tip, "f_tip", Vector6::zeros())?;
+            let (mut qv, mut qdv) = (q.slice().to_vec(), qd.slice().to_vec());
+            self.with_data(|d| self.model.rk4_step(d, &mut qv, &mut qdv, tau.slice(), &env, dt))
+                .map_err(|e| core(&e))?;
+            Ok((vec1(py, &qv), vec1(py, &qdv)))
+        })
+    }
+
+    // ---------------------------------------------------------------- inverse kinematics
+
+    /// Inverse kinematics of the tool (poe_ik::ik::ik): θ with T_sb(θ) = target, by damped
+    /// Newton–Raphson on SE(3) with step clamping, joint limits, an optional null-space
+    /// objective and random restarts.
+    ///
+    /// - target: (4, 4) desired tool pose T_sd in {s}.
+    /// - seed: (n,) initial guess θ⁰ (default zeros); may lie outside the limits.
+    /// - eps_omega [rad] / eps_v [m]: tolerances on the rotation angle of R_sbᵀR_sd and on
+    ///   ‖p − p_d‖ (default 1e-6 each); max_iterations per attempt (100); damping λ floor
+    ///   (1e-4) and error_damping (0.05) of λ² = damping² + error_damping·‖e‖²; max_step
+    ///   ‖Δθ‖∞ per step (0.5); restarts after the seed fails (20), drawn with rng_seed.
+    /// - frame: "space" (V_s, J_s; default) or "body" (V_b, J_b).
+    /// - task: "full" (default), "position_only" or "weighted" (orientation rows scaled by
+    ///   orientation_weight, m/rad).
+    /// - respect_limits: keep θ within the position limits (True).
+    /// - nullspace: None, "mid_range", or a preferred θ (n,) to approach in the null space, with
+    ///   nullspace_gain in (0, 1] (0.5).
+    /// - raise_on_failure: raise NotConvergedError (default) or return the best IkResult with
+    ///   converged=False.
+    #[pyo3(signature = (target, seed=None, *, eps_omega=None, eps_v=None, max_iterations=None, damping=None,
+        error_damping=None, max_step=None, restarts=None, rng_seed=None, frame=None, task=None,
+        orientation_weight=None, respect_limits=None, nullspace=None, nullspace_gain=None, raise_on_failure=true))]
+    fn ik(
+        &self,
+        target: &Bound<'_, PyAny>,
+        seed: Option<&Bound<'_, PyAny>>,
+        eps_omega: Option<f64>,
+        eps_v: Option<f64>,
+        max_iterations: Option<usize>,
+        damping: Option<f64>,
+        error_damping: Option<f64>,
+        max_step: Option<f64>,
+        restarts: Option<usize>,
+        rng_seed: Option<u64>,
+        frame: Option<&str>,
+        task: Option<&str>,
+        orientation_weight: Option<f64>,
+        respect_limits: Option<bool>,
+        nullspace: Option<&Bound<'_, PyAny>>,
+        nullspace_gain: Option<f64>,
+        raise_on_failure: bool,
+    ) -> PyResult<IkResult> {
+        guard(|| {
+            let n = self.model.dof();
+            let opts = ik::options(
+                &self.model,
+                eps_omega,
+                eps_v,
+                max_iterations,
+                damping,
+                error_damping,
+                max_step,
+                restarts,
+                rng_seed,
+                frame,
+                task,
+                orientation_weight,
+                respect_limits,
+                nullspace,
+                nullspace_gain,
+            )?;
+            let target = pose_arg(target, "target")?;
+            let seed = match opt_array(seed, "seed")? {
+                Some(s) => s.expect(&[n])?.slice().to_vec(),
+                None => vec![0.0; n],
+            };
+            let r = self.with_data(|d| poe_ik::ik::ik(&self.model, d, &target, &seed, &opts));
+            ik::result(r, raise_on_failure)
+        })
+    }
+
+    /// Batch IK: targets (N, 4, 4), seeds None (zeros), (n,) shared or (N, n); options as `ik`.
+    /// Solved in parallel with the GIL released. Never raises NotConvergedError: read
+    /// `converged` of the IkBatchResult (joints (N, n) hold the best iterate of each row).
+    #[pyo3(signature = (targets, seeds=None, *, eps_omega=None, eps_v=None, max_iterations=None, damping=None,
+        error_damping=None, max_step=None, restarts=None, rng_seed=None, frame=None, task=None,
+        orientation_weight=None, respect_limits=None, nullspace=None, nullspace_gain=None))]
+    fn ik_batch(
+        &self,
+        py: Python<'_>,
+        targets: &Bound<'_, PyAny>,
+        seeds: Option<&Bound<'_, PyAny>>,
+        eps_omega: Option<f64>,
+        eps_v: Option<f64>,
+        max_iterations: Option<usize>,
+        damping: Option<f64>,
+        error_damping: Option<f64>,
+        max_step: Option<f64>,
+        restarts: Option<usize>,
+        rng_seed: Option<u64>,
+        frame: Option<&str>,
+        task: Option<&str>,
+        orientation_weight: Option<f64>,
+        respect_limits: Option<bool>,
+        nullspace: Option<&Bound<'_, PyAny>>,
+        nullspace_gain: Option<f64>,
+    ) -> PyResult<IkBatchResult> {
+        guard(|| {
+            let n = self.model.dof();
+            let opts = ik::options(
+                &self.model,
+                eps_omega,
+                eps_v,
+                max_iterations,
+                damping,
+                error_damping,
+                max_step,
+                restarts,
+                rng_seed,
+                frame,
+                task,
+                orientation_weight,
+                respect_limits,
+                nullspace,
+                nullspace_gain,
+            )?;
+            let t = pose_input(targets, "targets")?;
+            let rows = match t.shape() {
+                [r, 4, 4] => *r,
+                _ => return Err(t.shape_error("(N, 4, 4)")),
+            };
+            let poses: Vec<Pose> = t
+                .slice()
+                .chunks(16)
+                .enumerate()
+                .map(|(k, s)| pose_from_slice(s, &format!("targets[{k}]")))
+                .collect::<PyResult<_>>()?;
+            let seeds: Vec<f64> = match opt_array(seeds, "seeds")? {
+                None => vec![0.0; n],
+                Some(s) => match s.single_or_batch(&[n])? {
+                    None => s.slice().to_vec(),
+                    Some(r) if r == rows => s.slice().to_vec(),
+                    Some(r) => {
+                        return Err(PyValueError::new_err(format!("seeds: {r} rows for {rows} targets")));
+                    }
+                },
+            };
+            ik::solve_batch(py, &self.model, &poses, &seeds, &opts)
+        })
+    }
+}
+
+/// Writes a 6 × n Jacobian view row-major.
+fn write_jacobian(o: &mut [f64], j: &poe_core::JacobianView<'_>, n: usize) {
+    for r in 0..6 {
+        for c in 0..n {
+            o[r * n + c] = j[(r, c)];
+        }
+    }
+}
+
+/// (m, I_b) of a 6×6 spatial inertia given in a CG frame, which must be diag(I_b, m·1).
+fn cg_inertia(g: &[f64], i: usize) -> PyResult<(f64, Matrix3<f64>)> {
+    let at = |r: usize, c: usize| g[6 * r + c];
+    let mass = at(3, 3);
+    let scale = g.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(f64::MIN_POSITIVE);
+    let tol = 1e-12 * scale;
+    let mut ok = true;
+    for r in 0..3 {
+        for c in 0..3 {
+            ok &= at(r, c + 3).abs() <= tol && at(r + 3, c).abs() <= tol;
+            let expect = if r == c { mass } else { 0.0 };
+            ok &= (at(r + 3, c + 3) - expect).abs() <= tol;
+        }
+    }
+    if !ok {
+        return Err(errors::invalid_model(format!(
+            "Glist[{i}] is not a spatial inertia in a CG frame: poe needs G = diag(I_b, m·1) (zero off-diagonal blocks, \
+             m times the identity in the lower right)"
+        )));
+    }
+    Ok((mass, matrix3(&[at(0, 0), at(0, 1), at(0, 2), at(1, 0), at(1, 1), at(1, 2), at(2, 0), at(2, 1), at(2, 2)])))
+}
