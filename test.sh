@@ -22,3 +22,6 @@ cargo test --workspace --locked
 
 echo "== Python readers of poe's MCAP files =="
 python3 -m pytest -q tests/python
+
+echo "== Python wheel poe_py (built from source, stubtest, pytest) =="
+bash crates/poe-py/run_tests.sh
