@@ -1,8 +1,8 @@
 //! The command line: global flags and one subcommand per variant. Doc comments become `--help`.
 
 use crate::commands::{
-    dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, jacobian::JacobianCommand, model::ModelCommand,
-    plan::PlanCommand, simulate::SimulateCommand,
+    dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, inspect::InspectCommand, jacobian::JacobianCommand,
+    model::ModelCommand, plan::PlanCommand, simulate::SimulateCommand,
 };
 use clap::{Parser, Subcommand};
 
@@ -23,9 +23,14 @@ Robot selection: the built-in Rethink Sawyer (--robot sawyer, the default), or a
 read from a URDF file (--urdf FILE, optionally --base LINK and --tip LINK).
 
 Every command prints readable text by default and JSON with --json. Bad input (a flag, a
-value, a file) gives one message on stderr and exit code 2. A command that runs but cannot do
-its job (IK does not converge, planning or the simulation fails) gives exit code 1 and a
-message that names the sample and the residual.";
+value, a file, an output path that cannot be written) gives one message on stderr and exit
+code 2. A command that runs but cannot do its job (IK does not converge, planning or the
+simulation fails) gives exit code 1 and a message that names the sample and the residual.
+
+plan and simulate write their trajectory as MCAP with -o FILE.mcap (for Foxglove and ROS 2
+tools; `poe inspect FILE.mcap` summarises one), as CSV with --csv FILE and as an SVG figure
+with --report FILE.svg. Output files are written only on success, atomically. Steps that can
+take over a second show a spinner on stderr when it is a terminal; -q turns it off.";
 
 /// The `poe` command line.
 #[derive(Parser, Debug)]
@@ -34,6 +39,10 @@ pub struct Cli {
     /// Print JSON on stdout instead of text (numbers at full f64 precision; ±∞ as null).
     #[arg(long, global = true)]
     pub json: bool,
+
+    /// No progress spinner and no notes on stderr (warnings and errors are still printed).
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
 
     #[command(subcommand)]
     pub command: Command,
@@ -44,11 +53,13 @@ pub struct Cli {
 pub struct Context {
     /// Print JSON instead of text.
     pub json: bool,
+    /// No progress and no notes on stderr.
+    pub quiet: bool,
 }
 
 impl Cli {
     pub fn context(&self) -> Context {
-        Context { json: self.json }
+        Context { json: self.json, quiet: self.quiet }
     }
 }
 
@@ -62,6 +73,7 @@ pub enum Command {
     Ik(IkCommand),
     Plan(PlanCommand),
     Simulate(SimulateCommand),
+    Inspect(InspectCommand),
 }
 
 #[cfg(test)]
@@ -174,6 +186,35 @@ mod tests {
         let cli = parse(&["ik", "--pose", "-0.5,0.2,0.4", "--position-only"]).unwrap();
         let Command::Ik(ik) = cli.command else { panic!("not ik") };
         assert!(ik.position_only && ik.pose.is_some());
+    }
+
+    #[test]
+    fn output_flags_parse_on_plan_and_simulate() {
+        let cli = parse(&["plan", "--to", "1,2,3", "-o", "p.mcap", "--csv", "p.csv", "--report", "p.svg"]).unwrap();
+        let Command::Plan(p) = cli.command else { panic!("not plan") };
+        assert_eq!(p.output.out.unwrap(), std::path::PathBuf::from("p.mcap"));
+        assert_eq!(p.output.report.unwrap(), std::path::PathBuf::from("p.svg"));
+        assert!(p.obstacles.is_none() && p.seed.is_none());
+        let cli = parse(&["simulate", "--controller", "ctc", "--out", "s.mcap", "--obstacles", "o.toml"]).unwrap();
+        let Command::Simulate(s) = cli.command else { panic!("not simulate") };
+        assert_eq!(s.output.out.unwrap(), std::path::PathBuf::from("s.mcap"));
+        assert!(s.output.csv.is_none() && s.obstacles.is_some());
+        // -o is optional; plan parses with no task at all (and then says there is none).
+        let cli = parse(&["plan"]).unwrap();
+        let Command::Plan(p) = cli.command else { panic!("not plan") };
+        assert!(p.output.out.is_none() && p.task.to.is_none() && p.task.path.is_none());
+    }
+
+    #[test]
+    fn quiet_is_global_and_inspect_takes_a_file() {
+        assert!(parse(&["-q", "model"]).unwrap().quiet);
+        assert!(parse(&["model", "--quiet"]).unwrap().quiet);
+        assert!(!parse(&["model"]).unwrap().context().quiet);
+        let cli = parse(&["inspect", "plan.mcap", "--json", "-q"]).unwrap();
+        assert!(cli.json && cli.quiet);
+        let Command::Inspect(i) = cli.command else { panic!("not inspect") };
+        assert_eq!(i.file, std::path::PathBuf::from("plan.mcap"));
+        assert_eq!(parse(&["inspect"]).unwrap_err().kind(), clap::error::ErrorKind::MissingRequiredArgument);
     }
 
     #[test]

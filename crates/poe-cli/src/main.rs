@@ -4,14 +4,19 @@
 //!
 //! Exit codes: 0 on success (and for `--help` / `--version`); 1 when a command ran but could not
 //! do its job (IK did not converge, planning or the simulation failed: an
-//! [`output::Failed`] error, whose message names the sample and the residual) or the output could
+//! [`output::Failed`] error, whose message names the sample and the residual) or stdout could
 //! not be written; 2 for any bad input (clap usage errors, malformed numbers, wrong vector
-//! lengths, unreadable or invalid URDF and path files, methods that are not available).
+//! lengths, unreadable or invalid URDF, path and obstacle files, methods that are not available,
+//! output files that cannot be written, files that `poe inspect` cannot read).
 
 mod args;
+mod artifacts;
 mod cli;
 mod commands;
+mod hint;
 mod output;
+mod progress;
+mod report;
 mod robot;
 mod task;
 
@@ -36,13 +41,14 @@ fn main() -> ExitCode {
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_BAD_INPUT));
         }
     };
-    match commands::dispatch(&cli.context(), cli.command) {
-        Ok(report) => ExitCode::from(print(&report)),
+    let ctx = cli.context();
+    match commands::dispatch(&ctx, cli.command) {
+        Ok(report) => ExitCode::from(print(&report, ctx.quiet)),
         Err(e) => match e.downcast::<Failed>() {
             Ok(failed) => {
                 // What the command still has to say (e.g. the best IK solution as JSON), then why
                 // it failed.
-                let _ = print(&failed.report);
+                let _ = print(&failed.report, ctx.quiet);
                 let _ = writeln!(io::stderr(), "error: {}", failed.message);
                 ExitCode::from(EXIT_FAILED)
             }
@@ -54,10 +60,14 @@ fn main() -> ExitCode {
     }
 }
 
-/// Prints the notes on stderr and the output on stdout; returns the exit code.
-fn print(report: &Report) -> u8 {
+/// Prints the warnings and (unless `quiet`) the notes on stderr and the output on stdout; returns
+/// the exit code.
+fn print(report: &Report, quiet: bool) -> u8 {
     let mut stderr = io::stderr().lock();
-    for note in &report.notes {
+    for warning in &report.warnings {
+        let _ = writeln!(stderr, "warning: {warning}");
+    }
+    for note in report.notes.iter().filter(|_| !quiet) {
         let _ = writeln!(stderr, "note: {note}");
     }
     let mut stdout = io::stdout().lock();

@@ -4,9 +4,8 @@
 //! full f64 precision (shortest round-trip form); ±∞ (e.g. a missing joint limit) become `null`.
 
 use anyhow::{Result, bail};
-use nalgebra::{Dim, Matrix, RawStorage, Vector3};
+use nalgebra::{Dim, Matrix, RawStorage};
 use poe_core::Pose;
-use poe_ik::tracking::JointTrajectory;
 use serde_json::Value;
 use std::fmt::{self, Write as _};
 use std::fs::{self, File};
@@ -18,19 +17,26 @@ pub const DECIMALS: usize = 6;
 /// Width of one number column in text output.
 pub const WIDTH: usize = 12;
 
-/// What a command wants printed: stdout text (complete, written only on success) and notes for
-/// stderr.
+/// What a command wants printed: stdout text (complete, written only on success), notes for
+/// stderr (not with `-q`) and warnings for stderr (always).
 #[derive(Debug, Default)]
 pub struct Report {
     pub stdout: String,
     pub notes: Vec<String>,
+    pub warnings: Vec<String>,
 }
 
 impl Report {
     /// Text or JSON, as chosen by `json`.
     pub fn new(json: bool, text: impl FnOnce() -> String, value: impl FnOnce() -> Value, notes: Vec<String>) -> Report {
         let stdout = if json { to_json(&value()) } else { text() };
-        Report { stdout, notes }
+        Report { stdout, notes, warnings: Vec::new() }
+    }
+
+    /// The same report with these warnings.
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Report {
+        self.warnings = warnings;
+        self
     }
 }
 
@@ -79,33 +85,6 @@ pub fn write_atomically(flag: &str, path: &Path, write: impl FnOnce(&mut dyn Wri
     if let Err(e) = result {
         let _ = fs::remove_file(&tmp);
         bail!("{flag} {}: cannot write the file: {e}", path.display());
-    }
-    Ok(())
-}
-
-/// Writes a joint trajectory with its torques and tool positions as CSV, with the header of
-/// `poe_ik::plan::Plan::write_csv`: `t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z` (tool position
-/// in {s}, m). Numbers in shortest round-trip form.
-pub fn write_trajectory_csv(
-    w: &mut dyn Write,
-    traj: &JointTrajectory,
-    tau: &[f64],
-    positions: &[Vector3<f64>],
-) -> io::Result<()> {
-    let n = traj.dof;
-    let mut header = vec!["t".to_string()];
-    for prefix in ["q", "qd", "qdd", "tau"] {
-        header.extend((1..=n).map(|i| format!("{prefix}{i}")));
-    }
-    header.extend(["x", "y", "z"].map(String::from));
-    writeln!(w, "{}", header.join(","))?;
-    for k in 0..traj.len() {
-        let mut row = vec![traj.t[k].to_string()];
-        let tau_k = &tau[k * n..(k + 1) * n];
-        for x in traj.q(k).iter().chain(traj.qd(k)).chain(traj.qdd(k)).chain(tau_k).chain(positions[k].iter()) {
-            row.push(x.to_string());
-        }
-        writeln!(w, "{}", row.join(","))?;
     }
     Ok(())
 }
@@ -304,18 +283,6 @@ mod tests {
         let e = write_atomically("--csv", &dir.join("no/such/dir.csv"), |_| Ok(())).unwrap_err();
         assert!(e.to_string().starts_with("--csv "), "{e}");
         fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn trajectory_csv_header() {
-        let mut traj = JointTrajectory::new(2);
-        traj.push(0.0, &[0.1, 0.2], &[0.0, 0.0], &[1.0, -1.0]);
-        let mut out = Vec::new();
-        write_trajectory_csv(&mut out, &traj, &[3.0, 4.0], &[Vector3::new(1.0, 2.0, 3.5)]).unwrap();
-        assert_eq!(
-            String::from_utf8(out).unwrap(),
-            "t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2,x,y,z\n0,0.1,0.2,0,0,1,-1,3,4,1,2,3.5\n"
-        );
     }
 
     #[test]

@@ -4,6 +4,7 @@ use anyhow::{Result, anyhow};
 use clap::{Args, ValueEnum};
 use poe_core::urdf::{self, UrdfError};
 use poe_core::{JointKind, Model, robots};
+use serde_json::{Map, Value};
 use std::path::PathBuf;
 
 /// Built-in robot models.
@@ -53,6 +54,27 @@ pub struct Robot {
 }
 
 impl RobotArgs {
+    /// The robot flags as given, for the options recorded in an MCAP file.
+    pub fn options(&self, options: &mut Map<String, Value>) {
+        match &self.urdf {
+            None => {
+                let name = match self.robot {
+                    BuiltIn::Sawyer => "sawyer",
+                };
+                options.insert("robot".into(), name.into());
+            }
+            Some(path) => {
+                options.insert("urdf".into(), path.display().to_string().into());
+                if let Some(base) = &self.base {
+                    options.insert("base".into(), base.clone().into());
+                }
+                if let Some(tip) = &self.tip {
+                    options.insert("tip".into(), tip.clone().into());
+                }
+            }
+        }
+    }
+
     /// Builds or loads the selected robot.
     ///
     /// # Errors
@@ -64,7 +86,7 @@ impl RobotArgs {
                 BuiltIn::Sawyer => Robot::built_in("sawyer", robots::sawyer()),
             });
         };
-        let loaded = urdf::load_file(path, self.base.as_deref(), self.tip.as_deref()).map_err(|e| {
+        let loaded = load_urdf(path, self.base.as_deref(), self.tip.as_deref())?.map_err(|e| {
             let flag = match &e {
                 UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
                 UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
@@ -84,6 +106,40 @@ impl RobotArgs {
             notes: loaded.notes,
         })
     }
+}
+
+/// `urdf::load_file`, with a panic inside the XML parser turned into a bad-input error.
+///
+/// urdf-rs 0.10 (through RustyXML 0.3) panics on some malformed XML instead of returning an error:
+/// fuzzing found `<i xmlns=" ":=""/>` ("No namespace prefix bound", in urdf-rs's
+/// `sort_link_joint`). Until poe-core guards its loader, the CLI catches that panic here (with a
+/// silent panic hook, so no backtrace is printed) and reports the file as invalid, exit code 2.
+fn load_urdf(
+    path: &std::path::Path,
+    base: Option<&str>,
+    tip: Option<&str>,
+) -> Result<Result<urdf::LoadedUrdf, UrdfError>> {
+    use std::sync::{Arc, Mutex};
+    let message = Arc::new(Mutex::new(String::new()));
+    let previous = std::panic::take_hook();
+    let sink = Arc::clone(&message);
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic".to_string());
+        if let Ok(mut m) = sink.lock() {
+            *m = text;
+        }
+    }));
+    let result = std::panic::catch_unwind(|| urdf::load_file(path, base, tip));
+    std::panic::set_hook(previous);
+    result.map_err(|_| {
+        let why = message.lock().map(|m| m.clone()).unwrap_or_default();
+        anyhow!("--urdf {}: invalid URDF: the XML parser failed ({why})", path.display())
+    })
 }
 
 impl Robot {

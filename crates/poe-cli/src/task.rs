@@ -14,6 +14,7 @@ use poe_ik::task_file::Task;
 use poe_ik::time_scaling::{TimeScaling, sample_times};
 use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
 use poe_ik::trajectory::{OrientationLaw, PathLaw, TaskSample};
+use serde_json::{Map, Value};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -87,7 +88,8 @@ pub struct TaskArgs {
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub duration: Option<f64>,
 
-    /// Sample period, in s; samples at 0, dt, 2dt, …, t_f [default: 0.01].
+    /// Sample period, in s; samples at 0, dt, 2dt, …, t_f [default: 0.01]. At most 1 000 000
+    /// samples (duration / dt + 1) are planned; more are refused.
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub dt: Option<f64>,
 
@@ -113,6 +115,37 @@ pub struct LoadedTask {
 }
 
 impl TaskArgs {
+    /// The task flags as given, for the options recorded in an MCAP file.
+    pub fn options(&self, options: &mut Map<String, Value>) {
+        use crate::artifacts::{numbers, path_value, put};
+        put(
+            options,
+            "to",
+            self.to.map(|to| {
+                let mut v = to.position.to_vec();
+                if let Some(rpy) = to.rpy {
+                    v.extend(rpy);
+                }
+                numbers(&v)
+            }),
+        );
+        put(options, "path", path_value(&self.path));
+        put(options, "duration", self.duration.map(Value::from));
+        put(options, "dt", self.dt.map(Value::from));
+        put(options, "start_joints", self.start_joints.as_ref().map(|Values(q)| numbers(q)));
+        put(
+            options,
+            "derivatives",
+            self.derivatives.map(|d| {
+                Value::from(match d {
+                    Derivatives::Exact => "exact",
+                    Derivatives::Bezier => "bezier",
+                })
+            }),
+        );
+        put(options, "bezier_order", self.bezier_order.map(Value::from));
+    }
+
     /// Whether any flag that only makes sense with a planned reference was given.
     pub fn has_rate_flags(&self) -> bool {
         self.derivatives.is_some() || self.bezier_order.is_some()
@@ -164,7 +197,8 @@ impl TaskArgs {
             return Ok(Some(LoadedTask { task, source: "--to".to_string() }));
         }
         if let Some(path) = &self.path {
-            let task = Task::from_file(path, model).map_err(|e| anyhow!("--path: {e}"))?;
+            let task =
+                Task::from_file(path, model).map_err(|e| anyhow!("--path: {}", crate::hint::did_you_mean(&e.0)))?;
             return Ok(Some(LoadedTask { task, source: format!("path file {}", path.display()) }));
         }
         Ok(None)

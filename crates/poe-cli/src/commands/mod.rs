@@ -3,6 +3,7 @@
 pub mod dynamics;
 pub mod fk;
 pub mod ik;
+pub mod inspect;
 pub mod jacobian;
 pub mod model;
 pub mod plan;
@@ -23,6 +24,7 @@ pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
         Command::Ik(cmd) => ik::dispatch(ctx, &cmd),
         Command::Plan(cmd) => plan::dispatch(ctx, &cmd),
         Command::Simulate(cmd) => simulate::dispatch(ctx, &cmd),
+        Command::Inspect(cmd) => inspect::dispatch(ctx, &cmd),
     }
 }
 

@@ -1,11 +1,15 @@
 //! `poe plan`: a joint trajectory that moves the tool along a Cartesian task.
 
+use crate::artifacts::{Artifacts, LIBRARY, OutputArgs, Written, load_obstacles, path_value, put};
 use crate::cli::Context;
-use crate::output::{Report, json_vec, mm, num, sci, short, tuple, write_atomically};
+use crate::output::{Report, json_vec, mm, num, sci, short, tuple};
+use crate::progress;
 use crate::robot::{Robot, RobotArgs};
-use crate::task::{LoadedTask, Planned, TaskArgs, plan_nr};
+use crate::task::{LoadedTask, Rates, TaskArgs, plan_nr};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
+use poe_ik::mcap_io::McapMeta;
+use poe_ik::obstacles::Scene;
 use poe_ik::plan::Plan;
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
@@ -27,6 +31,11 @@ pub enum Method {
 }
 
 impl Method {
+    /// Whether the method has landed.
+    pub fn is_available(self) -> bool {
+        matches!(self, Method::Nr)
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Nr => "nr",
@@ -49,62 +58,174 @@ impl Method {
 /// Prints the tracking errors, the joint-limit margin, peak joint speeds and torques against the
 /// limits, and the compute time. A task the IK cannot follow (out of reach, a configuration jump,
 /// a singular Jacobian) fails with exit code 1, naming the sample, its time and the residual.
+/// Without --to or --path there is no task yet: the default SI-PoE scenario will be planned once
+/// that method is available.
 ///
 /// The default start θ = 0 (the Sawyer's home posture) is singular: the arm is stretched out,
 /// and the exact accelerations of a path that starts there are unbounded in the first samples
 /// (so are the torques: see "within limits"). Start slightly bent, e.g. --start-joints
 /// 0,-0.3,0,0.6,0,-0.3,0, or use --derivatives bezier as the dissertation does.
 ///
+/// --obstacles FILE reads an obstacle file (TOML: spheres, boxes, capsules, cylinders, half-spaces;
+/// see assets/scenarios/thesis_spheres.toml) and draws it on /obstacles in the MCAP file. --method
+/// nr does NOT avoid obstacles (it warns so); obstacle avoidance is SI-PoE's job.
+///
 /// JSON: {"method", "robot", "derivatives", "samples", "duration_s", "max_position_error_m",
 /// "mean_position_error_m", "max_orientation_error_rad" (null for position-only paths),
 /// "min_joint_limit_margin" (rad or m), "peak_joint_speed" [n] (rad/s), "peak_speed_ratio",
 /// "peak_torque" [n] (N·m), "peak_torque_ratio", "within_limits", "compute_time_s",
-/// "final_joints" [n], and "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier}.
-/// Ratios are peak / limit (≤ 1 is within the limit).
+/// "final_joints" [n], "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier,
+/// "obstacles" (the file, or null) and "outputs" {"mcap", "mcap_bytes", "mcap_messages", "csv",
+/// "report", "report_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
+/// the limit).
 ///
 /// --csv FILE writes every sample: t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z (SI units; x,y,z
-/// the tool position reached, in {s}). The file is written only when planning succeeds, and
-/// atomically (no partial file is left behind).
+/// the tool position reached, in {s}). -o FILE.mcap writes the plan for Foxglove and ROS 2 (topics
+/// below), --report FILE.svg a figure of θ, θ̇, θ̈, τ against their limits and the tool position
+/// error over time. Output files are written only when planning succeeds, and atomically (no
+/// partial file is left behind); their directories are checked before planning.
 #[derive(Args, Debug)]
-#[command(after_help = "Examples:\n  poe plan --to 0.6,0.3,0.6\n  \
+#[command(after_help = PLAN_EXAMPLES, after_long_help = concat!("Examples:\n  poe plan --to 0.6,0.3,0.6\n  \
 poe plan --to 0.7,0.2,0.6,3.1416,0,0 --duration 5 --dt 0.005 --json\n  \
-poe plan --path assets/paths/bezier_demo.toml --csv plan.csv\n  \
-poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9")]
+poe plan --path assets/paths/bezier_demo.toml -o plan.mcap --csv plan.csv --report plan.svg\n  \
+poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9\n  \
+poe inspect plan.mcap", crate::mcap_help!()))]
 pub struct PlanCommand {
     /// Planning method. Only nr is available so far; si-poe, csa and dqn are rejected.
     #[arg(long, value_enum, default_value_t = Method::Nr)]
     pub method: Method,
 
-    /// Also write the planned samples to this CSV file (written atomically, only on success).
+    /// Seed of the stochastic methods (si-poe, csa, dqn); nr is deterministic and ignores it.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+
+    /// Obstacle file (TOML) to draw in the MCAP file; --method nr does not avoid them.
     #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub obstacles: Option<PathBuf>,
 
     #[command(flatten)]
     pub task: TaskArgs,
 
     #[command(flatten)]
     pub robot: RobotArgs,
+
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+const PLAN_EXAMPLES: &str = "Examples:\n  poe plan --to 0.6,0.3,0.6\n  \
+poe plan --to 0.7,0.2,0.6,3.1416,0,0 --duration 5 --dt 0.005 --json\n  \
+poe plan --path assets/paths/bezier_demo.toml -o plan.mcap --csv plan.csv --report plan.svg\n  \
+poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9\n  \
+poe inspect plan.mcap\n(--help shows the MCAP topics)";
+
+/// The message for `poe plan` without --to or --path.
+pub const NO_TASK: &str = "no task given: use --to or --path (the default SI-PoE scenario is not available yet)";
+
+/// What a planning method produced. A new method is one arm in [`dispatch`] that fills this in.
+pub struct Planned {
+    pub plan: Plan,
+    /// How θ̇ and θ̈ were computed (NR), for the text and JSON output.
+    pub rates: Option<Rates>,
+    /// MAAPE of the Bézier fit per joint (NR with --derivatives bezier).
+    pub bezier_maape: Option<Vec<f64>>,
+    /// Metrics beyond [`poe_ik::plan::PlanMetrics`] (e.g. `min_clearance_m`), for the MCAP
+    /// `metrics` record.
+    pub extra_metrics: Map<String, Value>,
+    /// Minimum clearance to the obstacles per sample [m], for the report.
+    pub clearance: Option<Vec<f64>>,
+    /// The obstacles to draw: the --obstacles file, or a method's own scenario.
+    pub scene: Option<Scene>,
+    /// One line describing the method for the text output.
+    pub description: String,
+    /// The seed the method used, if it is stochastic.
+    pub seed: Option<u64>,
 }
 
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
-    if cmd.method != Method::Nr {
+    cmd.output.check()?;
+    if !cmd.method.is_available() {
         bail!("method '{}' is not available yet (use --method nr)", cmd.method.as_str());
     }
     let robot = cmd.robot.load()?;
     let rates = cmd.task.rates()?;
+    let scene = load_obstacles(cmd.obstacles.as_deref())?;
     let Some(task) = cmd.task.load(&robot)? else {
-        bail!("no task: give --to x,y,z[,roll,pitch,yaw] or --path FILE");
+        bail!("{NO_TASK}");
     };
-    let planned = plan_nr(&robot, &task.task, rates)?;
-    if let Some(path) = &cmd.csv {
-        write_atomically("--csv", path, |w| planned.plan.write_csv(w))?;
+    let mut warnings = Vec::new();
+    let planned = match cmd.method {
+        Method::Nr => {
+            if let Some(file) = &cmd.obstacles {
+                warnings.push(format!(
+                    "--method nr ignores obstacles: the obstacles of {} are drawn in the MCAP file but not avoided",
+                    file.display()
+                ));
+            }
+            let nr = progress::run(ctx, "planning (nr)", || plan_nr(&robot, &task.task, rates))?;
+            let mut extra_metrics = Map::new();
+            if let Some(maape) = &nr.bezier_maape {
+                extra_metrics.insert("bezier_maape".into(), json_vec(maape.iter().copied()));
+            }
+            Planned {
+                plan: nr.plan,
+                rates: Some(nr.rates),
+                bezier_maape: nr.bezier_maape,
+                extra_metrics,
+                clearance: None,
+                scene,
+                description: "nr (Newton–Raphson IK per sample, Eq. 3.18–3.19)".to_string(),
+                seed: None,
+            }
+        }
+        Method::SiPoe | Method::Csa | Method::Dqn => unreachable!("rejected above"),
+    };
+    let mut notes = robot.notes_for(ctx.json);
+    if cmd.seed.is_some() && planned.seed.is_none() {
+        notes.push(format!("--seed is ignored: --method {} is deterministic", cmd.method.as_str()));
     }
+    let mut meta = McapMeta::new(&robot.name, LIBRARY);
+    meta.seed = planned.seed;
+    meta.options = Value::Object(options(cmd));
+    meta.extra_metrics = planned.extra_metrics.clone();
+    let m = &planned.plan.metrics;
+    let written = cmd.output.write(
+        ctx,
+        &Artifacts {
+            robot: &robot,
+            plan: &planned.plan,
+            scene: planned.scene.as_ref(),
+            meta,
+            clearance: planned.clearance.as_deref(),
+            title: format!(
+                "poe plan: {}, method {}, {} samples over {} s ({})",
+                robot.name,
+                cmd.method.as_str(),
+                m.samples,
+                short(m.duration_s),
+                task.source
+            ),
+        },
+    )?;
     Ok(Report::new(
         ctx.json,
-        || text(&robot, cmd, &task, &planned),
-        || json(&robot, cmd.method, &planned),
-        robot.notes_for(ctx.json),
-    ))
+        || text(&robot, &task, &planned, &written),
+        || json(&robot, cmd, &planned, &written),
+        notes,
+    )
+    .with_warnings(warnings))
+}
+
+/// Every flag as given (and the method), for the MCAP `poe` metadata.
+fn options(cmd: &PlanCommand) -> Map<String, Value> {
+    let mut o = Map::new();
+    o.insert("command".into(), "plan".into());
+    o.insert("method".into(), cmd.method.as_str().into());
+    put(&mut o, "seed", cmd.seed.map(Value::from));
+    put(&mut o, "obstacles", path_value(&cmd.obstacles));
+    cmd.task.options(&mut o);
+    cmd.robot.options(&mut o);
+    o
 }
 
 fn final_joints(plan: &Plan) -> &[f64] {
@@ -112,11 +233,11 @@ fn final_joints(plan: &Plan) -> &[f64] {
     if t.is_empty() { &[] } else { t.q(t.len() - 1) }
 }
 
-fn json(robot: &Robot, method: Method, planned: &Planned) -> Value {
+fn json(robot: &Robot, cmd: &PlanCommand, planned: &Planned, written: &Written) -> Value {
     let mut v = Map::new();
-    v.insert("method".into(), method.as_str().into());
+    v.insert("method".into(), cmd.method.as_str().into());
     v.insert("robot".into(), robot.name.clone().into());
-    v.insert("derivatives".into(), planned.rates.as_str().into());
+    v.insert("derivatives".into(), planned.rates.map_or(Value::Null, |r| r.as_str().into()));
     if let Ok(Value::Object(metrics)) = serde_json::to_value(&planned.plan.metrics) {
         v.extend(metrics);
     }
@@ -124,6 +245,11 @@ fn json(robot: &Robot, method: Method, planned: &Planned) -> Value {
     if let Some(maape) = &planned.bezier_maape {
         v.insert("bezier_maape".into(), json_vec(maape.iter().copied()));
     }
+    for (k, x) in &planned.extra_metrics {
+        v.entry(k.clone()).or_insert_with(|| x.clone());
+    }
+    v.insert("obstacles".into(), path_value(&cmd.obstacles).unwrap_or(Value::Null));
+    v.insert("outputs".into(), written.json.clone());
     Value::Object(v)
 }
 
@@ -136,14 +262,20 @@ fn limit(x: f64) -> String {
     if x.is_finite() { short(x) } else { "none".to_string() }
 }
 
-fn text(robot: &Robot, cmd: &PlanCommand, task: &LoadedTask, planned: &Planned) -> String {
+fn text(robot: &Robot, task: &LoadedTask, planned: &Planned, written: &Written) -> String {
     let plan = &planned.plan;
     let m = &plan.metrics;
     let mut o = String::new();
     let _ = writeln!(o, "Robot: {}", robot.describe());
     let _ = writeln!(o, "Task: {}", task.describe());
-    let _ = writeln!(o, "Method: {} (Newton–Raphson IK per sample, Eq. 3.18–3.19)", cmd.method.as_str());
-    let _ = writeln!(o, "Joint rates: {}", planned.rates.describe());
+    let _ = writeln!(o, "Method: {}", planned.description);
+    if let Some(rates) = planned.rates {
+        let _ = writeln!(o, "Joint rates: {}", rates.describe());
+    }
+    if let Some(scene) = &planned.scene {
+        let avoided = if planned.clearance.is_some() { "" } else { "; drawn in the MCAP file, not avoided" };
+        let _ = writeln!(o, "Obstacles: {} (margin {} m{avoided})", scene.obstacles.len(), short(scene.margin));
+    }
 
     let _ = writeln!(o, "\nTracking ({} samples over {} s):", m.samples, short(m.duration_s));
     let _ = writeln!(
@@ -224,8 +356,8 @@ fn text(robot: &Robot, cmd: &PlanCommand, task: &LoadedTask, planned: &Planned) 
     let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
     let _ = writeln!(o, "Final θ = {} {unit}", tuple(final_joints(plan)));
     let _ = writeln!(o, "Compute time: {:.1} ms", m.compute_time_s * 1e3);
-    if let Some(path) = &cmd.csv {
-        let _ = writeln!(o, "CSV written to {}", path.display());
+    for line in &written.lines {
+        let _ = writeln!(o, "{line}");
     }
     o
 }

@@ -1,10 +1,10 @@
 //! `poe simulate`: the plant under computed-torque control, or with no control at all.
 
 use crate::args::{parse_fraction, parse_non_negative};
+use crate::artifacts::{Artifacts, LIBRARY, OutputArgs, Written, load_obstacles, path_value, put};
 use crate::cli::Context;
-use crate::output::{
-    Failed, Report, json_num, json_vec, mm, sci, short, tuple, write_atomically, write_trajectory_csv,
-};
+use crate::output::{Failed, Report, json_num, json_vec, mm, sci, short, tuple};
+use crate::progress;
 use crate::robot::{Robot, RobotArgs};
 use crate::task::{LoadedTask, Planned, Rates, TaskArgs, first_non_finite, plan_nr, thesis_task};
 use anyhow::{Result, anyhow, bail};
@@ -13,8 +13,12 @@ use clap::{Args, ValueEnum};
 use nalgebra::Vector3;
 use poe_core::{Data, Environment};
 use poe_ik::control::{Gains, Simulation, perturbed_model, simulate_computed_torque, simulate_open_loop};
+use poe_ik::mcap_io::McapMeta;
+use poe_ik::plan::Plan;
+use poe_ik::time_scaling::TimeScaling;
 use poe_ik::tracking::JointTrajectory;
-use serde_json::{Value, json};
+use poe_ik::trajectory::CartesianTrajectory;
+use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -71,14 +75,22 @@ impl Controller {
 /// reference plan's metrics, as `poe plan --json`, or null), "bezier_maape",
 /// "simulation_time_s"}.
 ///
+/// JSON also has "obstacles" (the file, or null) and "outputs" {"mcap", "mcap_bytes",
+/// "mcap_messages", "csv", "report", "report_bytes"} (null where not written).
+///
 /// --csv FILE writes the simulated samples with the header of `poe plan --csv`:
 /// t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z (the plant's θ, θ̇, θ̈, the applied torque and
-/// the tool position reached), atomically and only on success.
+/// the tool position reached). -o FILE.mcap writes the same samples as a plan file (method
+/// simulate-ctc or simulate-none: /joint_states carries the plant's θ, θ̇ and the applied τ,
+/// /desired_path the reference tool path), --report FILE.svg the figure of `poe plan --report`
+/// for the simulated motion. --obstacles FILE only draws the obstacles in the MCAP file (the
+/// simulation ignores them). Output files are written atomically and only on success.
 #[derive(Args, Debug)]
-#[command(after_help = "Examples:\n  poe simulate --controller ctc --derivatives bezier\n  \
+#[command(after_help = SIMULATE_EXAMPLES, after_long_help = concat!("Examples:\n  \
+poe simulate --controller ctc --derivatives bezier\n  \
 poe simulate --controller ctc --path assets/paths/thesis_line.toml --derivatives bezier --uncertainty 0.02 --seed 3 --json\n  \
-poe simulate --controller ctc --to 0.6,0.3,0.6 --csv ctc.csv\n  \
-poe simulate --controller none --duration 10 --dt 0.01")]
+poe simulate --controller ctc --to 0.6,0.3,0.6 --csv ctc.csv -o ctc.mcap --report ctc.svg\n  \
+poe simulate --controller none --duration 10 --dt 0.01", crate::mcap_help!()))]
 pub struct SimulateCommand {
     /// The controller: ctc (computed torque along the planned task) or none (zero torque).
     #[arg(long, value_enum)]
@@ -103,16 +115,24 @@ pub struct SimulateCommand {
     #[arg(long, value_name = "K", default_value_t = 2, value_parser = RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub substeps: usize,
 
-    /// Also write the simulated samples to this CSV file (written atomically, only on success).
+    /// Obstacle file (TOML) to draw in the MCAP file; the simulation ignores obstacles.
     #[arg(long, value_name = "FILE")]
-    pub csv: Option<PathBuf>,
+    pub obstacles: Option<PathBuf>,
 
     #[command(flatten)]
     pub task: TaskArgs,
 
     #[command(flatten)]
     pub robot: RobotArgs,
+
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
+
+const SIMULATE_EXAMPLES: &str = "Examples:\n  poe simulate --controller ctc --derivatives bezier\n  \
+poe simulate --controller ctc --path assets/paths/thesis_line.toml --derivatives bezier --uncertainty 0.02 --seed 3 --json\n  \
+poe simulate --controller ctc --to 0.6,0.3,0.6 --csv ctc.csv -o ctc.mcap --report ctc.svg\n  \
+poe simulate --controller none --duration 10 --dt 0.01\n(--help shows the MCAP topics)";
 
 /// What the simulation was compared with.
 enum Reference {
@@ -134,8 +154,6 @@ struct Outcome {
     sim: Simulation,
     env: Environment,
     uncertainty: f64,
-    /// Tool positions reached by the plant.
-    positions: Vec<Vector3<f64>>,
     /// max |θ_sim − θ_ref| [rad], at (sample, joint).
     max_joint_error: (f64, usize, usize),
     /// max ‖p(θ_sim) − p_d‖ [m], at sample.
@@ -145,7 +163,9 @@ struct Outcome {
 }
 
 pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
+    cmd.output.check()?;
     let robot = cmd.robot.load()?;
+    let scene = load_obstacles(cmd.obstacles.as_deref())?;
     let model = &robot.model;
     let friction = cmd.friction.unwrap_or(match cmd.controller {
         Controller::Ctc => 0.0,
@@ -164,7 +184,7 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
                 ),
                 None => thesis_task(&robot)?,
             };
-            let planned = plan_nr(&robot, &task.task, rates)?;
+            let planned = progress::run(ctx, "planning the reference (nr)", || plan_nr(&robot, &task.task, rates))?;
             let uncertainty = cmd.uncertainty.unwrap_or(0.0);
             let (ctrl_model, ctrl_gravity) = if uncertainty > 0.0 {
                 perturbed_model(model, &env.gravity, uncertainty, cmd.seed)
@@ -173,15 +193,17 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
                 (model.clone(), env.gravity)
             };
             let start = Instant::now();
-            let sim = simulate_computed_torque(
-                model,
-                &env,
-                &ctrl_model,
-                &ctrl_gravity,
-                &planned.plan.trajectory,
-                &Gains::default(),
-                cmd.substeps,
-            )
+            let sim = progress::run(ctx, "simulating (computed torque)", || {
+                simulate_computed_torque(
+                    model,
+                    &env,
+                    &ctrl_model,
+                    &ctrl_gravity,
+                    &planned.plan.trajectory,
+                    &Gains::default(),
+                    cmd.substeps,
+                )
+            })
             .map_err(diverged)?;
             (Reference::Plan(Box::new(PlannedTask { task, planned })), sim, uncertainty, start.elapsed().as_secs_f64())
         }
@@ -196,7 +218,9 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
             }
             let (reference, q0, times) = match cmd.task.load(&robot)? {
                 Some(task) => {
-                    let planned = plan_nr(&robot, &task.task, Rates::Exact)?;
+                    let planned = progress::run(ctx, "planning the reference (nr)", || {
+                        plan_nr(&robot, &task.task, Rates::Exact)
+                    })?;
                     let (q0, times) = (task.task.start_joints.clone(), task.task.times.clone());
                     (Reference::Plan(Box::new(PlannedTask { task, planned })), q0, times)
                 }
@@ -204,7 +228,10 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
             };
             let zeros = vec![0.0; n];
             let start = Instant::now();
-            let sim = simulate_open_loop(model, &env, &q0, &zeros, &zeros, &times, cmd.substeps).map_err(diverged)?;
+            let sim = progress::run(ctx, "simulating (zero torque)", || {
+                simulate_open_loop(model, &env, &q0, &zeros, &zeros, &times, cmd.substeps)
+            })
+            .map_err(diverged)?;
             (reference, sim, 0.0, start.elapsed().as_secs_f64())
         }
     };
@@ -221,12 +248,98 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
             ));
         }
     }
-    if let Some(path) = &cmd.csv {
-        write_atomically("--csv", path, |w| {
-            write_trajectory_csv(w, &outcome.sim.states, &outcome.sim.tau, &outcome.positions)
-        })?;
+    let mut warnings = Vec::new();
+    if let Some(file) = &cmd.obstacles {
+        warnings.push(format!(
+            "the simulation ignores obstacles: the obstacles of {} are drawn in the MCAP file only",
+            file.display()
+        ));
     }
-    Ok(Report::new(ctx.json, || text(&robot, cmd, &outcome), || json(&robot, cmd, &outcome), notes))
+    let written = if cmd.output.any() {
+        let plan = simulated_plan(&robot, cmd, &outcome)?;
+        let mut meta = McapMeta::new(&robot.name, LIBRARY);
+        meta.seed = (cmd.controller == Controller::Ctc && outcome.uncertainty > 0.0).then_some(cmd.seed);
+        meta.options = Value::Object(options(cmd));
+        meta.extra_metrics.insert("max_joint_error_rad".into(), json_num(outcome.max_joint_error.0));
+        meta.extra_metrics.insert("simulation_time_s".into(), json_num(outcome.time_s));
+        let title = format!(
+            "poe simulate: {}, controller {}, {} samples over {} s",
+            robot.name,
+            cmd.controller.as_str(),
+            plan.metrics.samples,
+            short(plan.metrics.duration_s)
+        );
+        cmd.output.write(
+            ctx,
+            &Artifacts { robot: &robot, plan: &plan, scene: scene.as_ref(), meta, clearance: None, title },
+        )?
+    } else {
+        cmd.output.nothing_written()
+    };
+    Ok(Report::new(ctx.json, || text(&robot, cmd, &outcome, &written), || json(&robot, cmd, &outcome, &written), notes)
+        .with_warnings(warnings))
+}
+
+/// Every flag as given, for the MCAP `poe` metadata.
+fn options(cmd: &SimulateCommand) -> Map<String, Value> {
+    let mut o = Map::new();
+    o.insert("command".into(), "simulate".into());
+    o.insert("controller".into(), cmd.controller.as_str().into());
+    put(&mut o, "uncertainty", cmd.uncertainty.map(Value::from));
+    o.insert("seed".into(), cmd.seed.into());
+    put(&mut o, "friction", cmd.friction.map(Value::from));
+    o.insert("substeps".into(), cmd.substeps.into());
+    put(&mut o, "obstacles", path_value(&cmd.obstacles));
+    cmd.task.options(&mut o);
+    cmd.robot.options(&mut o);
+    o
+}
+
+/// The simulated motion as a plan (method `simulate-ctc` / `simulate-none`): the plant's θ, θ̇,
+/// θ̈ and the applied torque, against the reference tool path (the task's, or the start pose held
+/// still), with [`Plan::evaluate`]'s metrics for that torque.
+fn simulated_plan(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> Result<Plan> {
+    let model = &robot.model;
+    let states = &out.sim.states;
+    let (desired, tracked) = match &out.reference {
+        Reference::Plan(p) => (p.planned.samples.clone(), p.task.task.trajectory.orientation.tracks_orientation()),
+        Reference::StartPosture => {
+            let mut data = Data::new(model);
+            let q0 = if states.is_empty() { vec![0.0; robot.dof()] } else { states.q(0).to_vec() };
+            let start = model.fk_space(&mut data, &q0).map_err(|e| anyhow!("--start-joints: {e}"))?;
+            let duration = states.t.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+            let hold = CartesianTrajectory::line(&start, &start, duration, TimeScaling::Quintic);
+            (hold.sample_times(&states.t), true)
+        }
+    };
+    if desired.len() != states.len() {
+        return Err(Failed::new(format!(
+            "cannot store the simulation: {} simulated samples against {} reference samples",
+            states.len(),
+            desired.len()
+        ))
+        .into());
+    }
+    let method = format!("simulate-{}", cmd.controller.as_str());
+    let mut plan = Plan::evaluate(
+        model,
+        &method,
+        robot.joint_names.clone(),
+        states.clone(),
+        &desired,
+        &out.env,
+        tracked,
+        out.time_s,
+    )
+    .map_err(|e| Failed::new(format!("cannot store the simulation: {e}")))?;
+    // The effort is the torque the plant was driven with, not inverse dynamics of its motion.
+    plan.tau.clone_from(&out.sim.tau);
+    let m = &mut plan.metrics;
+    m.peak_torque.clone_from(&out.max_torque);
+    m.peak_torque_ratio = torque_ratio(robot, &out.max_torque);
+    m.within_limits =
+        m.min_joint_limit_margin.is_none_or(|x| x >= 0.0) && m.peak_speed_ratio <= 1.0 && m.peak_torque_ratio <= 1.0;
+    Ok(plan)
 }
 
 /// A simulation error: with checked inputs, only a state that became NaN/∞ or a mass matrix
@@ -263,7 +376,6 @@ fn evaluate(
     };
     let mut max_joint_error = (0.0f64, 0, 0);
     let mut max_position_error = (0.0f64, 0);
-    let mut positions = Vec::with_capacity(len);
     let mut max_torque = vec![0.0f64; n];
     let bad = first_non_finite(states, Some(&sim.tau));
     for k in 0..bad.map_or(len, |(k, _)| k) {
@@ -279,7 +391,6 @@ fn evaluate(
         if e > max_position_error.0 {
             max_position_error = (e, k);
         }
-        positions.push(p);
     }
     if let Some((k, what)) = bad {
         return Err(Failed::new(format!(
@@ -291,14 +402,14 @@ fn evaluate(
         ))
         .into());
     }
-    Ok(Outcome { reference, sim, env, uncertainty, positions, max_joint_error, max_position_error, max_torque, time_s })
+    Ok(Outcome { reference, sim, env, uncertainty, max_joint_error, max_position_error, max_torque, time_s })
 }
 
 fn final_joints(states: &JointTrajectory) -> &[f64] {
     if states.is_empty() { &[] } else { states.q(states.len() - 1) }
 }
 
-fn json(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> Value {
+fn json(robot: &Robot, cmd: &SimulateCommand, out: &Outcome, written: &Written) -> Value {
     let states = &out.sim.states;
     let (je, jk, ji) = out.max_joint_error;
     let (pe, pk) = out.max_position_error;
@@ -336,6 +447,8 @@ fn json(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> Value {
         "plan": plan,
         "bezier_maape": maape,
         "simulation_time_s": out.time_s,
+        "obstacles": path_value(&cmd.obstacles),
+        "outputs": written.json,
     })
 }
 
@@ -343,7 +456,7 @@ fn torque_ratio(robot: &Robot, max_torque: &[f64]) -> f64 {
     max_torque.iter().zip(robot.model.joints()).map(|(t, j)| t / j.limits.effort).fold(0.0, f64::max)
 }
 
-fn text(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> String {
+fn text(robot: &Robot, cmd: &SimulateCommand, out: &Outcome, written: &Written) -> String {
     let states = &out.sim.states;
     let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
     let mut o = String::new();
@@ -440,8 +553,8 @@ fn text(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> String {
     let units = if robot.all_revolute() { "(N·m; rad)" } else { "(N·m or N; rad or m)" };
     let _ = writeln!(o, "  {units}");
     let _ = writeln!(o, "\nSimulation time: {:.1} ms", out.time_s * 1e3);
-    if let Some(path) = &cmd.csv {
-        let _ = writeln!(o, "CSV written to {}", path.display());
+    for line in &written.lines {
+        let _ = writeln!(o, "{line}");
     }
     o
 }

@@ -1,0 +1,267 @@
+//! The output files of `poe plan` and `poe simulate` (-o FILE.mcap, --csv FILE, --report
+//! FILE.svg) and the obstacle file they draw (--obstacles FILE).
+//!
+//! The output paths are checked before any work is done (their directory exists, they are not
+//! directories, no two name the same file), so a typo costs no planning time. Files are written
+//! only after the command succeeded, each atomically (a temporary file renamed into place); if
+//! one of them still fails, the ones this run already wrote are removed again, so a failed run
+//! leaves none of its outputs behind.
+
+use crate::cli::Context;
+use crate::hint::did_you_mean;
+use crate::output::{Failed, json_num, write_atomically};
+use crate::progress::Spinner;
+use crate::report::{self, Figure};
+use crate::robot::Robot;
+use anyhow::{Result, anyhow, bail};
+use clap::Args;
+use poe_ik::mcap_io::{McapError, McapMeta, write_plan};
+use poe_ik::obstacles::Scene;
+use poe_ik::plan::Plan;
+use serde_json::{Map, Value, json};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// MCAP header library of the files the CLI writes.
+pub const LIBRARY: &str = concat!("poe-cli/", env!("CARGO_PKG_VERSION"));
+
+/// The topics of an MCAP file, for `--help` (the layout is documented in `poe_ik::mcap_io`).
+#[macro_export]
+macro_rules! mcap_help {
+    () => {
+        "\n\nMCAP file (-o FILE.mcap): layout poe-mcap/1, zstd-compressed chunks, header library
+poe-cli/<version>; log time = trajectory time (t = 0 s is log time 0). Topics:
+  /joint_states       sensor_msgs/msg/JointState (ros2msg/cdr), one per sample: name, position,
+                      velocity, effort = τ; header.stamp = t
+  /joint_trajectory   trajectory_msgs/msg/JointTrajectory (ros2msg/cdr), once: every sample as a
+                      point, to replay on a robot
+  /robot_description  std_msgs/msg/String (ros2msg/cdr), once: the URDF
+  /tf                 foxglove.FrameTransforms (jsonschema/json), one per sample: world → base →
+                      each link → the tool, so Foxglove's 3D panel shows the arm moving
+  /tool_pose          foxglove.PoseInFrame (jsonschema/json), one per sample: the tool pose reached
+  /desired_path       foxglove.PosesInFrame (jsonschema/json), once: the desired tool path
+  /obstacles          foxglove.SceneUpdate (jsonschema/json), once, with --obstacles
+Attachment robot.urdf; metadata records 'poe' (robot, method, seed, options = the flags as given,
+joint names, samples, dt) and 'metrics' (errors, limits, compute time). `poe inspect FILE.mcap`
+prints them."
+    };
+}
+
+/// The output-file flags.
+#[derive(Args, Clone, Debug, Default)]
+#[command(next_help_heading = "Output files (written atomically, only on success)")]
+pub struct OutputArgs {
+    /// Write the trajectory as an MCAP file for Foxglove and ROS 2 tools (topics below); check it
+    /// with `poe inspect FILE.mcap`.
+    #[arg(short = 'o', long = "out", value_name = "FILE.mcap")]
+    pub out: Option<PathBuf>,
+
+    /// Write every sample as CSV: t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+
+    /// Draw joint angles, velocities, accelerations and torques against their limits and the tool
+    /// position error over time, as an SVG figure (no fonts needed).
+    #[arg(long, value_name = "FILE.svg")]
+    pub report: Option<PathBuf>,
+}
+
+/// What goes into the output files.
+pub struct Artifacts<'a> {
+    pub robot: &'a Robot,
+    pub plan: &'a Plan,
+    /// Obstacles for `/obstacles`.
+    pub scene: Option<&'a Scene>,
+    pub meta: McapMeta,
+    /// Minimum clearance per sample [m], for the report (SI-PoE).
+    pub clearance: Option<&'a [f64]>,
+    /// The report's title line.
+    pub title: String,
+}
+
+/// What was written: lines for the text output and an object for JSON.
+#[derive(Debug, Default)]
+pub struct Written {
+    pub lines: Vec<String>,
+    pub json: Value,
+}
+
+impl OutputArgs {
+    fn files(&self) -> impl Iterator<Item = (&'static str, &PathBuf)> {
+        [("-o", &self.out), ("--csv", &self.csv), ("--report", &self.report)]
+            .into_iter()
+            .filter_map(|(flag, p)| p.as_ref().map(|p| (flag, p)))
+    }
+
+    /// Checks the output paths before any work: each names a file (not a directory) in an
+    /// existing directory, and no two name the same file.
+    ///
+    /// # Errors
+    /// Bad input, naming the flag and the path.
+    pub fn check(&self) -> Result<()> {
+        let mut seen: Vec<(&str, PathBuf)> = Vec::new();
+        for (flag, path) in self.files() {
+            let Some(name) = path.file_name() else {
+                bail!("{flag} {}: not a file name", path.display());
+            };
+            if path.is_dir() {
+                bail!("{flag} {}: is a directory, not a file", path.display());
+            }
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            if !dir.is_dir() {
+                bail!(
+                    "{flag} {}: cannot write the file: the directory {} does not exist",
+                    path.display(),
+                    dir.display()
+                );
+            }
+            let key = fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf()).join(name);
+            if let Some((other, _)) = seen.iter().find(|(_, k)| *k == key) {
+                bail!("{other} and {flag} name the same file {}", path.display());
+            }
+            seen.push((flag, key));
+        }
+        Ok(())
+    }
+
+    /// Whether any output file was asked for.
+    pub fn any(&self) -> bool {
+        self.files().next().is_some()
+    }
+
+    /// What [`OutputArgs::write`] reports when no file was asked for.
+    pub fn nothing_written(&self) -> Written {
+        Written { lines: Vec::new(), json: self.json(None, None) }
+    }
+
+    /// Writes the requested files; on any failure removes the ones already written by this call.
+    ///
+    /// # Errors
+    /// [`Failed`] if the plan cannot be stored (not finite, inconsistent), bad input (exit code 2)
+    /// if a file cannot be written; the message names the flag and the file.
+    pub fn write(&self, ctx: &Context, a: &Artifacts) -> Result<Written> {
+        if !self.any() {
+            return Ok(self.nothing_written());
+        }
+        let _spinner = Spinner::start(ctx, "writing the output files");
+        // Render first: nothing is on disk yet if that fails.
+        let svg = match &self.report {
+            Some(_) => Some(report::svg(&Figure {
+                title: a.title.clone(),
+                model: &a.robot.model,
+                plan: a.plan,
+                clearance: a.clearance.map(|c| (c, a.scene.map_or(0.0, |s| s.margin))),
+            })?),
+            None => None,
+        };
+        let mut done: Vec<&Path> = Vec::new();
+        let mut lines = Vec::new();
+        let mut mcap = None;
+        let result = (|| -> Result<()> {
+            if let Some(path) = &self.out {
+                let w = write_plan(path, &a.robot.model, a.plan, a.scene, &a.meta).map_err(mcap_write_error)?;
+                done.push(path);
+                lines.push(format!("MCAP written to {} ({} bytes, {} messages)", path.display(), w.bytes, w.messages));
+                mcap = Some(w);
+            }
+            if let Some(path) = &self.csv {
+                write_atomically("--csv", path, |w| a.plan.write_csv(w))?;
+                done.push(path);
+                lines.push(format!("CSV written to {}", path.display()));
+            }
+            if let (Some(path), Some(svg)) = (&self.report, &svg) {
+                write_atomically("--report", path, |w| w.write_all(svg.as_bytes()))?;
+                done.push(path);
+                lines.push(format!("Report written to {} ({} bytes)", path.display(), svg.len()));
+            }
+            Ok(())
+        })();
+        if let Err(e) = result {
+            for path in &done {
+                let _ = fs::remove_file(path);
+            }
+            return Err(e);
+        }
+        Ok(Written { lines, json: self.json(mcap.map(|w| (w.bytes, w.messages)), svg.as_ref().map(String::len)) })
+    }
+
+    /// `{"mcap": path or null, "mcap_bytes", "mcap_messages", "csv", "report", "report_bytes"}`.
+    fn json(&self, mcap: Option<(u64, u64)>, svg: Option<usize>) -> Value {
+        let path = |p: &Option<PathBuf>| p.as_ref().map_or(Value::Null, |p| Value::from(p.display().to_string()));
+        json!({
+            "mcap": path(&self.out),
+            "mcap_bytes": mcap.map(|m| m.0),
+            "mcap_messages": mcap.map(|m| m.1),
+            "csv": path(&self.csv),
+            "report": path(&self.report),
+            "report_bytes": svg,
+        })
+    }
+}
+
+fn mcap_write_error(e: McapError) -> anyhow::Error {
+    match e {
+        McapError::InvalidPlan { .. } => Failed::new(format!("-o: {e}")).into(),
+        e => anyhow!("-o: {e}"),
+    }
+}
+
+/// Reads and checks `--obstacles FILE`.
+///
+/// # Errors
+/// Bad input: the file cannot be read or is not a valid obstacle file (the message names the
+/// file, the obstacle and the field, with a did-you-mean for unknown keys).
+pub fn load_obstacles(path: Option<&Path>) -> Result<Option<Scene>> {
+    let Some(path) = path else { return Ok(None) };
+    Scene::from_file(path).map(Some).map_err(|e| anyhow!("--obstacles: {}", did_you_mean(&e.0)))
+}
+
+/// `key` = `value` into `options` when the flag was given.
+pub fn put(options: &mut Map<String, Value>, key: &str, value: Option<Value>) {
+    if let Some(v) = value {
+        options.insert(key.to_string(), v);
+    }
+}
+
+/// A path as a JSON string.
+pub fn path_value(p: &Option<PathBuf>) -> Option<Value> {
+    p.as_ref().map(|p| Value::from(p.display().to_string()))
+}
+
+/// Numbers as a JSON array.
+pub fn numbers(xs: &[f64]) -> Value {
+    Value::Array(xs.iter().map(|x| json_num(*x)).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outputs(out: Option<&Path>, csv: Option<&Path>, report: Option<&Path>) -> OutputArgs {
+        OutputArgs {
+            out: out.map(Path::to_path_buf),
+            csv: csv.map(Path::to_path_buf),
+            report: report.map(Path::to_path_buf),
+        }
+    }
+
+    #[test]
+    fn output_paths_are_checked_before_the_work() {
+        let dir = std::env::temp_dir().join(format!("poe-cli-artifacts-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        assert!(outputs(Some(&dir.join("a.mcap")), Some(&dir.join("a.csv")), None).check().is_ok());
+        assert!(OutputArgs::default().check().is_ok());
+        let e = outputs(Some(&dir.join("no/such/a.mcap")), None, None).check().unwrap_err().to_string();
+        assert!(e.starts_with("-o ") && e.contains("does not exist"), "{e}");
+        let e = outputs(None, None, Some(&dir)).check().unwrap_err().to_string();
+        assert!(e.starts_with("--report ") && e.contains("is a directory"), "{e}");
+        let e = outputs(Some(&dir.join("x")), Some(&dir.join("x")), None).check().unwrap_err().to_string();
+        assert!(e.contains("-o and --csv name the same file"), "{e}");
+        let e = outputs(None, Some(Path::new("/")), None).check().unwrap_err().to_string();
+        assert!(e.starts_with("--csv /"), "{e}");
+        fs::remove_dir_all(&dir).unwrap();
+    }
+}

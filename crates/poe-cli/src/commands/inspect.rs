@@ -1,0 +1,63 @@
+//! `poe inspect`: the summary of a plan file written by `poe plan -o` or `poe simulate -o`.
+
+use crate::cli::Context;
+use crate::output::Report;
+use anyhow::{Result, anyhow, bail};
+use clap::Args;
+use poe_ik::mcap_io::{read_joint_states, read_summary};
+use serde_json::{Map, Value};
+use std::path::PathBuf;
+
+/// Summarise an MCAP plan file: robot, method, samples, errors, clearance, limits, channels
+///
+/// Reads the file's summary section and its `poe` and `metrics` metadata, and checks the data:
+/// every chunk is decompressed and every message read (a damaged chunk fails its CRC or its
+/// decompression), and /joint_states is decoded and must have one message per sample. Prints the robot and its joints, the method
+/// with its seed and options (the flags the file was made with), the sample count, duration and
+/// step, the tracking errors, the minimum clearance when the planner computed one, the
+/// joint-limit margin and the peak speed and torque ratios, every channel with its schema,
+/// encodings and message count, and the attachments (the robot.urdf).
+///
+/// A file that is not MCAP, is truncated or corrupt (in its summary or in any chunk), or is MCAP but not a poe plan file gives a
+/// message naming it and exit code 2.
+///
+/// JSON: {"file", "file_bytes", "library", "profile", "layout", "poe_version", "robot", "method",
+/// "seed", "options", "dof", "joint_names", "tool_frame", "samples", "duration_s", "dt_s",
+/// "obstacles" (count, or null without a scene), "margin_m", "start_time_ns", "end_time_ns",
+/// "metrics" {every field of `poe plan --json`'s metrics, plus e.g. "min_clearance_m"},
+/// "channels" [{"topic", "schema", "schema_encoding", "message_encoding", "message_count"}],
+/// "attachments" [{"name", "media_type", "bytes"}], "has_urdf"}.
+#[derive(Args, Debug)]
+#[command(after_help = "Examples:\n  poe plan --path assets/paths/bezier_demo.toml -o plan.mcap\n  \
+poe inspect plan.mcap\n  poe inspect plan.mcap --json")]
+pub struct InspectCommand {
+    /// The MCAP file.
+    #[arg(value_name = "FILE.mcap")]
+    pub file: PathBuf,
+}
+
+pub fn dispatch(ctx: &Context, cmd: &InspectCommand) -> Result<Report> {
+    let summary = read_summary(&cmd.file).map_err(|e| anyhow!("{e}"))?;
+    let states = read_joint_states(&cmd.file).map_err(|e| anyhow!("{e}"))?;
+    if states.t.len() as u64 != summary.samples {
+        bail!(
+            "{} is damaged: /joint_states has {} messages, the metadata says {} samples",
+            cmd.file.display(),
+            states.t.len(),
+            summary.samples
+        );
+    }
+    Ok(Report::new(
+        ctx.json,
+        || format!("{summary}\n"),
+        || {
+            let mut v = Map::new();
+            v.insert("file".into(), cmd.file.display().to_string().into());
+            if let Ok(Value::Object(fields)) = serde_json::to_value(&summary) {
+                v.extend(fields);
+            }
+            Value::Object(v)
+        },
+        Vec::new(),
+    ))
+}
