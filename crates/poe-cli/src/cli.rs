@@ -144,7 +144,7 @@ mod tests {
     fn plan_defaults() {
         let cli = parse(&["plan", "--to", "0.6,0.3,0.6"]).unwrap();
         let Command::Plan(p) = cli.command else { panic!("not plan") };
-        assert_eq!(p.method, crate::commands::plan::Method::Nr);
+        assert_eq!(p.method, None); // nr with a task, si-poe on the default scenario without one
         assert_eq!(p.task.to.unwrap().rpy, None);
         assert!(p.task.duration.is_none() && p.task.dt.is_none() && p.task.start_joints.is_none());
         assert_eq!(p.task.rates().unwrap(), crate::task::Rates::Exact);
@@ -157,7 +157,7 @@ mod tests {
     fn plan_accepts_unavailable_methods_and_negative_coordinates() {
         let cli = parse(&["plan", "--method", "si-poe", "--to", "-0.6,0.3,0.6,0,0,-1"]).unwrap();
         let Command::Plan(p) = cli.command else { panic!("not plan") };
-        assert_eq!(p.method, crate::commands::plan::Method::SiPoe);
+        assert_eq!(p.method, Some(crate::commands::plan::Method::SiPoe));
         assert_eq!(p.task.to.unwrap().position, [-0.6, 0.3, 0.6]);
     }
 

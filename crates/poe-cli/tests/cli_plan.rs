@@ -308,7 +308,10 @@ fn plan_bad_inputs_exit_2_with_a_message() {
     let missing = missing.to_str().unwrap();
     let cases: &[(&[&str], &str)] = &[
         (&["plan", "--method", "rrt", "--to", "0.6,0.3,0.6"], "invalid value 'rrt'"),
-        (&["plan", "--method", "si-poe", "--to", "0.6,0.3,0.6"], "method 'si-poe' is not available yet"),
+        (
+            &["plan", "--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
+            "--faithful applies to --method si-poe only",
+        ),
         (&["plan", "--method", "csa", "--to", "0.6,0.3,0.6"], "method 'csa' is not available yet"),
         (&["plan", "--method", "dqn", "--to", "0.6,0.3,0.6"], "method 'dqn' is not available yet"),
         (&["plan", "--to", "0.6,0.3"], "expected 3 values"),
@@ -327,7 +330,7 @@ fn plan_bad_inputs_exit_2_with_a_message() {
         (&["plan", "--to", "0.6,0.3,0.6", "--start-joints", "0,0"], "expected 7 values"),
         (&["plan", "--to", "0.6,0.3,0.6", "--bezier-order", "5"], "needs --derivatives bezier"),
         (&["plan", "--to", "0.6,0.3,0.6", "--derivatives", "bezier", "--bezier-order", "0"], "--bezier-order"),
-        (&["plan"], "no task"),
+        (&["plan", "--method", "nr"], "no task"),
     ];
     for (args, message) in cases {
         let out = run(args);
@@ -500,4 +503,17 @@ fn simulate_text_output() {
     for needle in ["Controller: none", "start posture", "max joint error", "max position error", "final θ"] {
         assert!(text.contains(needle), "missing {needle:?}:\n{text}");
     }
+}
+
+#[test]
+fn plan_without_a_task_runs_the_default_si_poe_scenario_clear_of_the_spheres() {
+    // The default scenario (assets/scenarios): the thesis's spheres, margin 2 cm, 101 waypoints.
+    let out = Command::new(env!("CARGO_BIN_EXE_poe")).args(["plan", "--json", "-q"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["method"], "si-poe");
+    assert_eq!(v["samples"], 101);
+    assert!(v["max_position_error_m"].as_f64().unwrap() <= 1e-4, "{v}");
+    assert!(v["min_clearance_m"].as_f64().unwrap() >= 0.02, "{v}");
+    assert_eq!(v["within_limits"], true);
 }

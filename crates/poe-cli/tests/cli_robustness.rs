@@ -298,8 +298,12 @@ fn shared_cases() -> Vec<Case> {
 /// Cases for `plan` only.
 fn plan_cases() -> Vec<Case> {
     vec![
-        case("no task", &[], &["no task given: use --to or --path (the default SI-PoE scenario is not available yet)"]),
-        case("si-poe", &["--method", "si-poe", "--to", "0.6,0.3,0.6"], &["method 'si-poe' is not available yet"]),
+        case("no task for nr", &["--method", "nr"], &["no task given: use --to or --path"]),
+        case(
+            "faithful with nr",
+            &["--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
+            &["--faithful applies to --method si-poe only"],
+        ),
         case("negative seed", &["--to", "0.6,0.3,0.6", "--seed=-1"], &["invalid value '-1' for '--seed <N>'"]),
         case(
             "unknown method",

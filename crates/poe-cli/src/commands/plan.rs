@@ -2,15 +2,18 @@
 
 use crate::artifacts::{Artifacts, LIBRARY, OutputArgs, Written, load_obstacles, path_value, put};
 use crate::cli::Context;
-use crate::output::{Report, json_vec, mm, num, sci, short, tuple};
+use crate::output::{Failed, Report, json_vec, mm, num, sci, short, tuple};
 use crate::progress;
 use crate::robot::{Robot, RobotArgs};
 use crate::task::{LoadedTask, Rates, TaskArgs, plan_nr};
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::{Args, ValueEnum};
+use poe_ik::collision::{CollisionChecker, RobotGeometry};
 use poe_ik::mcap_io::McapMeta;
 use poe_ik::obstacles::Scene;
 use poe_ik::plan::Plan;
+use poe_ik::si_poe::{self, SiPoeOptions};
+use poe_ik::task_file::Task;
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -21,7 +24,8 @@ pub enum Method {
     /// Newton–Raphson IK at every sample (Eq. 3.18–3.19), warm-started from the previous one,
     /// with configuration jumps refused (chapter 3).
     Nr,
-    /// Swarm-intelligence PoE IK with obstacle avoidance (chapter 5); not available yet.
+    /// Swarm-intelligence PoE IK with obstacle avoidance (chapter 5): real link geometry,
+    /// refinement and swept checks (or --faithful for the published algorithm).
     #[value(name = "si-poe")]
     SiPoe,
     /// Constant-screw-axis trajectories fitted by PSO, Q-learning or DQN (chapter 4); not available yet.
@@ -33,7 +37,7 @@ pub enum Method {
 impl Method {
     /// Whether the method has landed.
     pub fn is_available(self) -> bool {
-        matches!(self, Method::Nr)
+        matches!(self, Method::Nr | Method::SiPoe)
     }
 
     pub fn as_str(self) -> &'static str {
@@ -91,9 +95,16 @@ poe plan --path assets/paths/bezier_demo.toml -o plan.mcap --csv plan.csv --repo
 poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9\n  \
 poe inspect plan.mcap", crate::mcap_help!()))]
 pub struct PlanCommand {
-    /// Planning method. Only nr is available so far; si-poe, csa and dqn are rejected.
-    #[arg(long, value_enum, default_value_t = Method::Nr)]
-    pub method: Method,
+    /// Planning method [default: nr with a task; si-poe on the default scenario without one].
+    /// csa and dqn are rejected as not available yet.
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+
+    /// With --method si-poe: the algorithm exactly as published (virtual-point collisions,
+    /// Eq. 5.6 fitness, moving-average filter) instead of the default mode (real link geometry,
+    /// refinement to 0.1 mm, swept checks between waypoints).
+    #[arg(long)]
+    pub faithful: bool,
 
     /// Seed of the stochastic methods (si-poe, csa, dqn); nr is deterministic and ignores it.
     #[arg(long, value_name = "N")]
@@ -119,8 +130,13 @@ poe plan --path assets/paths/bezier_demo.toml -o plan.mcap --csv plan.csv --repo
 poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9\n  \
 poe inspect plan.mcap\n(--help shows the MCAP topics)";
 
-/// The message for `poe plan` without --to or --path.
-pub const NO_TASK: &str = "no task given: use --to or --path (the default SI-PoE scenario is not available yet)";
+/// The message for `poe plan --method nr` without --to or --path.
+pub const NO_TASK: &str = "no task given: use --to or --path (without a task, poe plan runs the default SI-PoE scenario with --method si-poe)";
+
+/// The default SI-PoE scenario (assets/scenarios): the thesis's three spheres and a Bézier path
+/// round them from a raised start posture (the home posture collides with sphere 1).
+const DEFAULT_PATH: &str = include_str!("../../../../assets/scenarios/thesis_path.toml");
+const DEFAULT_OBSTACLES: &str = include_str!("../../../../assets/scenarios/thesis_spheres.toml");
 
 /// What a planning method produced. A new method is one arm in [`dispatch`] that fills this in.
 pub struct Planned {
@@ -144,17 +160,34 @@ pub struct Planned {
 
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     cmd.output.check()?;
-    if !cmd.method.is_available() {
-        bail!("method '{}' is not available yet (use --method nr)", cmd.method.as_str());
-    }
     let robot = cmd.robot.load()?;
     let rates = cmd.task.rates()?;
-    let scene = load_obstacles(cmd.obstacles.as_deref())?;
-    let Some(task) = cmd.task.load(&robot)? else {
-        bail!("{NO_TASK}");
+    let mut scene = load_obstacles(cmd.obstacles.as_deref())?;
+    let given = cmd.task.load(&robot)?;
+    let method = cmd.method.unwrap_or(if given.is_some() { Method::Nr } else { Method::SiPoe });
+    if !method.is_available() {
+        bail!("method '{}' is not available yet (use --method nr or si-poe)", method.as_str());
+    }
+    if cmd.faithful && method != Method::SiPoe {
+        bail!("--faithful applies to --method si-poe only");
+    }
+    let task = match given {
+        Some(t) => t,
+        None if method == Method::SiPoe && robot.source == "built-in" => {
+            if scene.is_none() {
+                scene = Some(
+                    Scene::from_toml(DEFAULT_OBSTACLES, "assets/scenarios/thesis_spheres.toml")
+                        .map_err(|e| anyhow!("{e}"))?,
+                );
+            }
+            let task = Task::from_toml(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
+                .map_err(|e| anyhow!("{e}"))?;
+            LoadedTask { task, source: "the default scenario (assets/scenarios: thesis spheres)".to_string() }
+        }
+        None => bail!("{NO_TASK}"),
     };
     let mut warnings = Vec::new();
-    let planned = match cmd.method {
+    let planned = match method {
         Method::Nr => {
             if let Some(file) = &cmd.obstacles {
                 warnings.push(format!(
@@ -178,15 +211,74 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
                 seed: None,
             }
         }
-        Method::SiPoe | Method::Csa | Method::Dqn => unreachable!("rejected above"),
+        Method::SiPoe => {
+            if cmd.task.has_rate_flags() {
+                bail!("--derivatives and --bezier-order apply to --method nr only");
+            }
+            let scene = scene.unwrap_or_default();
+            let geometry = if robot.source == "built-in" {
+                RobotGeometry::sawyer()
+            } else {
+                warnings.push("URDF robot: SI-PoE uses 5 cm capsules along the chain as the link geometry".to_string());
+                RobotGeometry::capsules_along_chain(&robot.model, 0.05)
+            };
+            let mut opts = if cmd.faithful { SiPoeOptions::faithful() } else { SiPoeOptions::default() };
+            if let Some(seed) = cmd.seed {
+                opts.seed = seed;
+            }
+            let t = &task.task;
+            let model = &robot.model;
+            let sp = progress::run(ctx, "planning (si-poe)", || {
+                si_poe::plan(model, &geometry, &scene, &t.trajectory, &t.times, &t.start_joints, &opts)
+            })
+            .map_err(|e| Failed::new(format!("planning failed: {e}")))?;
+            let mut plan = sp.evaluate(model, &poe_core::Environment::default()).map_err(|e| anyhow!("{e}"))?;
+            plan.joint_names = robot.joint_names.clone();
+            let rep = &sp.report;
+            let mut extra_metrics = Map::new();
+            let min_clear = rep.min_clearance.as_ref().map(|c| c.distance_m);
+            extra_metrics.insert("min_clearance_m".into(), min_clear.map_or(Value::Null, Value::from));
+            if let Ok(v) = serde_json::to_value(rep.min_clearance) {
+                extra_metrics.insert("min_clearance_at".into(), v);
+            }
+            extra_metrics.insert("margin_m".into(), Value::from(rep.margin_m));
+            extra_metrics.insert("mode".into(), Value::from(if cmd.faithful { "faithful" } else { "default" }));
+            extra_metrics.insert("swarm_iterations".into(), Value::from(rep.total_iterations));
+            // Per-sample clearance of the planned postures, for the report figure.
+            let clearance = if scene.obstacles.is_empty() {
+                None
+            } else {
+                let checker = CollisionChecker::new(model, &geometry, &scene);
+                let mut data = poe_core::Data::new(model);
+                Some(
+                    (0..plan.trajectory.len())
+                        .map(|k| {
+                            checker.clearance(&mut data, plan.trajectory.q(k)).map_or(f64::INFINITY, |c| c.distance)
+                        })
+                        .collect(),
+                )
+            };
+            let mode = if cmd.faithful { "faithful mode, virtual points" } else { "default mode, link geometry" };
+            Planned {
+                plan,
+                rates: None,
+                bezier_maape: None,
+                extra_metrics,
+                clearance,
+                scene: Some(scene),
+                description: format!("si-poe (swarm-intelligence PoE IK, ch. 5; {mode})"),
+                seed: Some(opts.seed),
+            }
+        }
+        Method::Csa | Method::Dqn => unreachable!("rejected above"),
     };
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && planned.seed.is_none() {
-        notes.push(format!("--seed is ignored: --method {} is deterministic", cmd.method.as_str()));
+        notes.push(format!("--seed is ignored: --method {} is deterministic", method.as_str()));
     }
     let mut meta = McapMeta::new(&robot.name, LIBRARY);
     meta.seed = planned.seed;
-    meta.options = Value::Object(options(cmd));
+    meta.options = Value::Object(options(cmd, method));
     meta.extra_metrics = planned.extra_metrics.clone();
     let m = &planned.plan.metrics;
     let written = cmd.output.write(
@@ -200,7 +292,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
             title: format!(
                 "poe plan: {}, method {}, {} samples over {} s ({})",
                 robot.name,
-                cmd.method.as_str(),
+                method.as_str(),
                 m.samples,
                 short(m.duration_s),
                 task.source
@@ -210,17 +302,20 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     Ok(Report::new(
         ctx.json,
         || text(&robot, &task, &planned, &written),
-        || json(&robot, cmd, &planned, &written),
+        || json(&robot, cmd, method, &planned, &written),
         notes,
     )
     .with_warnings(warnings))
 }
 
 /// Every flag as given (and the method), for the MCAP `poe` metadata.
-fn options(cmd: &PlanCommand) -> Map<String, Value> {
+fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     let mut o = Map::new();
     o.insert("command".into(), "plan".into());
-    o.insert("method".into(), cmd.method.as_str().into());
+    o.insert("method".into(), method.as_str().into());
+    if cmd.faithful {
+        o.insert("faithful".into(), true.into());
+    }
     put(&mut o, "seed", cmd.seed.map(Value::from));
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     cmd.task.options(&mut o);
@@ -233,9 +328,9 @@ fn final_joints(plan: &Plan) -> &[f64] {
     if t.is_empty() { &[] } else { t.q(t.len() - 1) }
 }
 
-fn json(robot: &Robot, cmd: &PlanCommand, planned: &Planned, written: &Written) -> Value {
+fn json(robot: &Robot, cmd: &PlanCommand, method: Method, planned: &Planned, written: &Written) -> Value {
     let mut v = Map::new();
-    v.insert("method".into(), cmd.method.as_str().into());
+    v.insert("method".into(), method.as_str().into());
     v.insert("robot".into(), robot.name.clone().into());
     v.insert("derivatives".into(), planned.rates.map_or(Value::Null, |r| r.as_str().into()));
     if let Ok(Value::Object(metrics)) = serde_json::to_value(&planned.plan.metrics) {
