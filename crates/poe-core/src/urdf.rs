@@ -233,7 +233,11 @@ struct Body {
 
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse { message: e.to_string() })?;
+    // urdf-rs 0.10 (through RustyXML) panics on some malformed XML, e.g. `<i xmlns=" ":=""/>`
+    // (found by fuzzing): turn that into a parse error instead of aborting the caller.
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text))
+        .map_err(|_| UrdfError::Parse { message: "malformed XML (the URDF parser gave up)".to_string() })?;
+    let robot = parsed.map_err(|e| UrdfError::Parse { message: e.to_string() })?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
     let lookup = |name: &str| -> Result<usize, UrdfError> {
@@ -471,6 +475,14 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         UrdfError::Model { context, error }
     })?;
     model.set_tool_name(&names[tip_idx]);
+    let unreachable: Vec<&str> = (0..names.len()).filter(|&l| home[l].is_none()).map(|l| names[l].as_str()).collect();
+    if !unreachable.is_empty() && base.is_none() {
+        notes.push(format!(
+            "links not connected to the root '{}' were ignored: {}",
+            names[base_idx],
+            unreachable.join(", ")
+        ));
+    }
     // Link frames of the chain and their fixed children as named frames.
     for &l in &order {
         let Some(b) = body_of[l] else { continue };
@@ -581,7 +593,12 @@ pub fn to_urdf(model: &Model, robot_name: &str) -> String {
         ));
         parent = lname;
     }
-    let tool = model.tool_name().to_string();
+    // A tool frame loaded from a URDF tip that follows a movable joint carries that link's name:
+    // give the tool link its own name so the document has no duplicate link.
+    let mut tool = model.tool_name().to_string();
+    while tool == "base" || model.links().iter().any(|l| l.name.as_str() == tool) {
+        tool.push_str("_tool");
+    }
     s.push_str(&format!(
         "  <link name=\"{tool}\"/>\n  <joint name=\"{tool}_fixed\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",
         fmt_origin(&model.tool_in_joint)

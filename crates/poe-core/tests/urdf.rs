@@ -274,3 +274,26 @@ fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
     // The shipped asset has no collision elements.
     assert!(load_file(ASSET, None, None).unwrap().collisions.is_empty());
 }
+
+#[test]
+fn a_tip_after_a_movable_joint_writes_a_loadable_urdf() {
+    // Fuzzing found that the tool link took the last link's name, giving a duplicate link.
+    let loaded = load_file(ASSET, None, Some("right_l6")).unwrap();
+    let text = to_urdf(&loaded.model, "sawyer");
+    let again = load_str(&text, None, None).unwrap();
+    assert_eq!(again.model.dof(), 7);
+    let q = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7];
+    let a = loaded.model.fk_body(&q).unwrap().to_homogeneous();
+    let b = again.model.fk_body(&q).unwrap().to_homogeneous();
+    assert!(max_abs_diff4(&a, &b) < 1e-12);
+}
+
+#[test]
+fn malformed_xml_that_crashes_the_parser_is_an_error() {
+    // Fuzzing: urdf-rs panics on this input; load_str must return an error instead.
+    let prev = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = load_str(r#"<i xmlns=" ":=""/>"#, None, None);
+    std::panic::set_hook(prev);
+    assert!(matches!(r, Err(UrdfError::Parse { .. })), "{r:?}");
+}
