@@ -235,8 +235,14 @@ struct Body {
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
     // urdf-rs 0.10 (through RustyXML) panics on some malformed XML, e.g. `<i xmlns=" ":=""/>`
     // (found by fuzzing): turn that into a parse error instead of aborting the caller.
-    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text))
-        .map_err(|_| UrdfError::Parse { message: "malformed XML (the URDF parser gave up)".to_string() })?;
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|payload| {
+        let why = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("malformed XML");
+        UrdfError::Parse { message: format!("the XML parser failed ({why})") }
+    })?;
     let robot = parsed.map_err(|e| UrdfError::Parse { message: e.to_string() })?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
