@@ -4,7 +4,8 @@
 //! 3.13–3.15), joint-space, screw and Cartesian straight lines (Eq. 3.7–3.12), Bézier paths with
 //! least-squares fitting and MAAPE (Eq. 3.20), Newton–Raphson IK (Eq. 3.18–3.19) and IK along a
 //! trajectory with exact joint rates, the computed-torque and open-loop simulations of §3.1 and
-//! §3.2.5, and the plan and path-file types that the CLI and the Python wheel share.
+//! §3.2.5, SI-PoE (ch. 5), the learners of ch. 2/4/6 ([`learn`]), and the plan and path-file types that
+//! the CLI and the Python wheel share.
 //!
 //! Conventions are poe-core's: twist (ω, v), SI units, poses in the space frame {s}.
 #![allow(clippy::too_many_arguments)]
@@ -15,7 +16,9 @@ pub mod control;
 pub mod ik;
 pub mod mcap_io;
 pub mod obstacles;
+pub mod learn;
 pub mod plan;
+pub mod rng;
 pub mod si_poe;
 pub mod task_file;
 pub mod time_scaling;

@@ -1,0 +1,376 @@
+//! A small multilayer perceptron: dense layers, ReLU hidden activations, a linear output, He
+//! initialisation, batched forward and backward passes — the Q-networks of §4.2 (3→24→48→27) and
+//! Fig. 6.1 (7→128→256→2187).
+//!
+//! Layout. All parameters live in one flat vector (layer by layer: the weights W_l, row-major
+//! out × in, then the biases b_l), so optimisers, gradient clipping and the target network's soft
+//! update work on plain slices. A batch is row-major, one sample per row. The forward pass of layer
+//! l is Z_l = A_{l−1} W_lᵀ + 1 b_lᵀ, A_l = ReLU(Z_l) (identity on the last layer); the backward pass
+//! gives ∂L/∂W_l = ∂L/∂Z_lᵀ A_{l−1}, ∂L/∂b_l = Σ_rows ∂L/∂Z_l and ∂L/∂A_{l−1} = ∂L/∂Z_l W_l. All three
+//! products are strided GEMMs (matrixmultiply), so no transpose is ever copied.
+//!
+//! The network owns no scratch: [`Workspace`] holds the activations of one batch size and is
+//! reused, so the training loop allocates nothing after its first step.
+
+use crate::learn::LearnError;
+use crate::rng::SplitMix64;
+
+/// A dense ReLU network with a linear output layer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mlp {
+    sizes: Vec<usize>,
+    /// Offsets of (W_l, b_l) in `params`.
+    offsets: Vec<(usize, usize)>,
+    params: Vec<f64>,
+}
+
+/// Activations (and their gradients) of one batch, reused across calls.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    batch: usize,
+    /// `acts[0]` is the input batch, `acts[l]` the output of layer l (post-ReLU except the last).
+    acts: Vec<Vec<f64>>,
+    /// ∂L/∂Z_l scratch per layer, and ∂L/∂A for the layer below.
+    delta: Vec<Vec<f64>>,
+}
+
+impl Workspace {
+    /// The batch size this workspace holds.
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+
+    /// The input rows (batch × input), to be filled before [`Mlp::forward`].
+    pub fn input_mut(&mut self) -> &mut [f64] {
+        &mut self.acts[0]
+    }
+
+    /// The network output of the last forward pass (batch × output, row-major).
+    pub fn output(&self) -> &[f64] {
+        self.acts.last().map(|v| v.as_slice()).unwrap_or(&[])
+    }
+
+    /// ∂L/∂output, to be filled before [`Mlp::backward`] (batch × output).
+    pub fn output_grad_mut(&mut self) -> &mut [f64] {
+        let n = self.delta.len();
+        &mut self.delta[n - 1]
+    }
+}
+
+/// C (m×n) = α A B + β C with arbitrary strides (row stride, column stride) for each operand.
+#[allow(clippy::too_many_arguments)]
+fn gemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    alpha: f64,
+    a: &[f64],
+    (rsa, csa): (usize, usize),
+    b: &[f64],
+    (rsb, csb): (usize, usize),
+    beta: f64,
+    c: &mut [f64],
+    (rsc, csc): (usize, usize),
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    // Every element addressed must be inside its slice: the bounds that make the call sound.
+    let last = |rows: usize, cols: usize, rs: usize, cs: usize| (rows - 1) * rs + (cols - 1) * cs;
+    assert!(k == 0 || last(m, k, rsa, csa) < a.len(), "gemm: A out of bounds");
+    assert!(k == 0 || last(k, n, rsb, csb) < b.len(), "gemm: B out of bounds");
+    assert!(last(m, n, rsc, csc) < c.len(), "gemm: C out of bounds");
+    // SAFETY: the asserts above keep every index matrixmultiply touches inside the three slices,
+    // C does not alias A or B (it is a distinct &mut), and the strides fit in isize.
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            k,
+            n,
+            alpha,
+            a.as_ptr(),
+            rsa as isize,
+            csa as isize,
+            b.as_ptr(),
+            rsb as isize,
+            csb as isize,
+            beta,
+            c.as_mut_ptr(),
+            rsc as isize,
+            csc as isize,
+        );
+    }
+}
+
+impl Mlp {
+    /// A network with layer widths `sizes` (input, hidden…, output), weights drawn from the He
+    /// normal distribution N(0, 2/fan_in) (suited to ReLU) and zero biases.
+    pub fn new(sizes: &[usize], rng: &mut SplitMix64) -> Result<Mlp, LearnError> {
+        if sizes.len() < 2 {
+            return Err(LearnError::Config(format!(
+                "a network needs at least an input and an output layer, got {} layer sizes",
+                sizes.len()
+            )));
+        }
+        if let Some(i) = sizes.iter().position(|&s| s == 0) {
+            return Err(LearnError::Config(format!("layer {i} has width 0")));
+        }
+        let mut offsets = Vec::with_capacity(sizes.len() - 1);
+        let mut total = 0usize;
+        for w in sizes.windows(2) {
+            let nw = w[0].checked_mul(w[1]).ok_or_else(|| LearnError::Config("network too large".into()))?;
+            offsets.push((total, total + nw));
+            total = total
+                .checked_add(nw + w[1])
+                .filter(|&t| t <= 1 << 28)
+                .ok_or_else(|| LearnError::Config("network too large (over 2^28 parameters)".into()))?;
+        }
+        let mut params = vec![0.0; total];
+        for (l, w) in sizes.windows(2).enumerate() {
+            let std = (2.0 / w[0] as f64).sqrt();
+            let (ow, ob) = offsets[l];
+            for p in &mut params[ow..ob] {
+                *p = std * rng.normal();
+            }
+        }
+        Ok(Mlp { sizes: sizes.to_vec(), offsets, params })
+    }
+
+    /// Layer widths (input, hidden…, output).
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// Input width.
+    pub fn input_dim(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Output width.
+    pub fn output_dim(&self) -> usize {
+        *self.sizes.last().expect("at least two layers")
+    }
+
+    /// Number of weights and biases.
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// All parameters, flat (layer by layer: W_l row-major out × in, then b_l).
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Mutable parameters, same layout as [`Mlp::params`].
+    pub fn params_mut(&mut self) -> &mut [f64] {
+        &mut self.params
+    }
+
+    /// The (start, end) ranges of each layer's weights and biases in the flat parameter vector:
+    /// `[(w_start, b_start, b_end)]`, the unit that per-tensor gradient clipping works on.
+    pub fn tensors(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.offsets.iter().zip(self.sizes.windows(2)).flat_map(|(&(ow, ob), w)| [ow..ob, ob..ob + w[1]])
+    }
+
+    /// A workspace for batches of `batch` rows.
+    pub fn workspace(&self, batch: usize) -> Workspace {
+        Workspace {
+            batch,
+            acts: self.sizes.iter().map(|&s| vec![0.0; s * batch]).collect(),
+            delta: self.sizes.iter().map(|&s| vec![0.0; s * batch]).collect(),
+        }
+    }
+
+    /// Forward pass of the batch in `ws.input_mut()`; the result is `ws.output()`.
+    pub fn forward(&self, ws: &mut Workspace) {
+        assert_eq!(ws.acts.len(), self.sizes.len(), "workspace made for another network");
+        let b = ws.batch;
+        let nl = self.sizes.len() - 1;
+        for l in 0..nl {
+            let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
+            let (ow, ob) = self.offsets[l];
+            let (lo, hi) = ws.acts.split_at_mut(l + 1);
+            let a_in = &lo[l];
+            let z = &mut hi[0];
+            // Z = 1 bᵀ, then Z += A Wᵀ.
+            let bias = &self.params[ob..ob + no];
+            for row in z.chunks_exact_mut(no) {
+                row.copy_from_slice(bias);
+            }
+            gemm(b, ni, no, 1.0, a_in, (ni, 1), &self.params[ow..ob], (1, ni), 1.0, z, (no, 1));
+            if l + 1 < nl {
+                for v in z.iter_mut() {
+                    *v = v.max(0.0);
+                }
+            }
+        }
+    }
+
+    /// Forward pass of one input; writes the output into `out`. Uses `ws` (batch 1).
+    pub fn predict(&self, x: &[f64], ws: &mut Workspace, out: &mut [f64]) {
+        assert_eq!(ws.batch, 1, "predict needs a batch-1 workspace");
+        ws.acts[0].copy_from_slice(x);
+        self.forward(ws);
+        out.copy_from_slice(ws.output());
+    }
+
+    /// Backward pass after [`Mlp::forward`] on the same workspace, with ∂L/∂output already in
+    /// `ws.output_grad_mut()`. Writes ∂L/∂params into `grad` (overwritten, same layout as params).
+    pub fn backward(&self, ws: &mut Workspace, grad: &mut [f64]) {
+        assert_eq!(grad.len(), self.params.len(), "gradient buffer of the wrong length");
+        let b = ws.batch;
+        let nl = self.sizes.len() - 1;
+        for l in (0..nl).rev() {
+            let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
+            let (ow, ob) = self.offsets[l];
+            {
+                // ∂L/∂Z_l: the output delta as given for the last layer, masked by ReLU′ below it.
+                let dz = &mut ws.delta[l + 1];
+                if l + 1 < nl {
+                    for (d, &a) in dz.iter_mut().zip(&ws.acts[l + 1]) {
+                        if a <= 0.0 {
+                            *d = 0.0;
+                        }
+                    }
+                }
+            }
+            let dz = &ws.delta[l + 1];
+            let a_in = &ws.acts[l];
+            // ∂L/∂W_l (no × ni) = dZᵀ A.
+            let (gw, gb) = grad[ow..ob + no].split_at_mut(ob - ow);
+            gemm(no, b, ni, 1.0, dz, (1, no), a_in, (ni, 1), 0.0, gw, (ni, 1));
+            gb.fill(0.0);
+            for row in dz.chunks_exact(no) {
+                for (g, d) in gb.iter_mut().zip(row) {
+                    *g += d;
+                }
+            }
+            if l > 0 {
+                // ∂L/∂A_{l−1} (b × ni) = dZ W.
+                let (lo, hi) = ws.delta.split_at_mut(l + 1);
+                gemm(b, no, ni, 1.0, &hi[0], (no, 1), &self.params[ow..ob], (ni, 1), 0.0, &mut lo[l], (ni, 1));
+            }
+        }
+    }
+}
+
+/// First-order optimiser of a flat parameter vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Optimizer {
+    /// Plain gradient descent.
+    Sgd,
+    /// Adam (Kingma & Ba 2015) with moment decays β1, β2 and denominator offset ε.
+    Adam { beta1: f64, beta2: f64, eps: f64 },
+    /// RMSProp with squared-gradient decay ρ and offset ε.
+    RmsProp { rho: f64, eps: f64 },
+}
+
+impl Optimizer {
+    /// Adam with β1 = 0.9, β2 = 0.999, ε = 1e-8 (the values MATLAB's toolbox uses too).
+    pub const ADAM: Optimizer = Optimizer::Adam { beta1: 0.9, beta2: 0.999, eps: 1e-8 };
+    /// RMSProp with ρ = 0.9, ε = 1e-8.
+    pub const RMSPROP: Optimizer = Optimizer::RmsProp { rho: 0.9, eps: 1e-8 };
+
+    pub(crate) fn validate(&self) -> Result<(), LearnError> {
+        let ok = |x: f64| x.is_finite() && (0.0..1.0).contains(&x);
+        match *self {
+            Optimizer::Sgd => Ok(()),
+            Optimizer::Adam { beta1, beta2, eps } if ok(beta1) && ok(beta2) && eps > 0.0 => Ok(()),
+            Optimizer::RmsProp { rho, eps } if ok(rho) && eps > 0.0 => Ok(()),
+            o => Err(LearnError::Config(format!("optimizer {o:?}: decays must be in [0, 1) and eps > 0"))),
+        }
+    }
+}
+
+/// Optimiser state (moments) for one parameter vector.
+#[derive(Clone, Debug)]
+pub struct OptimizerState {
+    kind: Optimizer,
+    m: Vec<f64>,
+    v: Vec<f64>,
+    t: u64,
+}
+
+impl OptimizerState {
+    /// Zeroed state for `n` parameters.
+    pub fn new(kind: Optimizer, n: usize) -> Self {
+        let (m, v) = match kind {
+            Optimizer::Sgd => (Vec::new(), Vec::new()),
+            Optimizer::Adam { .. } => (vec![0.0; n], vec![0.0; n]),
+            Optimizer::RmsProp { .. } => (Vec::new(), vec![0.0; n]),
+        };
+        OptimizerState { kind, m, v, t: 0 }
+    }
+
+    /// Number of steps taken.
+    pub fn steps(&self) -> u64 {
+        self.t
+    }
+
+    /// One descent step θ ← θ − lr·(update from grad).
+    pub fn step(&mut self, params: &mut [f64], grad: &[f64], lr: f64) {
+        assert_eq!(params.len(), grad.len());
+        self.t += 1;
+        match self.kind {
+            Optimizer::Sgd => {
+                for (p, g) in params.iter_mut().zip(grad) {
+                    *p -= lr * g;
+                }
+            }
+            Optimizer::Adam { beta1, beta2, eps } => {
+                let c1 = 1.0 - beta1.powi(self.t.min(i32::MAX as u64) as i32);
+                let c2 = 1.0 - beta2.powi(self.t.min(i32::MAX as u64) as i32);
+                for i in 0..params.len() {
+                    let g = grad[i];
+                    self.m[i] = beta1 * self.m[i] + (1.0 - beta1) * g;
+                    self.v[i] = beta2 * self.v[i] + (1.0 - beta2) * g * g;
+                    params[i] -= lr * (self.m[i] / c1) / ((self.v[i] / c2).sqrt() + eps);
+                }
+            }
+            Optimizer::RmsProp { rho, eps } => {
+                for i in 0..params.len() {
+                    let g = grad[i];
+                    self.v[i] = rho * self.v[i] + (1.0 - rho) * g * g;
+                    params[i] -= lr * g / (self.v[i].sqrt() + eps);
+                }
+            }
+        }
+    }
+}
+
+/// How the gradient threshold (Table 4.1/6.1: 1) is applied.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Clip {
+    /// Scale each weight matrix and bias vector whose L2 norm exceeds the threshold down to it
+    /// (the "l2norm" method of MATLAB's toolbox, which the thesis used).
+    PerTensor,
+    /// Scale the whole gradient when its global L2 norm exceeds the threshold.
+    Global,
+}
+
+/// Clips `grad` in place to `threshold` (∞ = no clipping); returns the global norm before.
+pub fn clip_gradient(net: &Mlp, grad: &mut [f64], threshold: f64, how: Clip) -> f64 {
+    let global = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+    if !threshold.is_finite() {
+        return global;
+    }
+    match how {
+        Clip::Global => {
+            if global > threshold {
+                let k = threshold / global;
+                grad.iter_mut().for_each(|g| *g *= k);
+            }
+        }
+        Clip::PerTensor => {
+            for r in net.tensors() {
+                let g = &mut grad[r];
+                let n = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if n > threshold {
+                    let k = threshold / n;
+                    g.iter_mut().for_each(|x| *x *= k);
+                }
+            }
+        }
+    }
+    global
+}
