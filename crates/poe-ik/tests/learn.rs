@@ -362,3 +362,41 @@ fn epsilon_schedule() {
     }
     assert_eq!(x, 0.01);
 }
+
+#[test]
+fn sparse_output_backward_equals_the_dense_one() {
+    let mut rng = SplitMix64::new(21);
+    for sizes in [&[13usize, 128, 256, 2187][..], &[3, 24, 48, 27], &[4, 6]] {
+        let mut net = Mlp::new(sizes, &mut rng).unwrap();
+        for p in net.params_mut().iter_mut() {
+            *p += 0.01 * rng.sym(1.0);
+        }
+        let batch = 7;
+        let x: Vec<f64> = (0..batch * sizes[0]).map(|_| rng.sym(1.0)).collect();
+        let no = net.output_dim();
+        let picks: Vec<(usize, f64)> = (0..batch).map(|_| (rng.below(no), rng.sym(1.0))).collect();
+        // Dense: a one-hot output gradient per row.
+        let mut ws = net.workspace(batch);
+        ws.input_mut().copy_from_slice(&x);
+        net.forward(&mut ws);
+        let y = ws.output().to_vec();
+        let og = ws.output_grad_mut();
+        og.fill(0.0);
+        for (r, &(j, g)) in picks.iter().enumerate() {
+            og[r * no + j] = g;
+        }
+        let mut dense = vec![0.0; net.n_params()];
+        net.backward(&mut ws, &mut dense);
+        // Sparse.
+        let mut ws2 = net.workspace(batch);
+        ws2.input_mut().copy_from_slice(&x);
+        net.forward_hidden(&mut ws2);
+        for (r, &(j, _)) in picks.iter().enumerate() {
+            assert!((net.output_at(&ws2, r, j) - y[r * no + j]).abs() < 1e-12);
+        }
+        let mut sparse = vec![1.0; net.n_params()];
+        net.backward_sparse(&mut ws2, &picks, &mut sparse);
+        let worst = dense.iter().zip(&sparse).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{sizes:?}: sparse and dense gradients differ by {worst:e}");
+    }
+}

@@ -134,6 +134,7 @@ pub struct DqnAgent {
     grad: Vec<f64>,
     idx: Vec<usize>,
     y: Vec<f64>,
+    picks: Vec<(usize, f64)>,
 }
 
 impl DqnAgent {
@@ -163,6 +164,7 @@ impl DqnAgent {
             grad: vec![0.0; online.n_params()],
             idx: vec![0; b],
             y: vec![0.0; b],
+            picks: vec![(0, 0.0); b],
             eps: cfg.epsilon.start,
             rng,
             observed: 0,
@@ -304,15 +306,14 @@ impl DqnAgent {
             };
             self.y[row] = tr.reward + self.cfg.discount * future;
         }
-        // Prediction and loss gradient on the taken actions only.
-        self.online.forward(&mut self.batch_ws);
+        // Prediction and loss gradient on the taken actions only: the TD loss touches one output
+        // per row, so the output layer is evaluated and differentiated at those entries alone.
+        self.online.forward_hidden(&mut self.batch_ws);
         let mut loss = 0.0;
         let inv_b = 1.0 / b as f64;
-        // Fill ∂L/∂Q: nonzero only at the taken action of each row.
         for row in 0..b {
-            let tr_a = self.replay.get(self.idx[row]).expect("index below len").action;
-            let q = self.batch_ws.output()[row * na + tr_a];
-            let e = q - self.y[row];
+            let a = self.replay.get(self.idx[row]).expect("index below len").action;
+            let e = self.online.output_at(&self.batch_ws, row, a) - self.y[row];
             let (l, g) = match self.cfg.loss {
                 Loss::Squared => (e * e, 2.0 * e),
                 Loss::Huber => {
@@ -324,11 +325,9 @@ impl DqnAgent {
                 }
             };
             loss += l * inv_b;
-            let og = self.batch_ws.output_grad_mut();
-            og[row * na..(row + 1) * na].fill(0.0);
-            og[row * na + tr_a] = g * inv_b;
+            self.picks[row] = (a, g * inv_b);
         }
-        self.online.backward(&mut self.batch_ws, &mut self.grad);
+        self.online.backward_sparse(&mut self.batch_ws, &self.picks, &mut self.grad);
         clip_gradient(&self.online, &mut self.grad, self.cfg.grad_threshold, self.cfg.clip);
         self.opt.step(self.online.params_mut(), &self.grad, self.cfg.learning_rate);
         let tau = self.cfg.target_smooth;

@@ -183,10 +183,15 @@ impl Mlp {
 
     /// Forward pass of the batch in `ws.input_mut()`; the result is `ws.output()`.
     pub fn forward(&self, ws: &mut Workspace) {
+        self.forward_until(ws, self.sizes.len() - 1);
+    }
+
+    /// Layers 0..layers of the forward pass.
+    fn forward_until(&self, ws: &mut Workspace, layers: usize) {
         assert_eq!(ws.acts.len(), self.sizes.len(), "workspace made for another network");
         let b = ws.batch;
         let nl = self.sizes.len() - 1;
-        for l in 0..nl {
+        for l in 0..layers {
             let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
             let (ow, ob) = self.offsets[l];
             let (lo, hi) = ws.acts.split_at_mut(l + 1);
@@ -218,19 +223,24 @@ impl Mlp {
     /// `ws.output_grad_mut()`. Writes ∂L/∂params into `grad` (overwritten, same layout as params).
     pub fn backward(&self, ws: &mut Workspace, grad: &mut [f64]) {
         assert_eq!(grad.len(), self.params.len(), "gradient buffer of the wrong length");
+        let nl = self.sizes.len() - 1;
+        self.backward_layers(ws, grad, nl);
+    }
+
+    /// Layers `top − 1` down to 0, with ∂L/∂A_top in `ws.delta[top]` (masked by ReLU′ unless it is
+    /// the network output).
+    fn backward_layers(&self, ws: &mut Workspace, grad: &mut [f64], top: usize) {
         let b = ws.batch;
         let nl = self.sizes.len() - 1;
-        for l in (0..nl).rev() {
+        for l in (0..top).rev() {
             let (ni, no) = (self.sizes[l], self.sizes[l + 1]);
             let (ow, ob) = self.offsets[l];
-            {
-                // ∂L/∂Z_l: the output delta as given for the last layer, masked by ReLU′ below it.
+            if l + 1 < nl {
+                // ∂L/∂Z_l = ∂L/∂A_l ⊙ ReLU′(Z_l); A_l > 0 exactly where Z_l > 0.
                 let dz = &mut ws.delta[l + 1];
-                if l + 1 < nl {
-                    for (d, &a) in dz.iter_mut().zip(&ws.acts[l + 1]) {
-                        if a <= 0.0 {
-                            *d = 0.0;
-                        }
+                for (d, &a) in dz.iter_mut().zip(&ws.acts[l + 1]) {
+                    if a <= 0.0 {
+                        *d = 0.0;
                     }
                 }
             }
@@ -250,6 +260,55 @@ impl Mlp {
                 let (lo, hi) = ws.delta.split_at_mut(l + 1);
                 gemm(b, no, ni, 1.0, &hi[0], (no, 1), &self.params[ow..ob], (ni, 1), 0.0, &mut lo[l], (ni, 1));
             }
+        }
+    }
+
+    /// Forward pass of the hidden layers only (everything but the output layer), for
+    /// [`Mlp::output_at`] and [`Mlp::backward_sparse`].
+    pub fn forward_hidden(&self, ws: &mut Workspace) {
+        self.forward_until(ws, self.sizes.len() - 2);
+    }
+
+    /// Output j of batch row `row` after [`Mlp::forward_hidden`]: b_j + W_j · A_row.
+    pub fn output_at(&self, ws: &Workspace, row: usize, j: usize) -> f64 {
+        let nl = self.sizes.len() - 1;
+        let ni = self.sizes[nl - 1];
+        let (ow, ob) = self.offsets[nl - 1];
+        let w = &self.params[ow + j * ni..ow + (j + 1) * ni];
+        let a = &ws.acts[nl - 1][row * ni..(row + 1) * ni];
+        self.params[ob + j] + w.iter().zip(a).map(|(x, y)| x * y).sum::<f64>()
+    }
+
+    /// Backward pass after [`Mlp::forward_hidden`] when ∂L/∂output is nonzero only at one output
+    /// per row: `picks[row] = (j, ∂L/∂y_{row, j})`. This is the DQN case (the TD loss touches only
+    /// the taken action), and costs O(batch · width) in the output layer instead of
+    /// O(batch · width · outputs). Writes ∂L/∂params into `grad` (overwritten).
+    pub fn backward_sparse(&self, ws: &mut Workspace, picks: &[(usize, f64)], grad: &mut [f64]) {
+        assert_eq!(grad.len(), self.params.len(), "gradient buffer of the wrong length");
+        assert_eq!(picks.len(), ws.batch, "one pick per batch row");
+        let nl = self.sizes.len() - 1;
+        let (ni, no) = (self.sizes[nl - 1], self.sizes[nl]);
+        let (ow, ob) = self.offsets[nl - 1];
+        grad[ow..ob + no].fill(0.0);
+        let a_in = &ws.acts[nl - 1];
+        for (row, &(j, g)) in picks.iter().enumerate() {
+            assert!(j < no, "pick {j} out of {no} outputs");
+            let a = &a_in[row * ni..(row + 1) * ni];
+            for (gw, x) in grad[ow + j * ni..ow + (j + 1) * ni].iter_mut().zip(a) {
+                *gw += g * x;
+            }
+            grad[ob + j] += g;
+        }
+        if nl > 1 {
+            let (lo, _) = ws.delta.split_at_mut(nl);
+            let da = &mut lo[nl - 1];
+            for (row, &(j, g)) in picks.iter().enumerate() {
+                let w = &self.params[ow + j * ni..ow + (j + 1) * ni];
+                for (d, x) in da[row * ni..(row + 1) * ni].iter_mut().zip(w) {
+                    *d = g * x;
+                }
+            }
+            self.backward_layers(ws, grad, nl - 1);
         }
     }
 }
