@@ -48,6 +48,47 @@ impl Drop for Spinner {
     }
 }
 
+/// A bar over a known number of steps (DQN-IK's waypoints), hidden like the spinner.
+pub struct Bar {
+    bar: ProgressBar,
+}
+
+impl Bar {
+    /// Starts a bar of `len` steps labelled `message`.
+    pub fn start(ctx: &Context, len: u64, message: &str) -> Bar {
+        let target = if ctx.quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() };
+        let bar = ProgressBar::with_draw_target(Some(len), target);
+        if !bar.is_hidden() {
+            if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed})") {
+                bar.set_style(style.progress_chars("=> "));
+            }
+            bar.set_prefix(message.to_string());
+            bar.enable_steady_tick(TICK);
+        }
+        Bar { bar }
+    }
+
+    /// Moves to step `pos` with a status message.
+    pub fn set(&self, pos: u64, message: String) {
+        if !self.bar.is_hidden() {
+            self.bar.set_position(pos);
+            self.bar.set_message(message);
+        }
+    }
+
+    /// Whether it draws anything.
+    #[cfg(test)]
+    pub fn is_visible(&self) -> bool {
+        !self.bar.is_hidden()
+    }
+}
+
+impl Drop for Bar {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 /// Runs `f` with a spinner showing `message`.
 pub fn run<T>(ctx: &Context, message: &str, f: impl FnOnce() -> T) -> T {
     let _spinner = Spinner::start(ctx, message);
@@ -63,5 +104,8 @@ mod tests {
         let ctx = Context { json: false, quiet: true };
         assert!(!Spinner::start(&ctx, "planning").is_visible());
         assert_eq!(run(&ctx, "planning", || 42), 42);
+        let bar = Bar::start(&ctx, 10, "dqn");
+        bar.set(3, "fitness 0.004".into());
+        assert!(!bar.is_visible());
     }
 }

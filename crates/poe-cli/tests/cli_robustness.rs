@@ -302,7 +302,7 @@ fn plan_cases() -> Vec<Case> {
         case(
             "faithful with nr",
             &["--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
-            &["--faithful applies to --method si-poe only"],
+            &["--faithful applies to --method si-poe and dqn only"],
         ),
         case("negative seed", &["--to", "0.6,0.3,0.6", "--seed=-1"], &["invalid value '-1' for '--seed <N>'"]),
         case(

@@ -30,14 +30,15 @@ pub enum Method {
     SiPoe,
     /// Constant-screw-axis trajectories fitted by PSO, Q-learning or DQN (chapter 4); not available yet.
     Csa,
-    /// Deep Q-learning IK (chapter 6); not available yet.
+    /// Deep Q-learning IK (chapter 6): a DQN agent moves the joints by ±δθ until each waypoint's
+    /// fitness ‖log(T⁻¹T_d)‖ is within 0.005 (or --faithful for Table 6.1's setting).
     Dqn,
 }
 
 impl Method {
     /// Whether the method has landed.
     pub fn is_available(self) -> bool {
-        matches!(self, Method::Nr | Method::SiPoe)
+        matches!(self, Method::Nr | Method::SiPoe | Method::Dqn)
     }
 
     pub fn as_str(self) -> &'static str {
@@ -100,9 +101,11 @@ pub struct PlanCommand {
     #[arg(long, value_enum)]
     pub method: Option<Method>,
 
-    /// With --method si-poe: the algorithm exactly as published (virtual-point collisions,
-    /// Eq. 5.6 fitness, moving-average filter) instead of the default mode (real link geometry,
-    /// refinement to 0.1 mm, swept checks between waypoints).
+    /// The algorithm exactly as published. With --method si-poe: virtual-point collisions, Eq. 5.6
+    /// fitness, moving-average filter, instead of the default mode (real link geometry, refinement
+    /// to 0.1 mm, swept checks between waypoints). With --method dqn: Table 6.1 (δθ = 0.0025°,
+    /// θ-only state, uniform exploration, a gradient step per action; slow), instead of the
+    /// practical setting (adaptive δθ, FK look-ahead exploration, one gradient step per 4 actions).
     #[arg(long)]
     pub faithful: bool,
 
@@ -137,6 +140,12 @@ pub const NO_TASK: &str = "no task given: use --to or --path (without a task, po
 /// round them from a raised start posture (the home posture collides with sphere 1).
 const DEFAULT_PATH: &str = include_str!("../../../../assets/scenarios/thesis_path.toml");
 const DEFAULT_OBSTACLES: &str = include_str!("../../../../assets/scenarios/thesis_spheres.toml");
+/// The learners' default task (--method csa and dqn without a task): the Bézier demo path, with
+/// 100 segments (the dissertation's 100-point paths of §6.3) unless --dt says otherwise.
+const DEFAULT_LEARNER_PATH: &str = include_str!("../../../../assets/paths/bezier_demo.toml");
+const DEFAULT_LEARNER_ORIGIN: &str = "assets/paths/bezier_demo.toml";
+/// Waypoint intervals of the learners' default task.
+const DEFAULT_LEARNER_SEGMENTS: usize = 100;
 
 /// What a planning method produced. A new method is one arm in [`dispatch`] that fills this in.
 pub struct Planned {
@@ -156,6 +165,88 @@ pub struct Planned {
     pub description: String,
     /// The seed the method used, if it is stochastic.
     pub seed: Option<u64>,
+    /// Metrics for the MCAP `metrics` record only (too long for the terminal or `--json`, e.g.
+    /// DQN-IK's 3ⁿ-entry action histogram).
+    pub mcap_metrics: Map<String, Value>,
+    /// Extra lines for the text output, after the method line.
+    pub details: Vec<String>,
+}
+
+/// `--method dqn`: DQN-IK along the task's samples (every sample is a waypoint).
+fn plan_dqn(ctx: &Context, cmd: &PlanCommand, robot: &Robot, task: &Task, scene: Option<Scene>) -> Result<Planned> {
+    use poe_ik::dqn_ik::{self, DqnIkOptions, Exploration, StepRule};
+    let mut opts = if cmd.faithful { DqnIkOptions::faithful() } else { DqnIkOptions::default() };
+    if let Some(seed) = cmd.seed {
+        opts.seed = seed;
+    }
+    let model = &robot.model;
+    let samples = task.trajectory.sample_times(&task.times);
+    let bar = progress::Bar::start(ctx, samples.len().saturating_sub(1) as u64, "planning (dqn)");
+    let mut on_waypoint = |p: dqn_ik::Progress| {
+        bar.set(p.waypoint as u64, format!("{} actions, fitness {:.4}, ε {:.2}", p.steps, p.fitness, p.epsilon));
+    };
+    let result = dqn_ik::plan(model, &samples, &task.start_joints, &opts, Some(&mut on_waypoint));
+    drop(bar);
+    let dp = result.map_err(|e| Failed::new(format!("planning failed: {e}")))?;
+    let mut plan = dp.evaluate(model, &poe_core::Environment::default()).map_err(|e| anyhow!("{e}"))?;
+    plan.joint_names = robot.joint_names.clone();
+    let r = &dp.report;
+    let mut extra = Map::new();
+    extra.insert("mode".into(), Value::from(if cmd.faithful { "faithful" } else { "default" }));
+    extra.insert("actions".into(), Value::from(r.steps));
+    extra.insert("gradient_steps".into(), Value::from(r.train_steps));
+    extra.insert("greedy_actions".into(), Value::from(r.greedy_steps));
+    extra.insert("greedy_improving_actions".into(), Value::from(r.greedy_improved));
+    extra.insert("max_fitness".into(), Value::from(r.max_fitness));
+    extra.insert("goal_fitness".into(), Value::from(opts.goal_fitness));
+    extra.insert("final_epsilon".into(), Value::from(r.final_epsilon));
+    extra.insert(
+        "joint_action_counts".into(),
+        Value::from(r.joint_action_counts.iter().map(|c| Value::from(c.to_vec())).collect::<Vec<_>>()),
+    );
+    let top: Vec<Value> = r
+        .top_actions(10)
+        .into_iter()
+        .map(|(a, signs, count)| serde_json::json!({"action": a, "signs": signs, "count": count}))
+        .collect();
+    extra.insert("top_actions".into(), Value::from(top));
+    let mut mcap_metrics = Map::new();
+    mcap_metrics.insert("action_histogram".into(), Value::from(r.action_counts.clone()));
+    let step = match opts.step {
+        StepRule::Fixed { step_rad } => format!("δθ = {}°", short(step_rad.to_degrees())),
+        StepRule::Adaptive { min_rad, max_rad, .. } => {
+            format!("adaptive δθ {}°..{}°", short(min_rad.to_degrees()), short(max_rad.to_degrees()))
+        }
+    };
+    let explore = match opts.exploration {
+        Exploration::Uniform => "uniform exploration".to_string(),
+        Exploration::LookAhead { .. } => "FK look-ahead exploration".to_string(),
+    };
+    let mode = if cmd.faithful { "faithful, Table 6.1" } else { "practical" };
+    let details = vec![
+        format!(
+            "DQN: {} actions ({} by the network, {} of them lowered the fitness), {} gradient steps, ε now {:.3}",
+            r.steps, r.greedy_steps, r.greedy_improved, r.train_steps, r.final_epsilon
+        ),
+        format!(
+            "DQN: every waypoint within fitness {} (max {:.5}); per joint −/0/+ action counts {}",
+            short(opts.goal_fitness),
+            r.max_fitness,
+            r.joint_action_counts.iter().map(|c| format!("{}/{}/{}", c[0], c[1], c[2])).collect::<Vec<_>>().join(" ")
+        ),
+    ];
+    Ok(Planned {
+        plan,
+        rates: None,
+        bezier_maape: None,
+        extra_metrics: extra,
+        clearance: None,
+        scene,
+        description: format!("dqn (deep Q-learning IK, ch. 6; {mode}: {step}, {explore})"),
+        seed: Some(opts.seed),
+        mcap_metrics,
+        details,
+    })
 }
 
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
@@ -166,10 +257,10 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     let given = cmd.task.load(&robot)?;
     let method = cmd.method.unwrap_or(if given.is_some() { Method::Nr } else { Method::SiPoe });
     if !method.is_available() {
-        bail!("method '{}' is not available yet (use --method nr or si-poe)", method.as_str());
+        bail!("method '{}' is not available yet (use --method nr, si-poe or dqn)", method.as_str());
     }
-    if cmd.faithful && method != Method::SiPoe {
-        bail!("--faithful applies to --method si-poe only");
+    if cmd.faithful && !matches!(method, Method::SiPoe | Method::Dqn) {
+        bail!("--faithful applies to --method si-poe and dqn only");
     }
     let task = match given {
         Some(t) => t,
@@ -183,6 +274,18 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
             let task = Task::from_toml(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
             LoadedTask { task, source: "the default scenario (assets/scenarios: thesis spheres)".to_string() }
+        }
+        None if matches!(method, Method::Dqn | Method::Csa) && robot.source == "built-in" => {
+            let mut task = Task::from_toml(DEFAULT_LEARNER_PATH, DEFAULT_LEARNER_ORIGIN, &robot.model)
+                .map_err(|e| anyhow!("{e}"))?;
+            let tf = task.trajectory.duration;
+            task.times = match cmd.task.dt {
+                Some(dt) => poe_ik::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--dt {dt}: {e}"))?,
+                None => {
+                    (0..=DEFAULT_LEARNER_SEGMENTS).map(|k| tf * k as f64 / DEFAULT_LEARNER_SEGMENTS as f64).collect()
+                }
+            };
+            LoadedTask { task, source: format!("the learners' default path ({DEFAULT_LEARNER_ORIGIN})") }
         }
         None => bail!("{NO_TASK}"),
     };
@@ -209,6 +312,8 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
                 scene,
                 description: "nr (Newton–Raphson IK per sample, Eq. 3.18–3.19)".to_string(),
                 seed: None,
+                mcap_metrics: Map::new(),
+                details: Vec::new(),
             }
         }
         Method::SiPoe => {
@@ -268,9 +373,23 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
                 scene: Some(scene),
                 description: format!("si-poe (swarm-intelligence PoE IK, ch. 5; {mode})"),
                 seed: Some(opts.seed),
+                mcap_metrics: Map::new(),
+                details: Vec::new(),
             }
         }
-        Method::Csa | Method::Dqn => unreachable!("rejected above"),
+        Method::Dqn => {
+            if cmd.task.has_rate_flags() {
+                bail!("--derivatives and --bezier-order apply to --method nr only");
+            }
+            if let Some(file) = &cmd.obstacles {
+                warnings.push(format!(
+                    "--method dqn ignores obstacles: the obstacles of {} are drawn in the MCAP file but not avoided",
+                    file.display()
+                ));
+            }
+            plan_dqn(ctx, cmd, &robot, &task.task, scene)?
+        }
+        Method::Csa => unreachable!("rejected above"),
     };
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && planned.seed.is_none() {
@@ -280,6 +399,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     meta.seed = planned.seed;
     meta.options = Value::Object(options(cmd, method));
     meta.extra_metrics = planned.extra_metrics.clone();
+    meta.extra_metrics.extend(planned.mcap_metrics.clone());
     let m = &planned.plan.metrics;
     let written = cmd.output.write(
         ctx,
@@ -364,6 +484,9 @@ fn text(robot: &Robot, task: &LoadedTask, planned: &Planned, written: &Written) 
     let _ = writeln!(o, "Robot: {}", robot.describe());
     let _ = writeln!(o, "Task: {}", task.describe());
     let _ = writeln!(o, "Method: {}", planned.description);
+    for line in &planned.details {
+        let _ = writeln!(o, "{line}");
+    }
     if let Some(rates) = planned.rates {
         let _ = writeln!(o, "Joint rates: {}", rates.describe());
     }
