@@ -9,14 +9,13 @@ use clap::builder::RangedU64ValueParser;
 use clap::{Args, ValueEnum};
 use poe_core::Environment;
 use poe_core::so3::rotation_to_rpy;
-use poe_ik::plan::Plan;
+use poe_ik::plan::{self, NrOptions, Plan, PlanError};
 use poe_ik::task_file::Task;
 use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
+use poe_ik::tracking::{TrackingError, TrackingOptions};
 use poe_ik::trajectory::{OrientationLaw, PathLaw, TaskSample};
 use serde_json::{Map, Value};
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// t_f when neither `--duration` nor a path file gives one [s].
 pub const DEFAULT_DURATION: f64 = 10.0;
@@ -266,66 +265,25 @@ pub struct Planned {
 }
 
 /// Plans `task` by NR IK per sample (warm-started, continuity checked) and computes the rates,
-/// torques (RNEA, gravity −9.81 m/s² along z) and metrics.
+/// torques (RNEA, gravity −9.81 m/s² along z) and metrics ([`poe_ik::plan::plan_nr`]).
 ///
 /// # Errors
 /// [`Failed`] when the IK fails at a sample, the configuration jumps, the Jacobian is singular or
-/// the result is not finite (the message names the sample and the residual); bad input for a
-/// Bézier order the samples cannot support.
+/// the result is not finite (the message names the sample and the residual); bad input for
+/// invalid start joints or a Bézier order the samples cannot support.
 pub fn plan_nr(robot: &Robot, task: &Task, rates: Rates) -> Result<Planned> {
-    let model = &robot.model;
-    let start = Instant::now();
-    let (traj, samples) = track(model, &task.trajectory, &task.times, &task.start_joints, &TrackingOptions::default())
+    let bezier_order = match rates {
+        Rates::Exact => None,
+        Rates::Bezier { order } => Some(order),
+    };
+    let opts = NrOptions { tracking: TrackingOptions::default(), bezier_order };
+    let planned = plan::plan_nr(&robot.model, robot.joint_names.clone(), task, &Environment::default(), &opts)
         .map_err(|e| match e {
-            TrackingError::Input(e) => anyhow!("start joints: {e}"),
+            PlanError::Tracking(e @ TrackingError::Input(_)) => anyhow!("{e}"),
+            PlanError::Bezier { order, source } => anyhow!("--bezier-order {order}: {source}"),
             e => Failed::new(format!("planning failed: {e}")).into(),
         })?;
-    let (traj, bezier_maape) = match rates {
-        Rates::Exact => (traj, None),
-        Rates::Bezier { order } => {
-            let (traj, maape) = bezier_rates(&traj, order).map_err(|e| anyhow!("--bezier-order {order}: {e}"))?;
-            (traj, Some(maape))
-        }
-    };
-    let compute_time_s = start.elapsed().as_secs_f64();
-    if let Some((k, what)) = first_non_finite(&traj, None) {
-        return Err(Failed::new(format!(
-            "planning failed: {what} is not finite at sample {k} (t = {:.3} s); the path passes through a singularity",
-            traj.t[k]
-        ))
-        .into());
-    }
-    let tracked = task.trajectory.orientation.tracks_orientation();
-    let env = Environment::default();
-    let plan = Plan::evaluate(model, "nr", robot.joint_names.clone(), traj, &samples, &env, tracked, compute_time_s)
-        .map_err(|e| Failed::new(format!("planning failed: cannot evaluate the plan: {e}")))?;
-    if let Some(k) = (0..plan.trajectory.len()).find(|&k| plan.tau(k).iter().any(|x| !x.is_finite())) {
-        return Err(Failed::new(format!(
-            "planning failed: the torque is not finite at sample {k} (t = {:.3} s)",
-            plan.trajectory.t[k]
-        ))
-        .into());
-    }
-    Ok(Planned { plan, rates, bezier_maape, samples })
-}
-
-/// The first sample whose θ, θ̇, θ̈ (or τ, if given, n per sample) has a NaN or ±∞, and what.
-pub fn first_non_finite(traj: &JointTrajectory, tau: Option<&[f64]>) -> Option<(usize, &'static str)> {
-    let bad = |xs: &[f64]| xs.iter().any(|x| !x.is_finite());
-    let n = traj.dof;
-    (0..traj.len()).find_map(|k| {
-        if bad(traj.q(k)) {
-            Some((k, "θ"))
-        } else if bad(traj.qd(k)) {
-            Some((k, "θ̇"))
-        } else if bad(traj.qdd(k)) {
-            Some((k, "θ̈"))
-        } else if tau.is_some_and(|tau| bad(&tau[k * n..(k + 1) * n])) {
-            Some((k, "τ"))
-        } else {
-            None
-        }
-    })
+    Ok(Planned { plan: planned.plan, rates, bezier_maape: planned.bezier_maape, samples: planned.samples })
 }
 
 #[cfg(test)]
@@ -343,15 +301,5 @@ mod tests {
         assert!((end.rotation - r).abs().max() < 1e-4, "{}", end.rotation);
         assert!((end.translation - nalgebra::Vector3::new(0.6001, 0.1517, 1.0584)).norm() < 1e-12);
         assert!((task.trajectory.start_pose().translation - model.tool_home().translation).norm() < 1e-12);
-    }
-
-    #[test]
-    fn non_finite_samples_are_found() {
-        let mut traj = JointTrajectory::new(2);
-        traj.push(0.0, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]);
-        traj.push(0.1, &[0.0, 0.0], &[0.0, f64::NAN], &[0.0, 0.0]);
-        assert_eq!(first_non_finite(&traj, None), Some((1, "θ̇")));
-        let tau = [0.0, f64::INFINITY, 0.0, 0.0];
-        assert_eq!(first_non_finite(&traj, Some(&tau)), Some((0, "τ")));
     }
 }

@@ -1,10 +1,15 @@
 //! A planned joint trajectory with its torques, the poses it reaches and the metrics a user
-//! checks before sending it to a robot. Shared by the CLI and the Python wheel.
+//! checks before sending it to a robot, and the Newton–Raphson planning pipeline
+//! ([`plan_nr`]: IK per sample → joint rates → finiteness checks → [`Plan::evaluate`]). Shared by
+//! the CLI and the Python wheel.
 
-use crate::tracking::{JointTrajectory, rotation_error};
+use crate::bezier::BezierError;
+use crate::task_file::Task;
+use crate::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, rotation_error, track};
 use crate::trajectory::TaskSample;
 use poe_core::{Data, Environment, Model, Pose};
 use std::io::Write;
+use std::time::Instant;
 
 /// What to check about a plan, computed from the plan itself and the model's limits.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -160,4 +165,183 @@ impl Plan {
         }
         Ok(())
     }
+}
+
+/// Options of [`plan_nr`].
+#[derive(Clone, Debug, Default)]
+pub struct NrOptions {
+    /// IK per sample and the continuity check between samples.
+    pub tracking: TrackingOptions,
+    /// `None`: exact rates θ̇ = J†V, θ̈ = d/dt(J†V). `Some(k)`: θ̇, θ̈ from a least-squares Bézier
+    /// fit of order k of each θ_i(t) (§3.2.4, [`bezier_rates`]).
+    pub bezier_order: Option<usize>,
+}
+
+/// A plan and what produced it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Planned {
+    /// The evaluated plan.
+    pub plan: Plan,
+    /// MAAPE of the Bézier fit per joint (Eq. 3.20), with a Bézier order.
+    pub bezier_maape: Option<Vec<f64>>,
+    /// The desired tool states at the sample times.
+    pub samples: Vec<TaskSample>,
+}
+
+/// Why [`plan_nr`] or [`Solved::finish`] stopped. The messages do not say "planning failed":
+/// callers prefix it (and name their own flag for [`PlanError::Bezier`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The IK along the task failed (a sample not reached, a configuration jump, a singular
+    /// Jacobian) or the start joints are invalid ([`TrackingError::Input`], bad input).
+    #[error("{0}")]
+    Tracking(TrackingError),
+    /// The samples cannot support a Bézier fit of this order (bad input).
+    #[error("Bézier order {order}: {source}")]
+    Bezier { order: usize, source: BezierError },
+    /// θ, θ̇ or θ̈ (`what`) is NaN or ±∞ at `sample`; `partial` holds the samples before it.
+    #[error("{what} is not finite at sample {sample} (t = {t:.3} s); the path passes through a singularity")]
+    NonFiniteRates { sample: usize, t: f64, what: &'static str, partial: Box<JointTrajectory> },
+    /// RNEA or FK refused the trajectory.
+    #[error("cannot evaluate the plan: {0}")]
+    Evaluate(poe_core::Error),
+    /// The inverse-dynamics torque is NaN or ±∞ at `sample`; `partial` holds the samples before it.
+    #[error("the torque is not finite at sample {sample} (t = {t:.3} s)")]
+    NonFiniteTorque { sample: usize, t: f64, partial: Box<JointTrajectory> },
+}
+
+impl PlanError {
+    /// The trajectory up to (not including) the failing sample, when the failure is at a sample.
+    pub fn partial(&self) -> Option<&JointTrajectory> {
+        match self {
+            PlanError::Tracking(e) => e.partial(),
+            PlanError::NonFiniteRates { partial, .. } | PlanError::NonFiniteTorque { partial, .. } => Some(partial),
+            PlanError::Bezier { .. } | PlanError::Evaluate(_) => None,
+        }
+    }
+
+    /// Whether the input was wrong (invalid start joints, an unsupported Bézier order) rather
+    /// than the task infeasible.
+    pub fn is_input(&self) -> bool {
+        matches!(self, PlanError::Tracking(TrackingError::Input(_)) | PlanError::Bezier { .. })
+    }
+}
+
+/// A joint trajectory solved along a task (by IK per sample or another planner), before its
+/// rates are final and it is evaluated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solved {
+    /// θ, θ̇, θ̈ at the sample times.
+    pub trajectory: JointTrajectory,
+    /// The desired tool states at the sample times.
+    pub samples: Vec<TaskSample>,
+    /// Whether the orientation was a goal (else no orientation error is reported).
+    pub orientation_tracked: bool,
+}
+
+impl Solved {
+    /// Replaces the rates by a Bézier fit of order `bezier_order` (if given), checks that θ, θ̇, θ̈
+    /// are finite, evaluates the plan in `env` ([`Plan::evaluate`], labelled `method`) and checks
+    /// that the torques are finite. The compute time reported is from `started` to the end of the
+    /// rates.
+    ///
+    /// # Errors
+    /// [`PlanError::Bezier`], [`PlanError::NonFiniteRates`], [`PlanError::Evaluate`],
+    /// [`PlanError::NonFiniteTorque`].
+    pub fn finish(
+        self,
+        model: &Model,
+        method: &str,
+        joint_names: Vec<String>,
+        env: &Environment,
+        bezier_order: Option<usize>,
+        started: Instant,
+    ) -> Result<Planned, PlanError> {
+        let (trajectory, bezier_maape) = match bezier_order {
+            None => (self.trajectory, None),
+            Some(order) => {
+                let (t, m) =
+                    bezier_rates(&self.trajectory, order).map_err(|source| PlanError::Bezier { order, source })?;
+                (t, Some(m))
+            }
+        };
+        let compute_time_s = started.elapsed().as_secs_f64();
+        if let Some((sample, what)) = first_non_finite(&trajectory, None) {
+            let t = trajectory.t[sample];
+            return Err(PlanError::NonFiniteRates { sample, t, what, partial: Box::new(prefix(&trajectory, sample)) });
+        }
+        let plan = Plan::evaluate(
+            model,
+            method,
+            joint_names,
+            trajectory,
+            &self.samples,
+            env,
+            self.orientation_tracked,
+            compute_time_s,
+        )
+        .map_err(PlanError::Evaluate)?;
+        if let Some((sample, _)) = first_non_finite(&plan.trajectory, Some(&plan.tau)) {
+            let t = plan.trajectory.t[sample];
+            return Err(PlanError::NonFiniteTorque { sample, t, partial: Box::new(prefix(&plan.trajectory, sample)) });
+        }
+        Ok(Planned { plan, bezier_maape, samples: self.samples })
+    }
+}
+
+/// Plans `task` by Newton–Raphson IK at every sample ([`track`]: warm-started from the previous
+/// solution, configuration jumps refused), with exact or Bézier-fitted rates, and evaluates it
+/// in `env` (torques by RNEA, errors, limits; method "nr").
+///
+/// # Errors
+/// [`PlanError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
+/// is singular or the start joints are invalid; then as [`Solved::finish`].
+pub fn plan_nr(
+    model: &Model,
+    joint_names: Vec<String>,
+    task: &Task,
+    env: &Environment,
+    opts: &NrOptions,
+) -> Result<Planned, PlanError> {
+    let started = Instant::now();
+    let (trajectory, samples) =
+        track(model, &task.trajectory, &task.times, &task.start_joints, &opts.tracking).map_err(PlanError::Tracking)?;
+    let orientation_tracked = task.trajectory.orientation.tracks_orientation();
+    Solved { trajectory, samples, orientation_tracked }.finish(
+        model,
+        "nr",
+        joint_names,
+        env,
+        opts.bezier_order,
+        started,
+    )
+}
+
+/// The first sample whose θ, θ̇ or θ̈ (or τ, if given, n per sample row-major) has a NaN or ±∞,
+/// and which of them ("θ", "θ̇", "θ̈", "τ").
+pub fn first_non_finite(traj: &JointTrajectory, tau: Option<&[f64]>) -> Option<(usize, &'static str)> {
+    let bad = |xs: &[f64]| xs.iter().any(|x| !x.is_finite());
+    let n = traj.dof;
+    (0..traj.len()).find_map(|k| {
+        if bad(traj.q(k)) {
+            Some((k, "θ"))
+        } else if bad(traj.qd(k)) {
+            Some((k, "θ̇"))
+        } else if bad(traj.qdd(k)) {
+            Some((k, "θ̈"))
+        } else if tau.is_some_and(|tau| bad(&tau[k * n..(k + 1) * n])) {
+            Some((k, "τ"))
+        } else {
+            None
+        }
+    })
+}
+
+/// The first `k` samples of `traj`.
+fn prefix(traj: &JointTrajectory, k: usize) -> JointTrajectory {
+    let mut out = JointTrajectory::new(traj.dof);
+    for i in 0..k {
+        out.push(traj.t[i], traj.q(i), traj.qd(i), traj.qdd(i));
+    }
+    out
 }

@@ -1,11 +1,14 @@
-//! Plans: torques by RNEA, metrics against the task and the limits, the CSV layout.
+//! Plans: torques by RNEA, metrics against the task and the limits, the CSV layout, and the NR
+//! pipeline `plan_nr` with its errors.
 
 use nalgebra::Vector3;
 use poe_core::{Data, Environment, Pose, robots};
-use poe_ik::plan::Plan;
+use poe_ik::plan::{NrOptions, Plan, PlanError, Solved, first_non_finite, plan_nr};
+use poe_ik::task_file::Task;
 use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{TrackingOptions, track};
+use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
 use poe_ik::trajectory::CartesianTrajectory;
+use std::time::Instant;
 
 const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
 
@@ -68,4 +71,122 @@ fn csv_has_the_documented_layout() {
     assert_eq!(rows[37][1..8], *p.trajectory.q(37));
     let last = p.achieved[100].translation;
     assert_eq!(rows[100][29..32], [last.x, last.y, last.z]);
+}
+
+/// A 1 s line from the bent posture, as a task (101 samples).
+fn line_task(to_offset: [f64; 3]) -> (poe_core::Model, Task) {
+    let model = robots::sawyer();
+    let a = model.fk_space(&mut Data::new(&model), &BENT).unwrap().translation;
+    let to = [a.x + to_offset[0], a.y + to_offset[1], a.z + to_offset[2]];
+    let task = Task::line(&model, &BENT, to, None, 1.0, 0.01).unwrap();
+    (model, task)
+}
+
+fn names(model: &poe_core::Model) -> Vec<String> {
+    model.joints().iter().map(|j| j.name.to_string()).collect()
+}
+
+/// plan_nr is track → (Bézier rates) → Plan::evaluate, with nothing else changed.
+#[test]
+fn plan_nr_is_tracking_then_rates_then_evaluation() {
+    let (model, task) = line_task([-0.2, 0.15, 0.2]);
+    let env = Environment::default();
+    let tracking = TrackingOptions::default();
+    let (jt, samples) = track(&model, &task.trajectory, &task.times, &task.start_joints, &tracking).unwrap();
+    let by_hand = Plan::evaluate(&model, "nr", names(&model), jt.clone(), &samples, &env, true, 0.0).unwrap();
+
+    let exact = plan_nr(&model, names(&model), &task, &env, &NrOptions::default()).unwrap();
+    assert_eq!(exact.bezier_maape, None);
+    assert_eq!(exact.samples, samples);
+    let mut plan = exact.plan;
+    assert!(plan.metrics.compute_time_s > 0.0);
+    plan.metrics.compute_time_s = 0.0;
+    assert_eq!(plan, by_hand);
+    assert!(plan.metrics.max_position_error_m <= 1e-6);
+
+    let opts = NrOptions { tracking, bezier_order: Some(7) };
+    let fitted = plan_nr(&model, names(&model), &task, &env, &opts).unwrap();
+    let (rates, maape) = bezier_rates(&jt, 7).unwrap();
+    assert_eq!(fitted.bezier_maape.as_deref(), Some(&maape[..]));
+    assert_eq!(fitted.plan.trajectory, rates);
+    assert_eq!(fitted.plan.method, "nr");
+    // A different environment gives different torques on the same motion.
+    let heavy = Environment { gravity: Vector3::new(0.0, 0.0, -20.0), ..Environment::default() };
+    let other = plan_nr(&model, names(&model), &task, &heavy, &NrOptions::default()).unwrap();
+    assert_eq!(other.plan.trajectory, plan.trajectory);
+    assert_ne!(other.plan.tau, plan.tau);
+}
+
+#[test]
+fn plan_nr_errors_say_what_failed_and_keep_the_partial_plan() {
+    let env = Environment::default();
+    let opts = NrOptions::default();
+    // Out of reach: tracking stops at a sample (here a configuration jump as the arm stretches
+    // out); bad input it is not.
+    let (model, task) = line_task([1.5, 0.0, 0.0]);
+    let e = plan_nr(&model, names(&model), &task, &env, &opts).unwrap_err();
+    assert!(matches!(e, PlanError::Tracking(TrackingError::Ik { .. } | TrackingError::Jump { .. })), "{e}");
+    assert!(!e.is_input());
+    let k = e.partial().unwrap().len();
+    assert!(k > 0 && e.to_string().contains(&format!(" at sample {k} (t = ")), "{e}");
+
+    // Start joints of the wrong length: bad input, no partial plan.
+    let (model, mut task) = line_task([-0.1, 0.0, 0.0]);
+    task.start_joints.truncate(3);
+    let e = plan_nr(&model, names(&model), &task, &env, &opts).unwrap_err();
+    assert!(matches!(e, PlanError::Tracking(TrackingError::Input(_))) && e.is_input(), "{e:?}");
+    assert!(e.partial().is_none() && e.to_string().starts_with("start joints: "), "{e}");
+
+    // A Bézier order the samples cannot support.
+    let (model, task) = line_task([-0.1, 0.0, 0.0]);
+    let short = Task { times: task.times[..5].to_vec(), ..task };
+    let e = plan_nr(&model, names(&model), &short, &env, &NrOptions { bezier_order: Some(9), ..opts }).unwrap_err();
+    assert!(matches!(e, PlanError::Bezier { order: 9, .. }) && e.is_input(), "{e:?}");
+    assert_eq!(
+        e.to_string(),
+        "Bézier order 9: an order-9 fit needs at least 10 samples (one per control point), got 5"
+    );
+}
+
+/// The checks after the rates: non-finite θ̇ (a singularity) and non-finite torques stop the plan
+/// at the first bad sample, with the samples before it.
+#[test]
+fn non_finite_rates_and_torques_are_refused_at_their_sample() {
+    let (model, task) = line_task([-0.2, 0.15, 0.2]);
+    let env = Environment::default();
+    let (jt, samples) =
+        track(&model, &task.trajectory, &task.times, &task.start_joints, &TrackingOptions::default()).unwrap();
+    let solved = |jt: JointTrajectory| Solved { trajectory: jt, samples: samples.clone(), orientation_tracked: true };
+
+    let mut bad = jt.clone();
+    bad.qd[40 * 7 + 3] = f64::NAN;
+    let e = solved(bad).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
+    assert!(matches!(e, PlanError::NonFiniteRates { sample: 40, what: "θ̇", .. }), "{e:?}");
+    assert_eq!(e.partial().unwrap().len(), 40);
+    assert_eq!(e.partial().unwrap().q(39), jt.q(39));
+    assert_eq!(e.to_string(), "θ̇ is not finite at sample 40 (t = 0.400 s); the path passes through a singularity");
+
+    // Finite but huge rates: RNEA's velocity products overflow to ±∞.
+    let mut huge = jt.clone();
+    huge.qd[55 * 7 + 1] = 1e200;
+    let e = solved(huge).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
+    assert!(matches!(e, PlanError::NonFiniteTorque { sample: 55, .. }), "{e:?}");
+    assert_eq!(e.partial().unwrap().len(), 55);
+    assert_eq!(e.to_string(), "the torque is not finite at sample 55 (t = 0.550 s)");
+
+    // The good trajectory, under another method's label.
+    let ok = solved(jt).finish(&model, "si-poe", names(&model), &env, None, Instant::now()).unwrap();
+    assert_eq!(ok.plan.method, "si-poe");
+}
+
+#[test]
+fn non_finite_samples_are_found() {
+    let mut traj = JointTrajectory::new(2);
+    traj.push(0.0, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]);
+    traj.push(0.1, &[0.0, 0.0], &[0.0, f64::NAN], &[0.0, 0.0]);
+    assert_eq!(first_non_finite(&traj, None), Some((1, "θ̇")));
+    let tau = [0.0, f64::INFINITY, 0.0, 0.0];
+    assert_eq!(first_non_finite(&traj, Some(&tau)), Some((0, "τ")));
+    traj.q[2] = f64::NEG_INFINITY;
+    assert_eq!(first_non_finite(&traj, None), Some((1, "θ")));
 }

@@ -8,10 +8,10 @@ use nalgebra::Vector3;
 use poe_core::Environment;
 use poe_ik::mcap_io::{McapError, McapMeta, write_plan};
 use poe_ik::obstacles::Scene;
-use poe_ik::plan::Plan as RustPlan;
+use poe_ik::plan::{NrOptions, Plan as RustPlan, PlanError, Planned, Solved, plan_nr};
 use poe_ik::si_poe::{self, Mode, SiPoeError, SiPoeOptions};
 use poe_ik::task_file::Task;
-use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
+use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions};
 use pyo3::exceptions::{PyIOError, PyNotImplementedError, PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -74,22 +74,6 @@ fn tracking_error(py: Python<'_>, e: TrackingError) -> PyErr {
         #[allow(unreachable_patterns)]
         _ => errors::new(Kind::Poe, msg),
     }
-}
-
-/// The first sample with a non-finite θ, θ̇ or θ̈.
-fn first_non_finite(t: &JointTrajectory) -> Option<(usize, &'static str)> {
-    let bad = |xs: &[f64]| xs.iter().any(|x| !x.is_finite());
-    (0..t.len()).find_map(|k| {
-        if bad(t.q(k)) {
-            Some((k, "θ"))
-        } else if bad(t.qd(k)) {
-            Some((k, "θ̇"))
-        } else if bad(t.qdd(k)) {
-            Some((k, "θ̈"))
-        } else {
-            None
-        }
-    })
 }
 
 /// The keyword options of `plan`.
@@ -335,93 +319,44 @@ pub fn plan(
         let names = r.joint_names.clone();
         let geometry = if method == "si-poe" { Some(r.geometry()) } else { None };
         let empty = Scene::default();
-        let result = py.detach(|| -> Result<Planned, Box<Failure>> {
+        let nr = NrOptions { tracking: opts.tracking.clone(), bezier_order };
+        let result = py.detach(|| -> Result<(Planned, Map<String, Value>), Box<Failure>> {
+            let Some(geometry) = &geometry else {
+                let planned = plan_nr(model, names, &task, &env, &nr).map_err(|e| Box::new(Failure::Plan(e)))?;
+                return Ok((planned, Map::new()));
+            };
             let start = Instant::now();
-            let (traj, samples, tracked_orientation, mut extra) = if let Some(geometry) = &geometry {
-                let sc = scene.as_ref().unwrap_or(&empty);
-                let sp =
-                    si_poe::plan(model, geometry, sc, &task.trajectory, &task.times, &task.start_joints, &opts.si_poe)
-                        .map_err(|e| Box::new(Failure::SiPoe(e)))?;
-                let rep = &sp.report;
-                let mut extra = Map::new();
-                extra.insert(
-                    "mode".into(),
-                    Value::from(if rep.mode == Mode::Faithful { "faithful" } else { "default" }),
-                );
-                extra.insert("margin_m".into(), Value::from(rep.margin_m));
-                extra.insert(
-                    "min_clearance_m".into(),
-                    rep.min_clearance.as_ref().map_or(Value::Null, |c| Value::from(c.distance_m)),
-                );
-                extra.insert("backtracks".into(), Value::from(rep.backtracks));
-                extra.insert("total_iterations".into(), Value::from(rep.total_iterations));
-                extra.insert("total_evaluations".into(), Value::from(rep.total_evaluations));
-                extra.insert("max_step_speed_ratio".into(), Value::from(rep.max_step_speed_ratio));
-                (sp.trajectory, sp.samples, rep.orientation_tracked, extra)
-            } else {
-                let (traj, samples) = track(model, &task.trajectory, &task.times, &task.start_joints, &opts.tracking)
-                    .map_err(|e| Box::new(Failure::Tracking(e)))?;
-                (traj, samples, task.trajectory.orientation.tracks_orientation(), Map::new())
-            };
-            let (traj, maape) = match bezier_order {
-                None => (traj, None),
-                Some(k) => match bezier_rates(&traj, k) {
-                    Ok((t, m)) => (t, Some(m)),
-                    Err(e) => return Err(Box::new(Failure::Input(format!("bezier_order {k}: {e}")))),
-                },
-            };
-            let compute_time_s = start.elapsed().as_secs_f64();
-            if let Some((k, what)) = first_non_finite(&traj) {
-                return Err(Box::new(Failure::NonFinite(k, what, traj)));
-            }
-            let label = if geometry.is_some() { "si-poe" } else { "nr" };
-            let plan =
-                RustPlan::evaluate(model, label, names, traj, &samples, &env, tracked_orientation, compute_time_s)
-                    .map_err(|e| Box::new(Failure::Core(e)))?;
-            if let Some(m) = &maape {
-                extra.insert("bezier_maape".into(), Value::from(m.clone()));
-            }
-            Ok((plan, maape, extra))
+            let sc = scene.as_ref().unwrap_or(&empty);
+            let sp = si_poe::plan(model, geometry, sc, &task.trajectory, &task.times, &task.start_joints, &opts.si_poe)
+                .map_err(|e| Box::new(Failure::SiPoe(e)))?;
+            let rep = &sp.report;
+            let mut extra = Map::new();
+            extra.insert("mode".into(), Value::from(if rep.mode == Mode::Faithful { "faithful" } else { "default" }));
+            extra.insert("margin_m".into(), Value::from(rep.margin_m));
+            extra.insert(
+                "min_clearance_m".into(),
+                rep.min_clearance.as_ref().map_or(Value::Null, |c| Value::from(c.distance_m)),
+            );
+            extra.insert("backtracks".into(), Value::from(rep.backtracks));
+            extra.insert("total_iterations".into(), Value::from(rep.total_iterations));
+            extra.insert("total_evaluations".into(), Value::from(rep.total_evaluations));
+            extra.insert("max_step_speed_ratio".into(), Value::from(rep.max_step_speed_ratio));
+            let orientation_tracked = rep.orientation_tracked;
+            let solved = Solved { trajectory: sp.trajectory, samples: sp.samples, orientation_tracked };
+            let planned = solved
+                .finish(model, "si-poe", names, &env, bezier_order, start)
+                .map_err(|e| Box::new(Failure::Plan(e)))?;
+            Ok((planned, extra))
         });
-        let (plan, _maape, extra_metrics) = match result.map_err(|e| *e) {
+        let (planned, mut extra_metrics) = match result.map_err(|e| *e) {
             Ok(x) => x,
-            Err(Failure::Tracking(e)) => return Err(tracking_error(py, e)),
             Err(Failure::SiPoe(e)) => return Err(si_poe_error(py, e)),
-            Err(Failure::Input(m)) => return Err(errors::invalid_input(m)),
-            Err(Failure::Core(e)) => return Err(errors::core(&e)),
-            Err(Failure::NonFinite(k, what, traj)) => {
-                let t = traj.t[k];
-                let mut partial = JointTrajectory::new(traj.dof);
-                for i in 0..k {
-                    partial.push(traj.t[i], traj.q(i), traj.qd(i), traj.qdd(i));
-                }
-                return Err(infeasible(
-                    py,
-                    format!(
-                        "planning failed: {what} is not finite at sample {k} (t = {t:.3} s); the path passes through a singularity"
-                    ),
-                    k,
-                    t,
-                    "non_finite",
-                    &partial,
-                ));
-            }
+            Err(Failure::Plan(e)) => return Err(plan_error(py, e)),
         };
-        if let Some(k) = (0..plan.trajectory.len()).find(|&k| plan.tau(k).iter().any(|x| !x.is_finite())) {
-            let t = plan.trajectory.t[k];
-            let mut partial = JointTrajectory::new(n);
-            for i in 0..k {
-                partial.push(plan.trajectory.t[i], plan.trajectory.q(i), plan.trajectory.qd(i), plan.trajectory.qdd(i));
-            }
-            return Err(infeasible(
-                py,
-                format!("planning failed: the torque is not finite at sample {k} (t = {t:.3} s)"),
-                k,
-                t,
-                "non_finite",
-                &partial,
-            ));
+        if let Some(m) = &planned.bezier_maape {
+            extra_metrics.insert("bezier_maape".into(), Value::from(m.clone()));
         }
+        let plan = planned.plan;
         Ok(Plan {
             plan,
             robot: robot.clone().unbind(),
@@ -505,15 +440,23 @@ fn si_poe_error(py: Python<'_>, e: SiPoeError) -> PyErr {
     }
 }
 
-/// A plan, its Bézier fit errors, and the extra metrics.
-type Planned = (RustPlan, Option<Vec<f64>>, Map<String, Value>);
-
+/// Why planning stopped: SI-PoE itself, or the shared tail of poe_ik::plan.
 enum Failure {
-    Tracking(TrackingError),
     SiPoe(SiPoeError),
-    Input(String),
-    Core(poe_core::Error),
-    NonFinite(usize, &'static str, JointTrajectory),
+    Plan(PlanError),
+}
+
+/// A poe_ik::plan failure as the Python exception `plan()` documents.
+fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
+    let msg = format!("planning failed: {e}");
+    match e {
+        PlanError::Tracking(e) => tracking_error(py, e),
+        PlanError::Bezier { order, source } => errors::invalid_input(format!("bezier_order {order}: {source}")),
+        PlanError::Evaluate(e) => errors::core(&e),
+        PlanError::NonFiniteRates { sample, t, partial, .. } | PlanError::NonFiniteTorque { sample, t, partial } => {
+            infeasible(py, msg, sample, t, "non_finite", &partial)
+        }
+    }
 }
 
 fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
