@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a clean clone: installs the Python oracle, regenerates the
 # modern-robotics golden values and checks them against the committed ones, then runs formatting,
-# lints, the no_std build and every Rust test. Exits non-zero on the first failure.
+# lints, the no_std build, every Rust test and the Python readers of the CLI's MCAP files. Exits
+# non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -20,8 +21,12 @@ cargo build -p poe-core --no-default-features --features libm --locked
 echo "== cargo test =="
 cargo test --workspace --locked
 
-echo "== Python readers of poe's MCAP files =="
-python3 -m pytest -q tests/python
+echo "== Python readers of poe's MCAP files (written by the poe binary) =="
+# With the poe binary `cargo test` just built for the CLI's end-to-end tests, the readers plan the
+# default SI-PoE scenario and an NR path and read the files back.
+poe_bin="${CARGO_TARGET_DIR:-$PWD/target}/debug/poe"
+[ -x "$poe_bin" ] || { echo "error: $poe_bin missing: cargo test should have built it" >&2; exit 1; }
+POE_BIN="$poe_bin" python3 -m pytest -q tests/python
 
 echo "== Python wheel poe_py (built from source, stubtest, pytest) =="
 bash crates/poe-py/run_tests.sh

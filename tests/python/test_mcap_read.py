@@ -1,15 +1,23 @@
-"""Reads a poe plan file (layout `poe-mcap/1`, see crates/poe-ik/src/mcap_io.rs) with the Python
-`mcap` and `mcap-ros2-support` packages, as a Foxglove or ROS 2 user's script would, and checks
-schemas, message counts, timestamps, joint names, the URDF attachment and the metadata, and that
-the joint positions reproduce the tool path through an independent numpy PoE FK of the Sawyer
-(Eq. 1.13-1.15).
+"""Reads plan files written by the real `poe` binary (layout `poe-mcap/1`, see
+crates/poe-ik/src/mcap_io.rs) with the Python `mcap` and `mcap-ros2-support` packages, as a
+Foxglove or ROS 2 user's script would, and checks schemas, message counts, timestamps, joint names,
+the URDF attachment and the metadata, and that the joint positions reproduce the planned tool path
+through an independent numpy PoE FK of the Sawyer (Eq. 1.13-1.15).
 
-The file comes from `cargo run --profile test -p poe-ik --example write_demo_mcap -- OUT 201` (the
-test profile shares its build with `cargo test`), or from $POE_DEMO_MCAP if set (e.g. a file
-written by `poe plan -o`; its robot must be the Sawyer).
+Two files, each planned once per session:
+- `poe plan -o FILE.mcap`: no task arguments, so the default SI-PoE scenario (the thesis's three
+  spheres, assets/scenarios), 101 waypoints;
+- `poe plan --path assets/paths/bezier_demo.toml -o FILE.mcap`: Newton-Raphson IK, 1001 samples,
+  no obstacles.
+$POE_DEMO_MCAP, if set, adds a third file to check (e.g. one written by hand with `poe plan -o`;
+its robot must be the Sawyer).
+
+The binary is $POE_BIN (test.sh sets it to target/debug/poe, which `cargo test` builds for the
+CLI's end-to-end tests), else the newer of target/release/poe and target/debug/poe, else one built
+here with `cargo build --profile test -p poe-cli` (opt-level 1, much faster than plain debug).
 
     pip install mcap mcap-ros2-support numpy pytest
-    python3 -m pytest tests/python/test_mcap_read.py
+    POE_BIN=target/debug/poe python3 -m pytest tests/python/test_mcap_read.py
 """
 
 import json
@@ -25,8 +33,37 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 REPO = Path(__file__).resolve().parents[2]
-SAMPLES = 201
 JOINTS = [f"right_j{i}" for i in range(7)]
+
+# The files to check: the poe arguments, and what the file must hold (None: not checked).
+CASES = {
+    "default-si-poe": {
+        "args": ["plan"],
+        "method": "si-poe",
+        "samples": 101,
+        "obstacles": ["sphere 1", "sphere 2", "sphere 3"],
+        "options": {"command": "plan", "method": "si-poe", "robot": "sawyer"},
+    },
+    "nr-bezier-demo": {
+        "args": ["plan", "--path", str(REPO / "assets/paths/bezier_demo.toml")],
+        "method": "nr",
+        "samples": 1001,
+        "obstacles": None,
+        "options": {
+            "command": "plan",
+            "method": "nr",
+            "robot": "sawyer",
+            "path": str(REPO / "assets/paths/bezier_demo.toml"),
+        },
+    },
+}
+
+# How close FK of the planned positions must come to the desired tool path, per method [m]:
+# NR converges every sample to eps_v = 1e-6 m (poe_ik::ik defaults); SI-PoE's default mode refines
+# each waypoint to eps_position = 0.1 mm (poe_ik::si_poe::SiPoeOptions), bounded here with a
+# factor 10 of slack for a waypoint whose refinement keeps its last iterate. Besides, every sample
+# must be within the plan's own recorded max_position_error_m (+ 1e-9 m).
+TOOL_PATH_TOLERANCE_M = {"nr": 1e-5, "si-poe": 1e-3}
 
 PER_SAMPLE = {
     "/joint_states": ("sensor_msgs/msg/JointState", "ros2msg", "cdr"),
@@ -103,31 +140,58 @@ def stamp_ns(t):
     return t["sec"] * 1_000_000_000 + t["nsec"]
 
 
-@pytest.fixture(scope="session")
-def mcap_path(tmp_path_factory):
-    given = os.environ.get("POE_DEMO_MCAP")
+def poe_binary():
+    """$POE_BIN, else the newer of target/{release,debug}/poe, else built with cargo."""
+    given = os.environ.get("POE_BIN")
     if given:
+        assert Path(given).is_file(), f"POE_BIN={given} does not exist"
         return Path(given)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    exe = "poe.exe" if os.name == "nt" else "poe"
+    built = [p for p in (target / "release" / exe, target / "debug" / exe) if p.is_file()]
+    if built:
+        return max(built, key=lambda p: p.stat().st_mtime)
     cargo = shutil.which("cargo")
-    assert cargo, "cargo is needed to write the demo file (or set POE_DEMO_MCAP)"
-    out = tmp_path_factory.mktemp("mcap") / "demo.mcap"
+    assert cargo, "no poe binary: build it (cargo build -p poe-cli) or set POE_BIN"
     run = subprocess.run(
-        [cargo, "run", "--quiet", "--profile", "test", "-p", "poe-ik", "--example", "write_demo_mcap"]
-        + ["--", str(out), str(SAMPLES)],
+        [cargo, "build", "--quiet", "--profile", "test", "-p", "poe-cli", "--bin", "poe"],
         cwd=REPO,
         capture_output=True,
         text=True,
     )
     assert run.returncode == 0, run.stderr
-    stats = json.loads(run.stdout.splitlines()[0])
-    assert stats["bytes"] == out.stat().st_size
-    return out
+    return target / "debug" / exe
+
+
+CASE_IDS = list(CASES) + (["POE_DEMO_MCAP"] if os.environ.get("POE_DEMO_MCAP") else [])
+
+
+@pytest.fixture(scope="session", params=CASE_IDS)
+def planned(request, tmp_path_factory):
+    """(path of the MCAP file, its case, the CLI's --json output or None for $POE_DEMO_MCAP)."""
+    if request.param == "POE_DEMO_MCAP":
+        return Path(os.environ["POE_DEMO_MCAP"]), {}, None
+    case = CASES[request.param]
+    out = tmp_path_factory.mktemp("mcap") / f"{request.param}.mcap"
+    run = subprocess.run(
+        [str(poe_binary())] + case["args"] + ["-o", str(out), "--json", "-q"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    cli = json.loads(run.stdout)
+    assert cli["outputs"]["mcap"] == str(out)
+    assert cli["outputs"]["mcap_bytes"] == out.stat().st_size
+    return out, case, cli
 
 
 @pytest.fixture(scope="session")
-def content(mcap_path):
+def content(planned):
     """Everything in the file, read once: header, summary, metadata, attachments, and every
-    message in file order (JSON parsed, CDR decoded by mcap-ros2-support)."""
+    message in file order (JSON parsed, CDR decoded by mcap-ros2-support); with the case and the
+    CLI's JSON output."""
+    mcap_path, case, cli = planned
     with open(mcap_path, "rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         header = reader.get_header()
@@ -143,6 +207,8 @@ def content(mcap_path):
     for topic, m in raw:
         by_topic.setdefault(topic, []).append(m)
     return {
+        "case": case,
+        "cli": cli,
         "header": header,
         "summary": summary,
         "metadata": metadata,
@@ -190,8 +256,8 @@ def test_message_counts(content):
     for topic in ONCE:
         if topic in ids:
             assert counts[ids[topic]] == 1 == len(content["by_topic"][topic]), topic
-    if "POE_DEMO_MCAP" not in os.environ:
-        assert n == SAMPLES
+    if content["case"]:
+        assert n == content["case"]["samples"]
 
 
 def test_timestamps_are_trajectory_time_and_monotonic(content):
@@ -251,10 +317,16 @@ def test_positions_reproduce_the_tool_path_through_fk(content):
         np.testing.assert_allclose(T[:3, :3], reached[:3, :3], atol=1e-12, err_msg=f"sample {k}")
         want = desired[k]["position"]
         worst = max(worst, float(np.linalg.norm(T[:3, 3] - [want["x"], want["y"], want["z"]])))
-    metrics = content["metadata"]["metrics"]
-    recorded = json.loads(metrics["max_position_error_m"])
+    # The file agrees with itself: the recorded max error is the one FK of its positions gives...
+    recorded = json.loads(content["metadata"]["metrics"]["max_position_error_m"])
     assert abs(worst - recorded) < 1e-12, (worst, recorded)
-    assert worst < 1e-5
+    assert worst <= recorded + 1e-9
+    if content["cli"] is not None:
+        assert recorded == content["cli"]["max_position_error_m"]
+    # ...and the planner met its method's tolerance.
+    method = content["metadata"]["poe"]["method"]
+    assert method in TOOL_PATH_TOLERANCE_M, f"no tool-path tolerance for method {method!r}"
+    assert worst <= TOOL_PATH_TOLERANCE_M[method], (method, worst)
 
 
 def test_tf_tree_gives_the_tool_pose(content):
@@ -305,5 +377,13 @@ def test_metadata_and_obstacles(content):
         for e in entities:
             assert e["frame_id"] == "base"
             assert e["spheres"] or e["cubes"] or e["cylinders"]
-        if "POE_DEMO_MCAP" not in os.environ:
-            assert [e["id"] for e in entities] == ["ball", "crate", "pole", "drum", "table"]
+    case = content["case"]
+    if case:
+        assert poe["method"] == case["method"]
+        assert json.loads(poe["options"]) == case["options"], "the flags as given, no others"
+        # SI-PoE is seeded (a default seed when --seed is not given); NR is deterministic.
+        assert (json.loads(poe["seed"]) is not None) == (case["method"] == "si-poe")
+        if case["obstacles"] is None:
+            assert "/obstacles" not in content["json"] and json.loads(poe["obstacles"]) is None
+        else:
+            assert [e["id"] for e in content["json"]["/obstacles"][0]["entities"]] == case["obstacles"]

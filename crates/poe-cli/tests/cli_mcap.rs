@@ -14,6 +14,8 @@ use std::process::{Command, Output};
 const POE: &str = env!("CARGO_BIN_EXE_poe");
 const BEZIER_DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
 const SPHERES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenarios/thesis_spheres.toml");
+/// The tool path of the default SI-PoE scenario (built into the binary).
+const SCENARIO_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenarios/thesis_path.toml");
 
 fn run(args: &[&str]) -> Output {
     Command::new(POE).args(args).output().expect("cannot start the poe binary")
@@ -210,6 +212,108 @@ fn plan_mcap_reads_back_and_reproduces_the_tool_path() {
     let scene = all.iter().find(|m| m.0 == "/obstacles").unwrap();
     let scene: Value = serde_json::from_slice(&scene.3).unwrap();
     assert_eq!(scene["entities"].as_array().unwrap().len(), 3);
+    let urdf = read_urdf(&mcap).unwrap().expect("no robot.urdf attachment");
+    assert!(urdf.contains("<robot") && urdf.contains("right_j6"), "{urdf}");
+    let _ = fs::remove_dir_all(&dir);
+}
+
+/// The README's main job: `poe plan -o FILE.mcap` without a task plans the default SI-PoE scenario
+/// (the thesis's three spheres, assets/scenarios). Read back with poe_ik::mcap_io, the file has
+/// the documented channels and counts, trajectory-time log times, the Sawyer's joints, and
+/// positions whose FK follows the scenario's tool path to SI-PoE's tolerance.
+#[test]
+fn default_si_poe_scenario_mcap_reads_back_and_reproduces_the_tool_path() {
+    /// SI-PoE's default mode refines each waypoint to eps_position = 0.1 mm; 10× that as the
+    /// bound (NR's is 1e-6 m).
+    const SI_POE_TOLERANCE_M: f64 = 1e-3;
+    let dir = scratch("default");
+    let mcap = dir.join("demo.mcap");
+    let out = run(&["plan", "-o", s(&mcap), "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(files_in(&dir), ["demo.mcap"], "temporary files left behind");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("--json output is not JSON");
+    assert_eq!(v["method"], "si-poe");
+    assert_eq!(v["outputs"]["mcap_bytes"].as_u64().unwrap(), fs::metadata(&mcap).unwrap().len());
+    let samples = v["samples"].as_u64().unwrap();
+    assert_eq!(samples, 101, "the scenario's waypoints");
+
+    let summary = read_summary(&mcap).unwrap();
+    assert_eq!(summary.library, concat!("poe-cli/", env!("CARGO_PKG_VERSION")));
+    assert_eq!((summary.layout.as_str(), summary.profile.as_str()), ("poe-mcap/1", ""));
+    assert_eq!((summary.robot.as_str(), summary.method.as_str(), summary.dof), ("sawyer", "si-poe", 7));
+    assert_eq!(summary.joint_names, SAWYER_JOINT_NAMES);
+    assert_eq!(summary.samples, samples);
+    assert!(summary.seed.is_some(), "SI-PoE records its seed");
+    assert_eq!((summary.obstacles, summary.margin_m), (Some(3), Some(0.02)));
+    assert!(summary.has_urdf);
+    assert_eq!(summary.dt_s, Some(0.1));
+    assert_eq!(summary.options, serde_json::json!({"command": "plan", "method": "si-poe", "robot": "sawyer"}));
+    assert_eq!(summary.metrics["max_position_error_m"], v["max_position_error_m"]);
+    assert_eq!(summary.metrics["min_clearance_m"], v["min_clearance_m"]);
+    assert!(summary.metrics["min_clearance_m"].as_f64().unwrap() >= 0.02, "clear of the spheres by the margin");
+    let expected = layout();
+    assert_eq!(summary.channels.len(), expected.len());
+    for c in &summary.channels {
+        let want = expected[c.topic.as_str()];
+        assert_eq!((c.schema.as_str(), c.schema_encoding.as_str(), c.message_encoding.as_str()), want, "{}", c.topic);
+        let count = if PER_SAMPLE.contains(&c.topic.as_str()) { samples } else { 1 };
+        assert_eq!(c.message_count, count, "{}", c.topic);
+    }
+
+    let all = messages(&mcap);
+    assert_eq!(all.len() as u64, 3 * samples + 4);
+    assert!(all.windows(2).all(|w| w[0].1 <= w[1].1), "file order is log-time order");
+    assert!(all.iter().all(|(_, log, publish, _)| log == publish));
+    for topic in PER_SAMPLE {
+        let times: Vec<u64> = all.iter().filter(|m| m.0 == topic).map(|m| m.1).collect();
+        assert!(times.windows(2).all(|w| w[0] < w[1]), "{topic}: log times not strictly increasing");
+        assert_eq!((times[0], *times.last().unwrap()), (0, 10_000_000_000), "{topic}");
+    }
+
+    let states = read_joint_states(&mcap).unwrap();
+    assert_eq!(states.names, SAWYER_JOINT_NAMES);
+    assert_eq!(states.t.len() as u64, samples);
+    for k in 0..states.t.len() {
+        assert!((states.t[k] - 0.1 * k as f64).abs() < 1e-9, "sample {k}: t = {}", states.t[k]);
+        assert_eq!(states.log_time_ns[k], (states.t[k] * 1e9).round() as u64, "sample {k}");
+    }
+
+    // The desired path is the scenario's, and FK of the decoded positions follows it.
+    let model = sawyer();
+    let task = poe_ik::task_file::Task::from_file(Path::new(SCENARIO_PATH), &model).unwrap();
+    let task_samples = task.trajectory.sample_times(&task.times);
+    assert_eq!(states.position[0], task.start_joints, "the plan starts at the scenario's posture");
+    let desired = all.iter().find(|m| m.0 == "/desired_path").unwrap();
+    let desired: Value = serde_json::from_slice(&desired.3).unwrap();
+    let poses = desired["poses"].as_array().unwrap();
+    assert_eq!((poses.len(), task_samples.len()), (states.t.len(), states.t.len()));
+    let recorded = summary.metrics["max_position_error_m"].as_f64().unwrap();
+    let mut worst = 0.0f64;
+    for (k, (pose, q)) in poses.iter().zip(&states.position).enumerate() {
+        let d = &pose["position"];
+        let want = [d["x"].as_f64().unwrap(), d["y"].as_f64().unwrap(), d["z"].as_f64().unwrap()];
+        let p = task_samples[k].pose.translation;
+        assert!(dist(&want, &[p.x, p.y, p.z]) < 1e-12, "sample {k}: /desired_path is not the scenario's path");
+        let e = dist(&tool_position(&model, q), &want);
+        assert!(e <= recorded + 1e-9, "sample {k}: FK is {e} m off, more than the recorded max {recorded} m");
+        worst = worst.max(e);
+    }
+    assert!((worst - recorded).abs() < 1e-12, "recorded max error {recorded} m, FK gives {worst} m");
+    assert!(worst <= SI_POE_TOLERANCE_M, "FK of the decoded positions is {worst} m off the desired path");
+
+    // /tool_pose is FK of /joint_states.
+    let tool: Vec<Value> =
+        all.iter().filter(|m| m.0 == "/tool_pose").map(|m| serde_json::from_slice(&m.3).unwrap()).collect();
+    for (k, (tp, q)) in tool.iter().zip(&states.position).enumerate() {
+        let p = &tp["pose"]["position"];
+        let got = [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap(), p["z"].as_f64().unwrap()];
+        assert!(dist(&got, &tool_position(&model, q)) < 1e-12, "sample {k}");
+    }
+
+    let scene = all.iter().find(|m| m.0 == "/obstacles").unwrap();
+    let scene: Value = serde_json::from_slice(&scene.3).unwrap();
+    let ids: Vec<&str> = scene["entities"].as_array().unwrap().iter().map(|e| e["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["sphere 1", "sphere 2", "sphere 3"]);
     let urdf = read_urdf(&mcap).unwrap().expect("no robot.urdf attachment");
     assert!(urdf.contains("<robot") && urdf.contains("right_j6"), "{urdf}");
     let _ = fs::remove_dir_all(&dir);

@@ -1,6 +1,7 @@
 //! Writes a demo plan file: the Sawyer tracking a 5 s straight line from the bent posture
 //! [0, −0.4, 0, 0.9, 0, −0.5, 0] past one obstacle of each shape, as MCAP (layout of
-//! `poe_ik::mcap_io`). Used by `tests/python/test_mcap_read.py`.
+//! `poe_ik::mcap_io`), from the library alone. (The MCAP reader tests read files written by the
+//! `poe` binary instead: `tests/python/test_mcap_read.py`, `crates/poe-cli/tests/cli_mcap.rs`.)
 //!
 //! ```text
 //! cargo run -p poe-ik --example write_demo_mcap -- out.mcap [samples, default 1001]
