@@ -7,6 +7,7 @@
 //! uncertainty, a random relative change of up to ±2 % in the position vectors of the relative
 //! link frames M_{i−1,i} and in the gravity vector, seeded.
 
+use crate::rng::SplitMix64;
 use crate::tracking::JointTrajectory;
 use nalgebra::Vector3;
 use poe_core::{Data, Environment, Link, MAX_DOF, Model, Pose};
@@ -25,21 +26,6 @@ impl Default for Gains {
     }
 }
 
-/// SplitMix64 for seeded perturbations.
-pub(crate) struct SplitMix(pub u64);
-impl SplitMix {
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in [−a, a].
-    pub fn sym(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next_f64() - 1.0)
-    }
-}
 
 /// The controller's model of the thesis's uncertainty experiment: every component of the position
 /// vectors of the relative CG frames M_{i−1,i} (i = 1..n, and the tool frame M_{n,n+1}) and of
@@ -52,7 +38,7 @@ pub fn perturbed_model(
     seed: u64,
 ) -> Result<(Model, Vector3<f64>), poe_core::Error> {
     let n = model.dof();
-    let mut rng = SplitMix(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut links: Vec<Link> = model.links().to_vec();
     let mut prev = Pose::IDENTITY;
     for (i, link) in links.iter_mut().enumerate() {

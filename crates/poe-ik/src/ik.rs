@@ -93,6 +93,7 @@
 //! the point at the origin of {s}, which grows with the tool's distance from {s} and is not a
 //! position error. `PositionOnly` ignores the orientation; `Weighted` with w > 0 checks both.
 
+use crate::rng::SplitMix64;
 use nalgebra::Vector3;
 use poe_core::se3::{angular, log6};
 use poe_core::so3::{log3, rotation_angle, so3_deviation};
@@ -419,22 +420,6 @@ pub fn ik_body(
 // ---------------------------------------------------------------------------------------------
 // Implementation.
 
-/// SplitMix64 (Steele, Lea & Flood 2014).
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
 
 /// The rows the step works with.
 #[derive(Clone, Copy, PartialEq)]

@@ -117,6 +117,7 @@
 // `!(x > 0.0)` is deliberate: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use crate::rng::{SplitMix64, mix64};
 use crate::collision::{Clearance, CollisionChecker, RobotGeometry};
 use crate::ik::{IkOptions, IkTask, ik};
 use crate::obstacles::Scene;
@@ -968,31 +969,6 @@ pub fn qpfj_sew(traj: &JointTrajectory, via: &[usize], sewing: Sewing) -> Result
 // ---------------------------------------------------------------------------------------------
 // Random streams.
 
-/// SplitMix64 (Steele, Lea & Flood 2014).
-#[derive(Clone, Debug)]
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        mix64(self.0)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    /// Uniform in [−a, a).
-    fn symmetric(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.unit() - 1.0)
-    }
-}
-
-fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 /// The stream of one particle: a hash of (seed, waypoint, attempt, particle), independent of
 /// which thread evaluates it.
 fn stream(seed: u64, waypoint: usize, attempt: usize, particle: usize) -> SplitMix64 {
@@ -1417,20 +1393,20 @@ impl<'a> Planner<'a> {
                                 x[i - n - 1] -= o.structured_offset;
                             } else if i > 2 * n {
                                 for j in 0..n {
-                                    x[j] += rng.symmetric(o.structured_offset);
+                                    x[j] += rng.sym(o.structured_offset);
                                 }
                             }
                         }
                         Init::Random => {
                             for j in 0..n {
-                                x[j] += rng.symmetric(o.random_offset);
+                                x[j] += rng.sym(o.random_offset);
                             }
                         }
                     }
                 }
                 let mut v = [0.0; MAX_DOF];
                 for j in 0..n {
-                    v[j] = rng.symmetric(o.initial_velocity);
+                    v[j] = rng.sym(o.initial_velocity);
                 }
                 self.clamp(wp, &mut x, None);
                 Particle { x, v, pb: x, f: f64::INFINITY, pb_f: f64::INFINITY, rng }
