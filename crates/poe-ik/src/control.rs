@@ -26,7 +26,6 @@ impl Default for Gains {
     }
 }
 
-
 /// The controller's model of the thesis's uncertainty experiment: every component of the position
 /// vectors of the relative CG frames M_{i−1,i} (i = 1..n, and the tool frame M_{n,n+1}) and of
 /// gravity scaled by (1 + u), u uniform in [−fraction, fraction]. Screw axes, masses and inertias

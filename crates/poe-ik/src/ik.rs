@@ -420,7 +420,6 @@ pub fn ik_body(
 // ---------------------------------------------------------------------------------------------
 // Implementation.
 
-
 /// The rows the step works with.
 #[derive(Clone, Copy, PartialEq)]
 enum Rows {

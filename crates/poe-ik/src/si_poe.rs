@@ -117,11 +117,11 @@
 // `!(x > 0.0)` is deliberate: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::rng::{SplitMix64, mix64};
 use crate::collision::{Clearance, CollisionChecker, RobotGeometry};
 use crate::ik::{IkOptions, IkTask, ik};
 use crate::obstacles::Scene;
 use crate::plan::Plan;
+use crate::rng::{SplitMix64, mix64};
 use crate::task_file::Task;
 use crate::tracking::{JointTrajectory, joint_rates};
 use crate::trajectory::{CartesianTrajectory, TaskSample};
