@@ -13,6 +13,7 @@
 pub mod bezier;
 pub mod collision;
 pub mod control;
+pub mod csa;
 pub mod dqn_ik;
 pub mod ik;
 pub mod learn;
