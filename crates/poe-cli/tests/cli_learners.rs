@@ -96,3 +96,46 @@ fn dqn_follows_a_path_file_and_rejects_nr_only_flags() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--faithful applies to --method si-poe and dqn"));
 }
+
+#[test]
+fn csa_fits_the_default_path_and_plans_the_screw_motion() {
+    let file = tmp("csa.mcap");
+    let v = json(&["plan", "--method", "csa", "--seed", "2", "-o", file.to_str().unwrap()]);
+    assert_eq!(v["method"], "csa");
+    assert_eq!(v["solver"], "pso");
+    let angles: Vec<f64> = v["csa_angles_rad"].as_array().unwrap().iter().map(num).collect();
+    assert_eq!(angles.len(), 3);
+    assert!(angles.iter().all(|a| a.abs() <= std::f64::consts::PI));
+    let (e, e0) = (num(&v["fitness"]), num(&v["start_fitness"]));
+    assert!(e > 0.0 && e <= e0, "fitness {e} from {e0}");
+    assert!(num(&v["iterations"]) >= 1.0);
+    assert!(num(&v["fit_time_s"]) > 0.0 && num(&v["compute_time_s"]) >= num(&v["fit_time_s"]));
+    // The screw motion is not the Bézier path (E > 0) but the IK follows the screw exactly.
+    assert!(num(&v["max_bezier_deviation_m"]) > 1e-3);
+    assert!(num(&v["max_position_error_m"]) < 1e-6);
+    assert!(num(&v["max_orientation_error_rad"]) < 1e-6, "the CSA motion turns the tool and NR tracks it");
+    let s = read_summary(&file).unwrap();
+    assert_eq!(s.method, "csa");
+    assert_eq!(s.seed, Some(2));
+    assert_eq!(s.options["solver"], Value::Null, "--solver not given");
+    assert_eq!(s.options["method"], "csa");
+    let m_angles: Vec<f64> = s.metrics["csa_angles_rad"].as_array().unwrap().iter().map(num).collect();
+    assert_eq!(m_angles, angles);
+    let _ = std::fs::remove_file(&file);
+    // Q-learning reaches about the same screw on this path; the solver is recorded.
+    let q = json(&["plan", "--method", "csa", "--solver", "q"]);
+    assert_eq!(q["solver"], "q-learning");
+    assert!(num(&q["fitness"]) <= 1.05 * e, "Q-learning {} vs PSO {e}", q["fitness"]);
+}
+
+#[test]
+fn csa_rejects_tasks_it_cannot_fit() {
+    let out = run(&["plan", "--method", "csa", "--to", "0.6,0.3,0.6"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Bézier path"));
+    let out = run(&["plan", "--method", "nr", "--solver", "q", "--path", BEZIER_DEMO]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--solver applies to --method csa only"));
+    let out = run(&["plan", "--method", "csa", "--solver", "sgd"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -312,7 +312,6 @@ fn plan_bad_inputs_exit_2_with_a_message() {
             &["plan", "--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
             "--faithful applies to --method si-poe and dqn only",
         ),
-        (&["plan", "--method", "csa", "--to", "0.6,0.3,0.6"], "method 'csa' is not available yet"),
         (&["plan", "--to", "0.6,0.3"], "expected 3 values"),
         (&["plan", "--path", missing], "cannot read path file"),
         (&["plan", "--path", unknown], "unknown field `speed`"),

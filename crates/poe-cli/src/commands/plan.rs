@@ -28,19 +28,27 @@ pub enum Method {
     /// refinement and swept checks (or --faithful for the published algorithm).
     #[value(name = "si-poe")]
     SiPoe,
-    /// Constant-screw-axis trajectories fitted by PSO, Q-learning or DQN (chapter 4); not available yet.
+    /// Constant-screw-axis trajectory (chapter 4): the end orientation whose screw motion
+    /// T(s) = T₀exp(log(T₀⁻¹T₁)s) is closest to the Bézier path (Eq. 4.12) is fitted by --solver
+    /// pso|q|dqn, then the screw motion is planned by NR IK.
     Csa,
     /// Deep Q-learning IK (chapter 6): a DQN agent moves the joints by ±δθ until each waypoint's
     /// fitness ‖log(T⁻¹T_d)‖ is within 0.005 (or --faithful for Table 6.1's setting).
     Dqn,
 }
 
-impl Method {
-    /// Whether the method has landed.
-    pub fn is_available(self) -> bool {
-        matches!(self, Method::Nr | Method::SiPoe | Method::Dqn)
-    }
+/// The CSA solvers of §4.2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CsaSolverArg {
+    /// Particle swarm from a 5×5×5 grid over ±90° with constriction (Eq. 4.13–4.15).
+    Pso,
+    /// Tabular Q-learning, 27 actions of ±0.1° (α = 1.1, γ = 0.8).
+    Q,
+    /// Deep Q-network 3→24→48→27 (Table 4.1).
+    Dqn,
+}
 
+impl Method {
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Nr => "nr",
@@ -63,8 +71,17 @@ impl Method {
 /// Prints the tracking errors, the joint-limit margin, peak joint speeds and torques against the
 /// limits, and the compute time. A task the IK cannot follow (out of reach, a configuration jump,
 /// a singular Jacobian) fails with exit code 1, naming the sample, its time and the residual.
-/// Without --to or --path there is no task yet: the default SI-PoE scenario will be planned once
-/// that method is available.
+/// Without --to or --path, poe plan runs the default SI-PoE scenario (the thesis's three spheres);
+/// --method csa and dqn without a task plan the Bézier demo path with 101 waypoints.
+///
+/// --method csa [--solver pso|q|dqn] (chapter 4) fits the end orientation whose constant-screw
+/// motion is closest to the task's Bézier path (fitness E of Eq. 4.12 over 100 samples) and plans
+/// that screw motion by NR IK; JSON adds "solver", "csa_angles_rad", "fitness", "start_fitness",
+/// "iterations", "evaluations", "converged", "fit_time_s" and "max_bezier_deviation_m".
+/// --method dqn (chapter 6) plans every sample as a DQN-IK waypoint (goal fitness 0.005); JSON
+/// adds "actions", "gradient_steps", "greedy_actions", "greedy_improving_actions",
+/// "max_fitness", "joint_action_counts" and "top_actions" (the MCAP file also has the whole
+/// 3ⁿ-entry "action_histogram").
 ///
 /// The default start θ = 0 (the Sawyer's home posture) is singular: the arm is stretched out,
 /// and the exact accelerations of a path that starts there are unbounded in the first samples
@@ -96,8 +113,8 @@ poe plan --path assets/paths/bezier_demo.toml -o plan.mcap --csv plan.csv --repo
 poe plan --path assets/paths/thesis_line.toml --derivatives bezier --bezier-order 9\n  \
 poe inspect plan.mcap", crate::mcap_help!()))]
 pub struct PlanCommand {
-    /// Planning method [default: nr with a task; si-poe on the default scenario without one].
-    /// csa and dqn are rejected as not available yet.
+    /// Planning method [default: nr with a task; si-poe on the default scenario without one;
+    /// csa and dqn without a task plan the Bézier demo path at 100 segments].
     #[arg(long, value_enum)]
     pub method: Option<Method>,
 
@@ -108,6 +125,10 @@ pub struct PlanCommand {
     /// practical setting (adaptive δθ, FK look-ahead exploration, one gradient step per 4 actions).
     #[arg(long)]
     pub faithful: bool,
+
+    /// With --method csa: the solver that fits the screw (§4.2) [default: pso].
+    #[arg(long, value_enum, value_name = "SOLVER")]
+    pub solver: Option<CsaSolverArg>,
 
     /// Seed of the stochastic methods (si-poe, csa, dqn); nr is deterministic and ignores it.
     #[arg(long, value_name = "N")]
@@ -170,6 +191,97 @@ pub struct Planned {
     pub mcap_metrics: Map<String, Value>,
     /// Extra lines for the text output, after the method line.
     pub details: Vec<String>,
+}
+
+/// `--method csa`: fit the constant-screw-axis motion closest to the task's Bézier path, then
+/// plan it by NR IK (with the task's times, start and rate method).
+fn plan_csa(
+    ctx: &Context,
+    cmd: &PlanCommand,
+    robot: &Robot,
+    task: &Task,
+    rates: Rates,
+    scene: Option<Scene>,
+) -> Result<Planned> {
+    use poe_ik::csa::{CsaOptions, CsaProblem, CsaSolver, fit};
+    use poe_ik::trajectory::PathLaw;
+    let PathLaw::Bezier(bezier) = &task.trajectory.path else {
+        bail!(
+            "--method csa fits a screw motion to a Bézier path: give a path file with a [bezier] section (or no task for the demo path)"
+        );
+    };
+    let model = &robot.model;
+    let mut data = poe_core::Data::new(model);
+    let t_start = model.fk_space(&mut data, &task.start_joints).map_err(|e| anyhow!("{e}"))?;
+    let problem = CsaProblem::new(t_start, bezier.clone()).map_err(|e| anyhow!("--method csa: {e}"))?;
+    let solver = match cmd.solver.unwrap_or(CsaSolverArg::Pso) {
+        CsaSolverArg::Pso => CsaSolver::Pso,
+        CsaSolverArg::Q => CsaSolver::QLearning,
+        CsaSolverArg::Dqn => CsaSolver::Dqn,
+    };
+    let seed = cmd.seed.unwrap_or(0);
+    let fitted = progress::run(ctx, "fitting the screw (csa)", || fit(&problem, solver, &CsaOptions::default(), seed))
+        .map_err(|e| anyhow!("--method csa: {e}"))?;
+    let trajectory = fitted
+        .trajectory(&problem, task.trajectory.duration, task.trajectory.scaling)
+        .map_err(|e| anyhow!("--method csa: {e}"))?;
+    let csa_task = Task { trajectory, times: task.times.clone(), start_joints: task.start_joints.clone() };
+    let nr = progress::run(ctx, "planning the screw motion (nr)", || plan_nr(robot, &csa_task, rates))?;
+    let mut plan = nr.plan;
+    plan.method = "csa".into();
+    plan.metrics.compute_time_s += fitted.compute_time_s;
+    // How far the planned tool path runs from the Bézier path, sample by sample (B(s(t))).
+    let deviation = plan
+        .achieved
+        .iter()
+        .zip(&nr.samples)
+        .map(|(a, s)| {
+            let p = bezier.eval(s.scaling.s);
+            (a.translation - nalgebra::Vector3::new(p[0], p[1], p[2])).norm()
+        })
+        .fold(0.0, f64::max);
+    let mut extra = Map::new();
+    extra.insert("solver".into(), Value::from(fitted.solver.name()));
+    extra.insert("csa_angles_rad".into(), json_vec(fitted.angles_rad.iter().copied()));
+    extra.insert("fitness".into(), Value::from(fitted.fitness));
+    extra.insert("start_fitness".into(), Value::from(fitted.start_fitness));
+    extra.insert("fitness_samples".into(), Value::from(problem.samples()));
+    extra.insert("iterations".into(), Value::from(fitted.iterations));
+    extra.insert("evaluations".into(), Value::from(fitted.evaluations));
+    extra.insert("converged".into(), Value::from(fitted.converged));
+    extra.insert("fit_time_s".into(), Value::from(fitted.compute_time_s));
+    extra.insert("max_bezier_deviation_m".into(), Value::from(deviation));
+    if let Some(maape) = &nr.bezier_maape {
+        extra.insert("bezier_maape".into(), json_vec(maape.iter().copied()));
+    }
+    let a = fitted.angles_rad.map(f64::to_degrees);
+    let details = vec![
+        format!(
+            "CSA: θ = ({}, {}, {})°, fitness E = {} m over {} samples (from {} m), {} iterations, {}, fitted in {:.1} ms",
+            short(a[0]),
+            short(a[1]),
+            short(a[2]),
+            short(fitted.fitness),
+            problem.samples(),
+            short(fitted.start_fitness),
+            fitted.iterations,
+            if fitted.converged { "converged" } else { "stopped at its iteration cap" },
+            fitted.compute_time_s * 1e3
+        ),
+        format!("CSA: the screw motion runs at most {} mm from the Bézier path", mm(deviation)),
+    ];
+    Ok(Planned {
+        plan,
+        rates: Some(nr.rates),
+        bezier_maape: nr.bezier_maape,
+        extra_metrics: extra,
+        clearance: None,
+        scene,
+        description: format!("csa (constant screw axis fitted by {}, ch. 4; then NR IK)", fitted.solver.name()),
+        seed: Some(seed),
+        mcap_metrics: Map::new(),
+        details,
+    })
 }
 
 /// `--method dqn`: DQN-IK along the task's samples (every sample is a waypoint).
@@ -256,11 +368,11 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     let mut scene = load_obstacles(cmd.obstacles.as_deref())?;
     let given = cmd.task.load(&robot)?;
     let method = cmd.method.unwrap_or(if given.is_some() { Method::Nr } else { Method::SiPoe });
-    if !method.is_available() {
-        bail!("method '{}' is not available yet (use --method nr, si-poe or dqn)", method.as_str());
-    }
     if cmd.faithful && !matches!(method, Method::SiPoe | Method::Dqn) {
         bail!("--faithful applies to --method si-poe and dqn only");
+    }
+    if cmd.solver.is_some() && method != Method::Csa {
+        bail!("--solver applies to --method csa only");
     }
     let task = match given {
         Some(t) => t,
@@ -389,7 +501,15 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
             }
             plan_dqn(ctx, cmd, &robot, &task.task, scene)?
         }
-        Method::Csa => unreachable!("rejected above"),
+        Method::Csa => {
+            if let Some(file) = &cmd.obstacles {
+                warnings.push(format!(
+                    "--method csa ignores obstacles: the obstacles of {} are drawn in the MCAP file but not avoided",
+                    file.display()
+                ));
+            }
+            plan_csa(ctx, cmd, &robot, &task.task, rates, scene)?
+        }
     };
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && planned.seed.is_none() {
@@ -437,6 +557,17 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
         o.insert("faithful".into(), true.into());
     }
     put(&mut o, "seed", cmd.seed.map(Value::from));
+    put(
+        &mut o,
+        "solver",
+        cmd.solver.map(|s| {
+            Value::from(match s {
+                CsaSolverArg::Pso => "pso",
+                CsaSolverArg::Q => "q",
+                CsaSolverArg::Dqn => "dqn",
+            })
+        }),
+    );
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     cmd.task.options(&mut o);
     cmd.robot.options(&mut o);
