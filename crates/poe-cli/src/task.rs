@@ -278,12 +278,18 @@ pub fn plan_nr(robot: &Robot, task: &Task, rates: Rates) -> Result<Planned> {
     };
     let opts = NrOptions { tracking: TrackingOptions::default(), bezier_order };
     let planned = plan::plan_nr(&robot.model, robot.joint_names.clone(), task, &Environment::default(), &opts)
-        .map_err(|e| match e {
-            PlanError::Tracking(e @ TrackingError::Input(_)) => anyhow!("{e}"),
-            PlanError::Bezier { order, source } => anyhow!("--bezier-order {order}: {source}"),
-            e => Failed::new(format!("planning failed: {e}")).into(),
-        })?;
+        .map_err(plan_error)?;
     Ok(Planned { plan: planned.plan, rates, bezier_maape: planned.bezier_maape, samples: planned.samples })
+}
+
+/// A [`PlanError`] as the CLI reports it: bad input (exit 2) for invalid start joints or a Bézier
+/// order the samples cannot support, [`Failed`] (exit 1) for everything the planner could not do.
+pub fn plan_error(e: PlanError) -> anyhow::Error {
+    match e {
+        PlanError::Tracking(e @ TrackingError::Input(_)) => anyhow!("{e}"),
+        PlanError::Bezier { order, source } => anyhow!("--bezier-order {order}: {source}"),
+        e => Failed::new(format!("planning failed: {e}")).into(),
+    }
 }
 
 #[cfg(test)]

@@ -1462,3 +1462,87 @@ pub fn fit(problem: &CsaProblem, solver: CsaSolver, options: &CsaOptions, seed: 
         CsaSolver::Dqn => fit_dqn(problem, &options.dqn, seed),
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// A CSA plan: fit, then IK (what the CLI and the wheel both run)
+// ---------------------------------------------------------------------------------------------
+
+/// A fitted CSA motion planned by NR IK.
+#[derive(Clone, Debug)]
+pub struct CsaPlanned {
+    /// The solver's result.
+    pub fit: CsaFit,
+    /// The screw motion planned by [`crate::plan::plan_nr`], labelled method "csa"; its compute
+    /// time includes the fit.
+    pub planned: crate::plan::Planned,
+    /// Samples n of the fitness E.
+    pub fitness_samples: usize,
+    /// Largest distance between the planned tool position and the Bézier point B(s(t)) over the
+    /// plan's samples [m]: what the constant-screw constraint costs against the path.
+    pub max_bezier_deviation_m: f64,
+}
+
+/// Why [`plan`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum CsaPlanError {
+    /// The task's path is not a Bézier curve.
+    #[error("CSA fits a screw motion to a Bézier path; this task's path is {0}")]
+    NotBezier(&'static str),
+    /// The fit's input or options.
+    #[error(transparent)]
+    Csa(#[from] CsaError),
+    /// Planning the screw motion (IK failure, bad start joints, non-finite rates).
+    #[error(transparent)]
+    Plan(#[from] crate::plan::PlanError),
+}
+
+/// Fits the CSA motion closest to `task`'s Bézier path (T_start = the tool pose at the task's start
+/// joints, the task's time scaling, n = [`DEFAULT_SAMPLES`]) with `solver`, then plans that motion
+/// over the task's duration and sample times by NR IK (full pose: the screw turns the tool).
+///
+/// # Errors
+/// [`CsaPlanError::NotBezier`] for a line or screw task; [`CsaPlanError::Csa`] for a path the fit
+/// cannot take (start mismatch, degenerate path) or bad options; [`CsaPlanError::Plan`] from the IK.
+pub fn plan(
+    model: &poe_core::Model,
+    joint_names: Vec<String>,
+    task: &crate::task_file::Task,
+    env: &poe_core::Environment,
+    solver: CsaSolver,
+    options: &CsaOptions,
+    seed: u64,
+    nr: &crate::plan::NrOptions,
+) -> Result<CsaPlanned, CsaPlanError> {
+    let bezier = match &task.trajectory.path {
+        PathLaw::Bezier(b) => b,
+        PathLaw::Line { .. } => return Err(CsaPlanError::NotBezier("a straight line")),
+        PathLaw::Screw { .. } => return Err(CsaPlanError::NotBezier("a screw motion")),
+    };
+    let mut data = poe_core::Data::new(model);
+    let t_start = model
+        .fk_space(&mut data, &task.start_joints)
+        .map_err(|e| crate::plan::PlanError::Tracking(crate::tracking::TrackingError::Input(e)))?;
+    let problem = CsaProblem::with_options(
+        t_start,
+        bezier.clone(),
+        &CsaProblemOptions { scaling: task.trajectory.scaling, ..CsaProblemOptions::default() },
+    )?;
+    let fitted = fit(&problem, solver, options, seed)?;
+    let trajectory = fitted.trajectory(&problem, task.trajectory.duration, task.trajectory.scaling)?;
+    let screw_task =
+        crate::task_file::Task { trajectory, times: task.times.clone(), start_joints: task.start_joints.clone() };
+    let mut planned = crate::plan::plan_nr(model, joint_names, &screw_task, env, nr)?;
+    planned.plan.method = "csa".into();
+    planned.plan.metrics.compute_time_s += fitted.compute_time_s;
+    let max_bezier_deviation_m = planned
+        .plan
+        .achieved
+        .iter()
+        .zip(&planned.samples)
+        .map(|(a, s)| {
+            let p = bezier.eval(s.scaling.s);
+            (a.translation - Vector3::new(p[0], p[1], p[2])).norm()
+        })
+        .fold(0.0, f64::max);
+    Ok(CsaPlanned { fit: fitted, planned, fitness_samples: problem.samples(), max_bezier_deviation_m })
+}

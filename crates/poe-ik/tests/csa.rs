@@ -580,3 +580,46 @@ fn bad_inputs_are_errors() {
         Err(CsaError::InvalidOption { .. })
     ));
 }
+
+#[test]
+fn csa_plan_fits_then_tracks_the_screw_and_rejects_lines() {
+    use poe_ik::csa::{CsaOptions, CsaPlanError, CsaSolver, plan};
+    use poe_ik::plan::NrOptions;
+    let model = poe_core::robots::sawyer();
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
+    let mut task = Task::from_file(std::path::Path::new(demo), &model).unwrap();
+    task.times = (0..=50).map(|k| task.trajectory.duration * k as f64 / 50.0).collect();
+    let names: Vec<String> = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
+    let env = poe_core::Environment::default();
+    let cp = plan(&model, names.clone(), &task, &env, CsaSolver::Pso, &CsaOptions::default(), 1, &NrOptions::default())
+        .unwrap();
+    let p = &cp.planned.plan;
+    assert_eq!(p.method, "csa");
+    assert!(p.metrics.compute_time_s >= cp.fit.compute_time_s);
+    assert!(p.metrics.max_position_error_m < 1e-6, "NR tracks the screw motion exactly");
+    // The last sample is the Bézier's end point (the CSA ends at p_end) and the first its start.
+    let last = p.achieved.last().unwrap().translation;
+    let b = match &task.trajectory.path {
+        PathLaw::Bezier(b) => b.clone(),
+        _ => unreachable!(),
+    };
+    let end = b.control_point(b.order());
+    assert!((last - Vector3::new(end[0], end[1], end[2])).norm() < 1e-6);
+    // The deviation from the path, recomputed here, is positive (no screw fits this curve exactly).
+    let dev = p
+        .achieved
+        .iter()
+        .zip(&cp.planned.samples)
+        .map(|(a, s)| {
+            let q = b.eval(s.scaling.s);
+            (a.translation - Vector3::new(q[0], q[1], q[2])).norm()
+        })
+        .fold(0.0, f64::max);
+    assert!((dev - cp.max_bezier_deviation_m).abs() < 1e-12 && dev > 1e-3);
+    // A straight line is not a CSA fitting problem.
+    let line = Task::line(&model, &task.start_joints, [0.7, 0.2, 0.5], None, 2.0, 0.1).unwrap();
+    let err =
+        plan(&model, names, &line, &env, CsaSolver::Pso, &CsaOptions::default(), 1, &NrOptions::default()).unwrap_err();
+    assert!(matches!(err, CsaPlanError::NotBezier(_)), "{err}");
+    assert!(err.to_string().contains("straight line"));
+}

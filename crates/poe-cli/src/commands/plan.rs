@@ -203,49 +203,40 @@ fn plan_csa(
     rates: Rates,
     scene: Option<Scene>,
 ) -> Result<Planned> {
-    use poe_ik::csa::{CsaOptions, CsaProblem, CsaSolver, fit};
-    use poe_ik::trajectory::PathLaw;
-    let PathLaw::Bezier(bezier) = &task.trajectory.path else {
-        bail!(
-            "--method csa fits a screw motion to a Bézier path: give a path file with a [bezier] section (or no task for the demo path)"
-        );
-    };
-    let model = &robot.model;
-    let mut data = poe_core::Data::new(model);
-    let t_start = model.fk_space(&mut data, &task.start_joints).map_err(|e| anyhow!("{e}"))?;
-    let problem = CsaProblem::new(t_start, bezier.clone()).map_err(|e| anyhow!("--method csa: {e}"))?;
+    use poe_ik::csa::{self, CsaOptions, CsaPlanError, CsaSolver};
     let solver = match cmd.solver.unwrap_or(CsaSolverArg::Pso) {
         CsaSolverArg::Pso => CsaSolver::Pso,
         CsaSolverArg::Q => CsaSolver::QLearning,
         CsaSolverArg::Dqn => CsaSolver::Dqn,
     };
     let seed = cmd.seed.unwrap_or(0);
-    let fitted = progress::run(ctx, "fitting the screw (csa)", || fit(&problem, solver, &CsaOptions::default(), seed))
-        .map_err(|e| anyhow!("--method csa: {e}"))?;
-    let trajectory = fitted
-        .trajectory(&problem, task.trajectory.duration, task.trajectory.scaling)
-        .map_err(|e| anyhow!("--method csa: {e}"))?;
-    let csa_task = Task { trajectory, times: task.times.clone(), start_joints: task.start_joints.clone() };
-    let nr = progress::run(ctx, "planning the screw motion (nr)", || plan_nr(robot, &csa_task, rates))?;
-    let mut plan = nr.plan;
-    plan.method = "csa".into();
-    plan.metrics.compute_time_s += fitted.compute_time_s;
-    // How far the planned tool path runs from the Bézier path, sample by sample (B(s(t))).
-    let deviation = plan
-        .achieved
-        .iter()
-        .zip(&nr.samples)
-        .map(|(a, s)| {
-            let p = bezier.eval(s.scaling.s);
-            (a.translation - nalgebra::Vector3::new(p[0], p[1], p[2])).norm()
-        })
-        .fold(0.0, f64::max);
+    let nr_opts = poe_ik::plan::NrOptions {
+        tracking: poe_ik::tracking::TrackingOptions::default(),
+        bezier_order: match rates {
+            Rates::Exact => None,
+            Rates::Bezier { order } => Some(order),
+        },
+    };
+    let env = poe_core::Environment::default();
+    let names = robot.joint_names.clone();
+    let cp = progress::run(ctx, "fitting and planning the screw (csa)", || {
+        csa::plan(&robot.model, names, task, &env, solver, &CsaOptions::default(), seed, &nr_opts)
+    })
+    .map_err(|e| match e {
+        CsaPlanError::NotBezier(_) => {
+            anyhow!("--method csa: {e} (give a path file with a [bezier] section, or no task for the demo path)")
+        }
+        CsaPlanError::Csa(e) => anyhow!("--method csa: {e}"),
+        CsaPlanError::Plan(e) => crate::task::plan_error(e),
+    })?;
+    let csa::CsaPlanned { fit: fitted, planned: nr, fitness_samples, max_bezier_deviation_m: deviation } = cp;
+    let plan = nr.plan;
     let mut extra = Map::new();
     extra.insert("solver".into(), Value::from(fitted.solver.name()));
     extra.insert("csa_angles_rad".into(), json_vec(fitted.angles_rad.iter().copied()));
     extra.insert("fitness".into(), Value::from(fitted.fitness));
     extra.insert("start_fitness".into(), Value::from(fitted.start_fitness));
-    extra.insert("fitness_samples".into(), Value::from(problem.samples()));
+    extra.insert("fitness_samples".into(), Value::from(fitness_samples));
     extra.insert("iterations".into(), Value::from(fitted.iterations));
     extra.insert("evaluations".into(), Value::from(fitted.evaluations));
     extra.insert("converged".into(), Value::from(fitted.converged));
@@ -262,7 +253,7 @@ fn plan_csa(
             short(a[1]),
             short(a[2]),
             short(fitted.fitness),
-            problem.samples(),
+            fitness_samples,
             short(fitted.start_fitness),
             fitted.iterations,
             if fitted.converged { "converged" } else { "stopped at its iteration cap" },
@@ -272,7 +263,7 @@ fn plan_csa(
     ];
     Ok(Planned {
         plan,
-        rates: Some(nr.rates),
+        rates: Some(rates),
         bezier_maape: nr.bezier_maape,
         extra_metrics: extra,
         clearance: None,
