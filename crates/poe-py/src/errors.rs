@@ -4,7 +4,7 @@
 //! PoeError(Exception)
 //! ├── InvalidModelError                  a chain poe cannot represent or that fails validation
 //! ├── NotConvergedError                  IK missed its tolerances: .joints, .residual, .iterations
-//! ├── InfeasiblePlanError                planning stopped at a sample: .waypoint, .t, .partial
+//! ├── InfeasiblePlanError                planning stopped at a sample: .waypoint, .t, .reason, .partial
 //! └── InvalidInputError(PoeError, ValueError)   bad files and bad values (NaN, not in SE(3), …)
 //! ```
 //! Shapes and dtypes raise the builtin `ValueError` / `TypeError`. A Rust panic is caught at the
@@ -37,9 +37,10 @@ const NOT_CONVERGED_DOC: &str = "Inverse kinematics missed its tolerances.\n\nAt
 joint vector found, shape (n,).\n    residual: (error_omega, error_v), its rotation error [rad] and position error \
 [m].\n    iterations: Newton steps taken over all attempts.\n    result: the best iterate as an IkResult.";
 const INFEASIBLE_PLAN_DOC: &str = "Planning stopped at a sample (IK failure, configuration jump, singular \
-Jacobian or non-finite rates).\n\nAttributes:\n    waypoint: index of the failing sample.\n    t: its time [s].\n    \
+Jacobian, non-finite rates, or a planner that could not reach it).\n\nAttributes:\n    waypoint: index of the failing sample.\n    t: its time [s].\n    \
 reason: 'ik', 'jump', 'singular' or 'non_finite' (NR); 'waypoint_in_obstacle', 'out_of_reach', \
-'no_collision_free_posture', 'velocity_limit' or 'swept_collision' (SI-PoE).\n    partial: the samples solved before it, a dict with 't' (k,), \
+'no_collision_free_posture', 'velocity_limit' or 'swept_collision' (SI-PoE); 'not_converged' (DQN-IK: the \
+waypoint was not reached within its action budget).\n    partial: the samples solved before it, a dict with 't' (k,), \
 'q', 'qd', 'qdd' (k, n).";
 const INVALID_INPUT_DOC: &str = "A bad file or a bad value: an unreadable or invalid URDF, path or obstacle file, \
 NaN or infinity, a pose that is not in SE(3), inconsistent options. Also a ValueError.";

@@ -1,18 +1,21 @@
 //! `plan()` and `Plan`: a joint trajectory along a Cartesian task with its torques, poses and
-//! metrics (poe_ik::task_file, tracking, plan), the same pipeline as `poe plan`.
+//! metrics (poe_ik::task_file, tracking, plan, si_poe, csa, dqn_ik), the same pipeline as
+//! `poe plan`.
 
 use crate::convert::{array, from_vec, poses_to_py, vec1};
 use crate::errors::{self, Kind, guard};
 use crate::robot::Robot;
 use nalgebra::Vector3;
 use poe_core::Environment;
+use poe_ik::csa::{self, CsaOptions, CsaPlanError, CsaSolver};
+use poe_ik::dqn_ik::{self, DqnIkError, DqnIkOptions};
 use poe_ik::mcap_io::{McapError, McapMeta, write_plan};
 use poe_ik::obstacles::Scene;
 use poe_ik::plan::{NrOptions, Plan as RustPlan, PlanError, Planned, Solved, plan_nr};
 use poe_ik::si_poe::{self, Mode, SiPoeError, SiPoeOptions};
 use poe_ik::task_file::Task;
 use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions};
-use pyo3::exceptions::{PyIOError, PyNotImplementedError, PyTypeError, PyUserWarning, PyValueError};
+use pyo3::exceptions::{PyIOError, PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::{Map, Value};
@@ -33,7 +36,8 @@ pub struct Plan {
     robot: Py<Robot>,
     derivatives: String,
     scene: Option<Scene>,
-    /// Metrics beyond `PlanMetrics` (SI-PoE's report), also written to MCAP.
+    /// Metrics beyond `PlanMetrics` (SI-PoE's report, the CSA fit, DQN-IK's report), also
+    /// written to MCAP.
     extra_metrics: Map<String, Value>,
     /// The arguments as given, for the MCAP `poe` metadata record.
     options: Value,
@@ -90,18 +94,33 @@ max_joint_step, rate_damping, bezier_order, gravity, friction";
 const SI_POE_OPTIONS: &str = "mode ('default' or 'faithful'), particles, max_iterations, fitness_goal, sigma_p, \
 sigma_r, margin, refine, warm_start, velocity_limits, backtracks, interpolation, filter_window, eps_position, \
 eps_orientation, rate_damping, bezier_order, gravity, friction";
+const DQN_OPTIONS: &str = "gravity, friction";
 
-fn parse_options(options: Option<&Bound<'_, PyDict>>, seed: u64, method: &str) -> PyResult<Options> {
+/// The options every method takes: the Bézier order of the rates and the dynamics of τ.
+fn common_option(o: &mut Options, key: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
+    match key {
+        "bezier_order" => o.bezier_order = Some(v.extract()?),
+        "gravity" => {
+            let g = array(v, "gravity")?.expect(&[3])?;
+            o.gravity = Vector3::from_row_slice(g.slice());
+        }
+        "friction" => o.friction = v.extract()?,
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
+fn parse_options(options: Option<&Bound<'_, PyDict>>, seed: u64, method: &str, faithful: bool) -> PyResult<Options> {
     let mut o = Options {
         tracking: TrackingOptions::default(),
-        si_poe: SiPoeOptions::default(),
+        si_poe: if faithful { SiPoeOptions::faithful() } else { SiPoeOptions::default() },
         bezier_order: None,
         gravity: Environment::default().gravity,
         friction: 0.0,
     };
     o.tracking.ik.seed = seed;
+    o.si_poe.seed = seed;
     let Some(d) = options else {
-        o.si_poe.seed = seed;
         return Ok(o);
     };
     // SI-PoE: the mode first, since it sets the defaults of the other options.
@@ -110,68 +129,73 @@ fn parse_options(options: Option<&Bound<'_, PyDict>>, seed: u64, method: &str) -
     {
         let m: String = m.extract()?;
         o.si_poe = match m.as_str() {
-            "default" => SiPoeOptions::default(),
             "faithful" => SiPoeOptions::faithful(),
+            "default" if faithful => {
+                return Err(PyValueError::new_err("faithful=True contradicts mode='default'"));
+            }
+            "default" => SiPoeOptions::default(),
             _ => return Err(PyValueError::new_err(format!("mode: expected 'default' or 'faithful', got {m:?}"))),
         };
+        o.si_poe.seed = seed;
     }
-    o.si_poe.seed = seed;
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
-        if method == "si-poe" {
-            let sp = &mut o.si_poe;
-            match key.as_str() {
-                "mode" => {}
-                "particles" => sp.particles = v.extract()?,
-                "max_iterations" => sp.max_iterations = v.extract()?,
-                "fitness_goal" => sp.fitness_goal = v.extract()?,
-                "sigma_p" => sp.sigma_p = v.extract()?,
-                "sigma_r" => sp.sigma_r = v.extract()?,
-                "margin" => sp.margin = v.extract()?,
-                "refine" => sp.refine = v.extract()?,
-                "warm_start" => sp.warm_start = v.extract()?,
-                "velocity_limits" => sp.velocity_limits = v.extract()?,
-                "backtracks" => sp.backtracks = v.extract()?,
-                "interpolation" => sp.interpolation = v.extract()?,
-                "filter_window" => sp.filter_window = v.extract()?,
-                "eps_position" => sp.eps_position = v.extract()?,
-                "eps_orientation" => sp.eps_orientation = v.extract()?,
-                "rate_damping" => sp.rate_damping = v.extract()?,
-                "bezier_order" => o.bezier_order = Some(v.extract()?),
-                "gravity" => {
-                    let g = array(&v, "gravity")?.expect(&[3])?;
-                    o.gravity = Vector3::from_row_slice(g.slice());
-                }
-                "friction" => o.friction = v.extract()?,
-                _ => {
-                    return Err(PyTypeError::new_err(format!(
-                        "plan(method='si-poe') got an unexpected keyword argument '{key}' (options: {SI_POE_OPTIONS})"
-                    )));
-                }
-            }
+        if common_option(&mut o, &key, &v)? {
             continue;
         }
-        let ik = &mut o.tracking.ik;
-        match key.as_str() {
-            "eps_omega" => ik.eps_omega = v.extract()?,
-            "eps_v" => ik.eps_v = v.extract()?,
-            "max_iterations" => ik.max_iterations = v.extract()?,
-            "damping" => ik.damping = v.extract()?,
-            "error_damping" => ik.error_damping = v.extract()?,
-            "max_step" => ik.max_step = v.extract()?,
-            "respect_limits" => ik.respect_limits = v.extract()?,
-            "max_joint_step" => o.tracking.max_joint_step = v.extract()?,
-            "rate_damping" => o.tracking.rate_damping = v.extract()?,
-            "bezier_order" => o.bezier_order = Some(v.extract()?),
-            "gravity" => {
-                let g = array(&v, "gravity")?.expect(&[3])?;
-                o.gravity = Vector3::from_row_slice(g.slice());
+        match method {
+            "si-poe" => {
+                let sp = &mut o.si_poe;
+                match key.as_str() {
+                    "mode" => {}
+                    "particles" => sp.particles = v.extract()?,
+                    "max_iterations" => sp.max_iterations = v.extract()?,
+                    "fitness_goal" => sp.fitness_goal = v.extract()?,
+                    "sigma_p" => sp.sigma_p = v.extract()?,
+                    "sigma_r" => sp.sigma_r = v.extract()?,
+                    "margin" => sp.margin = v.extract()?,
+                    "refine" => sp.refine = v.extract()?,
+                    "warm_start" => sp.warm_start = v.extract()?,
+                    "velocity_limits" => sp.velocity_limits = v.extract()?,
+                    "backtracks" => sp.backtracks = v.extract()?,
+                    "interpolation" => sp.interpolation = v.extract()?,
+                    "filter_window" => sp.filter_window = v.extract()?,
+                    "eps_position" => sp.eps_position = v.extract()?,
+                    "eps_orientation" => sp.eps_orientation = v.extract()?,
+                    "rate_damping" => sp.rate_damping = v.extract()?,
+                    _ => {
+                        return Err(PyTypeError::new_err(format!(
+                            "plan(method='si-poe') got an unexpected keyword argument '{key}' (options: {SI_POE_OPTIONS})"
+                        )));
+                    }
+                }
             }
-            "friction" => o.friction = v.extract()?,
-            _ => {
+            "dqn" => {
                 return Err(PyTypeError::new_err(format!(
-                    "plan() got an unexpected keyword argument '{key}' (options: {NR_OPTIONS})"
+                    "plan(method='dqn') got an unexpected keyword argument '{key}' (options: {DQN_OPTIONS}; \
+                     faithful=True for Table 6.1's setting)"
                 )));
+            }
+            // "nr", and "csa", which plans its screw motion by NR.
+            _ => {
+                let ik = &mut o.tracking.ik;
+                match key.as_str() {
+                    "eps_omega" => ik.eps_omega = v.extract()?,
+                    "eps_v" => ik.eps_v = v.extract()?,
+                    "max_iterations" => ik.max_iterations = v.extract()?,
+                    "damping" => ik.damping = v.extract()?,
+                    "error_damping" => ik.error_damping = v.extract()?,
+                    "max_step" => ik.max_step = v.extract()?,
+                    "respect_limits" => ik.respect_limits = v.extract()?,
+                    "max_joint_step" => o.tracking.max_joint_step = v.extract()?,
+                    "rate_damping" => o.tracking.rate_damping = v.extract()?,
+                    _ => {
+                        let call = if method == "csa" { "plan(method='csa')" } else { "plan()" };
+                        return Err(PyTypeError::new_err(format!(
+                            "{call} got an unexpected keyword argument '{key}' (options: {NR_OPTIONS})"
+                        )));
+                    }
+                }
             }
         }
     }
@@ -187,6 +211,16 @@ fn parse_options(options: Option<&Bound<'_, PyDict>>, seed: u64, method: &str) -
         return Err(errors::invalid_input("gravity must be finite and friction non-negative".into()));
     }
     Ok(o)
+}
+
+/// The CSA solver named by `plan(solver=...)` (the CLI's `--solver` values).
+fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
+    match solver.unwrap_or("pso") {
+        "pso" => Ok(CsaSolver::Pso),
+        "q" => Ok(CsaSolver::QLearning),
+        "dqn" => Ok(CsaSolver::Dqn),
+        s => Err(PyValueError::new_err(format!("solver: expected 'pso', 'q' or 'dqn', got {s:?}"))),
+    }
 }
 
 /// Plans a joint trajectory that moves the tool along a Cartesian task.
@@ -207,24 +241,43 @@ fn parse_options(options: Option<&Bound<'_, PyDict>>, seed: u64, method: &str) -
 /// - "si-poe": swarm-intelligence PoE IK with obstacle avoidance (chapter 5; poe_ik::si_poe),
 ///   on the robot's collision geometry (the Sawyer's URDF primitives, a URDF's <collision>
 ///   elements, else a capsule along each link). Options: mode ("default" or "faithful", the
-///   published algorithm), particles, max_iterations, fitness_goal, sigma_p, sigma_r, margin
-///   [m] (default: the obstacle file's), refine, warm_start, velocity_limits, backtracks,
-///   interpolation, filter_window, eps_position, eps_orientation, rate_damping. `seed` seeds
-///   every random stream (same seed, same plan, bit for bit).
-/// - "csa", "dqn": NotImplementedError until their planners land in poe-ik.
+///   published algorithm; faithful=True is the same as mode="faithful"), particles,
+///   max_iterations, fitness_goal, sigma_p, sigma_r, margin [m] (default: the obstacle file's),
+///   refine, warm_start, velocity_limits, backtracks, interpolation, filter_window,
+///   eps_position, eps_orientation, rate_damping. `seed` seeds every random stream (same seed,
+///   same plan, bit for bit).
+/// - "csa": constant screw axis (chapter 4; poe_ik::csa::plan). The path must be a Bézier
+///   curve (a path file with a [bezier] section; a straight line raises InvalidInputError).
+///   `solver` ("pso", the default: particle swarm, Eq. 4.13–4.15; "q": tabular Q-learning;
+///   "dqn": a deep Q-network, Table 4.1), seeded by `seed`, fits the end orientation whose
+///   screw motion T(s) = T₀·exp(log(T₀⁻¹T₁)·s) is closest to the Bézier path (fitness E of
+///   Eq. 4.12 over 100 samples); that screw motion, not the Bézier path, is then planned by NR
+///   with the task's times (options and derivatives as "nr"). So the tool follows the screw to
+///   IK precision and deviates from the Bézier path by metrics["max_bezier_deviation_m"].
+/// - "dqn": deep Q-learning IK (chapter 6; poe_ik::dqn_ik::plan): every sample of the task is a
+///   waypoint, reached when ‖log(T(θ)⁻¹T_d)‖ ≤ 0.005 by actions that move every joint by −δθ, 0
+///   or +δθ. Practical setting by default (adaptive δθ, FK look-ahead exploration, one gradient
+///   step per 4 actions); faithful=True is Table 6.1's (δθ = 0.0025°, uniform exploration, a
+///   gradient step per action; slow). `seed` seeds the agent (same seed, same joints; another
+///   seed, in general another joint trajectory). θ̇ and θ̈ are finite differences of the
+///   waypoints' joints (derivatives must stay "exact"; Plan.derivatives is
+///   "finite-difference"). Options: gravity, friction. Chains of at most 9 joints (3ⁿ actions).
 ///
 /// derivatives: "exact" (θ̇ = J†V, θ̈ = d/dt(J†V) from the task's twist; SI-PoE adds the
 /// self-motion of its postures) or "bezier" (the dissertation's Bézier fit of θ(t), order
 /// `bezier_order`, default 9). gravity (3,) [m/s², default (0, 0, −9.81)] and friction η give
-/// the torques τ = RNEA(θ, θ̇, θ̈). obstacles: an obstacle file (TOML, poe_ik::obstacles).
+/// the torques τ = RNEA(θ, θ̇, θ̈). obstacles: an obstacle file (TOML, poe_ik::obstacles); only
+/// "si-poe" avoids it (the others warn and keep it with the plan, for to_mcap).
 ///
 /// Raises InfeasiblePlanError when a sample cannot be followed (IK failure, configuration jump,
 /// singular Jacobian, non-finite rates; for SI-PoE also no collision-free posture, a velocity
-/// limit or a swept collision), InvalidInputError for bad files or values, ValueError for
-/// inconsistent arguments and TypeError for an unknown option.
+/// limit or a swept collision; for DQN-IK a waypoint not reached within its action budget,
+/// reason "not_converged"), InvalidInputError for bad files or values (also a path CSA cannot
+/// fit, a chain DQN-IK cannot take), ValueError for inconsistent arguments (solver without
+/// method="csa", faithful with "nr" or "csa") and TypeError for an unknown option.
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
-    start_joints=None, derivatives="exact", **options))]
+    start_joints=None, derivatives="exact", *, solver=None, faithful=false, **options))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -237,23 +290,32 @@ pub fn plan(
     dt: Option<f64>,
     start_joints: Option<&Bound<'_, PyAny>>,
     derivatives: &str,
+    solver: Option<&str>,
+    faithful: bool,
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
-        match method {
-            "nr" | "si-poe" => {}
-            "csa" | "dqn" => {
-                return Err(PyNotImplementedError::new_err(format!(
-                    "plan(method='{method}'): this planner is not available yet in poe-ik"
-                )));
-            }
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "method: expected 'nr', 'si-poe', 'csa' or 'dqn', got {method:?}"
-                )));
-            }
+        if !matches!(method, "nr" | "si-poe" | "csa" | "dqn") {
+            return Err(PyValueError::new_err(format!(
+                "method: expected 'nr', 'si-poe', 'csa' or 'dqn', got {method:?}"
+            )));
         }
-        let opts = parse_options(options, seed, method)?;
+        if solver.is_some() && method != "csa" {
+            return Err(PyValueError::new_err(format!("solver applies to method='csa' only, not {method:?}")));
+        }
+        if faithful && !matches!(method, "si-poe" | "dqn") {
+            return Err(PyValueError::new_err(format!(
+                "faithful applies to method='si-poe' and 'dqn' only, not {method:?}"
+            )));
+        }
+        let csa_solver = if method == "csa" { Some(csa_solver(solver)?) } else { None };
+        let opts = parse_options(options, seed, method, faithful)?;
+        if method == "dqn" && (derivatives != "exact" || opts.bezier_order.is_some()) {
+            return Err(PyValueError::new_err(
+                "derivatives and bezier_order do not apply to method='dqn': its rates are finite differences of the \
+                 waypoints' joints",
+            ));
+        }
         let bezier_order = match (derivatives, opts.bezier_order) {
             ("exact", None) => None,
             ("exact", Some(_)) => return Err(PyValueError::new_err("bezier_order needs derivatives='bezier'")),
@@ -262,8 +324,20 @@ pub fn plan(
                 return Err(PyValueError::new_err(format!("derivatives: expected 'exact' or 'bezier', got {d:?}")));
             }
         };
-        let recorded =
-            record_options(py, method, &path, &to, &obstacles, seed, duration, dt, start_joints, derivatives, options)?;
+        let recorded = record_options(
+            py,
+            method,
+            &path,
+            &to,
+            &obstacles,
+            seed,
+            duration,
+            dt,
+            start_joints,
+            derivatives,
+            (solver, faithful),
+            options,
+        )?;
         let r = robot.get();
         let model = &*r.model;
         let n = model.dof();
@@ -303,14 +377,13 @@ pub fn plan(
             None => None,
             Some(p) => Some(Scene::from_file(p).map_err(|e| errors::invalid_input(e.to_string()))?),
         };
-        if scene.is_some() && method == "nr" {
+        if scene.is_some() && method != "si-poe" {
             let cat = py.get_type::<PyUserWarning>();
-            PyErr::warn(
-                py,
-                cat.as_any(),
-                c"plan(method='nr') does not avoid obstacles: the scene is only kept with the plan (use method='si-poe')",
-                1,
-            )?;
+            let msg = std::ffi::CString::new(format!(
+                "plan(method='{method}') does not avoid obstacles: the scene is only kept with the plan (use method='si-poe')"
+            ))
+            .map_err(|e| errors::internal(e.to_string()))?;
+            PyErr::warn(py, cat.as_any(), &msg, 1)?;
         }
         if method == "si-poe" {
             opts.si_poe.validate(model).map_err(|e| errors::invalid_input(e.to_string()))?;
@@ -320,10 +393,27 @@ pub fn plan(
         let geometry = if method == "si-poe" { Some(r.geometry()) } else { None };
         let empty = Scene::default();
         let nr = NrOptions { tracking: opts.tracking.clone(), bezier_order };
-        let result = py.detach(|| -> Result<(Planned, Map<String, Value>), Box<Failure>> {
+        let mut dqn_opts = if faithful { DqnIkOptions::faithful() } else { DqnIkOptions::default() };
+        dqn_opts.seed = seed;
+        let result = py.detach(|| -> Result<(RustPlan, Map<String, Value>), Box<Failure>> {
+            if let Some(solver) = csa_solver {
+                let cp = csa::plan(model, names, &task, &env, solver, &CsaOptions::default(), seed, &nr)
+                    .map_err(|e| Box::new(Failure::Csa(e)))?;
+                let extra = csa_metrics(&cp);
+                return Ok(with_maape(cp.planned, extra));
+            }
+            if method == "dqn" {
+                let samples = task.trajectory.sample_times(&task.times);
+                let dp = dqn_ik::plan(model, &samples, &task.start_joints, &dqn_opts, None)
+                    .map_err(|e| Box::new(Failure::Dqn(e)))?;
+                let mut plan = dp.evaluate(model, &env).map_err(|e| Box::new(Failure::Evaluate(e)))?;
+                plan.joint_names = names;
+                let extra = dqn_metrics(&dp.report, &dqn_opts, faithful);
+                return Ok((plan, extra));
+            }
             let Some(geometry) = &geometry else {
                 let planned = plan_nr(model, names, &task, &env, &nr).map_err(|e| Box::new(Failure::Plan(e)))?;
-                return Ok((planned, Map::new()));
+                return Ok(with_maape(planned, Map::new()));
             };
             let start = Instant::now();
             let sc = scene.as_ref().unwrap_or(&empty);
@@ -346,17 +436,17 @@ pub fn plan(
             let planned = solved
                 .finish(model, "si-poe", names, &env, bezier_order, start)
                 .map_err(|e| Box::new(Failure::Plan(e)))?;
-            Ok((planned, extra))
+            Ok(with_maape(planned, extra))
         });
-        let (planned, mut extra_metrics) = match result.map_err(|e| *e) {
+        let (plan, extra_metrics) = match result.map_err(|e| *e) {
             Ok(x) => x,
             Err(Failure::SiPoe(e)) => return Err(si_poe_error(py, e)),
             Err(Failure::Plan(e)) => return Err(plan_error(py, e)),
+            Err(Failure::Csa(e)) => return Err(csa_error(py, e)),
+            Err(Failure::Dqn(e)) => return Err(dqn_error(py, e)),
+            Err(Failure::Evaluate(e)) => return Err(errors::core(&e)),
         };
-        if let Some(m) = &planned.bezier_maape {
-            extra_metrics.insert("bezier_maape".into(), Value::from(m.clone()));
-        }
-        let plan = planned.plan;
+        let derivatives = if method == "dqn" { "finite-difference" } else { derivatives };
         Ok(Plan {
             plan,
             robot: robot.clone().unbind(),
@@ -381,6 +471,7 @@ fn record_options(
     dt: Option<f64>,
     start_joints: Option<&Bound<'_, PyAny>>,
     derivatives: &str,
+    (solver, faithful): (Option<&str>, bool),
     options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Value> {
     let d = PyDict::new(py);
@@ -406,6 +497,12 @@ fn record_options(
         d.set_item("start_joints", list)?;
     }
     d.set_item("derivatives", derivatives)?;
+    if let Some(s) = solver {
+        d.set_item("solver", s)?;
+    }
+    if faithful {
+        d.set_item("faithful", true)?;
+    }
     if let Some(o) = options {
         for (k, v) in o.iter() {
             let v = match v.call_method0("tolist") {
@@ -440,10 +537,94 @@ fn si_poe_error(py: Python<'_>, e: SiPoeError) -> PyErr {
     }
 }
 
-/// Why planning stopped: SI-PoE itself, or the shared tail of poe_ik::plan.
+/// Why planning stopped: a method itself, or the shared tail of poe_ik::plan.
 enum Failure {
     SiPoe(SiPoeError),
     Plan(PlanError),
+    Csa(CsaPlanError),
+    Dqn(DqnIkError),
+    Evaluate(poe_core::Error),
+}
+
+/// The plan, with the MAAPE of its Bézier rates (if any) added to `extra`.
+fn with_maape(planned: Planned, mut extra: Map<String, Value>) -> (RustPlan, Map<String, Value>) {
+    if let Some(m) = planned.bezier_maape {
+        extra.insert("bezier_maape".into(), Value::from(m));
+    }
+    (planned.plan, extra)
+}
+
+/// The CSA fit's results, under the keys of `poe plan --method csa --json`.
+fn csa_metrics(cp: &csa::CsaPlanned) -> Map<String, Value> {
+    let fit = &cp.fit;
+    let mut m = Map::new();
+    m.insert("solver".into(), Value::from(fit.solver.name()));
+    m.insert("csa_angles_rad".into(), Value::from(fit.angles_rad.to_vec()));
+    m.insert("fitness".into(), Value::from(fit.fitness));
+    m.insert("start_fitness".into(), Value::from(fit.start_fitness));
+    m.insert("fitness_samples".into(), Value::from(cp.fitness_samples));
+    m.insert("iterations".into(), Value::from(fit.iterations));
+    m.insert("evaluations".into(), Value::from(fit.evaluations));
+    m.insert("converged".into(), Value::from(fit.converged));
+    m.insert("fit_time_s".into(), Value::from(fit.compute_time_s));
+    m.insert("max_bezier_deviation_m".into(), Value::from(cp.max_bezier_deviation_m));
+    m
+}
+
+/// DQN-IK's report, under the keys of `poe plan --method dqn` (JSON and MCAP, so with the
+/// whole 3ⁿ-entry action histogram).
+fn dqn_metrics(r: &dqn_ik::DqnIkReport, opts: &DqnIkOptions, faithful: bool) -> Map<String, Value> {
+    let mut m = Map::new();
+    m.insert("mode".into(), Value::from(if faithful { "faithful" } else { "default" }));
+    m.insert("actions".into(), Value::from(r.steps));
+    m.insert("gradient_steps".into(), Value::from(r.train_steps));
+    m.insert("greedy_actions".into(), Value::from(r.greedy_steps));
+    m.insert("greedy_improving_actions".into(), Value::from(r.greedy_improved));
+    m.insert("max_fitness".into(), Value::from(r.max_fitness));
+    m.insert("goal_fitness".into(), Value::from(opts.goal_fitness));
+    m.insert("final_epsilon".into(), Value::from(r.final_epsilon));
+    m.insert(
+        "joint_action_counts".into(),
+        Value::from(r.joint_action_counts.iter().map(|c| Value::from(c.to_vec())).collect::<Vec<_>>()),
+    );
+    let top: Vec<Value> = r
+        .top_actions(10)
+        .into_iter()
+        .map(|(a, signs, count)| serde_json::json!({"action": a, "signs": signs, "count": count}))
+        .collect();
+    m.insert("top_actions".into(), Value::from(top));
+    m.insert("action_histogram".into(), Value::from(r.action_counts.clone()));
+    m
+}
+
+/// A CSA failure: a path or option the fit cannot take is bad input; the NR tail as plan_error.
+fn csa_error(py: Python<'_>, e: CsaPlanError) -> PyErr {
+    match e {
+        CsaPlanError::NotBezier(_) => {
+            errors::invalid_input(format!("plan(method='csa'): {e} (give path= a path file with a [bezier] section)"))
+        }
+        CsaPlanError::Csa(e) => errors::invalid_input(format!("plan(method='csa'): {e}")),
+        CsaPlanError::Plan(e) => plan_error(py, e),
+    }
+}
+
+/// A DQN-IK failure: options, learner and input errors are bad input; a waypoint not reached
+/// within the action budget is InfeasiblePlanError (reason "not_converged") with the waypoints
+/// solved before it.
+fn dqn_error(py: Python<'_>, e: DqnIkError) -> PyErr {
+    match &e {
+        DqnIkError::Options(_) | DqnIkError::Learner(_) | DqnIkError::Input(_) => {
+            errors::invalid_input(format!("plan(method='dqn'): {e}"))
+        }
+        DqnIkError::NotConverged { waypoint, t, partial, .. } => infeasible(
+            py,
+            format!("planning failed (DQN-IK): {e}"),
+            *waypoint,
+            *t,
+            "not_converged",
+            &partial.trajectory,
+        ),
+    }
 }
 
 /// A poe_ik::plan failure as the Python exception `plan()` documents.
@@ -459,7 +640,27 @@ fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
     }
 }
 
+/// Whether `v` is a number that JSON holds as an integer.
+fn is_int(v: &Value) -> bool {
+    v.is_i64() || v.is_u64()
+}
+
+/// A list of numbers as a 1-D NumPy array: int64 when every entry is an integer (counts),
+/// float64 otherwise.
+fn numbers_to_py<'py>(py: Python<'py>, a: &[Value]) -> Bound<'py, PyAny> {
+    if !a.is_empty() && a.iter().all(is_int) {
+        let v: Vec<i64> = a.iter().map(|x| x.as_i64().unwrap_or(i64::MAX)).collect();
+        numpy::PyArray::from_vec(py, v).into_any()
+    } else {
+        vec1(py, &a.iter().filter_map(Value::as_f64).collect::<Vec<_>>())
+    }
+}
+
+/// JSON metrics as Python: numbers as int/float, a list of numbers as a 1-D array, a list of
+/// equally long lists of numbers (a table, e.g. DQN-IK's joint_action_counts) as a 2-D array,
+/// other lists as lists, objects as dicts.
 fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
+    let numbers = |a: &[Value]| a.iter().all(Value::is_number);
     Ok(match v {
         Value::Null => py.None(),
         Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
@@ -469,8 +670,14 @@ fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
             _ => py.None(),
         },
         Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
-        Value::Array(a) if a.iter().all(|x| x.is_f64() || x.is_i64() || x.is_u64()) => {
-            vec1(py, &a.iter().filter_map(Value::as_f64).collect::<Vec<_>>()).unbind()
+        Value::Array(a) if numbers(a) => numbers_to_py(py, a).unbind(),
+        Value::Array(rows)
+            if rows.iter().all(|r| r.as_array().is_some_and(|r| !r.is_empty() && numbers(r)))
+                && rows.windows(2).all(|w| w[0].as_array().map(Vec::len) == w[1].as_array().map(Vec::len)) =>
+        {
+            let flat: Vec<Value> = rows.iter().filter_map(Value::as_array).flatten().cloned().collect();
+            let cols = flat.len() / rows.len();
+            numbers_to_py(py, &flat).call_method1("reshape", ((rows.len(), cols),))?.unbind()
         }
         Value::Array(a) => {
             let items = a.iter().map(|x| value_to_py(py, x)).collect::<PyResult<Vec<_>>>()?;
@@ -534,12 +741,13 @@ impl Plan {
     fn desired_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         poses_to_py(py, &self.plan.desired)
     }
-    /// The planner: "nr".
+    /// The planner: "nr", "si-poe", "csa" or "dqn".
     #[getter]
     fn method(&self) -> &str {
         &self.plan.method
     }
-    /// "exact" or "bezier".
+    /// How θ̇ and θ̈ were computed: "exact" or "bezier"; "finite-difference" for method="dqn"
+    /// (differences of the waypoints' joints).
     #[getter]
     fn derivatives(&self) -> &str {
         &self.derivatives
@@ -564,7 +772,23 @@ impl Plan {
     /// position-only paths), min_joint_limit_margin (None without limits; negative: violated),
     /// peak_joint_speed (n,), peak_speed_ratio, peak_torque (n,), peak_torque_ratio (ratios are
     /// peak / limit), within_limits, compute_time_s, method, derivatives, and bezier_maape (n,)
-    /// (Eq. 3.20) with derivatives="bezier".
+    /// (Eq. 3.20) with derivatives="bezier". Then what the method reports, all also written to
+    /// the MCAP 'metrics' record (for csa and dqn, the keys of `poe plan --json`):
+    /// - "si-poe": mode, margin_m, min_clearance_m (None without obstacles), backtracks,
+    ///   total_iterations, total_evaluations, max_step_speed_ratio.
+    /// - "csa": solver ("pso", "q-learning" or "dqn"), csa_angles_rad (3,) (the fitted
+    ///   (θ₁, θ₂, θ₃) of the end rotation, Eq. 4.4–4.7), fitness and start_fitness (E of
+    ///   Eq. 4.12 [m] at the fit and where the solver started), fitness_samples, iterations,
+    ///   evaluations, converged (False: stopped at its iteration cap), fit_time_s (included in
+    ///   compute_time_s) and max_bezier_deviation_m (largest distance of the tool from the Bézier
+    ///   point B(s(t)) over the samples: the cost of the constant screw).
+    /// - "dqn": mode, actions (taken in all), gradient_steps, greedy_actions (chosen by the
+    ///   network), greedy_improving_actions (of those, the ones that lowered the fitness),
+    ///   max_fitness and goal_fitness, final_epsilon, joint_action_counts (n, 3) int64 (per joint
+    ///   how often it was decreased, held, increased), top_actions (the 10 most used: a list of
+    ///   dicts with action, signs (n,) int64 and count) and action_histogram (3ⁿ,) int64 (uses of
+    ///   each action; digit j of the index in base 3 is joint j's move, 0 = −δθ, 1 = hold,
+    ///   2 = +δθ, joint 1 the least significant).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.plan.metrics;

@@ -160,7 +160,7 @@ def test_plan_argument_errors(tmp_path):
         poe_py.plan(r, to=(0.6, 0.3, 0.6), derivatives="numeric")
     with pytest.raises(ValueError):
         poe_py.plan(r, to=(0.6, 0.3, 0.6), start_joints=np.zeros(6))
-    with pytest.raises(NotImplementedError, match="not available yet"):
+    with pytest.raises(poe_py.InvalidInputError, match="Bézier path"):
         poe_py.plan(r, to=(0.6, 0.3, 0.6), method="csa")
     with pytest.raises(poe_py.InvalidInputError, match="cannot read"):
         poe_py.plan(r, path=tmp_path / "missing.toml")

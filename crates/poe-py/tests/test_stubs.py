@@ -35,6 +35,9 @@ q: np.ndarray = res.joints
 ok: bool = res.converged
 p = poe_py.plan(r, to=(0.8, 0.2, 0.5))
 m: dict[str, object] = p.metrics
+c = poe_py.plan(r, method="csa", path="path.toml", solver="q", seed=1)
+d = poe_py.plan(r, method="dqn", path="path.toml", faithful=True, seed=2)
+hist = d.metrics["action_histogram"]
 tau = mr.InverseDynamics(q, q, q, [0, 0, -9.8], np.zeros(6), *r.to_mr())
 """
 

@@ -295,6 +295,9 @@ def plan(
     dt: Optional[float] = None,
     start_joints: Optional[ArrayLike] = None,
     derivatives: str = "exact",
+    *,
+    solver: Optional[str] = None,
+    faithful: bool = False,
     **options: Any,
 ) -> Plan: ...
 
