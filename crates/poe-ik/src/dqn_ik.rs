@@ -25,10 +25,16 @@
 //!   fraction of uniform draws kept so that different seeds find different joint trajectories;
 //! - `observe_error`: the network also sees the body-frame pose error (scaled by 1/f_g), so what it
 //!   learns at one waypoint transfers to the next (θ alone does not say where the target is);
-//! - `train_every`: one gradient step every k actions.
+//! - a faster ε decay (0.02 per gradient step to a floor of 0.05) and learning rate 1e-3, so that
+//!   after the first few dozen actions the network chooses most actions itself;
+//! - `dqn.train_every`: one gradient step every k actions (1 by default; ε decays per gradient
+//!   step, so a larger k also slows the decay per action).
 //!
-//! The report counts how many actions the network chose and how often its greedy choice agreed with
-//! the look-ahead's best, so how much the network itself contributes is measured, not assumed.
+//! The report counts how many actions the network chose, how many of those lowered the fitness and
+//! how often its greedy choice agreed with the look-ahead's best, so how much the network itself
+//! contributes is measured, not assumed. (With ε held at 1 — the look-ahead alone — the same path
+//! is solved faster: see benches/README.md. The default keeps the network in charge because that is
+//! the method.)
 //!
 //! The result is a joint trajectory at the waypoint times; velocities and accelerations are finite
 //! differences of the positions (optionally smoothed by a centred moving average), and
@@ -135,9 +141,9 @@ impl Default for DqnIkOptions {
             smooth_window: 1,
             dqn: DqnConfig {
                 learning_rate: 1e-3,
-                train_every: 4,
+                train_every: 1,
                 replay_capacity: 20_000,
-                epsilon: Epsilon { start: 1.0, min: 0.2, decay: 0.005 },
+                epsilon: Epsilon { start: 1.0, min: 0.05, decay: 0.02 },
                 ..DqnConfig::default()
             },
             seed: 0,
@@ -234,7 +240,8 @@ pub struct WaypointReport {
 #[derive(Clone, Debug, PartialEq)]
 pub struct DqnIkReport {
     pub waypoints: Vec<WaypointReport>,
-    /// Actions taken in all.
+    /// Actions taken in all (in the partial plan of a failed run, including those at the
+    /// waypoint that failed, which `waypoints` does not list).
     pub steps: u64,
     /// Gradient steps of the network.
     pub train_steps: u64,
@@ -401,7 +408,10 @@ pub fn plan(
         )));
     }
     let pos_err = |t: &Pose, d: &Pose| (t.translation - d.translation).norm();
-    report.waypoints.push(WaypointReport { steps: 0, fitness: f0, position_error_m: pos_err(&t0, &samples[0].pose) });
+    let e0 = pos_err(&t0, &samples[0].pose);
+    report.waypoints.push(WaypointReport { steps: 0, fitness: f0, position_error_m: e0 });
+    report.max_fitness = f0;
+    report.max_position_error_m = e0;
     q_all.extend_from_slice(&q);
 
     let observe = |q: &[f64], t: &Pose, desired: &Pose, out: &mut [f64]| {
@@ -435,7 +445,11 @@ pub fn plan(
             if steps == opts.max_steps_per_waypoint {
                 let (bf, bq) = best;
                 let tb = fk(&mut data, &bq);
-                let partial = finish(model, samples, &q_all, k, report.clone(), opts, clock);
+                let mut rep = report.clone();
+                rep.train_steps = agent.train_steps();
+                rep.final_epsilon = agent.epsilon();
+                rep.last_loss = agent.last_loss();
+                let partial = finish(model, samples, &q_all, k, rep, opts, clock);
                 return Err(DqnIkError::NotConverged {
                     waypoint: k,
                     t: sample.t,
@@ -528,8 +542,6 @@ pub fn plan(
             p(Progress { waypoint: k, waypoints: samples.len() - 1, steps, fitness: f, epsilon: agent.epsilon() });
         }
     }
-    report.max_fitness = report.max_fitness.max(f0);
-    report.max_position_error_m = report.max_position_error_m.max(report.waypoints[0].position_error_m);
     report.train_steps = agent.train_steps();
     report.final_epsilon = agent.epsilon();
     report.last_loss = agent.last_loss();

@@ -16,6 +16,11 @@ const START: [f64; 7] = [0.0, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0];
 
 /// A 30-waypoint, 12 cm Bézier path from the tool pose at START, orientation fixed.
 fn short_path() -> Vec<TaskSample> {
+    path_with(30)
+}
+
+/// The same path with `n` waypoints.
+fn path_with(n: usize) -> Vec<TaskSample> {
     let model = sawyer();
     let mut data = Data::new(&model);
     let t0 = model.fk_space(&mut data, &START).unwrap();
@@ -33,7 +38,7 @@ fn short_path() -> Vec<TaskSample> {
         duration: 3.0,
         scaling: TimeScaling::Quintic,
     };
-    let times: Vec<f64> = (0..30).map(|k| 3.0 * k as f64 / 29.0).collect();
+    let times: Vec<f64> = (0..n).map(|k| 3.0 * k as f64 / (n - 1) as f64).collect();
     traj.sample_times(&times)
 }
 
@@ -210,4 +215,28 @@ fn bad_inputs_are_named_and_budget_exhaustion_returns_the_partial_plan() {
         }
         other => panic!("expected NotConverged, got {other:?}"),
     }
+}
+
+#[test]
+fn the_default_setting_lets_the_network_choose_most_actions() {
+    // The practical setting is still DQN: after the warm-up the network picks most actions, and
+    // most of its picks lower the fitness (measured, not assumed). On the 52 cm demo path (51
+    // waypoints) there are enough actions for ε to decay within the run.
+    let model = sawyer();
+    let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
+    let task = poe_ik::task_file::Task::from_file(std::path::Path::new(demo), &model).unwrap();
+    let times: Vec<f64> = (0..=50).map(|k| task.trajectory.duration * k as f64 / 50.0).collect();
+    let samples = task.trajectory.sample_times(&times);
+    let plan =
+        dqn_ik::plan(&model, &samples, &START, &DqnIkOptions { seed: 2, ..DqnIkOptions::default() }, None).unwrap();
+    let r = &plan.report;
+    assert!(r.greedy_steps * 2 > r.steps, "the network chose {} of {} actions", r.greedy_steps, r.steps);
+    assert!(
+        r.greedy_improved * 2 > r.greedy_steps,
+        "{} of {} greedy actions lowered the fitness",
+        r.greedy_improved,
+        r.greedy_steps
+    );
+    // One gradient step per action once the replay holds a minibatch (warm-up 64).
+    assert_eq!(r.train_steps, r.steps.saturating_sub(63));
 }
