@@ -10,7 +10,8 @@
 //! products are strided GEMMs (matrixmultiply), so no transpose is ever copied.
 //!
 //! The network owns no scratch: [`Workspace`] holds the activations of one batch size and is
-//! reused, so the training loop allocates nothing after its first step.
+//! reused, so the training loop allocates no buffers of its own after its first step (matrixmultiply
+//! still allocates a packing buffer inside each GEMM call).
 
 use crate::learn::LearnError;
 use crate::rng::SplitMix64;
