@@ -6,8 +6,9 @@ Usage (from any directory):
     python3 gen_mr_golden.py          # (re)writes the golden JSON files next to this script
     python3 gen_mr_golden.py --check  # recomputes everything in memory and compares with the files
 
-`--check` exits 0 with a one-line summary when every number matches to 1e-12 and the keys and
-shapes are the same, and exits 1 listing every mismatch otherwise.
+`--check` exits 0 with a one-line summary when every number matches to 1e-12 (relative above
+magnitude 1: the last bits of a large forward-dynamics value depend on numpy's BLAS and CPU path)
+and the keys and shapes are the same, and exits 1 listing every mismatch otherwise.
 
 Requires `pip install modern-robotics numpy`. Everything is deterministic: each robot draws from
 its own `np.random.default_rng([SEED, k])`, so adding a robot does not change the others.
@@ -37,7 +38,7 @@ import modern_robotics as mr
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SEED = 20261213
-CHECK_TOL = 1e-12  # --check: max abs diff between recomputed and stored numbers
+CHECK_TOL = 1e-12  # --check: max |diff| / max(1, |stored|) between recomputed and stored numbers
 PRINTED_TOL = 1e-7  # docstring outputs are printed with 8 decimals (and some inputs truncated)
 N_CASES = 20
 
@@ -575,10 +576,10 @@ def compare(path, want, got, problems, stats):
         if not is_num(got):
             problems.append(f"{path}: expected number {want!r}, file has {got!r}")
             return
-        d = abs(float(want) - float(got))
+        d = abs(float(want) - float(got)) / max(1.0, abs(float(got)))
         stats["numbers"] += 1
         if not d <= CHECK_TOL:  # also catches NaN
-            problems.append(f"{path}: recomputed {want!r}, file has {got!r} (|diff| = {d:.3e})")
+            problems.append(f"{path}: recomputed {want!r}, file has {got!r} (relative diff {d:.3e})")
         elif d > stats["max"]:
             stats["max"] = d
     else:
@@ -619,7 +620,7 @@ def main():
               f"({stats['numbers']} numbers compared)")
         return 1
     print(f"gen_mr_golden --check: OK, {len(data)} files, {stats['numbers']} numbers match "
-          f"(max |diff| {stats['max']:.1e} <= {CHECK_TOL:g})")
+          f"(max |diff|/max(1, |value|) {stats['max']:.1e} <= {CHECK_TOL:g})")
     return 0
 
 
