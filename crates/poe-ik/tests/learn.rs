@@ -400,3 +400,26 @@ fn sparse_output_backward_equals_the_dense_one() {
         assert!(worst < 1e-12, "{sizes:?}: sparse and dense gradients differ by {worst:e}");
     }
 }
+
+#[test]
+fn single_row_forward_equals_the_batched_one() {
+    // Batch 1 takes a dot-product path, larger batches the GEMM: both must agree.
+    let mut rng = SplitMix64::new(33);
+    for sizes in [&[13usize, 128, 256, 2187][..], &[3, 24, 48, 27], &[5, 3]] {
+        let net = Mlp::new(sizes, &mut rng).unwrap();
+        let batch = 3;
+        let x: Vec<f64> = (0..batch * sizes[0]).map(|_| rng.sym(1.0)).collect();
+        let mut ws = net.workspace(batch);
+        ws.input_mut().copy_from_slice(&x);
+        net.forward(&mut ws);
+        let no = net.output_dim();
+        let mut one = net.workspace(1);
+        let mut out = vec![0.0; no];
+        for r in 0..batch {
+            net.predict(&x[r * sizes[0]..(r + 1) * sizes[0]], &mut one, &mut out);
+            let worst =
+                out.iter().zip(&ws.output()[r * no..(r + 1) * no]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(worst < 1e-12, "{sizes:?} row {r}: {worst:e}");
+        }
+    }
+}

@@ -7,7 +7,8 @@
 //! update work on plain slices. A batch is row-major, one sample per row. The forward pass of layer
 //! l is Z_l = A_{l−1} W_lᵀ + 1 b_lᵀ, A_l = ReLU(Z_l) (identity on the last layer); the backward pass
 //! gives ∂L/∂W_l = ∂L/∂Z_lᵀ A_{l−1}, ∂L/∂b_l = Σ_rows ∂L/∂Z_l and ∂L/∂A_{l−1} = ∂L/∂Z_l W_l. All three
-//! products are strided GEMMs (matrixmultiply), so no transpose is ever copied.
+//! products are strided GEMMs (matrixmultiply), so no transpose is ever copied; a single row (the
+//! agent choosing an action) is a dot product per output instead, reading each weight row in place.
 //!
 //! The network owns no scratch: [`Workspace`] holds the activations of one batch size and is
 //! reused, so the training loop allocates no buffers of its own after its first step (matrixmultiply
@@ -101,6 +102,19 @@ fn gemm(
             csc as isize,
         );
     }
+}
+
+/// x · y with four independent accumulators (so the sum is not one serial dependency chain).
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc.remainder().iter().zip(yc.remainder()).map(|(a, b)| a * b).sum();
+    for (a, b) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] += a[k] * b[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 impl Mlp {
@@ -198,12 +212,21 @@ impl Mlp {
             let (lo, hi) = ws.acts.split_at_mut(l + 1);
             let a_in = &lo[l];
             let z = &mut hi[0];
-            // Z = 1 bᵀ, then Z += A Wᵀ.
             let bias = &self.params[ob..ob + no];
-            for row in z.chunks_exact_mut(no) {
-                row.copy_from_slice(bias);
+            let w = &self.params[ow..ob];
+            if b == 1 {
+                // One row (acting): z_j = b_j + W_j · a, reading each weight row once in place (a GEMM
+                // would pack the whole W into a buffer first).
+                for (j, (zj, wj)) in z.iter_mut().zip(w.chunks_exact(ni)).enumerate() {
+                    *zj = bias[j] + dot(wj, a_in);
+                }
+            } else {
+                // Z = 1 bᵀ, then Z += A Wᵀ.
+                for row in z.chunks_exact_mut(no) {
+                    row.copy_from_slice(bias);
+                }
+                gemm(b, ni, no, 1.0, a_in, (ni, 1), w, (1, ni), 1.0, z, (no, 1));
             }
-            gemm(b, ni, no, 1.0, a_in, (ni, 1), &self.params[ow..ob], (1, ni), 1.0, z, (no, 1));
             if l + 1 < nl {
                 for v in z.iter_mut() {
                     *v = v.max(0.0);
