@@ -4,7 +4,7 @@
 
 use poe_core::robots::{SAWYER_JOINT_NAMES, sawyer};
 use poe_core::{Data, Model};
-use poe_ik::mcap_io::{read_joint_states, read_summary, read_urdf};
+use poe_ik::mcap_io::{PlanSummary, read_joint_states, read_summary, read_urdf};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs;
@@ -81,6 +81,32 @@ fn messages(path: &Path) -> Vec<(String, u64, u64, Vec<u8>)> {
         .collect()
 }
 
+/// The channel layout of a 10 s plan of `samples` samples with obstacles (schemas, encodings,
+/// message counts) and its timestamps: log time = publish time = trajectory time, monotonic per
+/// channel and in the file, per-sample channels from 0 to 10 s. Returns every message.
+fn check_layout_and_times(summary: &PlanSummary, mcap: &Path, samples: u64) -> Vec<(String, u64, u64, Vec<u8>)> {
+    let expected = layout();
+    assert_eq!(summary.channels.len(), expected.len());
+    for c in &summary.channels {
+        let want = expected[c.topic.as_str()];
+        assert_eq!((c.schema.as_str(), c.schema_encoding.as_str(), c.message_encoding.as_str()), want, "{}", c.topic);
+        let count = if PER_SAMPLE.contains(&c.topic.as_str()) { samples } else { 1 };
+        assert_eq!(c.message_count, count, "{}", c.topic);
+    }
+    let all = messages(mcap);
+    assert_eq!(all.len() as u64, 3 * samples + 4);
+    assert!(all.windows(2).all(|w| w[0].1 <= w[1].1), "file order is log-time order");
+    for (topic, log, publish, _) in &all {
+        assert_eq!(log, publish, "{topic}");
+    }
+    for topic in PER_SAMPLE {
+        let times: Vec<u64> = all.iter().filter(|m| m.0 == topic).map(|m| m.1).collect();
+        assert!(times.windows(2).all(|w| w[0] < w[1]), "{topic}: log times not strictly increasing");
+        assert_eq!((times[0], *times.last().unwrap()), (0, 10_000_000_000), "{topic}");
+    }
+    all
+}
+
 fn tool_position(model: &Model, q: &[f64]) -> [f64; 3] {
     let mut data = Data::new(model);
     let t = model.fk_space(&mut data, q).unwrap().translation;
@@ -148,29 +174,7 @@ fn plan_mcap_reads_back_and_reproduces_the_tool_path() {
     assert!(summary.options.get("duration").is_none(), "only flags given are recorded");
     assert_eq!(summary.metrics["max_position_error_m"], v["max_position_error_m"]);
     assert_eq!(summary.metrics["within_limits"], Value::Bool(true));
-    let expected = layout();
-    assert_eq!(summary.channels.len(), expected.len());
-    for c in &summary.channels {
-        let want = expected[c.topic.as_str()];
-        assert_eq!((c.schema.as_str(), c.schema_encoding.as_str(), c.message_encoding.as_str()), want, "{}", c.topic);
-        let count = if PER_SAMPLE.contains(&c.topic.as_str()) { samples } else { 1 };
-        assert_eq!(c.message_count, count, "{}", c.topic);
-    }
-
-    // Timestamps: log time = publish time = trajectory time, monotonic per channel and in the
-    // file; the once-only channels are at t0 = 0.
-    let all = messages(&mcap);
-    assert_eq!(all.len() as u64, 3 * samples + 4);
-    assert!(all.windows(2).all(|w| w[0].1 <= w[1].1), "file order is log-time order");
-    for (topic, log, publish, _) in &all {
-        assert_eq!(log, publish, "{topic}");
-    }
-    for topic in PER_SAMPLE {
-        let times: Vec<u64> = all.iter().filter(|m| m.0 == topic).map(|m| m.1).collect();
-        assert!(times.windows(2).all(|w| w[0] < w[1]), "{topic}: log times not strictly increasing");
-        assert_eq!(times[0], 0);
-        assert_eq!(*times.last().unwrap(), 10_000_000_000, "{topic}");
-    }
+    let all = check_layout_and_times(&summary, &mcap, samples);
 
     // /joint_states decoded: names, sample times, and the very numbers of the CSV.
     let states = read_joint_states(&mcap).unwrap();
@@ -251,24 +255,7 @@ fn default_si_poe_scenario_mcap_reads_back_and_reproduces_the_tool_path() {
     assert_eq!(summary.metrics["max_position_error_m"], v["max_position_error_m"]);
     assert_eq!(summary.metrics["min_clearance_m"], v["min_clearance_m"]);
     assert!(summary.metrics["min_clearance_m"].as_f64().unwrap() >= 0.02, "clear of the spheres by the margin");
-    let expected = layout();
-    assert_eq!(summary.channels.len(), expected.len());
-    for c in &summary.channels {
-        let want = expected[c.topic.as_str()];
-        assert_eq!((c.schema.as_str(), c.schema_encoding.as_str(), c.message_encoding.as_str()), want, "{}", c.topic);
-        let count = if PER_SAMPLE.contains(&c.topic.as_str()) { samples } else { 1 };
-        assert_eq!(c.message_count, count, "{}", c.topic);
-    }
-
-    let all = messages(&mcap);
-    assert_eq!(all.len() as u64, 3 * samples + 4);
-    assert!(all.windows(2).all(|w| w[0].1 <= w[1].1), "file order is log-time order");
-    assert!(all.iter().all(|(_, log, publish, _)| log == publish));
-    for topic in PER_SAMPLE {
-        let times: Vec<u64> = all.iter().filter(|m| m.0 == topic).map(|m| m.1).collect();
-        assert!(times.windows(2).all(|w| w[0] < w[1]), "{topic}: log times not strictly increasing");
-        assert_eq!((times[0], *times.last().unwrap()), (0, 10_000_000_000), "{topic}");
-    }
+    let all = check_layout_and_times(&summary, &mcap, samples);
 
     let states = read_joint_states(&mcap).unwrap();
     assert_eq!(states.names, SAWYER_JOINT_NAMES);

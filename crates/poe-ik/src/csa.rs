@@ -1482,6 +1482,32 @@ pub struct CsaPlanned {
     pub max_bezier_deviation_m: f64,
 }
 
+impl CsaPlanned {
+    /// The fit as plan metrics, under the keys `poe plan --method csa --json`, the wheel's
+    /// `Plan.metrics` and the MCAP `metrics` record share: `solver`, `csa_angles_rad`, `fitness`,
+    /// `start_fitness`, `fitness_samples`, `iterations`, `evaluations`, `converged`, `fit_time_s`,
+    /// `max_bezier_deviation_m`, and `bezier_maape` when the rates were Bézier-fitted.
+    pub fn metrics(&self) -> serde_json::Map<String, serde_json::Value> {
+        use serde_json::Value;
+        let fit = &self.fit;
+        let mut m = serde_json::Map::new();
+        m.insert("solver".into(), Value::from(fit.solver.name()));
+        m.insert("csa_angles_rad".into(), Value::from(fit.angles_rad.to_vec()));
+        m.insert("fitness".into(), Value::from(fit.fitness));
+        m.insert("start_fitness".into(), Value::from(fit.start_fitness));
+        m.insert("fitness_samples".into(), Value::from(self.fitness_samples));
+        m.insert("iterations".into(), Value::from(fit.iterations));
+        m.insert("evaluations".into(), Value::from(fit.evaluations));
+        m.insert("converged".into(), Value::from(fit.converged));
+        m.insert("fit_time_s".into(), Value::from(fit.compute_time_s));
+        m.insert("max_bezier_deviation_m".into(), Value::from(self.max_bezier_deviation_m));
+        if let Some(maape) = &self.planned.bezier_maape {
+            m.insert("bezier_maape".into(), Value::from(maape.clone()));
+        }
+        m
+    }
+}
+
 /// Why [`plan`] stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum CsaPlanError {

@@ -179,6 +179,10 @@ fn faithful_options_are_table_6_1() {
     assert_eq!((f.dqn.learning_rate, f.dqn.discount, f.dqn.grad_threshold), (0.01, 0.9, 1.0));
     assert_eq!((f.dqn.batch_size, f.dqn.target_smooth, f.dqn.train_every), (64, 1e-3, 1));
     assert!(!f.observe_error);
+    // The mode label of the metrics ignores the seed and names anything else "custom".
+    assert_eq!(DqnIkOptions { seed: 9, ..DqnIkOptions::faithful() }.label(), "faithful");
+    assert_eq!(DqnIkOptions { seed: 9, ..DqnIkOptions::default() }.label(), "default");
+    assert_eq!(DqnIkOptions { goal_fitness: 0.001, ..DqnIkOptions::default() }.label(), "custom");
 }
 
 #[test]

@@ -399,8 +399,8 @@ pub fn plan(
             if let Some(solver) = csa_solver {
                 let cp = csa::plan(model, names, &task, &env, solver, &CsaOptions::default(), seed, &nr)
                     .map_err(|e| Box::new(Failure::Csa(e)))?;
-                let extra = csa_metrics(&cp);
-                return Ok(with_maape(cp.planned, extra));
+                let extra = cp.metrics();
+                return Ok((cp.planned.plan, extra));
             }
             if method == "dqn" {
                 let samples = task.trajectory.sample_times(&task.times);
@@ -408,7 +408,7 @@ pub fn plan(
                     .map_err(|e| Box::new(Failure::Dqn(e)))?;
                 let mut plan = dp.evaluate(model, &env).map_err(|e| Box::new(Failure::Evaluate(e)))?;
                 plan.joint_names = names;
-                let extra = dqn_metrics(&dp.report, &dqn_opts, faithful);
+                let extra = dp.report.metrics(&dqn_opts);
                 return Ok((plan, extra));
             }
             let Some(geometry) = &geometry else {
@@ -552,49 +552,6 @@ fn with_maape(planned: Planned, mut extra: Map<String, Value>) -> (RustPlan, Map
         extra.insert("bezier_maape".into(), Value::from(m));
     }
     (planned.plan, extra)
-}
-
-/// The CSA fit's results, under the keys of `poe plan --method csa --json`.
-fn csa_metrics(cp: &csa::CsaPlanned) -> Map<String, Value> {
-    let fit = &cp.fit;
-    let mut m = Map::new();
-    m.insert("solver".into(), Value::from(fit.solver.name()));
-    m.insert("csa_angles_rad".into(), Value::from(fit.angles_rad.to_vec()));
-    m.insert("fitness".into(), Value::from(fit.fitness));
-    m.insert("start_fitness".into(), Value::from(fit.start_fitness));
-    m.insert("fitness_samples".into(), Value::from(cp.fitness_samples));
-    m.insert("iterations".into(), Value::from(fit.iterations));
-    m.insert("evaluations".into(), Value::from(fit.evaluations));
-    m.insert("converged".into(), Value::from(fit.converged));
-    m.insert("fit_time_s".into(), Value::from(fit.compute_time_s));
-    m.insert("max_bezier_deviation_m".into(), Value::from(cp.max_bezier_deviation_m));
-    m
-}
-
-/// DQN-IK's report, under the keys of `poe plan --method dqn` (JSON and MCAP, so with the
-/// whole 3ⁿ-entry action histogram).
-fn dqn_metrics(r: &dqn_ik::DqnIkReport, opts: &DqnIkOptions, faithful: bool) -> Map<String, Value> {
-    let mut m = Map::new();
-    m.insert("mode".into(), Value::from(if faithful { "faithful" } else { "default" }));
-    m.insert("actions".into(), Value::from(r.steps));
-    m.insert("gradient_steps".into(), Value::from(r.train_steps));
-    m.insert("greedy_actions".into(), Value::from(r.greedy_steps));
-    m.insert("greedy_improving_actions".into(), Value::from(r.greedy_improved));
-    m.insert("max_fitness".into(), Value::from(r.max_fitness));
-    m.insert("goal_fitness".into(), Value::from(opts.goal_fitness));
-    m.insert("final_epsilon".into(), Value::from(r.final_epsilon));
-    m.insert(
-        "joint_action_counts".into(),
-        Value::from(r.joint_action_counts.iter().map(|c| Value::from(c.to_vec())).collect::<Vec<_>>()),
-    );
-    let top: Vec<Value> = r
-        .top_actions(10)
-        .into_iter()
-        .map(|(a, signs, count)| serde_json::json!({"action": a, "signs": signs, "count": count}))
-        .collect();
-    m.insert("top_actions".into(), Value::from(top));
-    m.insert("action_histogram".into(), Value::from(r.action_counts.clone()));
-    m
 }
 
 /// A CSA failure: a path or option the fit cannot take is bad input; the NR tail as plan_error.

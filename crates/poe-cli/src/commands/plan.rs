@@ -229,22 +229,9 @@ fn plan_csa(
         CsaPlanError::Csa(e) => anyhow!("--method csa: {e}"),
         CsaPlanError::Plan(e) => crate::task::plan_error(e),
     })?;
+    let extra = cp.metrics();
     let csa::CsaPlanned { fit: fitted, planned: nr, fitness_samples, max_bezier_deviation_m: deviation } = cp;
     let plan = nr.plan;
-    let mut extra = Map::new();
-    extra.insert("solver".into(), Value::from(fitted.solver.name()));
-    extra.insert("csa_angles_rad".into(), json_vec(fitted.angles_rad.iter().copied()));
-    extra.insert("fitness".into(), Value::from(fitted.fitness));
-    extra.insert("start_fitness".into(), Value::from(fitted.start_fitness));
-    extra.insert("fitness_samples".into(), Value::from(fitness_samples));
-    extra.insert("iterations".into(), Value::from(fitted.iterations));
-    extra.insert("evaluations".into(), Value::from(fitted.evaluations));
-    extra.insert("converged".into(), Value::from(fitted.converged));
-    extra.insert("fit_time_s".into(), Value::from(fitted.compute_time_s));
-    extra.insert("max_bezier_deviation_m".into(), Value::from(deviation));
-    if let Some(maape) = &nr.bezier_maape {
-        extra.insert("bezier_maape".into(), json_vec(maape.iter().copied()));
-    }
     let a = fitted.angles_rad.map(f64::to_degrees);
     let details = vec![
         format!(
@@ -294,27 +281,12 @@ fn plan_dqn(ctx: &Context, cmd: &PlanCommand, robot: &Robot, task: &Task, scene:
     let mut plan = dp.evaluate(model, &poe_core::Environment::default()).map_err(|e| anyhow!("{e}"))?;
     plan.joint_names = robot.joint_names.clone();
     let r = &dp.report;
-    let mut extra = Map::new();
-    extra.insert("mode".into(), Value::from(if cmd.faithful { "faithful" } else { "default" }));
-    extra.insert("actions".into(), Value::from(r.steps));
-    extra.insert("gradient_steps".into(), Value::from(r.train_steps));
-    extra.insert("greedy_actions".into(), Value::from(r.greedy_steps));
-    extra.insert("greedy_improving_actions".into(), Value::from(r.greedy_improved));
-    extra.insert("max_fitness".into(), Value::from(r.max_fitness));
-    extra.insert("goal_fitness".into(), Value::from(opts.goal_fitness));
-    extra.insert("final_epsilon".into(), Value::from(r.final_epsilon));
-    extra.insert(
-        "joint_action_counts".into(),
-        Value::from(r.joint_action_counts.iter().map(|c| Value::from(c.to_vec())).collect::<Vec<_>>()),
-    );
-    let top: Vec<Value> = r
-        .top_actions(10)
-        .into_iter()
-        .map(|(a, signs, count)| serde_json::json!({"action": a, "signs": signs, "count": count}))
-        .collect();
-    extra.insert("top_actions".into(), Value::from(top));
+    let mut extra = r.metrics(&opts);
+    // The whole 3ⁿ-entry histogram goes to the MCAP file only (too long for the terminal / --json).
     let mut mcap_metrics = Map::new();
-    mcap_metrics.insert("action_histogram".into(), Value::from(r.action_counts.clone()));
+    if let Some(h) = extra.remove("action_histogram") {
+        mcap_metrics.insert("action_histogram".into(), h);
+    }
     let step = match opts.step {
         StepRule::Fixed { step_rad } => format!("δθ = {}°", short(step_rad.to_degrees())),
         StepRule::Adaptive { min_rad, max_rad, .. } => {
