@@ -2,7 +2,7 @@
 //! reward (Eq. 6.9) against hand computations, seeded determinism, two seeds giving two joint
 //! trajectories (Fig. 6.2/6.5), the action histogram's bookkeeping, and errors.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use poe_core::robots::sawyer;
 use poe_core::se3::Pose;
 use poe_core::so3::exp3;
@@ -69,7 +69,7 @@ fn practical_dqn_ik_tracks_a_short_path_within_the_goal() {
             assert!(q[i] >= j.limits.lower && q[i] <= j.limits.upper, "waypoint {k}: joint {i} outside its limits");
         }
     }
-    assert!((r.max_position_error_m - 0.0).abs() <= 0.005);
+    assert!(r.max_position_error_m <= 0.005);
     // Bookkeeping: the histogram counts every action once, each joint once per action.
     assert_eq!(r.action_counts.iter().sum::<u64>(), r.steps);
     for c in &r.joint_action_counts {
@@ -139,7 +139,6 @@ fn fitness_functions_match_hand_computations() {
     assert!(Fitness::Position.eval(&base, &turned) == 0.0);
     assert!(Fitness::LogLinear.eval(&base, &turned) < 1e-12);
     assert!(Fitness::Log.tracks_orientation() && !Fitness::Position.tracks_orientation());
-    let _ = Matrix3::<f64>::identity();
 }
 
 #[test]
