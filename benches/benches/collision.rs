@@ -20,10 +20,12 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3, Vector3};
 use poe_benches::{Cycle, N_INPUTS, Rng};
 use poe_core::{Data, Pose, robots};
+use poe_ik::collision::Obstacle;
+use poe_ik::collision::Scene;
+use poe_ik::collision::Shape;
 use poe_ik::collision::{CollisionChecker, RobotGeometry};
-use poe_ik::obstacles::{Obstacle, Scene, Shape};
-use poe_ik::task_file::Task;
-use poe_ik::tracking::{TrackingOptions, track};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -52,8 +54,9 @@ fn mixed_scene(rng: &mut Rng, near: &[Vector3<f64>]) -> Scene {
 fn bench_collision(c: &mut Criterion) {
     let model = robots::sawyer();
     let geometry = RobotGeometry::sawyer();
-    let scene = Scene::from_file(Path::new(&format!("{SCENARIO}thesis_spheres.toml"))).expect("scenario obstacles");
-    let task = Task::from_file(Path::new(&format!("{SCENARIO}thesis_path.toml")), &model).expect("scenario path");
+    let scene =
+        poe_io::obstacles::read(Path::new(&format!("{SCENARIO}thesis_spheres.toml"))).expect("scenario obstacles");
+    let task = poe_io::task::read(Path::new(&format!("{SCENARIO}thesis_path.toml")), &model).expect("scenario path");
     let (nr, _) =
         track(&model, &task.trajectory, &task.times, &task.start_joints, &TrackingOptions::default()).expect("NR");
     let path: Vec<Vec<f64>> = (0..nr.len()).map(|k| nr.q(k).to_vec()).collect();

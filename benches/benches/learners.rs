@@ -3,7 +3,7 @@
 //! of ch. 4.
 //!
 //! Bench ids:
-//! - `dqn_ik/practical_30wp`: `poe_ik::dqn_ik::plan` with `DqnIkOptions::default()` (seed 0) on
+//! - `dqn_ik/practical_30wp`: `poe_ik::planners::dqn_ik::plan` with `DqnIkOptions::default()` (seed 0) on
 //!   the Bézier demo path (`assets/paths/bezier_demo.toml`) resampled to 30 waypoints
 //!   (t_k = 10 s · k/29), from the path's start joints;
 //! - `dqn_ik_parts/lookahead_2187`: what one look-ahead exploration costs there: FK (Eq. 6.1) and
@@ -29,16 +29,22 @@ use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use poe_benches::{Rng, sawyer};
 use poe_core::se3::log6;
 use poe_core::{Data, Model};
-use poe_ik::csa::{
-    CsaProblem, DqnOptions, PsoOptions, QLearningOptions, ReferenceOptions, fit_dqn, fit_pso, fit_q_learning,
-    reference_optimum,
-};
-use poe_ik::dqn_ik::{self, DqnIkOptions};
 use poe_ik::learn::mlp::{OptimizerState, clip_gradient};
 use poe_ik::learn::{DqnAgent, DqnConfig, Mlp};
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::cartesian::TaskSample;
+use poe_ik::planners::csa::CsaProblem;
+use poe_ik::planners::csa::DqnOptions;
+use poe_ik::planners::csa::PsoOptions;
+use poe_ik::planners::csa::QLearningOptions;
+use poe_ik::planners::csa::ReferenceOptions;
+use poe_ik::planners::csa::fit_dqn;
+use poe_ik::planners::csa::fit_pso;
+use poe_ik::planners::csa::fit_q_learning;
+use poe_ik::planners::csa::reference_optimum;
+use poe_ik::planners::dqn_ik;
+use poe_ik::planners::dqn_ik::DqnIkOptions;
 use poe_ik::rng::SplitMix64;
-use poe_ik::task_file::Task;
-use poe_ik::trajectory::{PathLaw, TaskSample};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -53,7 +59,7 @@ const BATCH: usize = 64;
 /// and its start joints.
 fn demo_path(model: &Model, waypoints: usize) -> (Vec<TaskSample>, Vec<f64>) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/paths/bezier_demo.toml");
-    let task = Task::from_file(&path, model).expect("bezier_demo.toml");
+    let task = poe_io::task::read(&path, model).expect("bezier_demo.toml");
     let times: Vec<f64> =
         (0..waypoints).map(|k| task.trajectory.duration * k as f64 / (waypoints - 1) as f64).collect();
     (task.trajectory.sample_times(&times), task.start_joints)
@@ -191,7 +197,7 @@ fn bench_csa(c: &mut Criterion) {
     let robot = sawyer();
     let model = &robot.model;
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/paths/bezier_demo.toml");
-    let task = Task::from_file(&path, model).expect("bezier_demo.toml");
+    let task = poe_io::task::read(&path, model).expect("bezier_demo.toml");
     let PathLaw::Bezier(bezier) = task.trajectory.path.clone() else { panic!("the demo path is a Bézier curve") };
     let t_start = model.fk_space(&mut Data::new(model), &task.start_joints).expect("fk");
     let problem = CsaProblem::new(t_start, bezier).expect("CSA problem");

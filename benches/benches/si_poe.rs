@@ -1,4 +1,4 @@
-//! SI-PoE family: whole plans of `poe_ik::si_poe::plan` on the default demo scenario
+//! SI-PoE family: whole plans of `poe_ik::planners::si_poe::plan` on the default demo scenario
 //! (`assets/scenarios/thesis_path.toml`: a 10 s Bézier tool path, position only, round the
 //! front of the thesis's three spheres of `assets/scenarios/thesis_spheres.toml`, 2 cm margin),
 //! with the built-in Sawyer and its URDF collision primitives (`RobotGeometry::sawyer`).
@@ -27,11 +27,14 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use poe_benches::Rng;
 use poe_core::{Data, Model, robots};
+use poe_ik::collision::Obstacle;
+use poe_ik::collision::Scene;
 use poe_ik::collision::{CollisionChecker, RobotGeometry};
-use poe_ik::obstacles::{Obstacle, Scene};
-use poe_ik::si_poe::{SiPoeOptions, plan, plan_many};
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::sample_times;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::planners::si_poe::SiPoeOptions;
+use poe_ik::planners::si_poe::plan;
+use poe_ik::planners::si_poe::plan_many;
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -40,8 +43,8 @@ const OBSTACLE_SEED: u64 = 0x51_0B57;
 
 fn scenario(model: &Model) -> (Scene, Task) {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
-    let scene = Scene::from_file(&root.join("thesis_spheres.toml")).expect("thesis_spheres.toml");
-    let task = Task::from_file(&root.join("thesis_path.toml"), model).expect("thesis_path.toml");
+    let scene = poe_io::obstacles::read(&root.join("thesis_spheres.toml")).expect("thesis_spheres.toml");
+    let task = poe_io::task::read(&root.join("thesis_path.toml"), model).expect("thesis_path.toml");
     (scene, task)
 }
 

@@ -1,4 +1,4 @@
-//! The obstacle file (`poe plan --obstacles`): `poe_ik::obstacles::Scene::from_toml`.
+//! The obstacle file (`poe plan --obstacles`): `poe_ik::collision::Scene::from_toml`.
 //!
 //! Oracle: no panic, and either a clean error that names the file, or a scene whose margin is
 //! finite and ≥ 0, whose shapes have finite positive sizes and finite poses, and whose signed
@@ -7,11 +7,12 @@
 
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector3;
-use poe_ik::obstacles::{Scene, Shape};
+use poe_ik::collision::Scene;
+use poe_ik::collision::Shape;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    match Scene::from_toml(text, "fuzz.toml") {
+    match poe_io::obstacles::parse(text, "fuzz.toml") {
         Err(e) => assert!(e.0.starts_with("fuzz.toml: "), "the message does not name the file: {e}"),
         Ok(scene) => {
             assert!(scene.margin.is_finite() && scene.margin >= 0.0, "margin {}", scene.margin);

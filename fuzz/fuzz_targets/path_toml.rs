@@ -1,4 +1,4 @@
-//! The path file (`poe plan --path`): `poe_ik::task_file::Task::from_toml` for the Sawyer.
+//! The path file (`poe plan --path`): `poe_ik::path::task::Task::from_toml` for the Sawyer.
 //!
 //! Oracle: no panic (overflow checks and debug assertions are on), and either a clean error
 //! that names the file, or a task that can be planned: 1..=MAX_SAMPLES finite, increasing sample
@@ -7,8 +7,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::MAX_SAMPLES;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::MAX_SAMPLES;
 use std::sync::OnceLock;
 
 static MODEL: OnceLock<poe_core::Model> = OnceLock::new();
@@ -17,7 +17,7 @@ fuzz_target!(|data: &[u8]| {
     // Path files are read with `read_to_string`: anything else is refused before parsing.
     let Ok(text) = std::str::from_utf8(data) else { return };
     let model = MODEL.get_or_init(poe_core::robots::sawyer);
-    match Task::from_toml(text, "fuzz.toml", model) {
+    match poe_io::task::parse(text, "fuzz.toml", model) {
         Err(e) => assert!(e.0.starts_with("fuzz.toml: "), "the message does not name the file: {e}"),
         Ok(task) => {
             let t = &task.times;

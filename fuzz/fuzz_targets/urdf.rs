@@ -1,4 +1,4 @@
-//! The URDF loader (`poe --urdf FILE`): `poe_core::urdf::load_str` with the default base and tip.
+//! The URDF loader (`poe --urdf FILE`): `poe_io::urdf::load_str` with the default base and tip.
 //!
 //! Oracle: no panic, and either an error, or a model with 1..=16 joints, one name per joint,
 //! a finite forward kinematics at θ = 0, and a URDF export (`to_urdf`, what the MCAP attachment
@@ -7,7 +7,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use poe_core::Data;
-use poe_core::urdf::{load_str, to_urdf};
+use poe_io::urdf::{load_str, to_urdf};
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };

@@ -1,5 +1,5 @@
 """Reads plan files written by the real `poe` binary (layout `poe-mcap/1`, see
-crates/poe-ik/src/mcap_io.rs) with the Python `mcap` and `mcap-ros2-support` packages, as a
+crates/poe-io/src/mcap.rs) with the Python `mcap` and `mcap-ros2-support` packages, as a
 Foxglove or ROS 2 user's script would, and checks schemas, message counts, timestamps, joint names,
 the URDF attachment and the metadata, and that the joint positions reproduce the planned tool path
 through an independent numpy PoE FK of the Sawyer (Eq. 1.13-1.15).
@@ -60,7 +60,7 @@ CASES = {
 
 # How close FK of the planned positions must come to the desired tool path, per method [m]:
 # NR converges every sample to eps_v = 1e-6 m (poe_ik::ik defaults); SI-PoE's default mode refines
-# each waypoint to eps_position = 0.1 mm (poe_ik::si_poe::SiPoeOptions), bounded here with a
+# each waypoint to eps_position = 0.1 mm (poe_ik::planners::si_poe::SiPoeOptions), bounded here with a
 # factor 10 of slack for a waypoint whose refinement keeps its last iterate. Besides, every sample
 # must be within the plan's own recorded max_position_error_m (+ 1e-9 m).
 TOOL_PATH_TOLERANCE_M = {"nr": 1e-5, "si-poe": 1e-3}

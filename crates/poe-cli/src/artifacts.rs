@@ -15,9 +15,11 @@ use crate::report::{self, Figure};
 use crate::robot::Robot;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
-use poe_ik::mcap_io::{McapError, McapMeta, write_plan};
-use poe_ik::obstacles::Scene;
+use poe_ik::collision::Scene;
 use poe_ik::plan::Plan;
+use poe_io::mcap::McapError;
+use poe_io::mcap::McapMeta;
+use poe_io::mcap::write_plan;
 use serde_json::{Map, Value, json};
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -25,7 +27,7 @@ use std::path::{Path, PathBuf};
 /// MCAP header library of the files the CLI writes.
 pub const LIBRARY: &str = concat!("poe-cli/", env!("CARGO_PKG_VERSION"));
 
-/// The topics of an MCAP file, for `--help` (the layout is documented in `poe_ik::mcap_io`).
+/// The topics of an MCAP file, for `--help` (the layout is documented in `poe_io::mcap`).
 #[macro_export]
 macro_rules! mcap_help {
     () => {
@@ -168,7 +170,7 @@ impl OutputArgs {
                 mcap = Some(w);
             }
             if let Some(path) = &self.csv {
-                write_atomically("--csv", path, |w| a.plan.write_csv(w))?;
+                write_atomically("--csv", path, |w| poe_io::csv::write_plan(&a.plan, w))?;
                 done.push(path);
                 lines.push(format!("CSV written to {}", path.display()));
             }
@@ -216,7 +218,7 @@ fn mcap_write_error(e: McapError) -> anyhow::Error {
 /// file, the obstacle and the field, with a did-you-mean for unknown keys).
 pub fn load_obstacles(path: Option<&Path>) -> Result<Option<Scene>> {
     let Some(path) = path else { return Ok(None) };
-    Scene::from_file(path).map(Some).map_err(|e| anyhow!("--obstacles: {}", did_you_mean(&e.0)))
+    poe_io::obstacles::read(path).map(Some).map_err(|e| anyhow!("--obstacles: {}", did_you_mean(&e.0)))
 }
 
 /// `key` = `value` into `options` when the flag was given.

@@ -3,11 +3,11 @@
 //! The parsers in poe-ik reject unknown keys through serde, whose message lists the expected
 //! keys but suggests none: `unknown field `durration`, expected one of `duration`, `dt`, ...`.
 //! [`did_you_mean`] appends the closest expected key (by edit distance, the rule of
-//! `poe_core::urdf::closest`) to that line, does the same for the path file's
+//! `poe_io::urdf::closest`) to that line, does the same for the path file's
 //! `unknown law "fixd" (expected "fixed", "slerp" or "free")`, and trims the trailing newline toml
 //! leaves.
 
-use poe_core::urdf::closest;
+use poe_io::urdf::closest;
 
 const UNKNOWN_FIELD: &str = "unknown field `";
 

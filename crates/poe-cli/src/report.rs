@@ -357,9 +357,9 @@ mod tests {
 
     /// A short plan of the Sawyer swinging joint 1, with a made-up clearance curve.
     fn figure_svg(clearance: Option<(&[f64], f64)>) -> String {
-        use poe_ik::time_scaling::TimeScaling;
-        use poe_ik::tracking::JointTrajectory;
-        use poe_ik::trajectory::CartesianTrajectory;
+        use poe_ik::path::cartesian::CartesianTrajectory;
+        use poe_ik::path::joint::JointTrajectory;
+        use poe_ik::path::time_scaling::TimeScaling;
         let model = poe_core::robots::sawyer();
         let mut traj = JointTrajectory::new(7);
         let times: Vec<f64> = (0..=50).map(|k| k as f64 * 0.02).collect();

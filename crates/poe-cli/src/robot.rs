@@ -2,8 +2,8 @@
 
 use anyhow::{Result, anyhow};
 use clap::{Args, ValueEnum};
-use poe_core::urdf::{self, UrdfError};
 use poe_core::{JointKind, Model, robots};
+use poe_io::urdf::{self, UrdfError};
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 

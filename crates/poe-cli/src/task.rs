@@ -9,11 +9,18 @@ use clap::builder::RangedU64ValueParser;
 use clap::{Args, ValueEnum};
 use poe_core::Environment;
 use poe_core::so3::rotation_to_rpy;
-use poe_ik::plan::{self, NrOptions, Plan, PlanError};
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{TrackingError, TrackingOptions};
-use poe_ik::trajectory::{OrientationLaw, PathLaw, TaskSample};
+use poe_ik::ik::tracking::TrackingError;
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::cartesian::TaskSample;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::plan::NrOptions;
+use poe_ik::plan::Plan;
+use poe_ik::plan::PlanError;
+use poe_ik::planners::nr;
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 
@@ -197,7 +204,7 @@ impl TaskArgs {
         }
         if let Some(path) = &self.path {
             let task =
-                Task::from_file(path, model).map_err(|e| anyhow!("--path: {}", crate::hint::did_you_mean(&e.0)))?;
+                poe_io::task::read(path, model).map_err(|e| anyhow!("--path: {}", crate::hint::did_you_mean(&e.0)))?;
             return Ok(Some(LoadedTask { task, source: format!("path file {}", path.display()) }));
         }
         Ok(None)
@@ -209,7 +216,7 @@ pub fn thesis_task(robot: &Robot) -> Result<LoadedTask> {
     if robot.source != "built-in" || robot.name != "sawyer" {
         bail!("the built-in thesis case is for the built-in Sawyer; give the task with --to or --path");
     }
-    let task = Task::from_toml(THESIS_LINE, THESIS_LINE_ORIGIN, &robot.model).map_err(|e| anyhow!("{e}"))?;
+    let task = poe_io::task::parse(THESIS_LINE, THESIS_LINE_ORIGIN, &robot.model).map_err(|e| anyhow!("{e}"))?;
     Ok(LoadedTask { task, source: THESIS_LINE_ORIGIN.to_string() })
 }
 
@@ -265,7 +272,7 @@ pub struct Planned {
 }
 
 /// Plans `task` by NR IK per sample (warm-started, continuity checked) and computes the rates,
-/// torques (RNEA, gravity −9.81 m/s² along z) and metrics ([`poe_ik::plan::plan_nr`]).
+/// torques (RNEA, gravity −9.81 m/s² along z) and metrics ([`poe_ik::planners::nr::plan_nr`]).
 ///
 /// # Errors
 /// [`Failed`] when the IK fails at a sample, the configuration jumps, the Jacobian is singular or
@@ -277,7 +284,7 @@ pub fn plan_nr(robot: &Robot, task: &Task, rates: Rates) -> Result<Planned> {
         Rates::Bezier { order } => Some(order),
     };
     let opts = NrOptions { tracking: TrackingOptions::default(), bezier_order };
-    let planned = plan::plan_nr(&robot.model, robot.joint_names.clone(), task, &Environment::default(), &opts)
+    let planned = nr::plan_nr(&robot.model, robot.joint_names.clone(), task, &Environment::default(), &opts)
         .map_err(plan_error)?;
     Ok(Planned { plan: planned.plan, rates, bezier_maape: planned.bezier_maape, samples: planned.samples })
 }
@@ -299,7 +306,7 @@ mod tests {
     #[test]
     fn thesis_case_parses_and_ends_at_eq_3_17() {
         let model = poe_core::robots::sawyer();
-        let task = Task::from_toml(THESIS_LINE, THESIS_LINE_ORIGIN, &model).unwrap();
+        let task = poe_io::task::parse(THESIS_LINE, THESIS_LINE_ORIGIN, &model).unwrap();
         assert_eq!(task.times.len(), 1001);
         let end = task.trajectory.end_pose();
         #[rustfmt::skip]

@@ -4,7 +4,8 @@
 
 use poe_core::Data;
 use poe_core::robots::sawyer;
-use poe_ik::mcap_io::{read_joint_states, read_summary};
+use poe_io::mcap::read_joint_states;
+use poe_io::mcap::read_summary;
 use serde_json::Value;
 use std::process::{Command, Output};
 
@@ -63,7 +64,7 @@ fn dqn_plans_the_default_path_within_5_mm_and_writes_its_histogram() {
     let js = read_joint_states(&file).unwrap();
     let model = sawyer();
     let mut data = Data::new(&model);
-    let task = poe_ik::task_file::Task::from_file(std::path::Path::new(BEZIER_DEMO), &model).unwrap();
+    let task = poe_io::task::read(std::path::Path::new(BEZIER_DEMO), &model).unwrap();
     for (k, &t) in js.t.iter().enumerate() {
         let q = &js.position[k];
         let p = model.fk_space(&mut data, q).unwrap().translation;

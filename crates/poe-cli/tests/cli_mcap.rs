@@ -1,10 +1,13 @@
 //! End-to-end tests of the output files: `poe plan -o FILE.mcap`, `poe simulate -o`, `poe inspect`
 //! and `--report FILE.svg`. They run the built `poe` binary as a real process and read what it
-//! wrote back with `poe_ik::mcap_io`'s readers, the `mcap` crate and resvg.
+//! wrote back with `poe_io::mcap`'s readers, the `mcap` crate and resvg.
 
 use poe_core::robots::{SAWYER_JOINT_NAMES, sawyer};
 use poe_core::{Data, Model};
-use poe_ik::mcap_io::{PlanSummary, read_joint_states, read_summary, read_urdf};
+use poe_io::mcap::PlanSummary;
+use poe_io::mcap::read_joint_states;
+use poe_io::mcap::read_summary;
+use poe_io::mcap::read_urdf;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fs;
@@ -54,7 +57,7 @@ fn read_csv(path: &Path) -> Vec<Vec<f64>> {
     text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse::<f64>().expect("not a number")).collect()).collect()
 }
 
-/// (schema, schema encoding, message encoding) per topic, as documented in poe_ik::mcap_io.
+/// (schema, schema encoding, message encoding) per topic, as documented in poe_io::mcap.
 fn layout() -> BTreeMap<&'static str, (&'static str, &'static str, &'static str)> {
     BTreeMap::from([
         ("/joint_states", ("sensor_msgs/msg/JointState", "ros2msg", "cdr")),
@@ -222,7 +225,7 @@ fn plan_mcap_reads_back_and_reproduces_the_tool_path() {
 }
 
 /// The README's main job: `poe plan -o FILE.mcap` without a task plans the default SI-PoE scenario
-/// (the thesis's three spheres, assets/scenarios). Read back with poe_ik::mcap_io, the file has
+/// (the thesis's three spheres, assets/scenarios). Read back with poe_io::mcap, the file has
 /// the documented channels and counts, trajectory-time log times, the Sawyer's joints, and
 /// positions whose FK follows the scenario's tool path to SI-PoE's tolerance.
 #[test]
@@ -267,7 +270,7 @@ fn default_si_poe_scenario_mcap_reads_back_and_reproduces_the_tool_path() {
 
     // The desired path is the scenario's, and FK of the decoded positions follows it.
     let model = sawyer();
-    let task = poe_ik::task_file::Task::from_file(Path::new(SCENARIO_PATH), &model).unwrap();
+    let task = poe_io::task::read(Path::new(SCENARIO_PATH), &model).unwrap();
     let task_samples = task.trajectory.sample_times(&task.times);
     assert_eq!(states.position[0], task.start_joints, "the plan starts at the scenario's posture");
     let desired = all.iter().find(|m| m.0 == "/desired_path").unwrap();

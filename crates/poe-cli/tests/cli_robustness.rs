@@ -421,7 +421,7 @@ fn simulate_rejects_bad_input_with_exit_2_and_no_output() {
 
 #[test]
 fn the_sample_limit_is_the_documented_one() {
-    assert_eq!(poe_ik::time_scaling::MAX_SAMPLES, 1_000_000, "update --dt's help and the README");
+    assert_eq!(poe_ik::path::time_scaling::MAX_SAMPLES, 1_000_000, "update --dt's help and the README");
     let help = Command::new(POE).args(["plan", "--help"]).output().unwrap();
     let help = String::from_utf8_lossy(&help.stdout).replace(['\n', ' '], "");
     assert!(help.contains("Atmost1000000samples"), "{help}");

@@ -12,8 +12,8 @@
 //!   [`Data`] holds all scratch. Every hot path — FK, Jacobians, RNEA, mass matrix, forward
 //!   dynamics, integrators — writes into a `&mut Data` and **never allocates** (a test runs them
 //!   under a counting allocator).
-//! - `#![no_std]`-capable: disable the default `std` feature and enable `libm`. `std` adds URDF
-//!   loading ([`urdf`]), which allocates while loading; computing on the loaded model does not.
+//! - `#![no_std]`-capable: disable the default `std` feature and enable `libm`. Reading robots
+//!   from files (URDF) lives in the `poe-io` crate; computing on the loaded model never allocates.
 //! - Inputs from outside (slices) are checked for size and finiteness on every call and give an
 //!   [`Error`] value, never a panic.
 //!
@@ -49,8 +49,6 @@ pub mod robots;
 pub mod se3;
 pub mod so3;
 pub mod tolerance;
-#[cfg(feature = "std")]
-pub mod urdf;
 
 pub use data::{Data, JacobianView, MassMatrixView};
 pub use error::{Error, Result};

@@ -397,4 +397,17 @@ impl Model {
     pub fn total_mass(&self) -> f64 {
         self.links().iter().map(|l| l.mass).sum()
     }
+    /// The joint frames at θ = 0 in {s}: frame i has its origin on joint i's axis (the foot of the
+    /// previous origin) and z along the axis (what URDF export writes as joint origins).
+    pub fn joint_home(&self, i: usize) -> &Pose {
+        &self.joint_home[i]
+    }
+    /// Joint frame i seen from joint frame i − 1 ({s} for i = 0) at θ = 0.
+    pub fn joint_relative_home(&self, i: usize) -> &Pose {
+        &self.x_rel[i]
+    }
+    /// The tool frame seen from the last joint frame at θ = 0.
+    pub fn tool_in_joint(&self) -> &Pose {
+        &self.tool_in_joint
+    }
 }

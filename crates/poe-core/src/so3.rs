@@ -158,3 +158,34 @@ pub fn rotation_to_rpy(r: &Matrix3<f64>) -> (f64, f64, f64) {
         (0.0, pitch, atan2(-r[(0, 1)], r[(1, 1)]))
     }
 }
+
+/// R_x(θ): the elementary rotation about x by θ \[rad\] (Eq. 4.5).
+///
+/// ```
+/// use poe_core::so3::{rot_x, rot_y, rot_z, rpy_to_rotation};
+/// let (r, p, y) = (0.3, -0.2, 1.1);
+/// let d = rot_z(y) * rot_y(p) * rot_x(r) - rpy_to_rotation(r, p, y);
+/// assert!(d.amax() < 1e-15);
+/// ```
+pub fn rot_x(t: f64) -> Matrix3<f64> {
+    let (s, c) = sin_cos(t);
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// R_y(θ): the elementary rotation about y by θ \[rad\] (Eq. 4.6).
+pub fn rot_y(t: f64) -> Matrix3<f64> {
+    let (s, c) = sin_cos(t);
+    Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// R_z(θ): the elementary rotation about z by θ \[rad\] (Eq. 4.7).
+pub fn rot_z(t: f64) -> Matrix3<f64> {
+    let (s, c) = sin_cos(t);
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Orientation distance \[rad\] between two rotations: the angle of R₁ᵀR₂ ([`rotation_angle`]),
+/// accurate near 0 and π.
+pub fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    rotation_angle(&(a.transpose() * b))
+}

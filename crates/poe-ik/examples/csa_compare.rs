@@ -14,11 +14,15 @@
 //! n = 100 samples (E/10 is the RMS distance).
 
 use poe_core::{Data, Model, robots::sawyer};
-use poe_ik::bezier::Bezier;
-use poe_ik::csa::*;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{TrackingOptions, track};
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::planners::csa::*;
 
 const START_JOINTS: [f64; 7] = [0.0, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0];
 const TRIALS: u64 = 5;

@@ -7,7 +7,7 @@
 //!    gradient steps, greedy actions and the share of them that lowered the fitness;
 //! 2. an ablation in which the network never acts (ε fixed at 1, so every action is the
 //!    look-ahead's or a uniform draw), to show what the network itself contributes;
-//! 3. Newton–Raphson IK along the same waypoints (`poe_ik::tracking::track`, as `poe plan` does);
+//! 3. Newton–Raphson IK along the same waypoints (`poe_ik::ik::tracking::track`, as `poe plan` does);
 //! 4. how far the seeds' joint trajectories are apart (max |Δθ|) while all meet the tolerance;
 //! 5. the faithful setting ([`DqnIkOptions::faithful`], Table 6.1) under a wall-clock budget
 //!    (`--faithful-budget-s`, default 600; 0 skips it): how many waypoints it solved, the time per
@@ -25,11 +25,15 @@
 use poe_core::robots::sawyer;
 use poe_core::se3::{Pose, log6};
 use poe_core::{Data, Model};
-use poe_ik::dqn_ik::{self, DqnIkError, DqnIkOptions, DqnIkPlan, Progress};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
 use poe_ik::learn::Epsilon;
-use poe_ik::task_file::Task;
-use poe_ik::tracking::{TrackingOptions, track};
-use poe_ik::trajectory::TaskSample;
+use poe_ik::path::cartesian::TaskSample;
+use poe_ik::planners::dqn_ik;
+use poe_ik::planners::dqn_ik::DqnIkError;
+use poe_ik::planners::dqn_ik::DqnIkOptions;
+use poe_ik::planners::dqn_ik::DqnIkPlan;
+use poe_ik::planners::dqn_ik::Progress;
 use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
@@ -146,7 +150,7 @@ fn main() {
 
     let model = sawyer();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
-    let task = Task::from_file(std::path::Path::new(path), &model).expect("demo path");
+    let task = poe_io::task::read(std::path::Path::new(path), &model).expect("demo path");
     let times: Vec<f64> = (0..=100).map(|k| task.trajectory.duration * k as f64 / 100.0).collect();
     let samples = task.trajectory.sample_times(&times);
     let start = task.start_joints.clone();

@@ -5,10 +5,15 @@
 //! `cargo run --release -p poe-ik --example thesis_closed_loop`
 use nalgebra::{Matrix4, Vector3};
 use poe_core::{Data, Environment, Pose, robots};
-use poe_ik::control::{Gains, perturbed_model, simulate_computed_torque};
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{TrackingOptions, bezier_rates, track};
-use poe_ik::trajectory::CartesianTrajectory;
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::profiles::bezier_rates;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::sim::Gains;
+use poe_ik::sim::perturbed_model;
+use poe_ik::sim::simulate_computed_torque;
 
 fn main() {
     let model = robots::sawyer();

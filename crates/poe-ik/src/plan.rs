@@ -1,14 +1,16 @@
 //! A planned joint trajectory with its torques, the poses it reaches and the metrics a user
-//! checks before sending it to a robot, and the Newton–Raphson planning pipeline
-//! ([`plan_nr`]: IK per sample → joint rates → finiteness checks → [`Plan::evaluate`]). Shared by
-//! the CLI and the Python wheel.
+//! checks before sending it to a robot ([`Plan`]), and the stage every planner ends with
+//! ([`Solved::finish`]: optional Bézier-fitted rates → finiteness checks → [`Plan::evaluate`]).
+//! Shared by the CLI and the Python wheel.
 
-use crate::bezier::BezierError;
-use crate::task_file::Task;
-use crate::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, rotation_error, track};
-use crate::trajectory::TaskSample;
+use crate::ik::tracking::{TrackingError, TrackingOptions, track};
+use crate::path::bezier::BezierError;
+use crate::path::cartesian::TaskSample;
+use crate::path::joint::JointTrajectory;
+use crate::path::profiles::bezier_rates;
+use crate::path::task::Task;
+use poe_core::so3::rotation_error;
 use poe_core::{Data, Environment, Model, Pose};
-use std::io::Write;
 use std::time::Instant;
 
 /// What to check about a plan, computed from the plan itself and the model's limits.
@@ -137,37 +139,10 @@ impl Plan {
         let n = self.trajectory.dof;
         &self.tau[k * n..(k + 1) * n]
     }
-
-    /// Writes the plan as CSV with the header `t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z`
-    /// (x, y, z: the tool position reached, in {s}, m). Numbers in shortest round-trip form.
-    pub fn write_csv(&self, mut w: impl Write) -> std::io::Result<()> {
-        let n = self.trajectory.dof;
-        let mut header = vec!["t".to_string()];
-        for prefix in ["q", "qd", "qdd", "tau"] {
-            header.extend((1..=n).map(|i| format!("{prefix}{i}")));
-        }
-        header.extend(["x", "y", "z"].map(String::from));
-        writeln!(w, "{}", header.join(","))?;
-        for k in 0..self.trajectory.len() {
-            let mut row = vec![self.trajectory.t[k].to_string()];
-            for x in self
-                .trajectory
-                .q(k)
-                .iter()
-                .chain(self.trajectory.qd(k))
-                .chain(self.trajectory.qdd(k))
-                .chain(self.tau(k))
-            {
-                row.push(x.to_string());
-            }
-            row.extend(self.achieved[k].translation.iter().map(|x| x.to_string()));
-            writeln!(w, "{}", row.join(","))?;
-        }
-        Ok(())
-    }
 }
 
-/// Options of [`plan_nr`].
+/// How a Cartesian task becomes joints by IK tracking: the options of
+/// [`crate::planners::nr::plan_nr`] (and of the NR stage of [`crate::planners::csa::plan`]).
 #[derive(Clone, Debug, Default)]
 pub struct NrOptions {
     /// IK per sample and the continuity check between samples.
@@ -188,7 +163,7 @@ pub struct Planned {
     pub samples: Vec<TaskSample>,
 }
 
-/// Why [`plan_nr`] or [`Solved::finish`] stopped. The messages do not say "planning failed":
+/// Why [`crate::planners::nr::plan_nr`] or [`Solved::finish`] stopped. The messages do not say "planning failed":
 /// callers prefix it (and name their own flag for [`PlanError::Bezier`]).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PlanError {
@@ -289,15 +264,15 @@ impl Solved {
     }
 }
 
-/// Plans `task` by Newton–Raphson IK at every sample ([`track`]: warm-started from the previous
-/// solution, configuration jumps refused), with exact or Bézier-fitted rates, and evaluates it
-/// in `env` (torques by RNEA, errors, limits; method "nr").
+/// The NR stage that the NR and CSA planners share: [`track`] `task` (IK at every sample), then
+/// [`Solved::finish`] labelled `method`, with the compute time from the start of the tracking.
 ///
 /// # Errors
 /// [`PlanError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
 /// is singular or the start joints are invalid; then as [`Solved::finish`].
-pub fn plan_nr(
+pub fn track_task(
     model: &Model,
+    method: &str,
     joint_names: Vec<String>,
     task: &Task,
     env: &Environment,
@@ -309,7 +284,7 @@ pub fn plan_nr(
     let orientation_tracked = task.trajectory.orientation.tracks_orientation();
     Solved { trajectory, samples, orientation_tracked }.finish(
         model,
-        "nr",
+        method,
         joint_names,
         env,
         opts.bezier_order,

@@ -2,8 +2,15 @@
 //! least-squares fitting (Pastva 1998, §3.2.4) and MAAPE (Eq. 3.20).
 
 use approx::assert_relative_eq;
-use poe_ik::bezier::{ARC_LENGTH_REL_TOL, Bezier, BezierError, FIT_MAX_CONDITION, bernstein_into, maape};
-use poe_ik::time_scaling::{TimeScaling, joint_line, sample_times};
+use poe_ik::path::bezier::ARC_LENGTH_REL_TOL;
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::bezier::BezierError;
+use poe_ik::path::bezier::FIT_MAX_CONDITION;
+use poe_ik::path::bezier::bernstein_into;
+use poe_ik::path::bezier::maape;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::joint_line;
+use poe_ik::path::time_scaling::sample_times;
 use proptest::prelude::*;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 

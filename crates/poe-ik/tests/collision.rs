@@ -14,12 +14,15 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use poe_core::so3::exp3;
-use poe_core::urdf::load_str;
 use poe_core::{Data, Joint, JointLimits, Link, Model, Pose, Twist, robots};
+use poe_ik::collision::Obstacle;
+use poe_ik::collision::Scene;
+use poe_ik::collision::Shape;
 use poe_ik::collision::{Clearance, CollisionChecker, MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry};
-use poe_ik::obstacles::{Obstacle, Scene, Shape};
-use poe_ik::task_file::Task;
-use poe_ik::tracking::{TrackingOptions, track};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::task::Task;
+use poe_io::urdf::load_str;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -739,8 +742,11 @@ const SMALL_URDF: &str = r#"<robot name="small">
 #[test]
 fn from_urdf_takes_sphere_box_cylinder_and_capsule_and_replaces_meshes() {
     let loaded = load_str(SMALL_URDF, None, None).unwrap();
-    let (g, notes) = RobotGeometry::from_urdf_with(&loaded, 0.03);
-    assert_eq!(RobotGeometry::from_urdf(&loaded), RobotGeometry::from_urdf_with(&loaded, MESH_CAPSULE_RADIUS).0);
+    let (g, notes) = poe_io::urdf::robot_geometry_with(&loaded, 0.03);
+    assert_eq!(
+        poe_io::urdf::robot_geometry(&loaded),
+        poe_io::urdf::robot_geometry_with(&loaded, MESH_CAPSULE_RADIUS).0
+    );
     let by_name = |n: &str| g.parts.iter().filter(|p| p.name == n).collect::<Vec<_>>();
     assert_eq!(by_name("base")[0].shape, PartShape::Cuboid { half_extents: Vector3::new(0.2, 0.2, 0.05) });
     assert_eq!(by_name("base")[0].link, 0);
@@ -932,7 +938,7 @@ fn repulsive_tracking(model: &Model, checker: &CollisionChecker, task: &Task, ta
 #[test]
 fn thesis_scenario_starts_clear_nr_collides_and_a_clear_solution_exists() {
     let model = robots::sawyer();
-    let scene = Scene::from_file(std::path::Path::new(&format!("{SCENARIO}thesis_spheres.toml"))).unwrap();
+    let scene = poe_io::obstacles::read(std::path::Path::new(&format!("{SCENARIO}thesis_spheres.toml"))).unwrap();
     // The spheres as printed, with a 2 cm margin.
     assert_eq!(scene.margin, 0.02);
     let printed = Scene::thesis_spheres();
@@ -941,7 +947,7 @@ fn thesis_scenario_starts_clear_nr_collides_and_a_clear_solution_exists() {
         assert_eq!((a.shape, a.pose.translation), (b.shape, b.pose.translation));
     }
     let path_file = format!("{SCENARIO}thesis_path.toml");
-    let task = Task::from_file(std::path::Path::new(&path_file), &model).unwrap();
+    let task = poe_io::task::read(std::path::Path::new(&path_file), &model).unwrap();
     assert!(task.times.len() >= 100);
     // The first control point as written is FK of the start joints to 1e-4.
     let raw: toml::Value = toml::from_str(&std::fs::read_to_string(&path_file).unwrap()).unwrap();

@@ -4,10 +4,18 @@
 
 use nalgebra::{Matrix4, Vector3};
 use poe_core::{Data, Environment, Model, Pose, robots};
-use poe_ik::control::{Gains, perturbed_model, simulate_computed_torque, simulate_open_loop};
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{JointTrajectory, TrackingOptions, bezier_rates, track};
-use poe_ik::trajectory::{CartesianTrajectory, TaskSample};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::TaskSample;
+use poe_ik::path::joint::JointTrajectory;
+use poe_ik::path::profiles::bezier_rates;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::sim::Gains;
+use poe_ik::sim::perturbed_model;
+use poe_ik::sim::simulate_computed_torque;
+use poe_ik::sim::simulate_open_loop;
 
 const G: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];

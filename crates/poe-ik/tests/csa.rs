@@ -1,4 +1,4 @@
-//! Tests of the constant-screw-axis fitting of ch. 4 (`poe_ik::csa`).
+//! Tests of the constant-screw-axis fitting of ch. 4 (`poe_ik::planners::csa`).
 //!
 //! The fitness is recomputed here from scratch (de Casteljau, the quintic polynomial, nalgebra's
 //! axis-angle logarithm and a Taylor-series matrix exponential of the 4×4 twist), so it does not
@@ -7,12 +7,13 @@
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, Vector3};
 use poe_core::se3::Pose;
+use poe_core::so3::{rot_x, rot_y, rot_z};
 use poe_core::{Data, robots::sawyer};
-use poe_ik::bezier::Bezier;
-use poe_ik::csa::*;
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::TimeScaling;
-use poe_ik::trajectory::PathLaw;
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::planners::csa::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::f64::consts::PI;
@@ -60,7 +61,7 @@ fn allocations() -> usize {
 fn demo() -> (Pose, Bezier) {
     let model = sawyer();
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
-    let task = Task::from_file(std::path::Path::new(file), &model).expect("demo path file");
+    let task = poe_io::task::read(std::path::Path::new(file), &model).expect("demo path file");
     let mut data = Data::new(&model);
     let t_start = model.fk_space(&mut data, &task.start_joints).unwrap();
     let PathLaw::Bezier(b) = task.trajectory.path else { panic!("the demo path is a Bézier") };
@@ -407,7 +408,7 @@ fn pso_is_deterministic_per_seed_and_beats_the_guess() {
         assert!((fit.fitness - problem.fitness(&fit.angles_rad)).abs() < 1e-15);
     }
     // Eq. 4.15 with c1 = 2, c2 = 2.5.
-    assert_eq!(poe_ik::si_poe::constriction(2.0, 2.5), Some(0.5));
+    assert_eq!(poe_ik::pso::constriction(2.0, 2.5), Some(0.5));
 }
 
 #[test]
@@ -583,11 +584,14 @@ fn bad_inputs_are_errors() {
 
 #[test]
 fn csa_plan_fits_then_tracks_the_screw_and_rejects_lines() {
-    use poe_ik::csa::{CsaOptions, CsaPlanError, CsaSolver, plan};
     use poe_ik::plan::NrOptions;
+    use poe_ik::planners::csa::CsaOptions;
+    use poe_ik::planners::csa::CsaPlanError;
+    use poe_ik::planners::csa::CsaSolver;
+    use poe_ik::planners::csa::plan;
     let model = poe_core::robots::sawyer();
     let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
-    let mut task = Task::from_file(std::path::Path::new(demo), &model).unwrap();
+    let mut task = poe_io::task::read(std::path::Path::new(demo), &model).unwrap();
     task.times = (0..=50).map(|k| task.trajectory.duration * k as f64 / 50.0).collect();
     let names: Vec<String> = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
     let env = poe_core::Environment::default();

@@ -7,10 +7,19 @@ use poe_core::robots::sawyer;
 use poe_core::se3::Pose;
 use poe_core::so3::exp3;
 use poe_core::{Data, Environment};
-use poe_ik::bezier::Bezier;
-use poe_ik::dqn_ik::{self, DqnIkError, DqnIkOptions, Fitness, StepRule, action_signs, reward};
-use poe_ik::time_scaling::TimeScaling;
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw, TaskSample};
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::cartesian::TaskSample;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::planners::dqn_ik;
+use poe_ik::planners::dqn_ik::DqnIkError;
+use poe_ik::planners::dqn_ik::DqnIkOptions;
+use poe_ik::planners::dqn_ik::Fitness;
+use poe_ik::planners::dqn_ik::StepRule;
+use poe_ik::planners::dqn_ik::action_signs;
+use poe_ik::planners::dqn_ik::reward;
 
 const START: [f64; 7] = [0.0, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0];
 
@@ -227,7 +236,7 @@ fn the_default_setting_lets_the_network_choose_most_actions() {
     // waypoints) there are enough actions for ε to decay within the run.
     let model = sawyer();
     let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
-    let task = poe_ik::task_file::Task::from_file(std::path::Path::new(demo), &model).unwrap();
+    let task = poe_io::task::read(std::path::Path::new(demo), &model).unwrap();
     let times: Vec<f64> = (0..=50).map(|k| task.trajectory.duration * k as f64 / 50.0).collect();
     let samples = task.trajectory.sample_times(&times);
     let plan =

@@ -3,11 +3,21 @@
 
 use nalgebra::Vector3;
 use poe_core::{Data, Environment, Pose, robots};
-use poe_ik::plan::{NrOptions, Plan, PlanError, Solved, first_non_finite, plan_nr};
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions, bezier_rates, track};
-use poe_ik::trajectory::CartesianTrajectory;
+use poe_ik::ik::tracking::TrackingError;
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::joint::JointTrajectory;
+use poe_ik::path::profiles::bezier_rates;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::plan::NrOptions;
+use poe_ik::plan::Plan;
+use poe_ik::plan::PlanError;
+use poe_ik::plan::Solved;
+use poe_ik::plan::first_non_finite;
+use poe_ik::planners::nr::plan_nr;
 use std::time::Instant;
 
 const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
@@ -55,7 +65,7 @@ fn metrics_are_computed_from_the_plan() {
 fn csv_has_the_documented_layout() {
     let p = plan(1.0);
     let mut out = Vec::new();
-    p.write_csv(&mut out).unwrap();
+    poe_io::csv::write_plan(&p, &mut out).unwrap();
     let text = String::from_utf8(out).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();

@@ -9,17 +9,33 @@ use nalgebra::{Matrix3, Vector3};
 use poe_core::se3::exp6;
 use poe_core::so3::rpy_to_rotation;
 use poe_core::{Data, Model, Pose, robots};
-use poe_ik::bezier::Bezier;
+use poe_ik::collision::Obstacle;
+use poe_ik::collision::Scene;
+use poe_ik::collision::Shape;
 use poe_ik::collision::{CollisionChecker, Part, PartShape, RobotGeometry};
-use poe_ik::obstacles::{Obstacle, Scene, Shape};
-use poe_ik::si_poe::{
-    Init, Mode, Sewing, SiPoeError, SiPoeOptions, SiPoePlan, finite_difference_rates, moving_average, plan, plan_many,
-    qpfj, qpfj_sew, qpfj_trajectory,
-};
-use poe_ik::task_file::Task;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{JointTrajectory, TrackingOptions, track};
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::joint::JointTrajectory;
+use poe_ik::path::profiles::Sewing;
+use poe_ik::path::profiles::finite_difference_rates;
+use poe_ik::path::profiles::moving_average;
+use poe_ik::path::profiles::qpfj;
+use poe_ik::path::profiles::qpfj_sew;
+use poe_ik::path::profiles::qpfj_trajectory;
+use poe_ik::path::task::Task;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::planners::si_poe::Init;
+use poe_ik::planners::si_poe::Mode;
+use poe_ik::planners::si_poe::SiPoeError;
+use poe_ik::planners::si_poe::SiPoeOptions;
+use poe_ik::planners::si_poe::SiPoePlan;
+use poe_ik::planners::si_poe::plan;
+use poe_ik::planners::si_poe::plan_many;
 
 /// A bent posture with the tool at (0.528, 0.545, 0.317) m, 19 cm clear of the thesis spheres.
 const START: [f64; 7] = [0.6, -0.8, 0.0, 1.6, 0.0, -0.8, 0.0];
@@ -909,8 +925,8 @@ fn the_default_scenario_plans_collision_free() {
     }
     let model = robots::sawyer();
     let geometry = RobotGeometry::sawyer();
-    let scene = Scene::from_file(&obs).unwrap();
-    let task = Task::from_file(&path, &model).unwrap();
+    let scene = poe_io::obstacles::read(&obs).unwrap();
+    let task = poe_io::task::read(&path, &model).unwrap();
     let p =
         plan(&model, &geometry, &scene, &task.trajectory, &task.times, &task.start_joints, &SiPoeOptions::default())
             .unwrap();

@@ -2,9 +2,13 @@
 //! 3.11, 3.12).
 
 use approx::assert_relative_eq;
-use poe_ik::time_scaling::{
-    MAX_SAMPLES, ScalingSample, TimeScaling, TimingError, joint_line, joint_line_into, sample_times,
-};
+use poe_ik::path::time_scaling::MAX_SAMPLES;
+use poe_ik::path::time_scaling::ScalingSample;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::TimingError;
+use poe_ik::path::time_scaling::joint_line;
+use poe_ik::path::time_scaling::joint_line_into;
+use poe_ik::path::time_scaling::sample_times;
 use proptest::prelude::*;
 
 const BOTH: [TimeScaling; 2] = [TimeScaling::Cubic, TimeScaling::Quintic];

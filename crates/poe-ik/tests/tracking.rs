@@ -3,10 +3,16 @@
 
 use nalgebra::Vector3;
 use poe_core::{Data, Model, Pose, robots};
-use poe_ik::bezier::Bezier;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::tracking::{TrackingError, TrackingOptions, bezier_rates, track};
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw};
+use poe_ik::ik::tracking::TrackingError;
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::profiles::bezier_rates;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
 
 /// A bent, well-conditioned start posture of the Sawyer (θ = 0 is singular: fully stretched).
 pub const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
@@ -131,7 +137,7 @@ fn bezier_fit_rates_approximate_the_exact_ones() {
     let mean = |m: &[f64]| m.iter().sum::<f64>() / m.len() as f64;
     assert!(mean(&m9) <= mean(&m5), "MAAPE {m5:?} → {m9:?}");
     assert!(mean(&m9) < 0.05, "{m9:?}");
-    let worst = |fit: &poe_ik::tracking::JointTrajectory| {
+    let worst = |fit: &poe_ik::path::joint::JointTrajectory| {
         (50..450)
             .flat_map(|k| (0..7).map(move |i| (k, i)))
             .map(|(k, i)| (fit.qd(k)[i] - jt.qd(k)[i]).abs())

@@ -5,9 +5,12 @@ use nalgebra::{Matrix3, Vector3};
 use poe_core::Pose;
 use poe_core::se3::{exp6, log6};
 use poe_core::so3::{exp3, rpy_to_rotation};
-use poe_ik::bezier::Bezier;
-use poe_ik::time_scaling::{TimeScaling, sample_times};
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw};
+use poe_ik::path::bezier::Bezier;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
 
 fn poses() -> (Pose, Pose) {
     let a = Pose::new(rpy_to_rotation(0.1, -0.4, 0.3), Vector3::new(0.9, 0.15, 0.3));

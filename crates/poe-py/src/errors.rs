@@ -181,8 +181,8 @@ pub fn core_with_context(e: &poe_core::Error, context: &str) -> PyErr {
 
 /// URDF errors: the model failing validation is InvalidModelError, a joint type poe cannot
 /// represent too; everything else about the file is InvalidInputError.
-pub fn urdf(e: &poe_core::urdf::UrdfError) -> PyErr {
-    use poe_core::urdf::UrdfError as U;
+pub fn urdf(e: &poe_io::urdf::UrdfError) -> PyErr {
+    use poe_io::urdf::UrdfError as U;
     match e {
         U::Model { .. } | U::UnsupportedJoint { .. } | U::DofOutOfRange { .. } => invalid_model(e.to_string()),
         _ => invalid_input(e.to_string()),

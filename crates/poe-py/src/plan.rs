@@ -1,5 +1,5 @@
 //! `plan()` and `Plan`: a joint trajectory along a Cartesian task with its torques, poses and
-//! metrics (poe_ik::task_file, tracking, plan, si_poe, csa, dqn_ik), the same pipeline as
+//! metrics (poe_ik::path::task, tracking, plan, si_poe, csa, dqn_ik), the same pipeline as
 //! `poe plan`.
 
 use crate::convert::{array, from_vec, poses_to_py, vec1};
@@ -7,14 +7,31 @@ use crate::errors::{self, Kind, guard};
 use crate::robot::Robot;
 use nalgebra::Vector3;
 use poe_core::Environment;
-use poe_ik::csa::{self, CsaOptions, CsaPlanError, CsaSolver};
-use poe_ik::dqn_ik::{self, DqnIkError, DqnIkOptions};
-use poe_ik::mcap_io::{McapError, McapMeta, write_plan};
-use poe_ik::obstacles::Scene;
-use poe_ik::plan::{NrOptions, Plan as RustPlan, PlanError, Planned, Solved, plan_nr};
-use poe_ik::si_poe::{self, Mode, SiPoeError, SiPoeOptions};
-use poe_ik::task_file::Task;
-use poe_ik::tracking::{JointTrajectory, TrackingError, TrackingOptions};
+use poe_ik::collision::Scene;
+use poe_ik::ik::tracking::TrackingError;
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::path::joint::JointTrajectory;
+use poe_ik::path::task::Task;
+use poe_ik::plan::NrOptions;
+use poe_ik::plan::Plan as RustPlan;
+use poe_ik::plan::PlanError;
+use poe_ik::plan::Planned;
+use poe_ik::plan::Solved;
+use poe_ik::planners::csa;
+use poe_ik::planners::csa::CsaOptions;
+use poe_ik::planners::csa::CsaPlanError;
+use poe_ik::planners::csa::CsaSolver;
+use poe_ik::planners::dqn_ik;
+use poe_ik::planners::dqn_ik::DqnIkError;
+use poe_ik::planners::dqn_ik::DqnIkOptions;
+use poe_ik::planners::nr::plan_nr;
+use poe_ik::planners::si_poe;
+use poe_ik::planners::si_poe::Mode;
+use poe_ik::planners::si_poe::SiPoeError;
+use poe_ik::planners::si_poe::SiPoeOptions;
+use poe_io::mcap::McapError;
+use poe_io::mcap::McapMeta;
+use poe_io::mcap::write_plan;
 use pyo3::exceptions::{PyIOError, PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -234,11 +251,11 @@ fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
 ///
 /// method:
 /// - "nr": Newton–Raphson IK at every sample, warm-started from the previous one, with
-///   configuration jumps refused (chapter 3; poe_ik::tracking::track). Does not avoid
+///   configuration jumps refused (chapter 3; poe_ik::ik::tracking::track). Does not avoid
 ///   obstacles (a UserWarning says so when `obstacles` is given). Options: eps_omega, eps_v,
 ///   max_iterations, damping, error_damping, max_step, respect_limits (the IK per sample, see
 ///   Robot.ik), max_joint_step [rad or m] (0.25) and rate_damping (1e-6).
-/// - "si-poe": swarm-intelligence PoE IK with obstacle avoidance (chapter 5; poe_ik::si_poe),
+/// - "si-poe": swarm-intelligence PoE IK with obstacle avoidance (chapter 5; poe_ik::planners::si_poe),
 ///   on the robot's collision geometry (the Sawyer's URDF primitives, a URDF's <collision>
 ///   elements, else a capsule along each link). Options: mode ("default" or "faithful", the
 ///   published algorithm; faithful=True is the same as mode="faithful"), particles,
@@ -246,7 +263,7 @@ fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
 ///   refine, warm_start, velocity_limits, backtracks, interpolation, filter_window,
 ///   eps_position, eps_orientation, rate_damping. `seed` seeds every random stream (same seed,
 ///   same plan, bit for bit).
-/// - "csa": constant screw axis (chapter 4; poe_ik::csa::plan). The path must be a Bézier
+/// - "csa": constant screw axis (chapter 4; poe_ik::planners::csa::plan). The path must be a Bézier
 ///   curve (a path file with a [bezier] section; a straight line raises InvalidInputError).
 ///   `solver` ("pso", the default: particle swarm, Eq. 4.13–4.15; "q": tabular Q-learning;
 ///   "dqn": a deep Q-network, Table 4.1), seeded by `seed`, fits the end orientation whose
@@ -254,7 +271,7 @@ fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
 ///   Eq. 4.12 over 100 samples); that screw motion, not the Bézier path, is then planned by NR
 ///   with the task's times (options and derivatives as "nr"). So the tool follows the screw to
 ///   IK precision and deviates from the Bézier path by metrics["max_bezier_deviation_m"].
-/// - "dqn": deep Q-learning IK (chapter 6; poe_ik::dqn_ik::plan): every sample of the task is a
+/// - "dqn": deep Q-learning IK (chapter 6; poe_ik::planners::dqn_ik::plan): every sample of the task is a
 ///   waypoint, reached when ‖log(T(θ)⁻¹T_d)‖ ≤ 0.005 by actions that move every joint by −δθ, 0
 ///   or +δθ. Practical setting by default (adaptive δθ, FK look-ahead exploration, one gradient
 ///   step per 4 actions); faithful=True is Table 6.1's (δθ = 0.0025°, uniform exploration, a
@@ -266,7 +283,7 @@ fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
 /// derivatives: "exact" (θ̇ = J†V, θ̈ = d/dt(J†V) from the task's twist; SI-PoE adds the
 /// self-motion of its postures) or "bezier" (the dissertation's Bézier fit of θ(t), order
 /// `bezier_order`, default 9). gravity (3,) [m/s², default (0, 0, −9.81)] and friction η give
-/// the torques τ = RNEA(θ, θ̇, θ̈). obstacles: an obstacle file (TOML, poe_ik::obstacles); only
+/// the torques τ = RNEA(θ, θ̇, θ̈). obstacles: an obstacle file (TOML, poe_ik::collision); only
 /// "si-poe" avoids it (the others warn and keep it with the plan, for to_mcap).
 ///
 /// Raises InfeasiblePlanError when a sample cannot be followed (IK failure, configuration jump,
@@ -352,7 +369,7 @@ pub fn plan(
                         "with path=, the path file gives duration, dt and start_joints: do not pass them",
                     ));
                 }
-                Task::from_file(p, model).map_err(|e| errors::invalid_input(e.to_string()))?
+                poe_io::task::read(p, model).map_err(|e| errors::invalid_input(e.to_string()))?
             }
             (None, Some(to)) => {
                 let q0 = match start_joints {
@@ -375,7 +392,7 @@ pub fn plan(
         };
         let scene = match &obstacles {
             None => None,
-            Some(p) => Some(Scene::from_file(p).map_err(|e| errors::invalid_input(e.to_string()))?),
+            Some(p) => Some(poe_io::obstacles::read(p).map_err(|e| errors::invalid_input(e.to_string()))?),
         };
         if scene.is_some() && method != "si-poe" {
             let cat = py.get_type::<PyUserWarning>();
@@ -776,13 +793,13 @@ impl Plan {
         guard(|| {
             let f = std::fs::File::create(&path)?;
             let mut w = std::io::BufWriter::new(f);
-            self.plan.write_csv(&mut w)?;
+            poe_io::csv::write_plan(&self.plan, &mut w)?;
             std::io::Write::flush(&mut w)?;
             Ok(())
         })
     }
 
-    /// Writes the plan as an MCAP file for Foxglove and ROS 2 tools (poe_ik::mcap_io::write_plan,
+    /// Writes the plan as an MCAP file for Foxglove and ROS 2 tools (poe_io::mcap::write_plan,
     /// layout "poe-mcap/1", atomically): /joint_states (sensor_msgs/msg/JointState, CDR) per
     /// sample, /joint_trajectory once, /robot_description, /tf, /tool_pose, /desired_path and
     /// /obstacles (with an obstacle scene) as Foxglove JSON, the robot.urdf attachment and the

@@ -41,7 +41,7 @@ pub struct Robot {
     pub tip_link: Option<String>,
     pub notes: Vec<String>,
     /// The URDF load, kept for its collision primitives (SI-PoE geometry).
-    pub urdf: Option<Box<poe_core::urdf::LoadedUrdf>>,
+    pub urdf: Option<Box<poe_io::urdf::LoadedUrdf>>,
     data: Mutex<Box<Data>>,
 }
 
@@ -61,7 +61,7 @@ impl Robot {
         }
     }
 
-    fn from_loaded(l: poe_core::urdf::LoadedUrdf, source: String) -> Robot {
+    fn from_loaded(l: poe_io::urdf::LoadedUrdf, source: String) -> Robot {
         let mut r = Robot::new(l.model.clone(), &l.robot_name, l.joint_names.clone(), &source);
         r.base_link = Some(l.base.clone());
         r.tip_link = Some(l.tip.clone());
@@ -79,7 +79,7 @@ impl Robot {
             return RobotGeometry::sawyer();
         }
         if let Some(l) = &self.urdf {
-            let g = RobotGeometry::from_urdf(l);
+            let g = poe_io::urdf::robot_geometry(l);
             if !g.parts.is_empty() {
                 return g;
             }
@@ -219,7 +219,7 @@ impl Robot {
     }
 
     /// Loads the serial chain from link `base` (default: the root) to link `tip` (default: the
-    /// end of the longest chain) of a URDF file (poe_core::urdf::load_file). Fixed joints are
+    /// end of the longest chain) of a URDF file (poe_io::urdf::load_file). Fixed joints are
     /// folded into their links; the tool frame is the tip link.
     ///
     /// Raises InvalidInputError for an unreadable or invalid file or an unknown link, and
@@ -228,7 +228,7 @@ impl Robot {
     #[pyo3(signature = (path, base=None, tip=None))]
     fn from_urdf(path: std::path::PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
         guard(|| {
-            let l = poe_core::urdf::load_file(&path, base, tip).map_err(|e| errors::urdf(&e))?;
+            let l = poe_io::urdf::load_file(&path, base, tip).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::from_loaded(l, format!("urdf:{}", path.display())))
         })
     }
@@ -238,7 +238,7 @@ impl Robot {
     #[pyo3(signature = (text, base=None, tip=None))]
     fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
         guard(|| {
-            let l = poe_core::urdf::load_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
+            let l = poe_io::urdf::load_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::from_loaded(l, "urdf:<string>".to_string()))
         })
     }
@@ -534,10 +534,10 @@ impl Robot {
         Ok((mlist, glist, slist))
     }
 
-    /// The model as URDF text (poe_core::urdf::to_urdf).
+    /// The model as URDF text (poe_io::urdf::to_urdf).
     #[pyo3(signature = (robot_name=None))]
     fn to_urdf(&self, robot_name: Option<&str>) -> PyResult<String> {
-        guard(|| Ok(poe_core::urdf::to_urdf(&self.model, robot_name.unwrap_or(&self.name))))
+        guard(|| Ok(poe_io::urdf::to_urdf(&self.model, robot_name.unwrap_or(&self.name))))
     }
 
     /// Whether q (n,) lies within the position limits.

@@ -1,10 +1,13 @@
-//! Time scalings, sample times and point-to-point trajectories (poe_ik::time_scaling,
-//! poe_ik::trajectory).
+//! Time scalings, sample times and point-to-point trajectories (poe_ik::path::time_scaling,
+//! poe_ik::path::cartesian).
 
 use crate::convert::{array, from_vec, pose_arg, vec1, write_pose};
 use crate::errors::{self, guard};
-use poe_ik::time_scaling::{TimeScaling, joint_line_into};
-use poe_ik::trajectory::{CartesianTrajectory, OrientationLaw, PathLaw};
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::cartesian::OrientationLaw;
+use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::joint_line_into;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
@@ -17,7 +20,7 @@ pub fn scaling_arg(s: &str) -> PyResult<TimeScaling> {
     }
 }
 
-fn timing(e: poe_ik::time_scaling::TimingError) -> PyErr {
+fn timing(e: poe_ik::path::time_scaling::TimingError) -> PyErr {
     errors::invalid_input(e.to_string())
 }
 
@@ -70,12 +73,12 @@ pub fn time_scaling<'py>(
     })
 }
 
-/// Sample times 0, dt, 2dt, …, ending exactly at `duration` [s] (poe_ik::time_scaling::
+/// Sample times 0, dt, 2dt, …, ending exactly at `duration` [s] (poe_ik::path::time_scaling::
 /// sample_times): (N,). A duration that is a whole multiple of dt (to 1e-9 relative) ends on
 /// it; otherwise the last interval is shorter.
 #[pyfunction]
 pub fn sample_times<'py>(py: Python<'py>, duration: f64, dt: f64) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(vec1(py, &poe_ik::time_scaling::sample_times(duration, dt).map_err(timing)?)))
+    guard(|| Ok(vec1(py, &poe_ik::path::time_scaling::sample_times(duration, dt).map_err(timing)?)))
 }
 
 /// The joint-space straight line θ(s) = θ_start + s(θ_end − θ_start) run by a time scaling:
@@ -113,7 +116,7 @@ pub fn joint_line<'py>(
     })
 }
 
-/// An SE(3) point-to-point trajectory sampled at times t (N,) (poe_ik::trajectory::
+/// An SE(3) point-to-point trajectory sampled at times t (N,) (poe_ik::path::cartesian::
 /// CartesianTrajectory): path "line" moves the origin on a straight line and slerps the
 /// orientation, R(s) = R₀ exp(log(R₀ᵀR₁)s); path "screw" follows the constant screw
 /// T(s) = T₀ exp(log(T₀⁻¹T₁)s). Returns (poses (N, 4, 4), twists (N, 6), accels (N, 6)):

@@ -4,7 +4,8 @@ use crate::cli::Context;
 use crate::output::Report;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
-use poe_ik::mcap_io::{read_joint_states, read_summary};
+use poe_io::mcap::read_joint_states;
+use poe_io::mcap::read_summary;
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 

@@ -8,12 +8,13 @@ use crate::robot::{Robot, RobotArgs};
 use crate::task::{LoadedTask, Rates, TaskArgs, plan_nr};
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, ValueEnum};
+use poe_ik::collision::Scene;
 use poe_ik::collision::{CollisionChecker, RobotGeometry};
-use poe_ik::mcap_io::McapMeta;
-use poe_ik::obstacles::Scene;
+use poe_ik::path::task::Task;
 use poe_ik::plan::Plan;
-use poe_ik::si_poe::{self, SiPoeOptions};
-use poe_ik::task_file::Task;
+use poe_ik::planners::si_poe;
+use poe_ik::planners::si_poe::SiPoeOptions;
+use poe_io::mcap::McapMeta;
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -203,7 +204,10 @@ fn plan_csa(
     rates: Rates,
     scene: Option<Scene>,
 ) -> Result<Planned> {
-    use poe_ik::csa::{self, CsaOptions, CsaPlanError, CsaSolver};
+    use poe_ik::planners::csa;
+    use poe_ik::planners::csa::CsaOptions;
+    use poe_ik::planners::csa::CsaPlanError;
+    use poe_ik::planners::csa::CsaSolver;
     let solver = match cmd.solver.unwrap_or(CsaSolverArg::Pso) {
         CsaSolverArg::Pso => CsaSolver::Pso,
         CsaSolverArg::Q => CsaSolver::QLearning,
@@ -211,7 +215,7 @@ fn plan_csa(
     };
     let seed = cmd.seed.unwrap_or(0);
     let nr_opts = poe_ik::plan::NrOptions {
-        tracking: poe_ik::tracking::TrackingOptions::default(),
+        tracking: poe_ik::ik::tracking::TrackingOptions::default(),
         bezier_order: match rates {
             Rates::Exact => None,
             Rates::Bezier { order } => Some(order),
@@ -264,7 +268,10 @@ fn plan_csa(
 
 /// `--method dqn`: DQN-IK along the task's samples (every sample is a waypoint).
 fn plan_dqn(ctx: &Context, cmd: &PlanCommand, robot: &Robot, task: &Task, scene: Option<Scene>) -> Result<Planned> {
-    use poe_ik::dqn_ik::{self, DqnIkOptions, Exploration, StepRule};
+    use poe_ik::planners::dqn_ik;
+    use poe_ik::planners::dqn_ik::DqnIkOptions;
+    use poe_ik::planners::dqn_ik::Exploration;
+    use poe_ik::planners::dqn_ik::StepRule;
     let mut opts = if cmd.faithful { DqnIkOptions::faithful() } else { DqnIkOptions::default() };
     if let Some(seed) = cmd.seed {
         opts.seed = seed;
@@ -342,20 +349,20 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         None if method == Method::SiPoe && robot.source == "built-in" => {
             if scene.is_none() {
                 scene = Some(
-                    Scene::from_toml(DEFAULT_OBSTACLES, "assets/scenarios/thesis_spheres.toml")
+                    poe_io::obstacles::parse(DEFAULT_OBSTACLES, "assets/scenarios/thesis_spheres.toml")
                         .map_err(|e| anyhow!("{e}"))?,
                 );
             }
-            let task = Task::from_toml(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
+            let task = poe_io::task::parse(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
             LoadedTask { task, source: "the default scenario (assets/scenarios: thesis spheres)".to_string() }
         }
         None if matches!(method, Method::Dqn | Method::Csa) && robot.source == "built-in" => {
-            let mut task = Task::from_toml(DEFAULT_LEARNER_PATH, DEFAULT_LEARNER_ORIGIN, &robot.model)
+            let mut task = poe_io::task::parse(DEFAULT_LEARNER_PATH, DEFAULT_LEARNER_ORIGIN, &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
             let tf = task.trajectory.duration;
             task.times = match cmd.task.dt {
-                Some(dt) => poe_ik::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--dt {dt}: {e}"))?,
+                Some(dt) => poe_ik::path::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--dt {dt}: {e}"))?,
                 None => {
                     (0..=DEFAULT_LEARNER_SEGMENTS).map(|k| tf * k as f64 / DEFAULT_LEARNER_SEGMENTS as f64).collect()
                 }

@@ -3,7 +3,8 @@
 
 use super::geometry::{PartShape, RobotGeometry};
 use super::narrow::{SCALE, Solid, pair};
-use crate::obstacles::{Scene, Shape};
+use crate::collision::Scene;
+use crate::collision::Shape;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::glamx::{DMat3, DPose3, DQuat, DVec3};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};

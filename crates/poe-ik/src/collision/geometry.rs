@@ -1,8 +1,7 @@
 //! The arm's collision geometry: shapes rigidly attached to links, placed at θ = 0.
 
 use nalgebra::{Matrix3, Vector3};
-use poe_core::so3::rpy_to_rotation;
-use poe_core::urdf::{CollisionGeometry, LoadedUrdf};
+use poe_core::so3::{rot_z, rpy_to_rotation};
 use poe_core::{Data, Model, Pose, robots};
 
 /// Radius \[m\] of the capsule that [`RobotGeometry::from_urdf`] puts in place of a `<mesh>`
@@ -132,12 +131,6 @@ fn origin_pose(o: &Origin) -> Pose {
     Pose::new(rpy_to_rotation(r, p, y), Vector3::from(xyz))
 }
 
-/// Rotation about the local z axis by `a` \[rad\].
-fn rot_z(a: f64) -> Pose {
-    let (s, c) = a.sin_cos();
-    Pose::new(Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0), Vector3::zeros())
-}
-
 /// The Sawyer URDF link frames at θ = 0 of the dissertation's model, in {s}: right_l0..right_l6,
 /// with right_l6 turned by +[`robots::SAWYER_J7_OFFSET`] about its own z axis (see
 /// [`RobotGeometry::sawyer`]).
@@ -150,7 +143,7 @@ pub(crate) fn sawyer_link_frames() -> [Pose; 7] {
     }
     // The thesis's θ7 = 0 is the robot's right_j6 = +0.17453 rad: the −0.17453 rad pitch of the
     // right_j6 origin (a rotation about the child's own z, the j7 axis) is undone.
-    frames[6] = frames[6].mul(&rot_z(robots::SAWYER_J7_OFFSET));
+    frames[6] = frames[6].mul(&Pose::new(rot_z(robots::SAWYER_J7_OFFSET), Vector3::zeros()));
     frames
 }
 
@@ -167,7 +160,7 @@ fn frame_along(z: &Vector3<f64>, o: Vector3<f64>) -> Pose {
 }
 
 /// A capsule of `radius` from `a` to `b` (a sphere if they coincide) attached to `link`.
-fn segment_part(name: String, link: usize, a: Vector3<f64>, b: Vector3<f64>, radius: f64) -> Part {
+pub fn segment_part(name: String, link: usize, a: Vector3<f64>, b: Vector3<f64>, radius: f64) -> Part {
     let d = b - a;
     let len = d.norm();
     let mid = (a + b) * 0.5;
@@ -185,7 +178,7 @@ fn segment_part(name: String, link: usize, a: Vector3<f64>, b: Vector3<f64>, rad
 /// The chain's skeleton at θ = 0: anchor points p_1..p_n on the joint axes (p_1 = the foot of
 /// {s}'s origin on axis 1, p_{k+1} = the foot of p_k on axis k + 1) and the tool origin, so
 /// link k runs from p_k to p_{k+1} (p_{n+1} = tool).
-fn chain_anchors(model: &Model) -> Vec<Vector3<f64>> {
+pub fn chain_anchors(model: &Model) -> Vec<Vector3<f64>> {
     let n = model.dof();
     let mut data = Data::new(model);
     let zeros = [0.0; poe_core::MAX_DOF];
@@ -245,62 +238,6 @@ impl RobotGeometry {
             })
             .collect();
         RobotGeometry { parts }
-    }
-
-    /// The collision primitives of a loaded URDF ([`LoadedUrdf::collisions`]). A `<mesh>` is
-    /// replaced by a capsule of [`MESH_CAPSULE_RADIUS`] along the link (the segment
-    /// [`RobotGeometry::capsules_along_chain`] uses; one per link however many meshes it has);
-    /// primitives with a zero or negative size are left out. A URDF without any collision
-    /// element gives an empty geometry: use [`RobotGeometry::capsules_along_chain`] then.
-    /// [`RobotGeometry::from_urdf_with`] also says what was replaced or left out.
-    pub fn from_urdf(loaded: &LoadedUrdf) -> RobotGeometry {
-        Self::from_urdf_with(loaded, MESH_CAPSULE_RADIUS).0
-    }
-
-    /// [`RobotGeometry::from_urdf`] with the capsule radius for meshes \[m\], and notes naming
-    /// each replaced mesh and each primitive left out.
-    pub fn from_urdf_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeometry, Vec<String>) {
-        let model = &loaded.model;
-        let anchors = chain_anchors(model);
-        let mut parts = Vec::new();
-        let mut notes = Vec::new();
-        let mut meshed = vec![false; model.dof() + 1];
-        for c in &loaded.collisions {
-            let shape = match &c.geometry {
-                CollisionGeometry::Sphere { radius } => PartShape::Sphere { radius: *radius },
-                CollisionGeometry::Box { half_extents } => PartShape::Cuboid { half_extents: *half_extents },
-                CollisionGeometry::Cylinder { radius, length } => {
-                    PartShape::Cylinder { radius: *radius, half_length: length / 2.0 }
-                }
-                CollisionGeometry::Capsule { radius, length } => {
-                    PartShape::Capsule { radius: *radius, half_length: length / 2.0 }
-                }
-                CollisionGeometry::Mesh { filename } => {
-                    if c.link < meshed.len() && !meshed[c.link] {
-                        meshed[c.link] = true;
-                        // Link k (≥ 1) runs from anchor k to anchor k + 1; the base from {s}'s
-                        // origin to anchor 1.
-                        let (a, b) = if c.link == 0 {
-                            (Vector3::zeros(), anchors[0])
-                        } else {
-                            (anchors[c.link - 1], anchors[c.link])
-                        };
-                        parts.push(segment_part(c.name.clone(), c.link, a, b, mesh_radius));
-                        notes.push(format!(
-                            "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link",
-                            c.name
-                        ));
-                    }
-                    continue;
-                }
-            };
-            if !shape.is_valid() {
-                notes.push(format!("link '{}': collision {shape:?} has a non-positive size; left out", c.name));
-                continue;
-            }
-            parts.push(Part { name: c.name.clone(), link: c.link, home: c.home, shape });
-        }
-        (RobotGeometry { parts }, notes)
     }
 
     /// A capsule of `radius` \[m\] along every link (the generic fallback when a model has no

@@ -1,9 +1,11 @@
-//! Collision geometry of the arm and clearance queries against a [`crate::obstacles::Scene`]
+//! Obstacles ([`Scene`]), collision geometry of the arm and clearance queries against a scene
 //! (the "real link geometry" of SI-PoE, issue 5, replacing the point membership of Eq. 5.9–5.10).
 //!
+//! - [`Scene`]: obstacles (sphere, box, capsule, cylinder, half-space) placed in {s} and the
+//!   required clearance; exact signed point distances ([`Obstacle::signed_distance`]).
 //! - [`RobotGeometry`]: collision parts (sphere, capsule, cylinder, box) rigidly attached to
 //!   links, placed at θ = 0: the built-in Sawyer's URDF primitives ([`RobotGeometry::sawyer`]),
-//!   a URDF's `<collision>` elements ([`RobotGeometry::from_urdf`]) or a capsule per link
+//!   a URDF's `<collision>` elements (`poe_io::urdf::robot_geometry`) or a capsule per link
 //!   ([`RobotGeometry::capsules_along_chain`]).
 //! - [`CollisionChecker`]: the signed distance between every part and every obstacle by
 //!   parry3d-f64, the minimum ([`CollisionChecker::clearance`]), the pairs below a cutoff (for
@@ -14,8 +16,7 @@
 //!
 //! ```
 //! use poe_core::{Data, robots};
-//! use poe_ik::collision::{CollisionChecker, RobotGeometry};
-//! use poe_ik::obstacles::Scene;
+//! use poe_ik::collision::{CollisionChecker, RobotGeometry, Scene};
 //! let model = robots::sawyer();
 //! let checker = CollisionChecker::new(&model, &RobotGeometry::sawyer(), &Scene::thesis_spheres());
 //! let mut data = Data::new(&model);
@@ -27,6 +28,8 @@
 mod checker;
 mod geometry;
 mod narrow;
+mod scene;
 
 pub use checker::{Clearance, CollisionChecker, MAX_SWEEP_STEPS};
-pub use geometry::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry};
+pub use geometry::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+pub use scene::{Obstacle, Scene, Shape};

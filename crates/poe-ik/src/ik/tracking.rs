@@ -1,0 +1,131 @@
+//! IK along a sampled SE(3) trajectory, with exact joint rates (§3.2.3–3.2.4, made exact).
+//!
+//! Each sample's pose is solved by Newton–Raphson (Eq. 3.18–3.19) warm-started from the previous
+//! solution advanced by its rate (θ_k + Δt θ̇_k), without restarts, so the arm follows one
+//! continuous branch of the redundant IK. A step in which any joint moves by more than
+//! [`TrackingOptions::max_joint_step`] is refused as a configuration jump, naming the sample.
+//! Joint velocities and accelerations come from the task's exact twist and its derivative:
+//! θ̇ = J_s†V_s (J† = Jᵀ(JJᵀ)⁻¹, the minimum-norm pseudo-inverse) and θ̈ = d/dt(J_s†V_s)
+//! = J_s†(V̇_s − J̇_sθ̇) + (1 − J_s†J_s)J̇_sᵀ(J_sJ_sᵀ)⁻¹V_s, so that θ̈ is the true derivative of θ̇
+//! (position-only tasks use the 3×n point Jacobian J_p = J_v − [p]J_ω with ṗ and p̈).
+
+use crate::ik::rates::joint_rates;
+use crate::ik::{IkError, IkOptions, IkTask, ik};
+use crate::path::cartesian::{CartesianTrajectory, TaskSample};
+use crate::path::joint::JointTrajectory;
+use poe_core::{Data, Model};
+
+/// Options of [`track`].
+#[derive(Clone, Debug)]
+pub struct TrackingOptions {
+    /// IK options per sample; `restarts` is forced to 0 (a restart would jump branches).
+    pub ik: IkOptions,
+    /// Largest change of any joint between consecutive samples [rad or m]. Default 0.25.
+    pub max_joint_step: f64,
+    /// Damping λ of the pseudo-inverse used for the rates, J† = Jᵀ(JJᵀ + λ²1)⁻¹. The default
+    /// 1e-6 changes well-conditioned rates by a relative λ²/σ_min² (≈1e-12 at σ_min = 1e-3) and
+    /// keeps the rates finite at an exactly singular posture such as the Sawyer's θ = 0, where
+    /// the task twist is zero anyway at a rest-to-rest start; 0 gives the exact minimum-norm
+    /// inverse and reports a singular JJᵀ as an error.
+    pub rate_damping: f64,
+}
+
+impl Default for TrackingOptions {
+    fn default() -> Self {
+        TrackingOptions { ik: IkOptions::default(), max_joint_step: 0.25, rate_damping: 1e-6 }
+    }
+}
+
+/// Why tracking stopped. The partial trajectory up to the failing sample is kept.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TrackingError {
+    /// IK did not converge at sample `step` (time `t`).
+    #[error("IK failed at sample {step} (t = {t:.3} s): {source}")]
+    Ik { step: usize, t: f64, source: IkError, partial: Box<JointTrajectory> },
+    /// The solution jumped: joint `joint` moved by `delta` between samples `step − 1` and `step`.
+    #[error(
+        "configuration jump at sample {step} (t = {t:.3} s): joint {} moved {delta:.4} (limit {limit}) between samples",
+        joint + 1
+    )]
+    Jump { step: usize, t: f64, joint: usize, delta: f64, limit: f64, partial: Box<JointTrajectory> },
+    /// JJᵀ is singular at sample `step`: the rates are undefined there.
+    #[error(
+        "singular Jacobian at sample {step} (t = {t:.3} s): joint rates are undefined; move the path away from the singularity or set rate damping"
+    )]
+    Singular { step: usize, t: f64, partial: Box<JointTrajectory> },
+    /// The start joints are not valid for the model.
+    #[error("start joints: {0}")]
+    Input(poe_core::Error),
+}
+
+impl TrackingError {
+    /// The trajectory solved before the failure.
+    pub fn partial(&self) -> Option<&JointTrajectory> {
+        match self {
+            TrackingError::Ik { partial, .. }
+            | TrackingError::Jump { partial, .. }
+            | TrackingError::Singular { partial, .. } => Some(partial),
+            TrackingError::Input(_) => None,
+        }
+    }
+}
+
+/// Solves `trajectory` at `times` from the start joints `q0`: IK per sample, continuity check,
+/// exact rates. Returns the joint trajectory and the task samples.
+///
+/// # Errors
+/// [`TrackingError`] naming the first failing sample, with the partial trajectory.
+pub fn track(
+    model: &Model,
+    trajectory: &CartesianTrajectory,
+    times: &[f64],
+    q0: &[f64],
+    opts: &TrackingOptions,
+) -> Result<(JointTrajectory, Vec<TaskSample>), TrackingError> {
+    let n = model.dof();
+    let mut data = Data::new(model);
+    model.fk_space(&mut data, q0).map_err(TrackingError::Input)?;
+    let samples = trajectory.sample_times(times);
+    let position_only = !trajectory.orientation.tracks_orientation();
+    let mut ik_opts = opts.ik.clone();
+    ik_opts.restarts = 0;
+    if position_only {
+        ik_opts.task = IkTask::PositionOnly;
+    }
+    let mut out = JointTrajectory::new(n);
+    let mut q_prev = q0.to_vec();
+    let mut qd_prev = vec![0.0; n];
+    for (k, sample) in samples.iter().enumerate() {
+        let dt = if k == 0 { 0.0 } else { sample.t - samples[k - 1].t };
+        let seed: Vec<f64> = (0..n).map(|i| q_prev[i] + dt * qd_prev[i]).collect();
+        let sol = match ik(model, &mut data, &sample.pose, &seed, &ik_opts) {
+            Ok(s) => s,
+            Err(source) => {
+                return Err(TrackingError::Ik { step: k, t: sample.t, source, partial: Box::new(out) });
+            }
+        };
+        if k > 0 {
+            for i in 0..n {
+                let delta = (sol.joints[i] - q_prev[i]).abs();
+                if delta > opts.max_joint_step {
+                    return Err(TrackingError::Jump {
+                        step: k,
+                        t: sample.t,
+                        joint: i,
+                        delta,
+                        limit: opts.max_joint_step,
+                        partial: Box::new(out),
+                    });
+                }
+            }
+        }
+        let Some((qd, qdd)) = joint_rates(model, &mut data, &sol.joints, sample, position_only, opts.rate_damping)
+        else {
+            return Err(TrackingError::Singular { step: k, t: sample.t, partial: Box::new(out) });
+        };
+        out.push(sample.t, &sol.joints, &qd[..n], &qdd[..n]);
+        q_prev.copy_from_slice(&sol.joints);
+        qd_prev.copy_from_slice(&qd[..n]);
+    }
+    Ok((out, samples))
+}

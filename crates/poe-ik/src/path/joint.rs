@@ -1,0 +1,50 @@
+//! The joint trajectory every stage passes along: θ, θ̇, θ̈ at the sample times.
+
+/// A joint trajectory: N samples of n joints, stored row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointTrajectory {
+    /// Joints per sample.
+    pub dof: usize,
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    /// Positions, N × n row-major [rad, m].
+    pub q: Vec<f64>,
+    /// Velocities, N × n.
+    pub qd: Vec<f64>,
+    /// Accelerations, N × n.
+    pub qdd: Vec<f64>,
+}
+
+impl JointTrajectory {
+    /// An empty trajectory for `dof` joints.
+    pub fn new(dof: usize) -> Self {
+        JointTrajectory { dof, t: Vec::new(), q: Vec::new(), qd: Vec::new(), qdd: Vec::new() }
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// θ at sample k.
+    pub fn q(&self, k: usize) -> &[f64] {
+        &self.q[k * self.dof..(k + 1) * self.dof]
+    }
+    /// θ̇ at sample k.
+    pub fn qd(&self, k: usize) -> &[f64] {
+        &self.qd[k * self.dof..(k + 1) * self.dof]
+    }
+    /// θ̈ at sample k.
+    pub fn qdd(&self, k: usize) -> &[f64] {
+        &self.qdd[k * self.dof..(k + 1) * self.dof]
+    }
+    /// Appends a sample.
+    pub fn push(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64]) {
+        self.t.push(t);
+        self.q.extend_from_slice(q);
+        self.qd.extend_from_slice(qd);
+        self.qdd.extend_from_slice(qdd);
+    }
+}
