@@ -7,7 +7,7 @@
 use crate::inertia::SpatialInertia;
 use crate::model::{MAX_DOF, MAX_FRAMES, Model};
 use crate::se3::{Pose, Twist, Wrench};
-use nalgebra::{Const, Dyn, MatrixView, SMatrix, U1, U6};
+use nalgebra::{Const, Dyn, MatrixView, SMatrix, U1, U6, Vector3};
 
 /// A 6 × n Jacobian view: rows (ω, v), one column per joint.
 pub type JacobianView<'a> = MatrixView<'a, f64, U6, Dyn, U1, U6>;
@@ -79,6 +79,15 @@ impl Data {
     /// The Jacobian from the last Jacobian call (space or body, whichever was called last).
     pub fn jacobian(&self) -> JacobianView<'_> {
         self.jac.columns(0, self.n)
+    }
+    /// Column k of the point Jacobian of p (in {s}), v_k + ω_k × p ([`crate::se3::point_velocity`]),
+    /// from the last [`Model::jacobian_space`]: ṗ = Σ_k (v_k + ω_k × p) θ̇_k for a point p
+    /// rigidly attached to the last link (e.g. the tool origin); for a point on link L only the
+    /// columns k ≤ L move it.
+    #[inline]
+    pub fn point_jacobian_column(&self, k: usize, p: &Vector3<f64>) -> Vector3<f64> {
+        let c = self.jac.column(k);
+        crate::se3::point_velocity(&Vector3::new(c[0], c[1], c[2]), &Vector3::new(c[3], c[4], c[5]), p)
     }
     /// J̇ from the last [`Model::jacobian_dot_space`] / [`Model::jacobian_dot_body`].
     pub fn jacobian_dot(&self) -> JacobianView<'_> {

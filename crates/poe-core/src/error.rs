@@ -94,16 +94,21 @@ pub(crate) fn check_vec(what: &'static str, x: &[f64], n: usize) -> Result<()> {
     if x.len() != n {
         return Err(Error::SizeMismatch { what, expected: n, got: x.len() });
     }
-    for (index, v) in x.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(Error::NonFinite { what, index });
-        }
+    match first_non_finite(x) {
+        Some(index) => Err(Error::NonFinite { what, index }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
-/// Checks that every entry of `x` is finite.
+/// The index of the first NaN or ±∞ in `x`: the one finiteness scan that every input check of
+/// poe (core, planners, file readers, the wheel) builds its message on.
 #[inline]
-pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
+pub fn first_non_finite(x: &[f64]) -> Option<usize> {
+    x.iter().position(|v| !v.is_finite())
+}
+
+/// Checks that every entry of `x` is finite; [`Error::NonFinite`] names `what` and the index.
+#[inline]
+pub fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
     check_vec(what, x, x.len())
 }

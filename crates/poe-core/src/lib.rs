@@ -34,6 +34,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod data;
+pub mod dls;
 mod error;
 mod fk;
 mod forward_dynamics;
@@ -51,7 +52,7 @@ pub mod so3;
 pub mod tolerance;
 
 pub use data::{Data, JacobianView, MassMatrixView};
-pub use error::{Error, Result};
+pub use error::{Error, Result, check_finite, first_non_finite};
 pub use inertia::SpatialInertia;
 pub use model::{Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
 pub use name::Name;

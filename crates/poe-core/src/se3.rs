@@ -30,6 +30,15 @@ pub fn stack(w: &Vector3<f64>, v: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
 }
 
+/// The velocity ṗ = v + ω × p of the point p (in {s}) moving with the space twist (ω, v). For the
+/// columns (ω_k, v_k) of a space Jacobian it is column k of the point Jacobian of p, the
+/// J_p = J_v − [p]J_ω of position-only IK, joint rates, clearance gradients and SI-PoE's
+/// refinement ([`crate::Data::point_jacobian_column`]).
+#[inline]
+pub fn point_velocity(w: &Vector3<f64>, v: &Vector3<f64>, p: &Vector3<f64>) -> Vector3<f64> {
+    v + w.cross(p)
+}
+
 /// A rigid transform T = (R, p) ∈ SE(3), stored as a rotation and a translation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {

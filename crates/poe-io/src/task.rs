@@ -20,7 +20,7 @@ use poe_core::so3::rpy_to_rotation;
 use poe_core::{Data, Model};
 use poe_ik::path::bezier::Bezier;
 use poe_ik::path::cartesian::{CartesianTrajectory, OrientationLaw, PathLaw};
-use poe_ik::path::task::{Task, TaskError};
+use poe_ik::path::task::{Task, TaskError, check_finite};
 use poe_ik::path::time_scaling::{TimeScaling, sample_times};
 use serde::Deserialize;
 
@@ -53,13 +53,6 @@ struct RawLine {
     to_rpy: Option<[f64; 3]>,
 }
 
-fn finite(what: &str, xs: &[f64]) -> Result<(), TaskError> {
-    match xs.iter().position(|x| !x.is_finite()) {
-        Some(i) => Err(TaskError(format!("{what}[{i}] is not a finite number"))),
-        None => Ok(()),
-    }
-}
-
 /// Parses a path file's text for `model`. `origin` names the file in messages.
 pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError> {
     let raw: RawTask = toml::from_str(text).map_err(|e| TaskError(format!("{origin}: {e}")))?;
@@ -69,7 +62,7 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
     if start_joints.len() != n {
         return Err(fail(format!("start_joints: expected {n} values for this robot, got {}", start_joints.len())));
     }
-    finite("start_joints", &start_joints).map_err(|e| fail(e.0))?;
+    check_finite("start_joints", &start_joints).map_err(|e| fail(e.0))?;
     if !(raw.duration.is_finite() && raw.duration > 0.0) {
         return Err(fail(format!("duration must be a positive number of seconds, got {}", raw.duration)));
     }
@@ -88,7 +81,7 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
                 )));
             }
             for (i, p) in b.control_points.iter().enumerate() {
-                finite(&format!("bezier.control_points[{i}]"), p).map_err(|e| fail(e.0))?;
+                check_finite(&format!("bezier.control_points[{i}]"), p).map_err(|e| fail(e.0))?;
             }
             let gap = (Vector3::from(b.control_points[0]) - start.translation).norm();
             if gap > START_TOLERANCE_M {
@@ -107,7 +100,7 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
             PathLaw::Bezier(Bezier::from_points3(&pts).map_err(|e| fail(format!("bezier: {e}")))?)
         }
         (None, Some(l)) => {
-            finite("line.to", &l.to).map_err(|e| fail(e.0))?;
+            check_finite("line.to", &l.to).map_err(|e| fail(e.0))?;
             if let (Some(_), Some(_)) = (l.to_rpy, raw.end_rpy) {
                 return Err(fail("give the end orientation once: line.to_rpy or end_rpy".into()));
             }
@@ -129,7 +122,7 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
         "slerp" => {
             let rpy =
                 end_rpy.ok_or_else(|| fail("orientation = \"slerp\" needs end_rpy = [roll, pitch, yaw]".into()))?;
-            finite("end_rpy", &rpy).map_err(|e| fail(e.0))?;
+            check_finite("end_rpy", &rpy).map_err(|e| fail(e.0))?;
             OrientationLaw::Slerp { from: start.rotation, to: rpy_to_rotation(rpy[0], rpy[1], rpy[2]) }
         }
         other => {

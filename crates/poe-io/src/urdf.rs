@@ -175,7 +175,7 @@ pub enum CollisionGeometry {
 
 fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
     let check = |what: &str, xs: &[f64]| {
-        if xs.iter().all(|x| x.is_finite()) {
+        if poe_core::first_non_finite(xs).is_none() {
             Ok(())
         } else {
             Err(UrdfError::NonFinite { what: format!("collision {what} of link '{link}'") })
@@ -203,7 +203,7 @@ fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeom
 }
 
 fn finite3(what: &str, v: &[f64; 3]) -> Result<(), UrdfError> {
-    if v.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(UrdfError::NonFinite { what: what.to_string() }) }
+    if poe_core::first_non_finite(v).is_none() { Ok(()) } else { Err(UrdfError::NonFinite { what: what.to_string() }) }
 }
 
 fn urdf_pose(what: &str, p: &urdf_rs::Pose) -> Result<Pose, UrdfError> {

@@ -179,7 +179,7 @@ pub fn matrix3(s: &[f64]) -> Matrix3<f64> {
 /// Reads a 4×4 pose, checking it is in SE(3) to `poe_core::tolerance::ROTATION`
 /// (InvalidInputError otherwise).
 pub fn pose_from_slice(s: &[f64], name: &str) -> PyResult<Pose> {
-    if let Some(i) = s.iter().position(|x| !x.is_finite()) {
+    if let Some(i) = poe_core::first_non_finite(s) {
         return Err(errors::invalid_input(format!("{name}[{}, {}] is not a finite number", i / 4, i % 4)));
     }
     Pose::try_from_matrix(&matrix4(s), poe_core::tolerance::ROTATION).map_err(|dev| {

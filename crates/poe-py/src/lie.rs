@@ -34,7 +34,7 @@ fn m6_out<'py>(py: Python<'py>, m: &Matrix6<f64>) -> Bound<'py, PyAny> {
 fn finite<R>(obj: &Bound<'_, PyAny>, name: &'static str, shape: &[usize], f: impl FnOnce(&[f64]) -> R) -> PyResult<R> {
     let a = array(obj, name)?.expect(shape)?;
     let s = a.slice();
-    if let Some(i) = s.iter().position(|x| !x.is_finite()) {
+    if let Some(i) = poe_core::first_non_finite(s) {
         return Err(errors::invalid_input(format!("{name}: entry {i} (flat index) is not a finite number")));
     }
     Ok(f(s))

@@ -196,7 +196,7 @@ fn kind_name(k: JointKind) -> &'static str {
 }
 
 fn check_finite(a: &In<'_>) -> PyResult<()> {
-    match a.slice().iter().position(|x| !x.is_finite()) {
+    match poe_core::first_non_finite(a.slice()) {
         Some(i) => Err(errors::invalid_input(format!("{}: entry {i} (flat index) is not a finite number", a.name))),
         None => Ok(()),
     }

@@ -95,7 +95,7 @@
 
 use crate::rng::SplitMix64;
 use nalgebra::Vector3;
-use poe_core::se3::{angular, log6};
+use poe_core::se3::{angular, log6, point_velocity};
 use poe_core::so3::{log3, rotation_angle, so3_deviation};
 use poe_core::{Data, Error as CoreError, JointKind, MAX_DOF, Model, Pose, tolerance};
 
@@ -500,7 +500,7 @@ fn solve(
     if seed.len() != n {
         return Err(IkError::Input(CoreError::SizeMismatch { what: "IK seed", expected: n, got: seed.len() }));
     }
-    if let Some(index) = seed.iter().position(|x| !x.is_finite()) {
+    if let Some(index) = poe_core::first_non_finite(seed) {
         return Err(IkError::Input(CoreError::NonFinite { what: "IK seed", index }));
     }
     let finite = target.rotation.iter().chain(target.translation.iter()).all(|x| x.is_finite());
@@ -664,7 +664,7 @@ impl Problem<'_> {
                 for i in 0..n {
                     let c = &lin.jac[i];
                     let om = Vector3::new(c[0], c[1], c[2]);
-                    let pd = Vector3::new(c[3], c[4], c[5]) + om.cross(&p);
+                    let pd = point_velocity(&om, &Vector3::new(c[3], c[4], c[5]), &p);
                     lin.jac[i] = if w > 0.0 {
                         [w * om.x, w * om.y, w * om.z, pd.x, pd.y, pd.z]
                     } else {

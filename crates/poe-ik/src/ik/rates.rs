@@ -4,6 +4,7 @@
 
 use crate::path::cartesian::TaskSample;
 use nalgebra::{SMatrix, Vector3};
+use poe_core::se3::point_velocity;
 use poe_core::{Data, MAX_DOF, Model};
 
 /// Minimum-norm solution of A x = b for a full-row-rank A (r × n, r = 3 or 6):
@@ -83,7 +84,7 @@ pub fn joint_rates(
         for k in 0..n {
             let w = Vector3::new(j[(0, k)], j[(1, k)], j[(2, k)]);
             let v = Vector3::new(j[(3, k)], j[(4, k)], j[(5, k)]);
-            jp.set_column(k, &(v + w.cross(&p)));
+            jp.set_column(k, &point_velocity(&w, &v, &p));
         }
         // J̇_p needs θ̇ (through ṗ and J̇), which needs J_p only: solve the rate first.
         let (qd, _) = pinv_solve(&jp, &sample.p_dot, n, damping)?;

@@ -19,7 +19,7 @@ use crate::path::bezier::Bezier;
 use crate::path::time_scaling::ScalingSample;
 use crate::path::time_scaling::TimeScaling;
 use nalgebra::{Matrix3, Vector3};
-use poe_core::se3::{Pose, Twist, exp6, log6, stack};
+use poe_core::se3::{Pose, Twist, exp6, log6, point_velocity, stack};
 use poe_core::so3::{exp3, log3};
 
 /// How the tool position moves along the path parameter s ∈ [0, 1].
@@ -156,7 +156,7 @@ impl CartesianTrajectory {
             let twist = ks * sc.sd;
             let accel = ks * sc.sdd;
             let w = Vector3::new(twist[0], twist[1], twist[2]);
-            let p_dot = Vector3::new(twist[3], twist[4], twist[5]) + w.cross(&pose.translation);
+            let p_dot = point_velocity(&w, &Vector3::new(twist[3], twist[4], twist[5]), &pose.translation);
             let wd = Vector3::new(accel[0], accel[1], accel[2]);
             let p_ddot = Vector3::new(accel[3], accel[4], accel[5]) + wd.cross(&pose.translation) + w.cross(&p_dot);
             return TaskSample { t, scaling: sc, pose, twist, accel, p_dot, p_ddot };

@@ -23,8 +23,9 @@ pub struct Task {
 #[error("{0}")]
 pub struct TaskError(pub String);
 
-fn finite(what: &str, xs: &[f64]) -> Result<(), TaskError> {
-    match xs.iter().position(|x| !x.is_finite()) {
+/// `Err` naming `what[i]` for the first entry of `xs` that is NaN or ±∞ (path files and tasks).
+pub fn check_finite(what: &str, xs: &[f64]) -> Result<(), TaskError> {
+    match poe_core::first_non_finite(xs) {
         Some(i) => Err(TaskError(format!("{what}[{i}] is not a finite number"))),
         None => Ok(()),
     }
@@ -41,9 +42,9 @@ impl Task {
         duration: f64,
         dt: f64,
     ) -> Result<Task, TaskError> {
-        finite("to", &to)?;
+        check_finite("to", &to)?;
         if let Some(r) = to_rpy {
-            finite("to rpy", &r)?;
+            check_finite("to rpy", &r)?;
         }
         let times = sample_times(duration, dt).map_err(|e| TaskError(e.to_string()))?;
         let mut data = Data::new(model);

@@ -402,7 +402,7 @@ pub fn plan(
     if start.len() != n {
         return Err(DqnIkError::Input(format!("start has {} joints, the model {n}", start.len())));
     }
-    if let Some(i) = start.iter().position(|x| !x.is_finite()) {
+    if let Some(i) = poe_core::first_non_finite(start) {
         return Err(DqnIkError::Input(format!("start joint {} is not finite ({})", i + 1, start[i])));
     }
     if samples.is_empty() {

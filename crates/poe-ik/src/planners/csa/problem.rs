@@ -170,7 +170,7 @@ impl Screw {
 }
 
 pub(super) fn check_finite(what: &'static str, x: &[f64]) -> Result<(), CsaError> {
-    if x.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(CsaError::NonFinite { what }) }
+    if poe_core::first_non_finite(x).is_none() { Ok(()) } else { Err(CsaError::NonFinite { what }) }
 }
 
 pub(super) fn vec3(p: &[f64]) -> Vector3<f64> {

@@ -131,7 +131,7 @@ impl<'a> Planner<'a> {
         if q0.len() != self.n {
             return bad(format!("start joints: expected {} values, got {}", self.n, q0.len()));
         }
-        if let Some(i) = q0.iter().position(|x| !x.is_finite()) {
+        if let Some(i) = poe_core::first_non_finite(q0) {
             return bad(format!("start joints[{i}] is not finite"));
         }
         if let Some(i) = (0..self.n).find(|&i| q0[i] < self.lower[i] || q0[i] > self.upper[i]) {

@@ -4,6 +4,7 @@
 use super::planner::{Joints, Planner, Waypoint};
 use crate::collision::Clearance;
 use nalgebra::{DMatrix, DVector, Vector3};
+use poe_core::se3::point_velocity;
 use poe_core::so3::log3;
 use poe_core::{Data, MAX_DOF};
 
@@ -89,7 +90,7 @@ impl Planner<'_> {
             for kk in 0..n {
                 let w = Vector3::new(js[(0, kk)], js[(1, kk)], js[(2, kk)]);
                 let v = Vector3::new(js[(3, kk)], js[(4, kk)], js[(5, kk)]);
-                let pd = v + w.cross(&p);
+                let pd = point_velocity(&w, &v, &p);
                 for r in 0..3 {
                     t[(r, kk)] = pd[r];
                     if rows == 6 {
@@ -123,7 +124,7 @@ impl Planner<'_> {
                 for kk in 0..c.link.min(n) {
                     let w = Vector3::new(js[(0, kk)], js[(1, kk)], js[(2, kk)]);
                     let v = Vector3::new(js[(3, kk)], js[(4, kk)], js[(5, kk)]);
-                    g[kk] = c.normal.dot(&(v + w.cross(&c.point_on_link)));
+                    g[kk] = c.normal.dot(&point_velocity(&w, &v, &c.point_on_link));
                 }
                 let g2 = g.norm_squared();
                 if g2 < 1e-18 {

@@ -10,6 +10,7 @@ use crate::path::joint::JointTrajectory;
 use crate::path::profiles::{finite_difference_rates, moving_average};
 use crate::plan::Plan;
 use nalgebra::{DMatrix, Vector3};
+use poe_core::se3::point_velocity;
 use poe_core::so3::rotation_angle;
 use poe_core::{Data, Environment, MAX_DOF, Model};
 
@@ -309,7 +310,7 @@ impl Planner<'_> {
                     j[(r, k)] = js[(r, k)];
                 }
             } else {
-                let pd = v + w.cross(&p);
+                let pd = point_velocity(&w, &v, &p);
                 for r in 0..3 {
                     j[(r, k)] = pd[r];
                 }
