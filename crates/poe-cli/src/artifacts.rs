@@ -170,7 +170,7 @@ impl OutputArgs {
                 mcap = Some(w);
             }
             if let Some(path) = &self.csv {
-                write_atomically("--csv", path, |w| poe_io::csv::write_plan(&a.plan, w))?;
+                write_atomically("--csv", path, |w| poe_io::csv::write_plan(a.plan, w))?;
                 done.push(path);
                 lines.push(format!("CSV written to {}", path.display()));
             }

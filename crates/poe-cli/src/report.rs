@@ -372,7 +372,15 @@ mod tests {
         let hold = CartesianTrajectory::line(&start, &start, 1.0, TimeScaling::Quintic).sample_times(&times);
         let env = poe_core::Environment::default();
         let names = poe_core::robots::SAWYER_JOINT_NAMES.map(String::from).to_vec();
-        let plan = Plan::evaluate(&model, "test", names, traj, &hold, &env, true, 0.0).unwrap();
+        let plan = Plan::evaluate(
+            &model,
+            poe_ik::plan::Label { method: "test", joint_names: names, compute_time_s: 0.0 },
+            traj,
+            &hold,
+            &env,
+            true,
+        )
+        .unwrap();
         svg(&Figure { title: "test".into(), model: &model, plan: &plan, clearance }).unwrap()
     }
 

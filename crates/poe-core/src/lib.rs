@@ -29,7 +29,7 @@
 //! assert_eq!(tau.len(), 7);
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]
-#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
+#![allow(clippy::needless_range_loop)]
 // `!(x > 0.0)` is deliberate throughout: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

@@ -43,6 +43,17 @@ pub struct PlanMetrics {
     pub compute_time_s: f64,
 }
 
+/// What [`Plan::evaluate`] records about where a trajectory came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label<'a> {
+    /// The planner ("nr", "si-poe", …).
+    pub method: &'a str,
+    /// Joint names in chain order.
+    pub joint_names: Vec<String>,
+    /// Wall-clock time spent planning [s].
+    pub compute_time_s: f64,
+}
+
 /// A joint trajectory with torques, desired and achieved tool poses, and metrics.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
@@ -64,17 +75,17 @@ pub struct Plan {
 
 impl Plan {
     /// Evaluates a joint trajectory against its task: torques by RNEA in `env`, tool poses by FK,
-    /// errors and limit checks. `orientation_tracked = false` reports no orientation error.
+    /// errors and limit checks; `label` names the method, the joints and the planning time.
+    /// `orientation_tracked = false` reports no orientation error.
     pub fn evaluate(
         model: &Model,
-        method: &str,
-        joint_names: Vec<String>,
+        label: Label<'_>,
         trajectory: JointTrajectory,
         task: &[TaskSample],
         env: &Environment,
         orientation_tracked: bool,
-        compute_time_s: f64,
     ) -> Result<Plan, poe_core::Error> {
+        let Label { method, joint_names, compute_time_s } = label;
         let n = model.dof();
         let mut data = Data::new(model);
         let samples = trajectory.len();
@@ -247,13 +258,11 @@ impl Solved {
         }
         let plan = Plan::evaluate(
             model,
-            method,
-            joint_names,
+            Label { method, joint_names, compute_time_s },
             trajectory,
             &self.samples,
             env,
             self.orientation_tracked,
-            compute_time_s,
         )
         .map_err(PlanError::Evaluate)?;
         if let Some((sample, _)) = first_non_finite(&plan.trajectory, Some(&plan.tau)) {

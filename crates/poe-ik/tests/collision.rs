@@ -23,9 +23,6 @@ use poe_ik::ik::tracking::TrackingOptions;
 use poe_ik::ik::tracking::track;
 use poe_ik::path::task::Task;
 use poe_io::urdf::load_str;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Surface sampling resolution [m] of the independent distance.
 const H: f64 = 0.004;
@@ -1006,32 +1003,9 @@ fn thesis_scenario_starts_clear_nr_collides_and_a_clear_solution_exists() {
 // ---------------------------------------------------------------------------------------------
 // Allocation.
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "../../poe-core/tests/common/alloc_counter.rs"]
+mod alloc_counter;
+use alloc_counter::allocations;
 
 #[test]
 fn queries_do_not_allocate() {
@@ -1054,12 +1028,10 @@ fn queries_do_not_allocate() {
     };
     // Warm up: the first penetrating pairs of a thread size the thread's EPA buffers.
     run(&mut data);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
+    let before = allocations();
     for _ in 0..10 {
         run(&mut data);
     }
-    COUNTING.with(|c| c.set(false));
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(allocations() - before, 0);
     assert!(acc.is_finite() && pairs.len() == 13 * 9 && poses.len() == 13);
 }

@@ -14,46 +14,12 @@ use poe_ik::path::cartesian::PathLaw;
 use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::TimeScaling;
 use poe_ik::planners::csa::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::f64::consts::PI;
 
-// ---- an allocation counter (per thread, so parallel tests do not disturb each other) --------
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+// An allocation counter (per thread, so parallel tests do not disturb each other).
+#[path = "../../poe-core/tests/common/alloc_counter.rs"]
+mod alloc_counter;
+use alloc_counter::allocations;
 
 // ---- fixtures ------------------------------------------------------------------------------
 
@@ -589,14 +555,15 @@ fn csa_plan_fits_then_tracks_the_screw_and_rejects_lines() {
     use poe_ik::planners::csa::CsaPlanError;
     use poe_ik::planners::csa::CsaSolver;
     use poe_ik::planners::csa::plan;
+    let options = CsaOptions::default();
+    let pso_request = || FitRequest { solver: CsaSolver::Pso, options: &options, seed: 1 };
     let model = poe_core::robots::sawyer();
     let demo = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml");
     let mut task = poe_io::task::read(std::path::Path::new(demo), &model).unwrap();
     task.times = (0..=50).map(|k| task.trajectory.duration * k as f64 / 50.0).collect();
     let names: Vec<String> = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
     let env = poe_core::Environment::default();
-    let cp = plan(&model, names.clone(), &task, &env, CsaSolver::Pso, &CsaOptions::default(), 1, &NrOptions::default())
-        .unwrap();
+    let cp = plan(&model, names.clone(), &task, &env, &pso_request(), &NrOptions::default()).unwrap();
     let p = &cp.planned.plan;
     assert_eq!(p.method, "csa");
     assert!(p.metrics.compute_time_s >= cp.fit.compute_time_s);
@@ -622,8 +589,7 @@ fn csa_plan_fits_then_tracks_the_screw_and_rejects_lines() {
     assert!((dev - cp.max_bezier_deviation_m).abs() < 1e-12 && dev > 1e-3);
     // A straight line is not a CSA fitting problem.
     let line = Task::line(&model, &task.start_joints, [0.7, 0.2, 0.5], None, 2.0, 0.1).unwrap();
-    let err =
-        plan(&model, names, &line, &env, CsaSolver::Pso, &CsaOptions::default(), 1, &NrOptions::default()).unwrap_err();
+    let err = plan(&model, names, &line, &env, &pso_request(), &NrOptions::default()).unwrap_err();
     assert!(matches!(err, CsaPlanError::NotBezier(_)), "{err}");
     assert!(err.to_string().contains("straight line"));
 }

@@ -16,26 +16,10 @@ use poe_ik::ik::{
 };
 use proptest::prelude::*;
 
-/// Counts the heap allocations made by the current thread (other test threads are not counted).
-struct CountingAlloc;
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-unsafe impl std::alloc::GlobalAlloc for CountingAlloc {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-#[global_allocator]
-static GLOBAL: CountingAlloc = CountingAlloc;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+// Counts the heap allocations made by the current thread (other test threads are not counted).
+#[path = "../../poe-core/tests/common/alloc_counter.rs"]
+mod alloc_counter;
+use alloc_counter::allocations;
 
 /// Rounding allowance between the solver's FK and `fk_body` [m or rad].
 const FK_SLACK: f64 = 1e-12;

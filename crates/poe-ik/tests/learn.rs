@@ -5,7 +5,7 @@
 use poe_ik::learn::mlp::{Clip, Mlp, Optimizer, OptimizerState, clip_gradient};
 use poe_ik::learn::{
     DiscreteState, DqnAgent, DqnConfig, Environment, Epsilon, LearnError, Loss, ReplayBuffer, Step, TabularQ,
-    dqn_episode, q_learning_episode,
+    TabularStep, dqn_episode, q_learning_episode,
 };
 use poe_ik::rng::SplitMix64;
 
@@ -243,10 +243,11 @@ fn tabular_q_learning_converges_to_the_chain_optimum() {
     }
     // One update by hand (Eq. 6.3).
     let mut t = TabularQ::new(2, 2, 0.0).unwrap();
-    t.update(1, 0, 0.0, 0, false, 1.0, 0.5); // leaves zeros
-    t.update(0, 1, 1.0, 1, true, 0.5, 0.9);
+    let step = |s, a, reward, s_next, done| TabularStep { s, a, reward, s_next, done };
+    t.update(&step(1, 0, 0.0, 0, false), 1.0, 0.5); // leaves zeros
+    t.update(&step(0, 1, 1.0, 1, true), 0.5, 0.9);
     assert_eq!(t.q(0, 1), 0.5);
-    let td = t.update(1, 1, 2.0, 0, false, 0.25, 0.9);
+    let td = t.update(&step(1, 1, 2.0, 0, false), 0.25, 0.9);
     assert!((td - (2.0 + 0.9 * 0.5)).abs() < 1e-15);
     assert!((t.q(1, 1) - 0.25 * 2.45).abs() < 1e-15);
     assert!(TabularQ::new(0, 3, 0.0).is_err() && TabularQ::new(3, 3, f64::NAN).is_err());

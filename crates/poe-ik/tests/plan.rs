@@ -30,7 +30,15 @@ fn plan(duration: f64) -> Plan {
     let (jt, samples) =
         track(&model, &traj, &sample_times(duration, 0.01).unwrap(), &BENT, &TrackingOptions::default()).unwrap();
     let names = model.joints().iter().map(|j| j.name.to_string()).collect();
-    Plan::evaluate(&model, "nr", names, jt, &samples, &Environment::default(), true, 0.0).unwrap()
+    Plan::evaluate(
+        &model,
+        poe_ik::plan::Label { method: "nr", joint_names: names, compute_time_s: 0.0 },
+        jt,
+        &samples,
+        &Environment::default(),
+        true,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -103,7 +111,15 @@ fn plan_nr_is_tracking_then_rates_then_evaluation() {
     let env = Environment::default();
     let tracking = TrackingOptions::default();
     let (jt, samples) = track(&model, &task.trajectory, &task.times, &task.start_joints, &tracking).unwrap();
-    let by_hand = Plan::evaluate(&model, "nr", names(&model), jt.clone(), &samples, &env, true, 0.0).unwrap();
+    let by_hand = Plan::evaluate(
+        &model,
+        poe_ik::plan::Label { method: "nr", joint_names: names(&model), compute_time_s: 0.0 },
+        jt.clone(),
+        &samples,
+        &env,
+        true,
+    )
+    .unwrap();
 
     let exact = plan_nr(&model, names(&model), &task, &env, &NrOptions::default()).unwrap();
     assert_eq!(exact.bezier_maape, None);

@@ -36,6 +36,7 @@ use poe_ik::planners::si_poe::SiPoeOptions;
 use poe_ik::planners::si_poe::SiPoePlan;
 use poe_ik::planners::si_poe::plan;
 use poe_ik::planners::si_poe::plan_many;
+use poe_ik::planners::si_poe::plan_with_checker;
 
 /// A bent posture with the tool at (0.528, 0.545, 0.317) m, 19 cm clear of the thesis spheres.
 const START: [f64; 7] = [0.6, -0.8, 0.0, 1.6, 0.0, -0.8, 0.0];
@@ -933,4 +934,47 @@ fn the_default_scenario_plans_collision_free() {
     let oracle = Oracle::new(&model, &geometry, &scene);
     check_default_plan(&model, &oracle, scene.margin, &p);
     assert!(p.report.min_clearance.unwrap().distance_m >= scene.margin);
+}
+
+// -------------------------------------------------------------------------------------------
+// Allocation: SI-PoE's per-iteration path (swarm updates, refinement steps) uses no heap.
+
+#[path = "../../poe-core/tests/common/alloc_counter.rs"]
+mod alloc_counter;
+
+#[test]
+fn refinement_and_swarm_iterations_do_not_allocate() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenarios");
+    let model = robots::sawyer();
+    let scene = poe_io::obstacles::read(&root.join("thesis_spheres.toml")).unwrap();
+    let task = poe_io::task::read(&root.join("thesis_path.toml"), &model).unwrap();
+    let checker = CollisionChecker::new(&model, &RobotGeometry::sawyer(), &scene);
+    // Serial, so that every allocation happens on this thread; cold start and no fitness goal, so
+    // that the swarm runs exactly `max_iterations` updates at every waypoint before the refinement.
+    let measure = |swarm_iterations: usize, refine_iterations: usize| {
+        let opts = SiPoeOptions {
+            parallel: false,
+            warm_start: false,
+            fitness_goal: 0.0,
+            max_iterations: swarm_iterations,
+            refine_max_iterations: refine_iterations,
+            ..SiPoeOptions::default()
+        };
+        let run =
+            || plan_with_checker(&model, &checker, &scene, &task.trajectory, &task.times, &task.start_joints, &opts);
+        run().unwrap(); // sizes the thread's collision (EPA) buffers once
+        let (used, p) = alloc_counter::count_allocations(run);
+        let p = p.unwrap();
+        let refine: usize = p.report.waypoints.iter().map(|w| w.refine_iterations).sum();
+        (used, p.report.total_iterations, refine, p.report.waypoints.len())
+    };
+    let (a, swarm_a, refine_a, waypoints) = measure(10, 5);
+    let (b, swarm_b, refine_b, _) = measure(40, 40);
+    // Four times the swarm updates (4040 vs 1010) and more refinement steps, the same allocations:
+    // what is left is per waypoint (the swarm's particles and ranking, the rates) and per plan.
+    // Before the stack kernels each refinement step made about 20 heap allocations.
+    assert_eq!((swarm_a, swarm_b), (10 * waypoints, 40 * waypoints));
+    assert!(refine_b > refine_a, "{refine_a} vs {refine_b} refinement steps");
+    assert_eq!(a, b, "allocations: {a} with {swarm_a} + {refine_a} steps, {b} with {swarm_b} + {refine_b}");
+    assert!(a <= 12 * waypoints + 100, "{a} allocations for {waypoints} waypoints");
 }

@@ -88,8 +88,15 @@ fn main() -> ExitCode {
     };
     let names = model.joints().iter().map(|j| j.name.to_string()).collect();
     let plan_s = started.elapsed().as_secs_f64();
-    let plan = Plan::evaluate(&model, "nr", names, jt, &task, &Environment::default(), true, plan_s)
-        .expect("evaluating a tracked plan");
+    let plan = Plan::evaluate(
+        &model,
+        poe_ik::plan::Label { method: "nr", joint_names: names, compute_time_s: plan_s },
+        jt,
+        &task,
+        &Environment::default(),
+        true,
+    )
+    .expect("evaluating a tracked plan");
     let scene = poe_io::obstacles::parse(SCENE, "demo scene").expect("the demo scene parses");
 
     let mut meta = McapMeta::new("sawyer", concat!("poe-ik-example/", env!("CARGO_PKG_VERSION")));

@@ -24,6 +24,9 @@
 //!   inertials) are listed in [`LoadedUrdf::collisions`], each placed in {s} at θ = 0 and tagged
 //!   with the body it moves with; `poe-ik`'s collision checker builds on them.
 
+// `!(x > 0.0)` is deliberate: it is true for NaN, which must be rejected too.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use nalgebra::{Matrix3, Vector3};
 use poe_core::Error;
 use poe_core::se3::{Pose, Twist, stack};

@@ -31,7 +31,15 @@ fn demo_plan(model: &Model, samples: usize) -> Plan {
     let times = sample_times(duration, duration / (samples - 1) as f64).unwrap();
     let (jt, task) = track(model, &traj, &times, &BENT, &TrackingOptions::default()).unwrap();
     let names = model.joints().iter().map(|j| j.name.to_string()).collect();
-    Plan::evaluate(model, "nr", names, jt, &task, &Environment::default(), true, 0.25).unwrap()
+    Plan::evaluate(
+        model,
+        poe_ik::plan::Label { method: "nr", joint_names: names, compute_time_s: 0.25 },
+        jt,
+        &task,
+        &Environment::default(),
+        true,
+    )
+    .unwrap()
 }
 
 fn all_shapes() -> Scene {

@@ -414,8 +414,10 @@ pub fn plan(
         dqn_opts.seed = seed;
         let result = py.detach(|| -> Result<(RustPlan, Map<String, Value>), Box<Failure>> {
             if let Some(solver) = csa_solver {
-                let cp = csa::plan(model, names, &task, &env, solver, &CsaOptions::default(), seed, &nr)
-                    .map_err(|e| Box::new(Failure::Csa(e)))?;
+                let options = CsaOptions::default();
+                let cp =
+                    csa::plan(model, names, &task, &env, &csa::FitRequest { solver, options: &options, seed }, &nr)
+                        .map_err(|e| Box::new(Failure::Csa(e)))?;
                 let extra = cp.metrics();
                 return Ok((cp.planned.plan, extra));
             }

@@ -224,7 +224,8 @@ fn plan_csa(
     let env = poe_core::Environment::default();
     let names = robot.joint_names.clone();
     let cp = progress::run(ctx, "fitting and planning the screw (csa)", || {
-        csa::plan(&robot.model, names, task, &env, solver, &CsaOptions::default(), seed, &nr_opts)
+        let options = CsaOptions::default();
+        csa::plan(&robot.model, names, task, &env, &csa::FitRequest { solver, options: &options, seed }, &nr_opts)
     })
     .map_err(|e| match e {
         CsaPlanError::NotBezier(_) => {

@@ -328,13 +328,11 @@ fn simulated_plan(robot: &Robot, cmd: &SimulateCommand, out: &Outcome) -> Result
     let method = format!("simulate-{}", cmd.controller.as_str());
     let mut plan = Plan::evaluate(
         model,
-        &method,
-        robot.joint_names.clone(),
+        poe_ik::plan::Label { method: &method, joint_names: robot.joint_names.clone(), compute_time_s: out.time_s },
         states.clone(),
         &desired,
         &out.env,
         tracked,
-        out.time_s,
     )
     .map_err(|e| Failed::new(format!("cannot store the simulation: {e}")))?;
     // The effort is the torque the plant was driven with, not inverse dynamics of its motion.

@@ -5,8 +5,10 @@
 
 For every NAME.json / NAME.csv in OLD_DIR, compares each number with the one at the same place
 in NEW_DIR and prints, per file, the number of values that differ, the largest absolute change
-and the largest change relative to max(|old|, |new|, 1e-300); exit 1 if the structure differs
-(another key, list length or non-numeric value).
+and the largest change relative to max(|old|, |new|, 1e-300); for CSV files also the largest change
+relative to the largest magnitude in its column (the scale of that quantity over the plan, so a
+torque that passes through zero is not judged by its rounding noise), per quantity (q, qd, qdd,
+tau, x, y, z). Exit 1 if the structure differs (another key, list length or non-numeric value).
 """
 import csv
 import json
@@ -64,6 +66,14 @@ def main(old, new):
         r = abs(rel[1] - rel[2]) / max(abs(rel[1]), abs(rel[2]), 1e-300)
         print(f"{name}: {len(diffs)}/{len(vals)} numbers differ; max abs {abs(ab[1] - ab[2]):.3e} at {ab[0]}; "
               f"max rel {r:.3e} at {rel[0]} ({rel[1]!r} -> {rel[2]!r})")
+        if name.endswith(".csv"):
+            worst = {}
+            for col in a:
+                scale = max(abs(x) for x in a[col]) or 1.0
+                d = max(abs(x - y) for x, y in zip(a[col], b[col]))
+                fam = col.rstrip("0123456789")
+                worst[fam] = max(worst.get(fam, 0.0), d / scale)
+            print("    relative to the column's scale: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     return bad
 
 

@@ -95,6 +95,7 @@
 
 use crate::rng::SplitMix64;
 use nalgebra::Vector3;
+use poe_core::dls::Cholesky;
 use poe_core::se3::{angular, log6, point_velocity};
 use poe_core::so3::{log3, rotation_angle, so3_deviation};
 use poe_core::{Data, Error as CoreError, JointKind, MAX_DOF, Model, Pose, tolerance};
@@ -819,10 +820,10 @@ impl Problem<'_> {
                     }
                 }
             }
-            let Some(l) = factor_damped(&a, lambda2) else { return [0.0; MAX_DOF] };
+            let Some(l) = Cholesky::<M>::factor_raising(&a, M, lambda2) else { return [0.0; MAX_DOF] };
             // Task step J†e and null-space step (1 − J†J)z, from one factorization.
-            let y_task = cholesky_solve(&l, e);
-            let y_null = if self.nullspace.is_some() { cholesky_solve(&l, jz) } else { [0.0; M] };
+            let y_task = l.solve(e);
+            let y_null = if self.nullspace.is_some() { l.solve(jz) } else { [0.0; M] };
             let (mut big_task, mut big_null) = (0.0f64, 0.0f64);
             for i in 0..n {
                 if locked[i] {
@@ -883,71 +884,4 @@ impl Problem<'_> {
         }
         dq
     }
-}
-
-/// The Cholesky factor L of A + λ²1 for the symmetric positive semi-definite A (lower
-/// triangle filled), on the stack. Should the factorization fail (λ = 0 at an exact
-/// singularity), λ² is raised until it succeeds; None only if A is not finite.
-#[inline]
-fn factor_damped<const M: usize>(a: &[[f64; M]; M], lambda2: f64) -> Option<[[f64; M]; M]> {
-    let trace: f64 = (0..M).map(|i| a[i][i]).sum();
-    let mut l2 = lambda2;
-    loop {
-        let mut l = *a;
-        for i in 0..M {
-            l[i][i] += l2;
-        }
-        if cholesky(&mut l) {
-            return Some(l);
-        }
-        l2 = if l2 > 0.0 { l2 * 100.0 } else { 1e-12 * (trace + 1.0) };
-        if !l2.is_finite() {
-            return None;
-        }
-    }
-}
-
-/// Overwrites the lower triangle of `a` with L, A = LLᵀ; false if `a` is not positive definite.
-#[inline]
-fn cholesky<const M: usize>(a: &mut [[f64; M]; M]) -> bool {
-    for j in 0..M {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let l = d.sqrt();
-        a[j][j] = l;
-        let inv = 1.0 / l;
-        for i in j + 1..M {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s * inv;
-        }
-    }
-    true
-}
-
-/// y with L Lᵀ y = r.
-#[inline]
-fn cholesky_solve<const M: usize>(l: &[[f64; M]; M], mut r: [f64; M]) -> [f64; M] {
-    for i in 0..M {
-        let mut s = r[i];
-        for k in 0..i {
-            s -= l[i][k] * r[k];
-        }
-        r[i] = s / l[i][i];
-    }
-    for i in (0..M).rev() {
-        let mut s = r[i];
-        for k in i + 1..M {
-            s -= l[k][i] * r[k];
-        }
-        r[i] = s / l[i][i];
-    }
-    r
 }

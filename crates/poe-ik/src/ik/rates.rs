@@ -4,6 +4,7 @@
 
 use crate::path::cartesian::TaskSample;
 use nalgebra::{SMatrix, Vector3};
+use poe_core::dls::Cholesky;
 use poe_core::se3::point_velocity;
 use poe_core::{Data, MAX_DOF, Model};
 
@@ -15,14 +16,13 @@ fn pinv_solve<const R: usize>(
     n: usize,
     damping: f64,
 ) -> Option<([f64; MAX_DOF], SMatrix<f64, R, 1>)> {
-    let mut aat = SMatrix::<f64, R, R>::zeros();
+    let mut aat = [[0.0; R]; R];
     for i in 0..R {
-        for j in 0..R {
-            aat[(i, j)] = (0..n).map(|k| a[(i, k)] * a[(j, k)]).sum();
+        for j in 0..=i {
+            aat[i][j] = (0..n).map(|k| a[(i, k)] * a[(j, k)]).sum();
         }
-        aat[(i, i)] += damping * damping;
     }
-    let y = aat.cholesky()?.solve(b);
+    let y = SMatrix::<f64, R, 1>::from(Cholesky::<R>::factor(&aat, R, damping * damping)?.solve((*b).into()));
     let mut x = [0.0; MAX_DOF];
     for k in 0..n {
         x[k] = (0..R).map(|i| a[(i, k)] * y[i]).sum();
@@ -76,7 +76,12 @@ pub fn joint_rates(
 ) -> Option<([f64; MAX_DOF], [f64; MAX_DOF])> {
     let n = model.dof();
     model.jacobian_space(data, q).ok()?;
-    let j = data.jacobian().into_owned();
+    // J into a stack matrix (Data's J is overwritten by J̇ below).
+    let mut js = SMatrix::<f64, 6, MAX_DOF>::zeros();
+    for k in 0..n {
+        js.set_column(k, &data.jacobian().column(k));
+    }
+    let j = &js;
     let p = data.tool_pose().translation;
     if position_only {
         // Point Jacobian of the tool origin p: J_p = J_v − [p] J_ω (ṗ = v_s + ω_s × p).
@@ -89,7 +94,7 @@ pub fn joint_rates(
         // J̇_p needs θ̇ (through ṗ and J̇), which needs J_p only: solve the rate first.
         let (qd, _) = pinv_solve(&jp, &sample.p_dot, n, damping)?;
         model.jacobian_dot_space(data, q, &qd[..n]).ok()?;
-        let jd = data.jacobian_dot().into_owned();
+        let jd = data.jacobian_dot();
         let p_dot: Vector3<f64> = (0..n).map(|k| jp.column(k) * qd[k]).sum();
         // d/dt (v_k + ω_k × p) = v̇_k + ω̇_k × p + ω_k × ṗ.
         let mut jpd = SMatrix::<f64, 3, MAX_DOF>::zeros();
@@ -101,13 +106,9 @@ pub fn joint_rates(
         }
         return min_norm_rates(&jp, &jpd, &sample.p_dot, &sample.p_ddot, n, damping);
     }
-    let mut js = SMatrix::<f64, 6, MAX_DOF>::zeros();
-    for k in 0..n {
-        js.set_column(k, &j.column(k));
-    }
     let (qd, _) = pinv_solve(&js, &sample.twist, n, damping)?;
     model.jacobian_dot_space(data, q, &qd[..n]).ok()?;
-    let jd = data.jacobian_dot().into_owned();
+    let jd = data.jacobian_dot();
     let mut jsd = SMatrix::<f64, 6, MAX_DOF>::zeros();
     for k in 0..n {
         jsd.set_column(k, &jd.column(k));

@@ -59,21 +59,27 @@ impl Workspace {
     }
 }
 
-/// C (m×n) = α A B + β C with arbitrary strides (row stride, column stride) for each operand.
-#[allow(clippy::too_many_arguments)]
+/// A matrix operand of [`gemm`]: its entries and (row stride, column stride).
+struct Strided<T> {
+    data: T,
+    strides: (usize, usize),
+}
+
+fn op(data: &[f64], strides: (usize, usize)) -> Strided<&[f64]> {
+    Strided { data, strides }
+}
+
+/// C (m×n) = α A B + β C, (m, k, n) = `dims`, with arbitrary strides for each operand.
 fn gemm(
-    m: usize,
-    k: usize,
-    n: usize,
+    (m, k, n): (usize, usize, usize),
     alpha: f64,
-    a: &[f64],
-    (rsa, csa): (usize, usize),
-    b: &[f64],
-    (rsb, csb): (usize, usize),
+    a: Strided<&[f64]>,
+    b: Strided<&[f64]>,
     beta: f64,
-    c: &mut [f64],
-    (rsc, csc): (usize, usize),
+    c: Strided<&mut [f64]>,
 ) {
+    let (Strided { data: a, strides: (rsa, csa) }, Strided { data: b, strides: (rsb, csb) }) = (a, b);
+    let Strided { data: c, strides: (rsc, csc) } = c;
     if m == 0 || n == 0 {
         return;
     }
@@ -225,7 +231,7 @@ impl Mlp {
                 for row in z.chunks_exact_mut(no) {
                     row.copy_from_slice(bias);
                 }
-                gemm(b, ni, no, 1.0, a_in, (ni, 1), w, (1, ni), 1.0, z, (no, 1));
+                gemm((b, ni, no), 1.0, op(a_in, (ni, 1)), op(w, (1, ni)), 1.0, Strided { data: z, strides: (no, 1) });
             }
             if l + 1 < nl {
                 for v in z.iter_mut() {
@@ -272,7 +278,7 @@ impl Mlp {
             let a_in = &ws.acts[l];
             // ∂L/∂W_l (no × ni) = dZᵀ A.
             let (gw, gb) = grad[ow..ob + no].split_at_mut(ob - ow);
-            gemm(no, b, ni, 1.0, dz, (1, no), a_in, (ni, 1), 0.0, gw, (ni, 1));
+            gemm((no, b, ni), 1.0, op(dz, (1, no)), op(a_in, (ni, 1)), 0.0, Strided { data: gw, strides: (ni, 1) });
             gb.fill(0.0);
             for row in dz.chunks_exact(no) {
                 for (g, d) in gb.iter_mut().zip(row) {
@@ -282,7 +288,14 @@ impl Mlp {
             if l > 0 {
                 // ∂L/∂A_{l−1} (b × ni) = dZ W.
                 let (lo, hi) = ws.delta.split_at_mut(l + 1);
-                gemm(b, no, ni, 1.0, &hi[0], (no, 1), &self.params[ow..ob], (ni, 1), 0.0, &mut lo[l], (ni, 1));
+                gemm(
+                    (b, no, ni),
+                    1.0,
+                    op(&hi[0], (no, 1)),
+                    op(&self.params[ow..ob], (ni, 1)),
+                    0.0,
+                    Strided { data: &mut lo[l], strides: (ni, 1) },
+                );
             }
         }
     }

@@ -18,7 +18,7 @@ pub mod tabular;
 pub use dqn::{DqnAgent, DqnConfig, Loss};
 pub use mlp::{Clip, Mlp, Optimizer};
 pub use replay::ReplayBuffer;
-pub use tabular::TabularQ;
+pub use tabular::{TabularQ, TabularStep};
 
 use crate::rng::SplitMix64;
 
@@ -116,7 +116,7 @@ pub fn q_learning_episode<E: DiscreteState>(
         let a = q.epsilon_greedy(s, eps, rng);
         let st = env.step(a);
         total += st.reward;
-        q.update(s, a, st.reward, env.state_index(), st.done, alpha, gamma);
+        q.update(&TabularStep { s, a, reward: st.reward, s_next: env.state_index(), done: st.done }, alpha, gamma);
         if st.done {
             return (k + 1, total);
         }

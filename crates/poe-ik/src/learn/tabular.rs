@@ -54,23 +54,31 @@ impl TabularQ {
         if rng.unit() < eps { rng.below(self.n_actions) } else { self.greedy(s) }
     }
 
-    /// One Q-learning update (Eq. 6.3); returns the TD error R + γ max Q(s′, ·) − Q(s, a).
-    pub fn update(
-        &mut self,
-        s: usize,
-        a: usize,
-        reward: f64,
-        s_next: usize,
-        done: bool,
-        alpha: f64,
-        gamma: f64,
-    ) -> f64 {
-        let future = if done { 0.0 } else { self.row(s_next).iter().copied().fold(f64::NEG_INFINITY, f64::max) };
-        let i = s * self.n_actions + a;
-        let td = reward + gamma * future - self.q[i];
+    /// One Q-learning update (Eq. 6.3) of Q(s, a) for the transition `t` with learning rate
+    /// `alpha` and discount `gamma`; returns the TD error R + γ max Q(s′, ·) − Q(s, a).
+    pub fn update(&mut self, t: &TabularStep, alpha: f64, gamma: f64) -> f64 {
+        let future = if t.done { 0.0 } else { self.row(t.s_next).iter().copied().fold(f64::NEG_INFINITY, f64::max) };
+        let i = t.s * self.n_actions + t.a;
+        let td = t.reward + gamma * future - self.q[i];
         self.q[i] += alpha * td;
         td
     }
+}
+
+/// One observed transition of a discrete environment: state `s`, action `a`, reward, next state
+/// and whether the episode ended there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TabularStep {
+    /// State index s.
+    pub s: usize,
+    /// Action index a.
+    pub a: usize,
+    /// Reward R.
+    pub reward: f64,
+    /// Next state index s′.
+    pub s_next: usize,
+    /// The episode ended at s′ (no future value).
+    pub done: bool,
 }
 
 /// Index of the largest value (the first on ties; NaN never wins).

@@ -351,13 +351,11 @@ impl DqnIkPlan {
         let names = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
         crate::plan::Plan::evaluate(
             model,
-            "dqn",
-            names,
+            crate::plan::Label { method: "dqn", joint_names: names, compute_time_s: self.report.compute_time_s },
             self.trajectory.clone(),
             &self.samples,
             env,
             self.report.orientation_tracked,
-            self.report.compute_time_s,
         )
     }
 }

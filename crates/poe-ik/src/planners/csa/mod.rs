@@ -51,7 +51,7 @@ mod reference;
 
 pub use dqn::{DqnOptions, fit_dqn};
 pub use env::{AgentRun, CSA_ACTIONS, CsaStart, action_delta};
-pub use plan::{CsaOptions, CsaPlanError, CsaPlanned, CsaSolver, fit, plan};
+pub use plan::{CsaOptions, CsaPlanError, CsaPlanned, CsaSolver, FitRequest, fit, plan};
 pub use problem::{
     CsaFit, CsaMethod, CsaProblem, CsaProblemOptions, DirectionGuess, canonical_angles, wrap_angle, xyz_angles,
     xyz_rotation,

@@ -120,8 +120,19 @@ pub enum CsaPlanError {
     Plan(#[from] crate::plan::PlanError),
 }
 
+/// Which fit [`plan`] runs: the solver, its options and the seed of its random streams.
+#[derive(Clone, Copy, Debug)]
+pub struct FitRequest<'a> {
+    /// The solver (§4.2).
+    pub solver: CsaSolver,
+    /// Every solver's options (only `solver`'s are used).
+    pub options: &'a CsaOptions,
+    /// Seed.
+    pub seed: u64,
+}
+
 /// Fits the CSA motion closest to `task`'s Bézier path (T_start = the tool pose at the task's start
-/// joints, the task's time scaling, n = [`DEFAULT_SAMPLES`]) with `solver`, then plans that motion
+/// joints, the task's time scaling, n = [`DEFAULT_SAMPLES`]) with the fit `request`, then plans that motion
 /// over the task's duration and sample times by NR IK (full pose: the screw turns the tool).
 ///
 /// # Errors
@@ -132,11 +143,10 @@ pub fn plan(
     joint_names: Vec<String>,
     task: &crate::path::task::Task,
     env: &poe_core::Environment,
-    solver: CsaSolver,
-    options: &CsaOptions,
-    seed: u64,
+    request: &FitRequest<'_>,
     nr: &crate::plan::NrOptions,
 ) -> Result<CsaPlanned, CsaPlanError> {
+    let FitRequest { solver, options, seed } = *request;
     let bezier = match &task.trajectory.path {
         PathLaw::Bezier(b) => b,
         PathLaw::Line { .. } => return Err(CsaPlanError::NotBezier("a straight line")),

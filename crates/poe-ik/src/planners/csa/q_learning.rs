@@ -6,7 +6,7 @@ use super::env::{CSA_ACTIONS, FINAL, INITIAL};
 use super::problem::check_option;
 use super::problem::{CsaFit, CsaMethod, CsaProblem};
 use crate::learn::DqnConfig;
-use crate::learn::{DiscreteState, Environment, Epsilon, TabularQ};
+use crate::learn::{DiscreteState, Environment, Epsilon, TabularQ, TabularStep};
 use crate::rng::SplitMix64;
 use std::time::Instant;
 
@@ -72,7 +72,7 @@ pub fn fit_q_learning(problem: &CsaProblem, options: &QLearningOptions, seed: u6
         if last {
             env.state = FINAL;
         }
-        q.update(s, a, st.reward, env.state_index(), last, o.alpha, o.gamma);
+        q.update(&TabularStep { s, a, reward: st.reward, s_next: env.state_index(), done: last }, o.alpha, o.gamma);
         eps = o.epsilon.next(eps);
         if converged {
             break;

@@ -3,10 +3,10 @@
 
 use super::fitness::CollisionTerm;
 use super::planner::{Joints, Planner, Waypoint, stream};
-use crate::collision::Clearance;
+use super::refine::Scratch;
 use crate::ik::{IkOptions, IkTask, ik};
 use crate::path::cartesian::TaskSample;
-use poe_core::{Data, MAX_DOF};
+use poe_core::MAX_DOF;
 
 /// Random IK starts [`Planner::find_goal`] tries per repair.
 pub(super) const GOAL_STARTS: usize = 16;
@@ -31,8 +31,7 @@ impl Planner<'_> {
         round: usize,
         s: &TaskSample,
         prev: &Joints,
-        data: &mut Data,
-        pairs: &mut Vec<Clearance>,
+        scratch: &mut Scratch,
     ) -> Option<Joints> {
         let n = self.n;
         let o = self.opts;
@@ -47,7 +46,7 @@ impl Planner<'_> {
         let mut found: Vec<Joints> = Vec::new();
         let sw = self.swarm(k, 1000 + round, &wide(*prev), prev, &[]);
         for (cand, _) in sw.ranked.iter().take(o.refine_candidates) {
-            let r = self.refine(data, &wide(*cand), cand, required, pairs);
+            let r = self.refine(scratch, &wide(*cand), cand, required);
             if r.converged {
                 found.push(r.q);
             }
@@ -64,9 +63,9 @@ impl Planner<'_> {
                 let (lo, hi) = (self.lower[i].max(-std::f64::consts::PI), self.upper[i].min(std::f64::consts::PI));
                 x[i] = lo + (hi - lo) * rng.unit();
             }
-            let Ok(sol) = ik(self.model, data, &s.pose, &x[..n], &ik_opts) else { continue };
+            let Ok(sol) = ik(self.model, &mut scratch.data, &s.pose, &x[..n], &ik_opts) else { continue };
             x[..n].copy_from_slice(&sol.joints);
-            let r = self.refine(data, &wide(x), &x, required, pairs);
+            let r = self.refine(scratch, &wide(x), &x, required);
             if r.converged {
                 found.push(r.q);
             }

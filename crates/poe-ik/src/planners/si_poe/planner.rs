@@ -5,9 +5,9 @@ use super::backtrack::Goal;
 use super::error::{Diagnosis, Failure, SiPoeError};
 use super::fitness::CollisionTerm;
 use super::options::{JointReference, Mode, SiPoeOptions, default_sigma_j};
-use super::refine::Refined;
+use super::refine::{Refined, Scratch};
 use super::report::{ClearanceAt, SiPoePlan, Source, WaypointReport, note_clearance};
-use crate::collision::{Clearance, CollisionChecker, Scene};
+use crate::collision::{CollisionChecker, Scene};
 use crate::ik::rates::joint_rates;
 use crate::ik::{IkOptions, IkTask, ik};
 use crate::path::cartesian::{CartesianTrajectory, TaskSample};
@@ -59,6 +59,17 @@ pub(super) struct Waypoint {
     pub(super) lower: Joints,
     pub(super) upper: Joints,
     pub(super) term: CollisionTerm,
+}
+
+/// What is known of waypoint `k` before it is solved: its sample, the previous solution θ_p,
+/// the predictor θ_p + Δt·θ̇_p, the null-space reference and Δt (`None` at the first).
+pub(super) struct WaypointInput<'s> {
+    pub(super) k: usize,
+    pub(super) sample: &'s TaskSample,
+    pub(super) prev: Joints,
+    pub(super) pred: Joints,
+    pub(super) reference: Joints,
+    pub(super) dt: Option<f64>,
 }
 
 pub(super) struct Planner<'a> {
@@ -244,8 +255,7 @@ impl<'a> Planner<'a> {
         let n = self.n;
         let o = self.opts;
         let position_only = !self.orientation_tracked;
-        let mut data = self.pool.take();
-        let mut pairs: Vec<Clearance> = Vec::new();
+        let mut scratch = Scratch::new(self.pool.take());
         let mut start = [0.0; MAX_DOF];
         start[..n].copy_from_slice(q0);
         let mut q_all: Vec<f64> = Vec::with_capacity(samples.len() * n);
@@ -282,10 +292,12 @@ impl<'a> Planner<'a> {
                     reference[i] = g.base[i] + f * (g.q[i] - g.base[i]);
                 }
             }
-            match self.solve_with_retries(k, s, &prev, &pred, &reference, dt, &mut data, &mut pairs) {
+            let input = WaypointInput { k, sample: s, prev, pred, reference, dt };
+            match self.solve_with_retries(&input, &mut scratch) {
                 Ok((q, rep, note)) => {
-                    let (qd, qdd) = joint_rates(self.model, &mut data, &q[..n], s, position_only, o.rate_damping)
-                        .unwrap_or(([0.0; MAX_DOF], [0.0; MAX_DOF]));
+                    let (qd, qdd) =
+                        joint_rates(self.model, &mut scratch.data, &q[..n], s, position_only, o.rate_damping)
+                            .unwrap_or(([0.0; MAX_DOF], [0.0; MAX_DOF]));
                     q_all.extend_from_slice(&q[..n]);
                     rates.push((qd, qdd));
                     reports.push(rep);
@@ -300,7 +312,7 @@ impl<'a> Planner<'a> {
                     if repairable
                         && k > 1
                         && backtracks < o.backtracks
-                        && let Some(target) = self.find_goal(k, backtracks, s, &prev, &mut data, &mut pairs)
+                        && let Some(target) = self.find_goal(k, backtracks, s, &prev, &mut scratch)
                     {
                         backtracks += 1;
                         let from = k.saturating_sub(o.backtrack_window).max(1);
@@ -316,12 +328,12 @@ impl<'a> Planner<'a> {
                     }
                     let mut partial = self.finish_default(samples, &q_all, &rates, reports, &notes);
                     partial.report.backtracks = backtracks;
-                    self.pool.give(data);
+                    self.pool.give(scratch.data);
                     return Err(failure.into_error(k, s.t, self.margin, Box::new(partial)));
                 }
             }
         }
-        self.pool.give(data);
+        self.pool.give(scratch.data);
         let mut out = self.finish_default(samples, &q_all, &rates, reports, &notes);
         out.report.backtracks = backtracks;
         Ok(out)
@@ -332,15 +344,11 @@ impl<'a> Planner<'a> {
     /// segment into it.
     pub(super) fn solve_with_retries(
         &self,
-        k: usize,
-        s: &TaskSample,
-        prev: &Joints,
-        pred: &Joints,
-        reference: &Joints,
-        dt: Option<f64>,
-        data: &mut Data,
-        pairs: &mut Vec<Clearance>,
+        input: &WaypointInput<'_>,
+        scratch: &mut Scratch,
     ) -> Result<(Joints, WaypointReport, [Option<ClearanceAt>; 2]), Failure> {
+        let WaypointInput { k, sample: s, prev, pred, reference, dt } = input;
+        let (k, dt) = (*k, *dt);
         let n = self.n;
         let o = self.opts;
         let vel_dt = if o.velocity_limits { dt } else { None };
@@ -357,9 +365,9 @@ impl<'a> Planner<'a> {
                 term: CollisionTerm::Geometry { required },
             };
             self.clamp(&wp, &mut pred, None);
-            let (q, mut rep) = match self.solve_default_waypoint(k, attempt, &wp, prev, &pred, required, data, pairs) {
+            let (q, mut rep) = match self.solve_default_waypoint(input, attempt, &wp, &pred, required, scratch) {
                 Ok(x) => x,
-                Err(best) => match self.diagnose(&mut wp, prev, &best, vel_dt, required, data, pairs) {
+                Err(best) => match self.diagnose(&mut wp, prev, &best, vel_dt, required, scratch) {
                     Diagnosis::Recovered(found) => *found,
                     Diagnosis::Velocity { joint, speed } => {
                         return Err(Failure::Velocity { joint, speed, limit: self.vmax[joint] });
@@ -376,6 +384,7 @@ impl<'a> Planner<'a> {
             rep.t = s.t;
             rep.extra_clearance_m = required - self.margin;
             let mut note = [None, None];
+            let data = &mut scratch.data;
             if let Some(c) = self.checker.clearance(data, &q[..n]) {
                 rep.clearance_m = Some(c.distance);
                 note_clearance(&mut note[0], &c, k, 0.0);
@@ -401,15 +410,14 @@ impl<'a> Planner<'a> {
     /// `Err` carries the best refinement outcome for the diagnosis.
     pub(super) fn solve_default_waypoint(
         &self,
-        k: usize,
+        input: &WaypointInput<'_>,
         attempt: usize,
         wp: &Waypoint,
-        prev: &Joints,
         pred: &Joints,
         required: f64,
-        data: &mut Data,
-        pairs: &mut Vec<Clearance>,
+        scratch: &mut Scratch,
     ) -> Result<(Joints, WaypointReport), Box<Refined>> {
+        let (k, prev) = (input.k, &input.prev);
         let o = self.opts;
         let mut rep = WaypointReport {
             t: 0.0,
@@ -435,11 +443,11 @@ impl<'a> Planner<'a> {
             }
         };
         if o.refine && o.warm_start {
-            let r = self.refine(data, wp, pred, required, pairs);
+            let r = self.refine(scratch, wp, pred, required);
             rep.refine_iterations += r.iterations;
             if r.converged {
                 rep.evaluations += 1;
-                rep.fitness = self.evaluate(data, wp, &r.q).f;
+                rep.fitness = self.evaluate(&mut scratch.data, wp, &r.q).f;
                 rep.source = Source::WarmStart;
                 rep.position_error_m = r.position_error;
                 rep.orientation_error_rad = r.orientation_error;
@@ -452,7 +460,7 @@ impl<'a> Planner<'a> {
         rep.evaluations += sw.evaluations;
         rep.fitness = sw.gb_f;
         if !o.refine {
-            let ev = self.evaluate(data, wp, &sw.gb);
+            let ev = self.evaluate(&mut scratch.data, wp, &sw.gb);
             rep.position_error_m = ev.position_error;
             rep.orientation_error_rad = ev.orientation_error;
             if ev.colliding {
@@ -469,7 +477,7 @@ impl<'a> Planner<'a> {
             return Ok((sw.gb, rep));
         }
         for (c, (cand, _)) in sw.ranked.iter().take(o.refine_candidates).enumerate() {
-            let r = self.refine(data, wp, cand, required, pairs);
+            let r = self.refine(scratch, wp, cand, required);
             rep.refine_iterations += r.iterations;
             if r.converged {
                 rep.source = Source::Refined(c);
@@ -500,14 +508,13 @@ impl<'a> Planner<'a> {
         best: &Refined,
         vel_dt: Option<f64>,
         required: f64,
-        data: &mut Data,
-        pairs: &mut Vec<Clearance>,
+        scratch: &mut Scratch,
     ) -> Diagnosis {
         let n = self.n;
         if let Some(dt) = vel_dt {
             wp.lower = self.lower;
             wp.upper = self.upper;
-            let r = self.refine(data, wp, &best.q, required, pairs);
+            let r = self.refine(scratch, wp, &best.q, required);
             if r.converged {
                 let ratio = |i: usize| (r.q[i] - prev[i]).abs() / dt / self.vmax[i];
                 let joint = (0..n).max_by(|&a, &b| ratio(a).total_cmp(&ratio(b))).unwrap_or(0);
@@ -530,7 +537,7 @@ impl<'a> Planner<'a> {
                 return Diagnosis::Velocity { joint, speed: (r.q[joint] - prev[joint]).abs() / dt };
             }
         }
-        match self.reachable(data, &wp.target, prev) {
+        match self.reachable(&mut scratch.data, &wp.target, prev) {
             Err(position_error) => Diagnosis::OutOfReach { position_error },
             Ok(()) => Diagnosis::NoPosture,
         }

@@ -9,8 +9,7 @@ use crate::path::cartesian::TaskSample;
 use crate::path::joint::JointTrajectory;
 use crate::path::profiles::{finite_difference_rates, moving_average};
 use crate::plan::Plan;
-use nalgebra::{DMatrix, Vector3};
-use poe_core::se3::point_velocity;
+use poe_core::dls::{Cholesky, gram_of_rows};
 use poe_core::so3::rotation_angle;
 use poe_core::{Data, Environment, MAX_DOF, Model};
 
@@ -134,13 +133,11 @@ impl SiPoePlan {
         let names = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
         Plan::evaluate(
             model,
-            "si-poe",
-            names,
+            crate::plan::Label { method: "si-poe", joint_names: names, compute_time_s: self.report.compute_time_s },
             self.trajectory.clone(),
             &self.samples,
             env,
             self.report.orientation_tracked,
-            self.report.compute_time_s,
         )
     }
 }
@@ -278,8 +275,8 @@ impl Planner<'_> {
                 let (mut a, mut b) = (task_qd[i], task_qdd[i]);
                 if let Some(p) = &proj {
                     for j in 0..n {
-                        a += p[(i, j)] * fd_qd[k * n + j];
-                        b += p[(i, j)] * fd_qdd[k * n + j];
+                        a += p[i][j] * fd_qd[k * n + j];
+                        b += p[i][j] * fd_qdd[k * n + j];
                     }
                 }
                 qd[k * n + i] = a;
@@ -295,34 +292,42 @@ impl Planner<'_> {
         }
     }
 
-    /// 1 − J†J for the task rows at q (J† with the rate damping).
-    pub(super) fn null_projector(&self, data: &mut Data, q: &[f64]) -> Option<DMatrix<f64>> {
+    /// 1 − J†J for the task rows at q (J† with the rate damping), row-major n × n.
+    pub(super) fn null_projector(&self, data: &mut Data, q: &[f64]) -> Option<[[f64; MAX_DOF]; MAX_DOF]> {
         let n = self.n;
-        let js = self.model.jacobian_space(data, q).ok()?.into_owned();
+        self.model.jacobian_space(data, q).ok()?;
         let p = data.tool_pose().translation;
         let rows = if self.orientation_tracked { 6 } else { 3 };
-        let mut j = DMatrix::<f64>::zeros(rows, n);
+        let mut j = [[0.0; MAX_DOF]; 6];
+        let js = data.jacobian();
         for k in 0..n {
-            let w = Vector3::new(js[(0, k)], js[(1, k)], js[(2, k)]);
-            let v = Vector3::new(js[(3, k)], js[(4, k)], js[(5, k)]);
             if rows == 6 {
                 for r in 0..6 {
-                    j[(r, k)] = js[(r, k)];
+                    j[r][k] = js[(r, k)];
                 }
             } else {
-                let pd = point_velocity(&w, &v, &p);
+                let pd = data.point_jacobian_column(k, &p);
                 for r in 0..3 {
-                    j[(r, k)] = pd[r];
+                    j[r][k] = pd[r];
                 }
             }
         }
-        let mut jjt = &j * j.transpose();
-        for r in 0..rows {
-            jjt[(r, r)] += self.opts.rate_damping * self.opts.rate_damping;
+        let damping2 = self.opts.rate_damping * self.opts.rate_damping;
+        let l = Cholesky::<6>::factor(&gram_of_rows(&j[..rows], rows, n), rows, damping2)?;
+        // (J†J)_ik = Σ_r J_ri ((JJᵀ + λ²)⁻¹ J)_rk, one solve per column k.
+        let mut out = [[0.0; MAX_DOF]; MAX_DOF];
+        for k in 0..n {
+            let mut col = [0.0; 6];
+            for r in 0..rows {
+                col[r] = j[r][k];
+            }
+            let y = l.solve(col);
+            for i in 0..n {
+                let identity = if i == k { 1.0 } else { 0.0 };
+                out[i][k] = identity - (0..rows).map(|r| j[r][i] * y[r]).sum::<f64>();
+            }
         }
-        let inv = jjt.cholesky()?.inverse();
-        let pinv = j.transpose() * inv;
-        Some(DMatrix::identity(n, n) - pinv * j)
+        Some(out)
     }
 }
 

@@ -158,7 +158,8 @@ impl Planner<'_> {
             evaluations += count;
             reduce(&particles, &mut gb, &mut gb_f);
         }
-        let mut ranked: Vec<(Joints, f64)> = vec![(gb, gb_f)];
+        let mut ranked: Vec<(Joints, f64)> = Vec::with_capacity(count + 1);
+        ranked.push((gb, gb_f));
         let mut order: Vec<usize> = (0..count).collect();
         order.sort_by(|&a, &b| particles[a].pb_f.total_cmp(&particles[b].pb_f).then(a.cmp(&b)));
         for i in order {
