@@ -11,12 +11,34 @@ python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1
     "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5"
 python3 crates/poe-core/tests/golden/gen_mr_golden.py --check
 
+echo "== the house: file sizes and what the IK crate compiles =="
+# No source file over 800 lines (one algorithm, one file).
+long=$(find crates -path '*/src/*' -name '*.rs' -exec wc -l {} + | awk '$2 != "total" && $1 > 800 {print}')
+if [ -n "$long" ]; then
+    echo "error: source files over 800 lines:" >&2
+    echo "$long" >&2
+    exit 1
+fi
+# The algorithms and the math compile no file-format code: no mcap, cdr, zstd, toml or urdf-rs.
+for crate in poe-core poe-ik; do
+    formats=$(cargo tree -p "$crate" -e normal --prefix none --locked | grep -E '^(mcap|cdr|zstd|zstd-sys|toml|urdf-rs) ' || true)
+    if [ -n "$formats" ]; then
+        echo "error: $crate depends on file-format crates (they belong in poe-io):" >&2
+        echo "$formats" >&2
+        exit 1
+    fi
+done
+echo "ok: every file under crates/*/src has at most 800 lines; poe-core and poe-ik depend on no format crate"
+
 echo "== cargo fmt / clippy =="
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
 echo "== poe-core without std (libm) =="
 cargo build -p poe-core --no-default-features --features libm --locked
+
+echo "== fuzz targets still build (cargo-fuzz needs nightly to run them; stable checks them) =="
+cargo check --manifest-path fuzz/Cargo.toml --locked --quiet
 
 echo "== cargo test =="
 cargo test --workspace --locked

@@ -1,4 +1,4 @@
-//! The obstacle file (`poe plan --obstacles`): `poe_ik::collision::Scene::from_toml`.
+//! The obstacle file (`poe plan --obstacles`): `poe_io::obstacles::parse`.
 //!
 //! Oracle: no panic, and either a clean error that names the file, or a scene whose margin is
 //! finite and ≥ 0, whose shapes have finite positive sizes and finite poses, and whose signed
@@ -7,7 +7,6 @@
 
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector3;
-use poe_ik::collision::Scene;
 use poe_ik::collision::Shape;
 
 fuzz_target!(|data: &[u8]| {

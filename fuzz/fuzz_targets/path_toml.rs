@@ -1,4 +1,4 @@
-//! The path file (`poe plan --path`): `poe_ik::path::task::Task::from_toml` for the Sawyer.
+//! The path file (`poe plan --path`): `poe_io::task::parse` for the Sawyer.
 //!
 //! Oracle: no panic (overflow checks and debug assertions are on), and either a clean error
 //! that names the file, or a task that can be planned: 1..=MAX_SAMPLES finite, increasing sample
@@ -7,7 +7,6 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::MAX_SAMPLES;
 use std::sync::OnceLock;
 

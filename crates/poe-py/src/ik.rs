@@ -118,24 +118,42 @@ impl IkBatchResult {
     }
 }
 
+/// The IK keyword arguments of `Robot.ik` and `Robot.ik_batch` (None: keep the default).
+pub struct IkKwargs<'a, 'py> {
+    pub eps_omega: Option<f64>,
+    pub eps_v: Option<f64>,
+    pub max_iterations: Option<usize>,
+    pub damping: Option<f64>,
+    pub error_damping: Option<f64>,
+    pub max_step: Option<f64>,
+    pub restarts: Option<usize>,
+    pub rng_seed: Option<u64>,
+    pub frame: Option<&'a str>,
+    pub task: Option<&'a str>,
+    pub orientation_weight: Option<f64>,
+    pub respect_limits: Option<bool>,
+    pub nullspace: Option<&'a Bound<'py, PyAny>>,
+    pub nullspace_gain: Option<f64>,
+}
+
 /// IkOptions from the keyword arguments (unset ones keep `IkOptions::default()`), validated.
-pub fn options(
-    model: &Model,
-    eps_omega: Option<f64>,
-    eps_v: Option<f64>,
-    max_iterations: Option<usize>,
-    damping: Option<f64>,
-    error_damping: Option<f64>,
-    max_step: Option<f64>,
-    restarts: Option<usize>,
-    rng_seed: Option<u64>,
-    frame: Option<&str>,
-    task: Option<&str>,
-    orientation_weight: Option<f64>,
-    respect_limits: Option<bool>,
-    nullspace: Option<&Bound<'_, PyAny>>,
-    nullspace_gain: Option<f64>,
-) -> PyResult<IkOptions> {
+pub fn options(model: &Model, kw: IkKwargs<'_, '_>) -> PyResult<IkOptions> {
+    let IkKwargs {
+        eps_omega,
+        eps_v,
+        max_iterations,
+        damping,
+        error_damping,
+        max_step,
+        restarts,
+        rng_seed,
+        frame,
+        task,
+        orientation_weight,
+        respect_limits,
+        nullspace,
+        nullspace_gain,
+    } = kw;
     let mut o = IkOptions::default();
     if let Some(x) = eps_omega {
         o.eps_omega = x;

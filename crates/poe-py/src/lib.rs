@@ -6,7 +6,6 @@
 //! [`ik`] (IK results and options), [`plan`] (`plan()` and `Plan`), [`trajectory`] (time
 //! scalings and point-to-point trajectories), [`lie`] (SO(3)/SE(3) functions), [`convert`]
 //! (arrays, shapes, the rayon batch driver) and [`errors`] (the exception hierarchy).
-#![allow(clippy::too_many_arguments)]
 
 mod convert;
 mod errors;

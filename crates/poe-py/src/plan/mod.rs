@@ -2,15 +2,19 @@
 //! metrics (poe_ik::path::task, tracking, plan, si_poe, csa, dqn_ik), the same pipeline as
 //! `poe plan`.
 
+mod failures;
+mod values;
+
+use failures::{csa_error, dqn_error, plan_error, si_poe_error};
+use values::{opt_f64, value_to_py};
+
 use crate::convert::{array, from_vec, poses_to_py, vec1};
 use crate::errors::{self, Kind, guard};
 use crate::robot::Robot;
 use nalgebra::Vector3;
 use poe_core::Environment;
 use poe_ik::collision::Scene;
-use poe_ik::ik::tracking::TrackingError;
 use poe_ik::ik::tracking::TrackingOptions;
-use poe_ik::path::joint::JointTrajectory;
 use poe_ik::path::task::Task;
 use poe_ik::plan::NrOptions;
 use poe_ik::plan::Plan as RustPlan;
@@ -63,39 +67,6 @@ pub struct Plan {
 
 /// MCAP header library of the files the wheel writes.
 const LIBRARY: &str = concat!("poe_py/", env!("CARGO_PKG_VERSION"));
-
-fn partial_dict<'py>(py: Python<'py>, t: &JointTrajectory) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let (k, n) = (t.len(), t.dof);
-    d.set_item("t", vec1(py, &t.t))?;
-    d.set_item("q", from_vec(py, t.q.clone(), &[k, n])?)?;
-    d.set_item("qd", from_vec(py, t.qd.clone(), &[k, n])?)?;
-    d.set_item("qdd", from_vec(py, t.qdd.clone(), &[k, n])?)?;
-    Ok(d)
-}
-
-fn infeasible(py: Python<'_>, msg: String, waypoint: usize, t: f64, reason: &str, partial: &JointTrajectory) -> PyErr {
-    let err = errors::new(Kind::InfeasiblePlan, msg);
-    let attrs: Vec<(&str, Py<PyAny>)> = vec![
-        ("waypoint", waypoint.into_pyobject(py).map(|x| x.into_any().unbind()).unwrap_or(py.None())),
-        ("t", t.into_pyobject(py).map(|x| x.into_any().unbind()).unwrap_or(py.None())),
-        ("reason", reason.into_pyobject(py).map(|x| x.into_any().unbind()).unwrap_or(py.None())),
-        ("partial", partial_dict(py, partial).map(|x| x.into_any().unbind()).unwrap_or(py.None())),
-    ];
-    errors::with_attrs(err, &attrs)
-}
-
-fn tracking_error(py: Python<'_>, e: TrackingError) -> PyErr {
-    let msg = format!("planning failed: {e}");
-    match &e {
-        TrackingError::Ik { step, t, partial, .. } => infeasible(py, msg, *step, *t, "ik", partial),
-        TrackingError::Jump { step, t, partial, .. } => infeasible(py, msg, *step, *t, "jump", partial),
-        TrackingError::Singular { step, t, partial } => infeasible(py, msg, *step, *t, "singular", partial),
-        TrackingError::Input(c) => errors::core_with_context(c, "start_joints"),
-        #[allow(unreachable_patterns)]
-        _ => errors::new(Kind::Poe, msg),
-    }
-}
 
 /// The keyword options of `plan`.
 struct Options {
@@ -292,6 +263,8 @@ fn csa_solver(solver: Option<&str>) -> PyResult<CsaSolver> {
 /// reason "not_converged"), InvalidInputError for bad files or values (also a path CSA cannot
 /// fit, a chain DQN-IK cannot take), ValueError for inconsistent arguments (solver without
 /// method="csa", faithful with "nr" or "csa") and TypeError for an unknown option.
+// The Python keyword signature of `plan()` (typed options replace it in the façade of #13).
+#[allow(clippy::too_many_arguments)]
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, solver=None, faithful=false, **options))]
@@ -341,20 +314,21 @@ pub fn plan(
                 return Err(PyValueError::new_err(format!("derivatives: expected 'exact' or 'bezier', got {d:?}")));
             }
         };
-        let recorded = record_options(
-            py,
+        let args = PlanArgs {
             method,
-            &path,
-            &to,
-            &obstacles,
+            path: &path,
+            to: &to,
+            obstacles: &obstacles,
             seed,
             duration,
             dt,
             start_joints,
             derivatives,
-            (solver, faithful),
+            solver,
+            faithful,
             options,
-        )?;
+        };
+        let recorded = record_options(py, &args)?;
         let r = robot.get();
         let model = &*r.model;
         let n = model.dof();
@@ -478,21 +452,38 @@ pub fn plan(
     })
 }
 
-/// The arguments of `plan` as JSON (through Python's `json`, non-JSON values as their str()).
-fn record_options(
-    py: Python<'_>,
-    method: &str,
-    path: &Option<PathBuf>,
-    to: &Option<Vec<f64>>,
-    obstacles: &Option<PathBuf>,
+/// The arguments `plan` was called with, for the MCAP record of them.
+struct PlanArgs<'a, 'py> {
+    method: &'a str,
+    path: &'a Option<PathBuf>,
+    to: &'a Option<Vec<f64>>,
+    obstacles: &'a Option<PathBuf>,
     seed: u64,
     duration: Option<f64>,
     dt: Option<f64>,
-    start_joints: Option<&Bound<'_, PyAny>>,
-    derivatives: &str,
-    (solver, faithful): (Option<&str>, bool),
-    options: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Value> {
+    start_joints: Option<&'a Bound<'py, PyAny>>,
+    derivatives: &'a str,
+    solver: Option<&'a str>,
+    faithful: bool,
+    options: Option<&'a Bound<'py, PyDict>>,
+}
+
+/// The arguments of `plan` as JSON (through Python's `json`, non-JSON values as their str()).
+fn record_options(py: Python<'_>, args: &PlanArgs<'_, '_>) -> PyResult<Value> {
+    let PlanArgs {
+        method,
+        path,
+        to,
+        obstacles,
+        seed,
+        duration,
+        dt,
+        start_joints,
+        derivatives,
+        solver,
+        faithful,
+        options,
+    } = *args;
     let d = PyDict::new(py);
     d.set_item("method", method)?;
     if let Some(p) = path {
@@ -538,24 +529,6 @@ fn record_options(
     serde_json::from_str(&text).map_err(|e| errors::internal(format!("options JSON: {e}")))
 }
 
-fn si_poe_error(py: Python<'_>, e: SiPoeError) -> PyErr {
-    let msg = format!("planning failed (SI-PoE): {e}");
-    let (reason, t) = match &e {
-        SiPoeError::WaypointInObstacle { t, .. } => ("waypoint_in_obstacle", *t),
-        SiPoeError::OutOfReach { t, .. } => ("out_of_reach", *t),
-        SiPoeError::NoCollisionFreePosture { t, .. } => ("no_collision_free_posture", *t),
-        SiPoeError::VelocityLimit { t, .. } => ("velocity_limit", *t),
-        SiPoeError::SweptCollision { t, .. } => ("swept_collision", *t),
-        SiPoeError::InvalidInput(m) => return errors::invalid_input(format!("SI-PoE: {m}")),
-        #[allow(unreachable_patterns)]
-        _ => return errors::new(Kind::Poe, msg),
-    };
-    match (e.waypoint(), e.partial()) {
-        (Some(w), Some(p)) => infeasible(py, msg, w, t, reason, &p.trajectory),
-        _ => errors::new(Kind::InfeasiblePlan, msg),
-    }
-}
-
 /// Why planning stopped: a method itself, or the shared tail of poe_ik::plan.
 enum Failure {
     SiPoe(SiPoeError),
@@ -571,109 +544,6 @@ fn with_maape(planned: Planned, mut extra: Map<String, Value>) -> (RustPlan, Map
         extra.insert("bezier_maape".into(), Value::from(m));
     }
     (planned.plan, extra)
-}
-
-/// A CSA failure: a path or option the fit cannot take is bad input; the NR tail as plan_error.
-fn csa_error(py: Python<'_>, e: CsaPlanError) -> PyErr {
-    match e {
-        CsaPlanError::NotBezier(_) => {
-            errors::invalid_input(format!("plan(method='csa'): {e} (give path= a path file with a [bezier] section)"))
-        }
-        CsaPlanError::Csa(e) => errors::invalid_input(format!("plan(method='csa'): {e}")),
-        CsaPlanError::Plan(e) => plan_error(py, e),
-    }
-}
-
-/// A DQN-IK failure: options, learner and input errors are bad input; a waypoint not reached
-/// within the action budget is InfeasiblePlanError (reason "not_converged") with the waypoints
-/// solved before it.
-fn dqn_error(py: Python<'_>, e: DqnIkError) -> PyErr {
-    match &e {
-        DqnIkError::Options(_) | DqnIkError::Learner(_) | DqnIkError::Input(_) => {
-            errors::invalid_input(format!("plan(method='dqn'): {e}"))
-        }
-        DqnIkError::NotConverged { waypoint, t, partial, .. } => infeasible(
-            py,
-            format!("planning failed (DQN-IK): {e}"),
-            *waypoint,
-            *t,
-            "not_converged",
-            &partial.trajectory,
-        ),
-    }
-}
-
-/// A poe_ik::plan failure as the Python exception `plan()` documents.
-fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
-    let msg = format!("planning failed: {e}");
-    match e {
-        PlanError::Tracking(e) => tracking_error(py, e),
-        PlanError::Bezier { order, source } => errors::invalid_input(format!("bezier_order {order}: {source}")),
-        PlanError::Evaluate(e) => errors::core(&e),
-        PlanError::NonFiniteRates { sample, t, partial, .. } | PlanError::NonFiniteTorque { sample, t, partial } => {
-            infeasible(py, msg, sample, t, "non_finite", &partial)
-        }
-    }
-}
-
-/// Whether `v` is a number that JSON holds as an integer.
-fn is_int(v: &Value) -> bool {
-    v.is_i64() || v.is_u64()
-}
-
-/// A list of numbers as a 1-D NumPy array: int64 when every entry is an integer (counts),
-/// float64 otherwise.
-fn numbers_to_py<'py>(py: Python<'py>, a: &[Value]) -> Bound<'py, PyAny> {
-    if !a.is_empty() && a.iter().all(is_int) {
-        let v: Vec<i64> = a.iter().map(|x| x.as_i64().unwrap_or(i64::MAX)).collect();
-        numpy::PyArray::from_vec(py, v).into_any()
-    } else {
-        vec1(py, &a.iter().filter_map(Value::as_f64).collect::<Vec<_>>())
-    }
-}
-
-/// JSON metrics as Python: numbers as int/float, a list of numbers as a 1-D array, a list of
-/// equally long lists of numbers (a table, e.g. DQN-IK's joint_action_counts) as a 2-D array,
-/// other lists as lists, objects as dicts.
-fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
-    let numbers = |a: &[Value]| a.iter().all(Value::is_number);
-    Ok(match v {
-        Value::Null => py.None(),
-        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any().unbind(),
-        Value::Number(x) => match (x.as_i64(), x.as_f64()) {
-            (Some(i), _) if !x.is_f64() => i.into_pyobject(py)?.into_any().unbind(),
-            (_, Some(f)) => f.into_pyobject(py)?.into_any().unbind(),
-            _ => py.None(),
-        },
-        Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
-        Value::Array(a) if numbers(a) => numbers_to_py(py, a).unbind(),
-        Value::Array(rows)
-            if rows.iter().all(|r| r.as_array().is_some_and(|r| !r.is_empty() && numbers(r)))
-                && rows.windows(2).all(|w| w[0].as_array().map(Vec::len) == w[1].as_array().map(Vec::len)) =>
-        {
-            let flat: Vec<Value> = rows.iter().filter_map(Value::as_array).flatten().cloned().collect();
-            let cols = flat.len() / rows.len();
-            numbers_to_py(py, &flat).call_method1("reshape", ((rows.len(), cols),))?.unbind()
-        }
-        Value::Array(a) => {
-            let items = a.iter().map(|x| value_to_py(py, x)).collect::<PyResult<Vec<_>>>()?;
-            pyo3::types::PyList::new(py, items)?.into_any().unbind()
-        }
-        Value::Object(m) => {
-            let d = PyDict::new(py);
-            for (k, x) in m {
-                d.set_item(k, value_to_py(py, x)?)?;
-            }
-            d.into_any().unbind()
-        }
-    })
-}
-
-fn opt_f64(py: Python<'_>, x: Option<f64>) -> Py<PyAny> {
-    match x {
-        Some(v) => v.into_pyobject(py).map(|v| v.into_any().unbind()).unwrap_or(py.None()),
-        None => py.None(),
-    }
 }
 
 #[pymethods]

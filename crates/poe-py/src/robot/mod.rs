@@ -2,27 +2,20 @@
 //! dynamics and IK calls in single and batch form. Every method converts its arguments, calls
 //! the library, and converts the result back.
 
-use crate::convert::{
-    In, array, batch, batch_error, fmt_shape, from_vec, matrix3, new_array, opt_array, pose_arg, pose_from_slice,
-    pose_to_py, vec1, vec3_arg, write_pose,
-};
+use crate::convert::{array, new_array, opt_array, pose_arg, pose_from_slice, pose_to_py, vec1, vec3_arg, write_pose};
 use crate::errors::{self, core, guard};
 use crate::ik::{self, IkBatchResult, IkResult};
-use nalgebra::{Matrix3, Vector3, Vector6};
-use poe_core::se3::{Twist, Wrench};
-use poe_core::{Data, Environment, Joint, JointKind, JointLimits, Link, MAX_DOF, Model, Pose, robots, tolerance};
+
+mod eval;
+mod screws;
+
+use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
+use nalgebra::Vector6;
+use poe_core::{Data, Environment, Model, Pose, robots};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::{Mutex, TryLockError};
-
-/// Most array inputs one call takes (q, qd, qdd/tau, f_tip).
-const MAX_INPUTS: usize = 4;
-
-/// Gravity when none is given [m/s²]: poe-core's `Environment::default()`.
-fn default_gravity() -> Vector3<f64> {
-    Environment::default().gravity
-}
 
 /// A serial chain: screw axes, home poses, limits and inertias (a validated poe-core `Model`).
 ///
@@ -99,107 +92,6 @@ impl Robot {
             Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
         }
     }
-
-    /// Evaluates `f` on inputs of widths `w_i`, each of shape (w_i,) or (N, w_i), as one call or
-    /// a batch (see the class docs); the output of one row has shape `out_tail`.
-    fn eval<'py, F>(
-        &self,
-        py: Python<'py>,
-        inputs: &[(&In<'py>, usize)],
-        out_tail: &[usize],
-        f: F,
-    ) -> PyResult<Bound<'py, PyAny>>
-    where
-        F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), poe_core::Error> + Sync + Send,
-    {
-        let mut rows: Option<(usize, &'static str)> = None;
-        for (a, w) in inputs {
-            if let Some(r) = a.single_or_batch(&[*w])? {
-                match rows {
-                    None => rows = Some((r, a.name)),
-                    Some((r0, name0)) if r0 != r => {
-                        return Err(PyValueError::new_err(format!(
-                            "{}: batch of {r} rows does not match {name0}'s {r0} rows (shape {})",
-                            a.name,
-                            fmt_shape(a.shape())
-                        )));
-                    }
-                    _ => {}
-                }
-            }
-        }
-        let stride: usize = out_tail.iter().product();
-        match rows {
-            None => {
-                let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
-                for (i, (a, _)) in inputs.iter().enumerate() {
-                    sl[i] = a.slice();
-                }
-                let mut err = None;
-                let out = self.with_data(|d| {
-                    new_array(py, out_tail, |o| {
-                        if let Err(e) = f(&self.model, d, &sl[..inputs.len()], o) {
-                            err = Some(e);
-                        }
-                    })
-                });
-                match err {
-                    Some(e) => Err(core(&e)),
-                    None => Ok(out),
-                }
-            }
-            Some((rows, _)) => {
-                let owned: Vec<(Vec<f64>, usize, bool)> =
-                    inputs.iter().map(|(a, w)| (a.slice().to_vec(), *w, a.ndim() == 2)).collect();
-                let out = batch(py, &self.model, rows, stride, |m, d, k, o| {
-                    let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
-                    for (i, (v, w, batched)) in owned.iter().enumerate() {
-                        sl[i] = if *batched { &v[k * w..(k + 1) * w] } else { &v[..] };
-                    }
-                    f(m, d, &sl[..owned.len()], o)
-                })
-                .map_err(batch_error)?;
-                let mut shape = vec![rows];
-                shape.extend_from_slice(out_tail);
-                from_vec(py, out, &shape)
-            }
-        }
-    }
-
-    fn env(gravity: Option<&Bound<'_, PyAny>>, friction: f64) -> PyResult<Environment> {
-        let g = vec3_arg(gravity, "gravity", default_gravity())?;
-        Ok(Environment { gravity: g, f_tip: Wrench::zeros(), friction })
-    }
-}
-
-fn copy_into(out: &mut [f64], x: &[f64]) {
-    out.copy_from_slice(x);
-}
-
-/// `f_tip` as an input of width 6 (zeros when None).
-fn f_tip_input<'py>(py: Python<'py>, f_tip: Option<&Bound<'py, PyAny>>) -> PyResult<In<'py>> {
-    match opt_array(f_tip, "f_tip")? {
-        Some(a) => Ok(a),
-        None => array(&vec1(py, &[0.0; 6]), "f_tip"),
-    }
-}
-
-fn pose_input<'py>(target: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
-    array(target, name)
-}
-
-fn kind_name(k: JointKind) -> &'static str {
-    match k {
-        JointKind::Revolute => "revolute",
-        JointKind::Prismatic => "prismatic",
-    }
-}
-
-fn check_finite(a: &In<'_>) -> PyResult<()> {
-    match poe_core::first_non_finite(a.slice()) {
-        Some(i) => Err(errors::invalid_input(format!("{}: entry {i} (flat index) is not a finite number", a.name))),
-        None => Ok(()),
-    }
 }
 
 #[pymethods]
@@ -272,103 +164,7 @@ impl Robot {
         joint_names: Option<Vec<String>>,
         name: &str,
     ) -> PyResult<Robot> {
-        guard(|| {
-            let s = array(S, "S")?;
-            if s.ndim() != 2 || s.shape()[1] != 6 {
-                return Err(s.shape_error("(n, 6)"));
-            }
-            let n = s.shape()[0];
-            if n == 0 || n > MAX_DOF {
-                return Err(errors::invalid_model(format!("a chain must have 1 to {MAX_DOF} joints, S has {n} rows")));
-            }
-            check_finite(&s)?;
-            let given_tool = match opt_array(M, "M")? {
-                Some(m) => {
-                    let m = m.expect(&[4, 4])?;
-                    check_finite(&m)?;
-                    Some(pose_from_slice(m.slice(), "M").map_err(|e| errors::invalid_model(e.to_string()))?)
-                }
-                None => None,
-            };
-            let names = match joint_names {
-                Some(v) if v.len() != n => {
-                    return Err(PyValueError::new_err(format!("joint_names: expected {n} names, got {}", v.len())));
-                }
-                Some(v) => v,
-                None => (1..=n).map(|i| format!("joint{i}")).collect(),
-            };
-            let mut limits = vec![JointLimits::NONE; n];
-            if let Some(l) = opt_array(joint_limits, "joint_limits")? {
-                let w = match l.shape() {
-                    [r, 2] if *r == n => 2,
-                    [r, 4] if *r == n => 4,
-                    _ => return Err(l.shape_error(&format!("({n}, 2) or ({n}, 4)"))),
-                };
-                for (i, row) in l.slice().chunks(w).enumerate() {
-                    limits[i].lower = row[0];
-                    limits[i].upper = row[1];
-                    if w == 4 {
-                        limits[i].velocity = row[2];
-                        limits[i].effort = row[3];
-                    }
-                }
-            }
-            let mut joints = Vec::with_capacity(n);
-            for (i, row) in s.slice().chunks(6).enumerate() {
-                let screw = Twist::from_row_slice(row);
-                let w = Vector3::new(row[0], row[1], row[2]);
-                let j = if w.norm() <= tolerance::UNIT_AXIS {
-                    Joint::prismatic(&names[i], screw)
-                } else {
-                    Joint::revolute(&names[i], screw)
-                };
-                joints.push(j.with_limits(limits[i]));
-            }
-            let (links, tool): (Vec<Link>, Pose) = match (opt_array(Mlist, "Mlist")?, opt_array(Glist, "Glist")?) {
-                (None, None) => {
-                    let Some(tool) = given_tool else {
-                        return Err(PyValueError::new_err("M (the tool home pose) is needed when Mlist is not given"));
-                    };
-                    let links =
-                        (1..=n).map(|i| Link::new(&format!("link{i}"), 1.0, tool, Matrix3::identity())).collect();
-                    (links, tool)
-                }
-                (Some(ml), Some(gl)) => {
-                    let ml = ml.expect(&[n + 1, 4, 4])?;
-                    let gl = gl.expect(&[n, 6, 6])?;
-                    check_finite(&ml)?;
-                    check_finite(&gl)?;
-                    let mut links = Vec::with_capacity(n);
-                    let mut t = Pose::IDENTITY;
-                    for (i, mi) in ml.slice().chunks(16).enumerate() {
-                        let rel = pose_from_slice(mi, &format!("Mlist[{i}]"))
-                            .map_err(|e| errors::invalid_model(e.to_string()))?;
-                        t = t.mul(&rel);
-                        if i < n {
-                            let g = &gl.slice()[36 * i..36 * (i + 1)];
-                            let (mass, inertia) = cg_inertia(g, i)?;
-                            links.push(Link::new(&format!("link{}", i + 1), mass, t, inertia));
-                        }
-                    }
-                    let tool = match given_tool {
-                        None => t,
-                        Some(tool) => {
-                            let dev = (t.to_homogeneous() - tool.to_homogeneous()).abs().max();
-                            if dev > 1e-6 {
-                                return Err(errors::invalid_model(format!(
-                                    "M does not equal the product Mlist[0]·…·Mlist[{n}] of the relative CG frames (they differ by {dev:.3e})"
-                                )));
-                            }
-                            tool
-                        }
-                    };
-                    (links, tool)
-                }
-                _ => return Err(PyValueError::new_err("give both Mlist and Glist, or neither")),
-            };
-            let model = Model::new(&joints, &links, tool).map_err(|e| core(&e))?;
-            Ok(Robot::new(model, name, names, "screws"))
-        })
+        screws::from_screws(S, M, Mlist, Glist, joint_limits, joint_names, name)
     }
 
     // ---------------------------------------------------------------- properties
@@ -659,6 +455,7 @@ impl Robot {
     /// (0, 0, −9.81); f_tip: (6,) or (N, 6), the wrench (m, f) the tool applies to the
     /// environment, in the tool frame (MR's Ftip); friction: viscous coefficient η ≥ 0.
     /// Returns τ (n,) [N·m] or (N, n).
+    #[allow(clippy::too_many_arguments)] // the Python keyword signature
     #[pyo3(signature = (q, qd, qdd, *, gravity=None, f_tip=None, friction=0.0))]
     fn rnea<'py>(
         &self,
@@ -783,6 +580,7 @@ impl Robot {
     /// Forward dynamics θ̈ = M(θ)⁻¹(τ − h(θ, θ̇) − J_bᵀF_tip) (n,) [rad/s²]; batch (N, n).
     /// Arguments as `rnea` with tau (n,) or (N, n) [N·m] in place of qdd. Raises
     /// InvalidModelError if M(θ) is singular (massless end links).
+    #[allow(clippy::too_many_arguments)] // the Python keyword signature
     #[pyo3(signature = (q, qd, tau, *, gravity=None, f_tip=None, friction=0.0))]
     fn forward_dynamics<'py>(
         &self,
@@ -809,6 +607,7 @@ impl Robot {
 
     /// One classical RK4 step of the forward dynamics over dt [s] with τ held constant:
     /// returns (q, qd) at t + dt, each (n,). Single state only.
+    #[allow(clippy::too_many_arguments)] // the Python keyword signature
     #[pyo3(signature = (q, qd, tau, dt, *, gravity=None, f_tip=None, friction=0.0))]
     fn rk4_step<'py>(
         &self,
@@ -857,6 +656,7 @@ impl Robot {
     #[pyo3(signature = (target, seed=None, *, eps_omega=None, eps_v=None, max_iterations=None, damping=None,
         error_damping=None, max_step=None, restarts=None, rng_seed=None, frame=None, task=None,
         orientation_weight=None, respect_limits=None, nullspace=None, nullspace_gain=None, raise_on_failure=true))]
+    #[allow(clippy::too_many_arguments)] // the Python keyword signature
     fn ik(
         &self,
         target: &Bound<'_, PyAny>,
@@ -879,8 +679,7 @@ impl Robot {
     ) -> PyResult<IkResult> {
         guard(|| {
             let n = self.model.dof();
-            let opts = ik::options(
-                &self.model,
+            let kw = ik::IkKwargs {
                 eps_omega,
                 eps_v,
                 max_iterations,
@@ -895,7 +694,8 @@ impl Robot {
                 respect_limits,
                 nullspace,
                 nullspace_gain,
-            )?;
+            };
+            let opts = ik::options(&self.model, kw)?;
             let target = pose_arg(target, "target")?;
             let seed = match opt_array(seed, "seed")? {
                 Some(s) => s.expect(&[n])?.slice().to_vec(),
@@ -912,6 +712,7 @@ impl Robot {
     #[pyo3(signature = (targets, seeds=None, *, eps_omega=None, eps_v=None, max_iterations=None, damping=None,
         error_damping=None, max_step=None, restarts=None, rng_seed=None, frame=None, task=None,
         orientation_weight=None, respect_limits=None, nullspace=None, nullspace_gain=None))]
+    #[allow(clippy::too_many_arguments)] // the Python keyword signature
     fn ik_batch(
         &self,
         py: Python<'_>,
@@ -934,8 +735,7 @@ impl Robot {
     ) -> PyResult<IkBatchResult> {
         guard(|| {
             let n = self.model.dof();
-            let opts = ik::options(
-                &self.model,
+            let kw = ik::IkKwargs {
                 eps_omega,
                 eps_v,
                 max_iterations,
@@ -950,7 +750,8 @@ impl Robot {
                 respect_limits,
                 nullspace,
                 nullspace_gain,
-            )?;
+            };
+            let opts = ik::options(&self.model, kw)?;
             let t = pose_input(targets, "targets")?;
             let rows = match t.shape() {
                 [r, 4, 4] => *r,
@@ -984,27 +785,4 @@ fn write_jacobian(o: &mut [f64], j: &poe_core::JacobianView<'_>, n: usize) {
             o[r * n + c] = j[(r, c)];
         }
     }
-}
-
-/// (m, I_b) of a 6×6 spatial inertia given in a CG frame, which must be diag(I_b, m·1).
-fn cg_inertia(g: &[f64], i: usize) -> PyResult<(f64, Matrix3<f64>)> {
-    let at = |r: usize, c: usize| g[6 * r + c];
-    let mass = at(3, 3);
-    let scale = g.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(f64::MIN_POSITIVE);
-    let tol = 1e-12 * scale;
-    let mut ok = true;
-    for r in 0..3 {
-        for c in 0..3 {
-            ok &= at(r, c + 3).abs() <= tol && at(r + 3, c).abs() <= tol;
-            let expect = if r == c { mass } else { 0.0 };
-            ok &= (at(r + 3, c + 3) - expect).abs() <= tol;
-        }
-    }
-    if !ok {
-        return Err(errors::invalid_model(format!(
-            "Glist[{i}] is not a spatial inertia in a CG frame: poe needs G = diag(I_b, m·1) (zero off-diagonal blocks, \
-             m times the identity in the lower right)"
-        )));
-    }
-    Ok((mass, matrix3(&[at(0, 0), at(0, 1), at(0, 2), at(1, 0), at(1, 1), at(1, 2), at(2, 0), at(2, 1), at(2, 2)])))
 }

@@ -1,0 +1,122 @@
+//! How `Robot`'s methods take their inputs: one call or a batch (each input of shape (w,) or
+//! (N, w)), the environment, and the small conversions they share.
+
+use super::Robot;
+use crate::convert::*;
+use crate::errors::{self, core};
+use nalgebra::Vector3;
+use poe_core::se3::Wrench;
+use poe_core::{Data, Environment, JointKind, Model};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// Most array inputs one call takes (q, qd, qdd/tau, f_tip).
+pub(super) const MAX_INPUTS: usize = 4;
+
+/// Gravity when none is given [m/s²]: poe-core's `Environment::default()`.
+pub(super) fn default_gravity() -> Vector3<f64> {
+    Environment::default().gravity
+}
+
+impl Robot {
+    /// Evaluates `f` on inputs of widths `w_i`, each of shape (w_i,) or (N, w_i), as one call or
+    /// a batch (see the class docs); the output of one row has shape `out_tail`.
+    pub(super) fn eval<'py, F>(
+        &self,
+        py: Python<'py>,
+        inputs: &[(&In<'py>, usize)],
+        out_tail: &[usize],
+        f: F,
+    ) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, &[&[f64]], &mut [f64]) -> Result<(), poe_core::Error> + Sync + Send,
+    {
+        let mut rows: Option<(usize, &'static str)> = None;
+        for (a, w) in inputs {
+            if let Some(r) = a.single_or_batch(&[*w])? {
+                match rows {
+                    None => rows = Some((r, a.name)),
+                    Some((r0, name0)) if r0 != r => {
+                        return Err(PyValueError::new_err(format!(
+                            "{}: batch of {r} rows does not match {name0}'s {r0} rows (shape {})",
+                            a.name,
+                            fmt_shape(a.shape())
+                        )));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let stride: usize = out_tail.iter().product();
+        match rows {
+            None => {
+                let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
+                for (i, (a, _)) in inputs.iter().enumerate() {
+                    sl[i] = a.slice();
+                }
+                let mut err = None;
+                let out = self.with_data(|d| {
+                    new_array(py, out_tail, |o| {
+                        if let Err(e) = f(&self.model, d, &sl[..inputs.len()], o) {
+                            err = Some(e);
+                        }
+                    })
+                });
+                match err {
+                    Some(e) => Err(core(&e)),
+                    None => Ok(out),
+                }
+            }
+            Some((rows, _)) => {
+                let owned: Vec<(Vec<f64>, usize, bool)> =
+                    inputs.iter().map(|(a, w)| (a.slice().to_vec(), *w, a.ndim() == 2)).collect();
+                let out = batch(py, &self.model, rows, stride, |m, d, k, o| {
+                    let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
+                    for (i, (v, w, batched)) in owned.iter().enumerate() {
+                        sl[i] = if *batched { &v[k * w..(k + 1) * w] } else { &v[..] };
+                    }
+                    f(m, d, &sl[..owned.len()], o)
+                })
+                .map_err(batch_error)?;
+                let mut shape = vec![rows];
+                shape.extend_from_slice(out_tail);
+                from_vec(py, out, &shape)
+            }
+        }
+    }
+
+    pub(super) fn env(gravity: Option<&Bound<'_, PyAny>>, friction: f64) -> PyResult<Environment> {
+        let g = vec3_arg(gravity, "gravity", default_gravity())?;
+        Ok(Environment { gravity: g, f_tip: Wrench::zeros(), friction })
+    }
+}
+
+pub(super) fn copy_into(out: &mut [f64], x: &[f64]) {
+    out.copy_from_slice(x);
+}
+
+/// `f_tip` as an input of width 6 (zeros when None).
+pub(super) fn f_tip_input<'py>(py: Python<'py>, f_tip: Option<&Bound<'py, PyAny>>) -> PyResult<In<'py>> {
+    match opt_array(f_tip, "f_tip")? {
+        Some(a) => Ok(a),
+        None => array(&vec1(py, &[0.0; 6]), "f_tip"),
+    }
+}
+
+pub(super) fn pose_input<'py>(target: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
+    array(target, name)
+}
+
+pub(super) fn kind_name(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute => "revolute",
+        JointKind::Prismatic => "prismatic",
+    }
+}
+
+pub(super) fn check_finite(a: &In<'_>) -> PyResult<()> {
+    match poe_core::first_non_finite(a.slice()) {
+        Some(i) => Err(errors::invalid_input(format!("{}: entry {i} (flat index) is not a finite number", a.name))),
+        None => Ok(()),
+    }
+}
