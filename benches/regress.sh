@@ -15,7 +15,8 @@
 #
 # Settings (environment variables):
 #   BASELINE=regress   THRESHOLD=10 (%)   RUNS=3
-#   BENCH=core         FILTER='/(sawyer|chain16)$'   (criterion regex on "<op>/<robot>")
+#   BENCH=core|ik|si_poe   FILTER (criterion regex on "<group>/<case>"; per family by default:
+#     core '/(sawyer|chain16)$', ik '^ik/', si_poe '^si_poe/' — the default scenario's four modes)
 #   WARMUP=0.5 MEASURE=1   (seconds per benchmark per run)
 # The machine is shared: run save and check under similar load, and never from a test suite;
 # these are timings, not assertions (.ci/run does not call this script).
@@ -27,7 +28,12 @@ BASELINE=${BASELINE:-regress}
 THRESHOLD=${THRESHOLD:-10}
 RUNS=${RUNS:-3}
 BENCH=${BENCH:-core}
-FILTER=${FILTER:-/(sawyer|chain16)\$}
+case $BENCH in
+  ik) default_filter='^ik/' ;;
+  si_poe) default_filter='^si_poe/' ;;
+  *) default_filter='/(sawyer|chain16)$' ;;
+esac
+FILTER=${FILTER:-$default_filter}
 WARMUP=${WARMUP:-0.5}
 MEASURE=${MEASURE:-1}
 CRIT=${CRITERION_HOME:-${CARGO_TARGET_DIR:-$ROOT/target}/criterion}

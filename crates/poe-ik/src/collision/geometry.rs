@@ -4,9 +4,9 @@ use nalgebra::{Matrix3, Vector3};
 use poe_core::so3::{rot_z, rpy_to_rotation};
 use poe_core::{Data, Model, Pose, robots};
 
-/// Radius \[m\] of the capsule that [`RobotGeometry::from_urdf`] puts in place of a `<mesh>`
+/// Radius \[m\] of the capsule that `poe_io::urdf::robot_geometry` puts in place of a `<mesh>`
 /// collision element (poe does not read meshes). 5 cm is about the half-width of a
-/// Sawyer- or UR5-sized link; use [`RobotGeometry::from_urdf_with`] to choose another.
+/// Sawyer- or UR5-sized link; use `poe_io::urdf::robot_geometry_with` to choose another.
 pub const MESH_CAPSULE_RADIUS: f64 = 0.05;
 
 /// Segments shorter than this \[m\] become spheres in [`RobotGeometry::capsules_along_chain`].

@@ -31,10 +31,10 @@
 //! **Frames.** `world` is the root; `base` is poe's space frame {s} (identity to `world`). Link i
 //! is poe's joint frame i (z along joint i's axis), named after the link, child of link i − 1
 //! (`base` for the first), exactly the tree of the `robot.urdf` attachment; the tool frame is a
-//! child of the last link, named [`Model::tool_name`]. So Foxglove's 3D panel shows the arm's
+//! child of the last link, named [`poe_core::Model::tool_name`]. So Foxglove's 3D panel shows the arm's
 //! frames moving from `/tf` alone, and a URDF layer on the attachment (or on
 //! `/robot_description`) finds its links in the same tree. Frames added with
-//! [`Model::add_frame`] (virtual points) are children of their link; the link CG frames are not
+//! [`poe_core::Model::add_frame`] (virtual points) are children of their link; the link CG frames are not
 //! sent. Empty or repeated link names are replaced by `link<i>`.
 //!
 //! **Why these encodings.** Foxglove decodes both ROS 2 CDR (with the `ros2msg` text) and JSON,
@@ -121,7 +121,7 @@ pub struct McapMeta {
     pub options: Value,
     /// MCAP header library: `poe-cli/<version>` or `poe_py/<version>`.
     pub library: String,
-    /// Metrics computed outside [`Plan::evaluate`] (e.g. `min_clearance_m`), merged into the
+    /// Metrics computed outside [`poe_ik::plan::Plan::evaluate`] (e.g. `min_clearance_m`), merged into the
     /// `metrics` metadata; a key that repeats a [`poe_ik::plan::PlanMetrics`] field replaces it.
     pub extra_metrics: Map<String, Value>,
 }
@@ -142,7 +142,7 @@ impl McapMeta {
 /// What [`write_plan`] wrote.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct McapWritten {
-    /// File size [bytes].
+    /// File size \[bytes\].
     pub bytes: u64,
     /// Messages on all channels.
     pub messages: u64,
@@ -187,10 +187,10 @@ pub struct AttachmentSummary {
 }
 
 /// What `poe inspect` shows: the `poe` and `metrics` metadata and the file's index. Serializes to
-/// stable JSON (`poe inspect --json`); [`fmt::Display`] gives the human-readable summary.
+/// stable JSON (`poe inspect --json`); [`std::fmt::Display`] gives the human-readable summary.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PlanSummary {
-    /// File size [bytes].
+    /// File size \[bytes\].
     pub file_bytes: u64,
     /// MCAP header library (`poe-cli/<version>`, …).
     pub library: String,

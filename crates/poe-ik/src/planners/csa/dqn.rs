@@ -32,7 +32,7 @@ impl Default for DqnOptions {
 }
 
 /// Fits θ by deep Q-learning (§4.2, Table 4.1, on [`DqnAgent`]): the observation is θ, the
-/// 3 → 24 → 48 → 27 ReLU network values the 27 actions of [`fit_q_learning`], and every step is
+/// 3 → 24 → 48 → 27 ReLU network values the 27 actions of [`super::fit_q_learning`], and every step is
 /// stored in the replay buffer and followed by one minibatch update with a soft target network.
 /// Same rewards and stopping rule as Q-learning; one episode (the thesis trains "in one epoch
 /// with multiple iterations"), no terminal transitions. Returns the best θ visited.

@@ -66,7 +66,7 @@ use crate::learn::LearnError;
 pub const DEFAULT_SAMPLES: usize = 100;
 
 /// How far the first Bézier control point may lie from the start position [m] (as the path files'
-/// [`poe_io::task::START_TOLERANCE_M`]).
+/// `poe_io::task::START_TOLERANCE_M`).
 pub const START_TOLERANCE_M: f64 = 1e-3;
 
 /// Largest ‖RᵀR − 1‖ accepted for R_start (poe-core's rotation tolerance).

@@ -132,7 +132,7 @@ pub struct FitRequest<'a> {
 }
 
 /// Fits the CSA motion closest to `task`'s Bézier path (T_start = the tool pose at the task's start
-/// joints, the task's time scaling, n = [`DEFAULT_SAMPLES`]) with the fit `request`, then plans that motion
+/// joints, the task's time scaling, n = [`super::DEFAULT_SAMPLES`]) with the fit `request`, then plans that motion
 /// over the task's duration and sample times by NR IK (full pose: the screw turns the tool).
 ///
 /// # Errors

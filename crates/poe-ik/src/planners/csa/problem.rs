@@ -485,7 +485,7 @@ pub enum CsaMethod {
     QLearning,
     /// Deep Q-network (§4.2, Table 4.1).
     Dqn,
-    /// Dense grid search and Levenberg–Marquardt ([`reference_optimum`]).
+    /// Dense grid search and Levenberg–Marquardt ([`super::reference_optimum`]).
     Reference,
 }
 

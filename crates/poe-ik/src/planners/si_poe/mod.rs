@@ -25,10 +25,10 @@
 //!   every particle moves with GB of the previous iteration.
 //! - **Stop**: after `max_iterations` (20) updates or when f_GB < `fitness_goal` (0.0005).
 //! - **Post-processing** (§5.3): a centred moving-average filter of the joint trajectory
-//!   ([`moving_average`], window 5), and joint rates by finite differences of the filtered
-//!   positions ([`finite_difference_rates`]; [`crate::path::profiles::bezier_rates`] gives the §3.2.4
-//!   Bézier-fit rates instead). The QPFJ finite-jerk joint profile (Eq. 5.14–5.16, [`qpfj`]) and
-//!   the via-point "sewing" the thesis proposes ([`qpfj_sew`]) are separate functions.
+//!   ([`crate::path::profiles::moving_average`], window 5), and joint rates by finite differences of the filtered
+//!   positions ([`crate::path::profiles::finite_difference_rates`]; [`crate::path::profiles::bezier_rates`] gives the §3.2.4
+//!   Bézier-fit rates instead). The QPFJ finite-jerk joint profile (Eq. 5.14–5.16, [`crate::path::profiles::qpfj`]) and
+//!   the via-point "sewing" the thesis proposes ([`crate::path::profiles::qpfj_sew`]) are separate functions.
 //!
 //! Deviations, in both modes: particles are projected onto the joint position limits (their
 //! velocity component is zeroed where clamped) — the thesis does not mention limits, and a plan
@@ -43,7 +43,7 @@
 //!   tool error below 1 m beats any colliding one, and among colliding ones the swarm is pulled
 //!   out along d.
 //! - **Predictor**: an extra particle θ_p + Δt·θ̇_p, with θ̇_p the exact task rate at θ_p
-//!   ([`joint_rates`]). The joint term penalises the deviation from this prediction rather than
+//!   ([`crate::ik::rates::joint_rates`]). The joint term penalises the deviation from this prediction rather than
 //!   from θ_p ([`JointReference::Predicted`]): σ_Jᵀ|x − θ_p| charges for keeping pace with the
 //!   path (it biases the arm to lag), σ_Jᵀ|x − θ_pred| only for motion beyond the minimum-norm
 //!   continuation (a joint-acceleration rather than joint-velocity penalty).
@@ -93,7 +93,7 @@
 //!   minimum by the margin; if not, the waypoint is solved again with the required clearance
 //!   raised by one buffer per retry (`swept_retries`), then it is an error naming the segment.
 //! - **Rates**: θ̇ = J†V + (1 − J†J)θ̇_fd and θ̈ = θ̈_task + (1 − J†J)θ̈_fd: the exact task rates
-//!   of [`joint_rates`] (minimum norm, with the term that makes θ̈ their derivative) plus the
+//!   of [`crate::ik::rates::joint_rates`] (minimum norm, with the term that makes θ̈ their derivative) plus the
 //!   self-motion the solved postures actually make (the null-space part of the finite
 //!   differences), so that θ̇ is consistent with θ when the arm moves in its null space to avoid
 //!   an obstacle, and exact for the task. [`SiPoeOptions::filter_window`] is 1 (no filter).

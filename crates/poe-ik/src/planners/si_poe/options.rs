@@ -153,7 +153,7 @@ pub struct SiPoeOptions {
     pub max_step: f64,
     /// Largest travel of any link point between the sub-samples of a swept check \[m\] (0.002).
     /// The swept minimum must exceed the margin by half of it (the continuous minimum between
-    /// sub-samples can be that much lower, see [`CollisionChecker::swept_clearance`]).
+    /// sub-samples can be that much lower, see [`crate::collision::CollisionChecker::swept_clearance`]).
     pub max_travel: f64,
     /// Enforce |θ_k − θ_{k−1}| ≤ v_max·Δt (default mode; true).
     pub velocity_limits: bool,

@@ -23,11 +23,11 @@ pub struct ClearanceAt {
     pub sample: usize,
     /// Position along the segment to the next sample (0 = at the sample).
     pub fraction: f64,
-    /// The geometry part ([`RobotGeometry::parts`] index).
+    /// The geometry part ([`crate::collision::RobotGeometry::parts`] index).
     pub part: usize,
     /// The link (0 base, i after joint i).
     pub link: usize,
-    /// The obstacle ([`Scene::obstacles`] index).
+    /// The obstacle ([`crate::collision::Scene::obstacles`] index).
     pub obstacle: usize,
 }
 
