@@ -33,6 +33,7 @@ pub struct Cholesky<const C: usize> {
 impl<const C: usize> Cholesky<C> {
     /// Factors A + λ²1 for the m × m matrix in the lower triangle of `a` (entries beyond m are
     /// ignored); `None` if it is not positive definite (or not finite) or m > `C`.
+    #[inline]
     pub fn factor(a: &[[f64; C]; C], m: usize, lambda2: f64) -> Option<Self> {
         if m > C {
             return None;
@@ -41,12 +42,14 @@ impl<const C: usize> Cholesky<C> {
         for i in 0..m {
             l[i][i] += lambda2;
         }
-        cholesky_in_place(&mut l, m).then_some(Cholesky { l, m })
+        let ok = if m == C { cholesky_in_place(&mut l, C) } else { cholesky_in_place(&mut l, m) };
+        ok.then_some(Cholesky { l, m })
     }
 
     /// As [`Cholesky::factor`], but should the factorization fail (λ = 0 at an exact
     /// singularity), λ² is raised — to 1e-12·(tr A + 1) if it was 0, then ×100 — until it
     /// succeeds; `None` only if A is not finite or m > `C`.
+    #[inline]
     pub fn factor_raising(a: &[[f64; C]; C], m: usize, lambda2: f64) -> Option<Self> {
         if m > C {
             return None;
@@ -70,28 +73,36 @@ impl<const C: usize> Cholesky<C> {
     }
 
     /// y with (A + λ²1) y = r (the first m entries of `r`; the rest are returned unchanged).
-    pub fn solve(&self, mut r: [f64; C]) -> [f64; C] {
-        let (l, m) = (&self.l, self.m);
-        for i in 0..m {
-            let mut s = r[i];
-            for k in 0..i {
-                s -= l[i][k] * r[k];
-            }
-            r[i] = s / l[i][i];
-        }
-        for i in (0..m).rev() {
-            let mut s = r[i];
-            for k in i + 1..m {
-                s -= l[k][i] * r[k];
-            }
-            r[i] = s / l[i][i];
-        }
-        r
+    #[inline]
+    pub fn solve(&self, r: [f64; C]) -> [f64; C] {
+        // The full-size case gets the dimension as a constant, so that the loops unroll.
+        if self.m == C { substitute(&self.l, r, C) } else { substitute(&self.l, r, self.m) }
     }
+}
+
+/// Forward and back substitution with L and Lᵀ on the leading m × m block.
+#[inline(always)]
+fn substitute<const C: usize>(l: &[[f64; C]; C], mut r: [f64; C], m: usize) -> [f64; C] {
+    for i in 0..m {
+        let mut s = r[i];
+        for k in 0..i {
+            s -= l[i][k] * r[k];
+        }
+        r[i] = s / l[i][i];
+    }
+    for i in (0..m).rev() {
+        let mut s = r[i];
+        for k in i + 1..m {
+            s -= l[k][i] * r[k];
+        }
+        r[i] = s / l[i][i];
+    }
+    r
 }
 
 /// Overwrites the lower triangle of the m × m leading block of `a` with L, A = LLᵀ; false if
 /// it is not positive definite (a pivot ≤ 0 or NaN).
+#[inline(always)]
 fn cholesky_in_place<const C: usize>(a: &mut [[f64; C]; C], m: usize) -> bool {
     for j in 0..m {
         let mut d = a[j][j];
