@@ -329,6 +329,10 @@ fn plan_bad_inputs_exit_2_with_a_message() {
         (&["plan", "--to", "0.6,0.3,0.6", "--bezier-order", "5"], "needs --derivatives bezier"),
         (&["plan", "--to", "0.6,0.3,0.6", "--derivatives", "bezier", "--bezier-order", "0"], "--bezier-order"),
         (&["plan", "--method", "nr"], "no task"),
+        (&["plan", "--start-joints", "0,0,0,0,0,0,0"], "--start-joints needs a task"),
+        (&["plan", "--method", "csa", "--start-joints", "0,0,0,0,0,0,0"], "--start-joints needs a task"),
+        (&["plan", "--dt", "20"], "--duration 10 / --dt 20"),
+        (&["plan", "--duration", "1e6", "--dt", "1e-6"], "more than the limit"),
     ];
     for (args, message) in cases {
         let out = run(args);
@@ -514,4 +518,20 @@ fn plan_without_a_task_runs_the_default_si_poe_scenario_clear_of_the_spheres() {
     assert!(v["max_position_error_m"].as_f64().unwrap() <= 1e-4, "{v}");
     assert!(v["min_clearance_m"].as_f64().unwrap() >= 0.02, "{v}");
     assert_eq!(v["within_limits"], true);
+}
+
+/// Without a task, --dt and --duration resample the default paths instead of being ignored: the
+/// SI-PoE scenario (10 s every 0.1 s in its file) and the learners' Bézier demo (101 waypoints).
+#[test]
+fn the_default_paths_take_dt_and_duration() {
+    let v = json(&["plan", "--dt", "0.05"]);
+    assert_eq!((v["samples"].as_u64(), num(&v["duration_s"])), (Some(201), 10.0));
+    let v = json(&["plan", "--duration", "20"]);
+    assert_eq!((v["samples"].as_u64(), num(&v["duration_s"])), (Some(201), 20.0));
+    let v = json(&["plan", "--duration", "5", "--dt", "0.25"]);
+    assert_eq!((v["samples"].as_u64(), num(&v["duration_s"])), (Some(21), 5.0));
+    let v = json(&["plan", "--method", "csa", "--duration", "5"]);
+    assert_eq!((v["samples"].as_u64(), num(&v["duration_s"])), (Some(101), 5.0));
+    let v = json(&["plan", "--method", "csa", "--dt", "0.5"]);
+    assert_eq!((v["samples"].as_u64(), num(&v["duration_s"])), (Some(21), 10.0));
 }

@@ -332,6 +332,20 @@ fn plan_dqn(ctx: &Context, cmd: &PlanCommand, robot: &Robot, task: &Task, scene:
     })
 }
 
+/// Applies `--duration` (the default path runs over t_f = that instead of its file's) and the
+/// sample times `times(t_f)` (from `--dt`, or the default path's own sampling) to a default path.
+fn retime(task: &mut Task, duration: Option<f64>, times: impl Fn(f64) -> Result<Vec<f64>>) -> Result<()> {
+    let tf = duration.unwrap_or(task.trajectory.duration);
+    task.times = times(tf)?;
+    task.trajectory.duration = tf;
+    Ok(())
+}
+
+/// Sample times 0, dt, …, t_f for a default path, the error naming both flags.
+fn default_path_times(tf: f64, dt: f64) -> Result<Vec<f64>> {
+    poe_ik::path::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--duration {tf} / --dt {dt}: {e}"))
+}
+
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     cmd.output.check()?;
     let robot = cmd.robot.load()?;
@@ -345,6 +359,9 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     if cmd.solver.is_some() && method != Method::Csa {
         bail!("--solver applies to --method csa only");
     }
+    if given.is_none() && cmd.task.start_joints.is_some() {
+        bail!("--start-joints needs a task (--to or --path): the default paths start at their own posture");
+    }
     let task = match given {
         Some(t) => t,
         None if method == Method::SiPoe && robot.source == "built-in" => {
@@ -354,20 +371,23 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
                         .map_err(|e| anyhow!("{e}"))?,
                 );
             }
-            let task = poe_io::task::parse(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
+            let mut task = poe_io::task::parse(DEFAULT_PATH, "assets/scenarios/thesis_path.toml", &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
+            if cmd.task.duration.is_some() || cmd.task.dt.is_some() {
+                let file_dt = task.times[1] - task.times[0];
+                retime(&mut task, cmd.task.duration, |tf| default_path_times(tf, cmd.task.dt.unwrap_or(file_dt)))?;
+            }
             LoadedTask { task, source: "the default scenario (assets/scenarios: thesis spheres)".to_string() }
         }
         None if matches!(method, Method::Dqn | Method::Csa) && robot.source == "built-in" => {
             let mut task = poe_io::task::parse(DEFAULT_LEARNER_PATH, DEFAULT_LEARNER_ORIGIN, &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
-            let tf = task.trajectory.duration;
-            task.times = match cmd.task.dt {
-                Some(dt) => poe_ik::path::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--dt {dt}: {e}"))?,
-                None => {
-                    (0..=DEFAULT_LEARNER_SEGMENTS).map(|k| tf * k as f64 / DEFAULT_LEARNER_SEGMENTS as f64).collect()
-                }
-            };
+            retime(&mut task, cmd.task.duration, |tf| match cmd.task.dt {
+                Some(dt) => default_path_times(tf, dt),
+                None => Ok((0..=DEFAULT_LEARNER_SEGMENTS)
+                    .map(|k| tf * k as f64 / DEFAULT_LEARNER_SEGMENTS as f64)
+                    .collect()),
+            })?;
             LoadedTask { task, source: format!("the learners' default path ({DEFAULT_LEARNER_ORIGIN})") }
         }
         None => bail!("{NO_TASK}"),
