@@ -184,8 +184,7 @@ impl TaskArgs {
 
     /// The sample times from --duration and --dt (or their defaults).
     pub fn times(&self) -> Result<Vec<f64>> {
-        let (duration, dt) = (self.duration.unwrap_or(DEFAULT_DURATION), self.dt.unwrap_or(DEFAULT_DT));
-        sample_times(duration, dt).map_err(|e| anyhow!("--duration {duration} / --dt {dt}: {e}"))
+        flag_times(self.duration.unwrap_or(DEFAULT_DURATION), self.dt.unwrap_or(DEFAULT_DT))
     }
 
     /// The task of --to or --path, or `None` when neither was given.
@@ -209,6 +208,11 @@ impl TaskArgs {
         }
         Ok(None)
     }
+}
+
+/// Sample times 0, dt, …, t_f for the --duration and --dt values in force; the error names both.
+pub fn flag_times(duration: f64, dt: f64) -> Result<Vec<f64>> {
+    sample_times(duration, dt).map_err(|e| anyhow!("--duration {duration} / --dt {dt}: {e}"))
 }
 
 /// The dissertation's closed-loop case, for the built-in Sawyer only.

@@ -109,6 +109,6 @@ pub fn first_non_finite(x: &[f64]) -> Option<usize> {
 
 /// Checks that every entry of `x` is finite; [`Error::NonFinite`] names `what` and the index.
 #[inline]
-pub fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
+pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<()> {
     check_vec(what, x, x.len())
 }

@@ -52,7 +52,7 @@ pub mod so3;
 pub mod tolerance;
 
 pub use data::{Data, JacobianView, MassMatrixView};
-pub use error::{Error, Result, check_finite, first_non_finite};
+pub use error::{Error, Result, first_non_finite};
 pub use inertia::SpatialInertia;
 pub use model::{Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
 pub use name::Name;

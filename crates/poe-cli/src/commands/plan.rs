@@ -5,7 +5,7 @@ use crate::cli::Context;
 use crate::output::{Failed, Report, json_vec, mm, num, sci, short, tuple};
 use crate::progress;
 use crate::robot::{Robot, RobotArgs};
-use crate::task::{LoadedTask, Rates, TaskArgs, plan_nr};
+use crate::task::{LoadedTask, Rates, TaskArgs, flag_times, plan_nr};
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, ValueEnum};
 use poe_ik::collision::Scene;
@@ -341,11 +341,6 @@ fn retime(task: &mut Task, duration: Option<f64>, times: impl Fn(f64) -> Result<
     Ok(())
 }
 
-/// Sample times 0, dt, …, t_f for a default path, the error naming both flags.
-fn default_path_times(tf: f64, dt: f64) -> Result<Vec<f64>> {
-    poe_ik::path::time_scaling::sample_times(tf, dt).map_err(|e| anyhow!("--duration {tf} / --dt {dt}: {e}"))
-}
-
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     cmd.output.check()?;
     let robot = cmd.robot.load()?;
@@ -375,7 +370,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
                 .map_err(|e| anyhow!("{e}"))?;
             if cmd.task.duration.is_some() || cmd.task.dt.is_some() {
                 let file_dt = task.times[1] - task.times[0];
-                retime(&mut task, cmd.task.duration, |tf| default_path_times(tf, cmd.task.dt.unwrap_or(file_dt)))?;
+                retime(&mut task, cmd.task.duration, |tf| flag_times(tf, cmd.task.dt.unwrap_or(file_dt)))?;
             }
             LoadedTask { task, source: "the default scenario (assets/scenarios: thesis spheres)".to_string() }
         }
@@ -383,7 +378,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
             let mut task = poe_io::task::parse(DEFAULT_LEARNER_PATH, DEFAULT_LEARNER_ORIGIN, &robot.model)
                 .map_err(|e| anyhow!("{e}"))?;
             retime(&mut task, cmd.task.duration, |tf| match cmd.task.dt {
-                Some(dt) => default_path_times(tf, dt),
+                Some(dt) => flag_times(tf, dt),
                 None => Ok((0..=DEFAULT_LEARNER_SEGMENTS)
                     .map(|k| tf * k as f64 / DEFAULT_LEARNER_SEGMENTS as f64)
                     .collect()),
