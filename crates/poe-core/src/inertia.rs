@@ -7,12 +7,14 @@ use nalgebra::{Matrix3, Matrix6, Vector3};
 
 /// A spatial inertia about the origin of the frame it is expressed in.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct SpatialInertia {
     /// Mass m [kg].
     pub mass: f64,
     /// First moment h = m·c [kg·m], c the centre of gravity in this frame.
     pub h: Vector3<f64>,
     /// Rotational inertia about this frame's origin, in its axes [kg·m²]: I_o = I_c − m[c]².
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_impl::matrix_rows"))]
     pub i_o: Matrix3<f64>,
 }
 

@@ -14,6 +14,9 @@
 //!   under a counting allocator).
 //! - `#![no_std]`-capable: disable the default `std` feature and enable `libm`. Reading robots
 //!   from files (URDF) lives in the `poe-io` crate; computing on the loaded model never allocates.
+//! - Feature `serde`: `Serialize`/`Deserialize` for [`Model`] (as a readable spec, rebuilt and
+//!   validated on reading), [`Pose`], [`Joint`], [`JointLimits`], [`Link`], [`Frame`], [`Name`]
+//!   and [`Environment`]; [`serde_f64`] writes ±∞ (e.g. "no limit") as `"inf"`/`"-inf"`.
 //! - Inputs from outside (slices) are checked for size and finiteness on every call and give an
 //!   [`Error`] value, never a panic.
 //!
@@ -33,6 +36,10 @@
 // `!(x > 0.0)` is deliberate throughout: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+// The serde forms read models from specs with vectors; nothing else allocates.
+#[cfg(feature = "serde")]
+extern crate alloc;
+
 mod data;
 pub mod dls;
 mod error;
@@ -48,6 +55,10 @@ mod name;
 mod rnea;
 pub mod robots;
 pub mod se3;
+#[cfg(feature = "serde")]
+pub mod serde_f64;
+#[cfg(feature = "serde")]
+mod serde_impl;
 pub mod so3;
 pub mod tolerance;
 

@@ -37,6 +37,7 @@ pub const MAX_FRAMES: usize = 64;
 
 /// The kind of a one-degree-of-freedom joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
 pub enum JointKind {
     /// Rotation about a line: S = (ω̂, −ω̂ × q), ‖ω̂‖ = 1, zero pitch. θ in rad.
     Revolute,
@@ -45,15 +46,23 @@ pub enum JointKind {
 }
 
 /// Joint limits, in rad (m), rad/s (m/s) and N·m (N). Missing limits are ±∞.
+///
+/// With feature `serde` each field is a number or `"inf"`/`"-inf"` ([`crate::serde_f64`]), and a
+/// field left out of a document is ±∞ (no limit).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(default, deny_unknown_fields))]
 pub struct JointLimits {
     /// Lowest position.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub lower: f64,
     /// Highest position.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub upper: f64,
     /// Largest |velocity|.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub velocity: f64,
     /// Largest |effort|.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_f64"))]
     pub effort: f64,
 }
 
@@ -71,11 +80,13 @@ impl Default for JointLimits {
 
 /// A joint: its kind, its screw axis S_i in the space frame at the home configuration, limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Joint {
     pub name: Name,
     pub kind: JointKind,
     /// S_i = (ω, v) in {s} at θ = 0 (Eq. 1.10).
     pub screw: Twist,
+    #[cfg_attr(feature = "serde", serde(default))]
     pub limits: JointLimits,
 }
 
@@ -97,6 +108,7 @@ impl Joint {
 
 /// A link moved by joint i: its mass, its CG frame at home and its inertia about the CG.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Link {
     pub name: Name,
     /// m_i [kg]; 0 together with a zero `inertia` makes a massless link.
@@ -104,6 +116,7 @@ pub struct Link {
     /// M_si: the CG frame's pose in {s} at θ = 0 (Eq. 5.2–5.5).
     pub cg_home: Pose,
     /// Rotational inertia about the CG in the CG frame's axes [kg·m²] (Table 1.2).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_impl::matrix_rows"))]
     pub inertia: Matrix3<f64>,
 }
 
@@ -119,6 +132,7 @@ impl Link {
 
 /// A frame rigidly attached to a link: a link CG frame or a "virtual point" (Eq. 5.9, 6.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Frame {
     pub name: Name,
     /// The link it moves with: 0 is the fixed base, i ∈ 1..=dof the link after joint i.
@@ -128,6 +142,10 @@ pub struct Frame {
 }
 
 /// A validated serial chain. Immutable; all computation goes through a [`crate::Data`].
+///
+/// With feature `serde` a model is written as its spec (joints, links, tool home pose, tool name
+/// and the frames added with [`Model::add_frame`]) and read back through [`Model::new`], so an
+/// invalid document is a deserialization error, never an invalid model.
 #[derive(Clone, Debug)]
 pub struct Model {
     pub(crate) n: usize,

@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 
 /// The world a chain moves in: gravity, a wrench at the tool, viscous joint friction.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(default, deny_unknown_fields))]
 pub struct Environment {
     /// Gravitational acceleration g in {s} [m/s²]. Default (0, 0, −9.81).
     pub gravity: Vector3<f64>,
