@@ -14,7 +14,7 @@ pub struct SpatialInertia {
     /// First moment h = m·c [kg·m], c the centre of gravity in this frame.
     pub h: Vector3<f64>,
     /// Rotational inertia about this frame's origin, in its axes [kg·m²]: I_o = I_c − m[c]².
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_impl::matrix_rows"))]
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_rows"))]
     pub i_o: Matrix3<f64>,
 }
 

@@ -59,6 +59,8 @@ pub mod se3;
 pub mod serde_f64;
 #[cfg(feature = "serde")]
 mod serde_impl;
+#[cfg(feature = "serde")]
+pub mod serde_rows;
 pub mod so3;
 pub mod tolerance;
 

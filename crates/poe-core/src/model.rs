@@ -116,7 +116,7 @@ pub struct Link {
     /// M_si: the CG frame's pose in {s} at θ = 0 (Eq. 5.2–5.5).
     pub cg_home: Pose,
     /// Rotational inertia about the CG in the CG frame's axes [kg·m²] (Table 1.2).
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_impl::matrix_rows"))]
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_rows"))]
     pub inertia: Matrix3<f64>,
 }
 

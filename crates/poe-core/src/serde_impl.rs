@@ -14,7 +14,7 @@ use crate::name::Name;
 use crate::se3::Pose;
 use alloc::vec::Vec;
 use core::fmt;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use serde::de::{self, Deserializer, Visitor};
 use serde::ser::{SerializeStruct, Serializer};
 use serde::{Deserialize, Serialize};
@@ -44,28 +44,7 @@ impl<'de> Deserialize<'de> for Name {
     }
 }
 
-/// The rows of a 3×3 matrix.
-fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
-    [0, 1, 2].map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]])
-}
-
-fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
-    Matrix3::new(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2])
-}
-
-/// `#[serde(with = ...)]` for a `Matrix3<f64>` written as three rows.
-pub(crate) mod matrix_rows {
-    use nalgebra::Matrix3;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub(crate) fn serialize<S: Serializer>(m: &Matrix3<f64>, s: S) -> Result<S::Ok, S::Error> {
-        super::rows(m).serialize(s)
-    }
-
-    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Matrix3<f64>, D::Error> {
-        Ok(super::from_rows(&<[[f64; 3]; 3]>::deserialize(d)?))
-    }
-}
+use crate::serde_rows::{from_rows, rows};
 
 impl Serialize for Pose {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {

@@ -13,7 +13,8 @@ use nalgebra::Vector3;
 use poe_core::{Data, Environment, Link, MAX_DOF, Model, Pose};
 
 /// Scalar PID gains K = k·1 (Eq. 3.22; thesis values k_p = 50, k_i = 20, k_d = 10).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Gains {
     pub kp: f64,
     pub ki: f64,

@@ -12,8 +12,10 @@ pub const MESH_CAPSULE_RADIUS: f64 = 0.05;
 /// Segments shorter than this \[m\] become spheres in [`RobotGeometry::capsules_along_chain`].
 const MIN_SEGMENT: f64 = 1e-9;
 
-/// The shape of a collision part in its own frame (see [`Part::home`]); sizes in metres.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The shape of a collision part in its own frame (see [`Part::home`]); sizes in metres. Serde
+/// as [`crate::collision::Shape`]: `{"kind": "capsule", "radius": 0.05, "half_length": 0.1}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum PartShape {
     /// A ball of `radius` about the origin.
     Sphere { radius: f64 },
@@ -21,7 +23,8 @@ pub enum PartShape {
     Capsule { radius: f64, half_length: f64 },
     /// A solid cylinder of `radius` about the local z axis, |z| ≤ half_length.
     Cylinder { radius: f64, half_length: f64 },
-    /// A box with `half_extents` along the local x, y, z.
+    /// A box with `half_extents` along the local x, y, z (`"box"`).
+    #[serde(rename = "box", alias = "cuboid")]
     Cuboid { half_extents: Vector3<f64> },
 }
 
@@ -49,7 +52,8 @@ impl PartShape {
 }
 
 /// One collision part: a shape rigidly attached to link `link` (0 = base, i = after joint i).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Part {
     /// Name for messages (the URDF link name for URDF and Sawyer geometry).
     pub name: String,
@@ -62,7 +66,8 @@ pub struct Part {
 }
 
 /// The collision geometry of an arm: a list of parts.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct RobotGeometry {
     /// The parts, in no particular order.
     pub parts: Vec<Part>,

@@ -4,12 +4,16 @@
 use nalgebra::Vector3;
 use poe_core::Pose;
 
-/// The geometry of an obstacle, in its own frame (see [`Obstacle::pose`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The geometry of an obstacle, in its own frame (see [`Obstacle::pose`]). Serde:
+/// `{"kind": "sphere", "radius": 0.1}`, `{"kind": "box", "half_extents": [x, y, z]}`,
+/// `"capsule"`/`"cylinder"` with `radius` and `half_length`, `{"kind": "half-space"}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Shape {
     /// A ball of `radius` [m] about the origin.
     Sphere { radius: f64 },
-    /// A box with `half_extents` along the local x, y, z [m].
+    /// A box with `half_extents` along the local x, y, z [m] (`"box"`, as in the obstacle file).
+    #[serde(rename = "box", alias = "cuboid")]
     Cuboid { half_extents: Vector3<f64> },
     /// A capsule: the points within `radius` of the segment from −half_length·z to +half_length·z.
     Capsule { radius: f64, half_length: f64 },
@@ -20,7 +24,8 @@ pub enum Shape {
 }
 
 /// An obstacle: a shape placed in the space frame {s}.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Obstacle {
     /// Name for messages (default "obstacle <index>").
     pub name: String,
@@ -62,7 +67,8 @@ impl Obstacle {
 }
 
 /// The obstacles of a task and the clearance it requires.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Scene {
     /// Required clearance between any link and any obstacle [m] (≥ 0).
     pub margin: f64,

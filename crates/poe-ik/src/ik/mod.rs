@@ -111,7 +111,8 @@ pub const NULLSPACE_STEP_TOL: f64 = 1.0e-4;
 pub const RESTART_SPAN_PRISMATIC: f64 = 1.0;
 
 /// Which Jacobian and error twist the full-pose step uses (see the [module docs](self)).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum IkFrame {
     /// V_s = Ad_{T_sb} log(T_sb⁻¹T_sd) with J_s: twist at the origin of {s}, axes of {s} (Eq. 3.18).
     #[default]
@@ -120,8 +121,10 @@ pub enum IkFrame {
     Body,
 }
 
-/// What the solver has to match.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// What the solver has to match. Serde: `{"kind": "full"}`, `{"kind": "position-only"}`,
+/// `{"kind": "weighted", "orientation_weight": 0.1}`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum IkTask {
     /// Position and orientation of the tool.
     #[default]
@@ -137,7 +140,8 @@ pub enum IkTask {
 /// A secondary objective: move toward `preferred` in the null space of the task.
 ///
 /// Each step adds (1 − J†J)·`gain`·(θ_pref − θ) (see the [module docs](self)).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct NullSpace {
     /// θ_pref (dim `model.dof()`), rad or m.
     pub preferred: Vec<f64>,
@@ -176,7 +180,8 @@ impl NullSpace {
 /// let opts = IkOptions { frame: IkFrame::Body, task: IkTask::PositionOnly, ..IkOptions::default() };
 /// assert_eq!(opts.eps_v, 1.0e-6);
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct IkOptions {
     /// Largest accepted rotation angle between achieved and target orientation, rad (1e-6).
     pub eps_omega: f64,

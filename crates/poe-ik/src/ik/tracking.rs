@@ -16,11 +16,14 @@ use crate::path::joint::JointTrajectory;
 use poe_core::{Data, Model};
 
 /// Options of [`track`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrackingOptions {
     /// IK options per sample; `restarts` is forced to 0 (a restart would jump branches).
     pub ik: IkOptions,
-    /// Largest change of any joint between consecutive samples [rad or m]. Default 0.25.
+    /// Largest change of any joint between consecutive samples [rad or m]. Default 0.25; ∞
+    /// (`"inf"` in a document) turns the jump check off.
+    #[serde(with = "poe_core::serde_f64")]
     pub max_joint_step: f64,
     /// Damping λ of the pseudo-inverse used for the rates, J† = Jᵀ(JJᵀ + λ²1)⁻¹. The default
     /// 1e-6 changes well-conditioned rates by a relative λ²/σ_min² (≈1e-12 at σ_min = 1e-3) and

@@ -20,7 +20,8 @@ use crate::learn::{Epsilon, LearnError};
 use crate::rng::SplitMix64;
 
 /// TD loss.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Loss {
     /// (y − Q)² (Eq. 2.3 / 6.4).
     Squared,
@@ -30,7 +31,8 @@ pub enum Loss {
 
 /// DQN hyperparameters. [`DqnConfig::default`] is Table 6.1 / Table 4.1 apart from the layer sizes
 /// and learning rate, which each use sets.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DqnConfig {
     /// Hidden layer widths (Fig. 6.1: [128, 256]; §4.2: [24, 48]).
     pub hidden: Vec<usize>,
@@ -39,7 +41,9 @@ pub struct DqnConfig {
     pub optimizer: Optimizer,
     /// γ (Table 4.1/6.1: 0.9).
     pub discount: f64,
-    /// Gradient threshold (Table 4.1/6.1: 1); `f64::INFINITY` disables clipping.
+    /// Gradient threshold (Table 4.1/6.1: 1); `f64::INFINITY` (`"inf"` in a document) disables
+    /// clipping.
+    #[serde(with = "poe_core::serde_f64")]
     pub grad_threshold: f64,
     pub clip: Clip,
     /// Minibatch size (64).

@@ -350,8 +350,10 @@ impl Mlp {
     }
 }
 
-/// First-order optimiser of a flat parameter vector.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// First-order optimiser of a flat parameter vector. Serde: `{"kind": "sgd"}`,
+/// `{"kind": "adam", "beta1": 0.9, "beta2": 0.999, "eps": 1e-8}`, `{"kind": "rms-prop", …}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Optimizer {
     /// Plain gradient descent.
     Sgd,
@@ -435,7 +437,8 @@ impl OptimizerState {
 }
 
 /// How the gradient threshold (Table 4.1/6.1: 1) is applied.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Clip {
     /// Scale each weight matrix and bias vector whose L2 norm exceeds the threshold down to it
     /// (the "l2norm" method of MATLAB's toolbox, which the thesis used).

@@ -32,7 +32,8 @@ pub enum LearnError {
 /// ε-greedy exploration with multiplicative decay: ε₀ = `start`, then after each training step
 /// ε ← max(`min`, ε(1 − `decay`)) (the schedule of MATLAB's toolbox, which the thesis used, with its
 /// defaults ε₀ = 1, ε_min = 0.01, decay = 0.005).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Epsilon {
     pub start: f64,
     pub min: f64,

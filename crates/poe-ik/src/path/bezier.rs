@@ -38,7 +38,11 @@ pub const FIT_MAX_CONDITION: f64 = 1.0e12;
 /// assert_eq!(b.eval(0.5), vec![1.0, 1.0, 0.0]);
 /// assert_eq!(b.eval_derivative(0.0, 1), vec![2.0, 4.0, 0.0]); // n(P₁ − P₀)
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Serde: `{"control_points": [[x, y, z], …]}`, read back through [`Bezier::new`], so an empty,
+/// ragged or non-finite document is an error naming the problem.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(try_from = "BezierSpec<Vec<f64>>")]
 pub struct Bezier {
     dim: usize,
     /// (order + 1)·dim coordinates, one row of `dim` per control point.
@@ -126,6 +130,26 @@ pub fn bernstein_into(u: f64, out: &mut [f64]) {
             out[i] = v * out[i] + u * out[i - 1];
         }
         out[0] *= v;
+    }
+}
+
+/// What a [`Bezier`] is written as and read from.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BezierSpec<P> {
+    control_points: Vec<P>,
+}
+
+impl serde::Serialize for Bezier {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        BezierSpec { control_points: self.control_points().collect() }.serialize(s)
+    }
+}
+
+impl TryFrom<BezierSpec<Vec<f64>>> for Bezier {
+    type Error = BezierError;
+    fn try_from(s: BezierSpec<Vec<f64>>) -> Result<Self, BezierError> {
+        Bezier::new(&s.control_points)
     }
 }
 

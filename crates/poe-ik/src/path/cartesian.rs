@@ -22,8 +22,12 @@ use nalgebra::{Matrix3, Vector3};
 use poe_core::se3::{Pose, Twist, exp6, log6, point_velocity, stack};
 use poe_core::so3::{exp3, log3};
 
-/// How the tool position moves along the path parameter s ∈ [0, 1].
-#[derive(Clone, Debug, PartialEq)]
+/// How the tool position moves along the path parameter s ∈ [0, 1]. Serde:
+/// `{"kind": "line", "from": [x, y, z], "to": [x, y, z]}`,
+/// `{"kind": "bezier", "control_points": [[x, y, z], …]}`,
+/// `{"kind": "screw", "from": pose, "to": pose}` (poses as in `poe_core`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum PathLaw {
     /// Straight line from `from` to `to` [m] (Eq. 3.10).
     Line { from: Vector3<f64>, to: Vector3<f64> },
@@ -33,8 +37,11 @@ pub enum PathLaw {
     Screw { from: Pose, to: Pose },
 }
 
-/// How the tool orientation moves along s.
-#[derive(Clone, Debug, PartialEq)]
+/// How the tool orientation moves along s. Serde (rotations as three rows):
+/// `{"kind": "fixed", "rotation": R}`, `{"kind": "slerp", "from": R, "to": R}`,
+/// `{"kind": "free", "rotation": R}`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(from = "OrientationSpec", into = "OrientationSpec")]
 pub enum OrientationLaw {
     /// Keep the start orientation.
     Fixed(Matrix3<f64>),
@@ -42,6 +49,47 @@ pub enum OrientationLaw {
     Slerp { from: Matrix3<f64>, to: Matrix3<f64> },
     /// Position only: the orientation is left to the IK (the samples carry R₀).
     Free(Matrix3<f64>),
+}
+
+/// [`OrientationLaw`] as written: internally tagged (which tuple variants cannot be), rotations
+/// row by row.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum OrientationSpec {
+    Fixed {
+        #[serde(with = "poe_core::serde_rows")]
+        rotation: Matrix3<f64>,
+    },
+    Slerp {
+        #[serde(with = "poe_core::serde_rows")]
+        from: Matrix3<f64>,
+        #[serde(with = "poe_core::serde_rows")]
+        to: Matrix3<f64>,
+    },
+    Free {
+        #[serde(with = "poe_core::serde_rows")]
+        rotation: Matrix3<f64>,
+    },
+}
+
+impl From<OrientationSpec> for OrientationLaw {
+    fn from(s: OrientationSpec) -> Self {
+        match s {
+            OrientationSpec::Fixed { rotation } => OrientationLaw::Fixed(rotation),
+            OrientationSpec::Slerp { from, to } => OrientationLaw::Slerp { from, to },
+            OrientationSpec::Free { rotation } => OrientationLaw::Free(rotation),
+        }
+    }
+}
+
+impl From<OrientationLaw> for OrientationSpec {
+    fn from(o: OrientationLaw) -> Self {
+        match o {
+            OrientationLaw::Fixed(rotation) => OrientationSpec::Fixed { rotation },
+            OrientationLaw::Slerp { from, to } => OrientationSpec::Slerp { from, to },
+            OrientationLaw::Free(rotation) => OrientationSpec::Free { rotation },
+        }
+    }
 }
 
 impl OrientationLaw {
@@ -52,7 +100,8 @@ impl OrientationLaw {
 }
 
 /// A desired tool state at one time.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TaskSample {
     /// Time [s].
     pub t: f64,
@@ -71,7 +120,8 @@ pub struct TaskSample {
 }
 
 /// An SE(3) trajectory: a path law, an orientation law, a duration and a time scaling.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CartesianTrajectory {
     pub path: PathLaw,
     pub orientation: OrientationLaw,

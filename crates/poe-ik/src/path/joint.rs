@@ -1,7 +1,9 @@
 //! The joint trajectory every stage passes along: θ, θ̇, θ̈ at the sample times.
 
-/// A joint trajectory: N samples of n joints, stored row-major.
-#[derive(Clone, Debug, PartialEq)]
+/// A joint trajectory: N samples of n joints, stored row-major. Serde writes the fields as they
+/// are and checks on reading that `q`, `qd` and `qdd` hold `t.len()·dof` values each.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "JointTrajectorySpec")]
 pub struct JointTrajectory {
     /// Joints per sample.
     pub dof: usize,
@@ -13,6 +15,35 @@ pub struct JointTrajectory {
     pub qd: Vec<f64>,
     /// Accelerations, N × n.
     pub qdd: Vec<f64>,
+}
+
+/// What a [`JointTrajectory`] is read from, before its sizes are checked.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointTrajectorySpec {
+    dof: usize,
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl TryFrom<JointTrajectorySpec> for JointTrajectory {
+    type Error = String;
+    fn try_from(s: JointTrajectorySpec) -> Result<Self, String> {
+        let n = s.t.len().checked_mul(s.dof).ok_or("joint trajectory: t.len()·dof overflows")?;
+        for (what, v) in [("q", &s.q), ("qd", &s.qd), ("qdd", &s.qdd)] {
+            if v.len() != n {
+                return Err(format!(
+                    "joint trajectory: {what} has {} values, expected {} samples × {} joints = {n}",
+                    v.len(),
+                    s.t.len(),
+                    s.dof
+                ));
+            }
+        }
+        Ok(JointTrajectory { dof: s.dof, t: s.t, q: s.q, qd: s.qd, qdd: s.qdd })
+    }
 }
 
 impl JointTrajectory {

@@ -8,7 +8,8 @@ use poe_core::so3::rpy_to_rotation;
 use poe_core::{Data, Model};
 
 /// A task: the SE(3) trajectory, the sample times and the start joints.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Task {
     /// The desired tool trajectory.
     pub trajectory: CartesianTrajectory,

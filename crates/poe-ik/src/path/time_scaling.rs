@@ -36,7 +36,8 @@ pub enum TimeScaling {
 }
 
 /// The value of a time scaling and its first three time derivatives at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ScalingSample {
     /// s ∈ [0, 1] (dimensionless).
     pub s: f64,

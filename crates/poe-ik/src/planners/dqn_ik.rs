@@ -50,7 +50,8 @@ use poe_core::{Data, Environment, Model};
 use std::time::Instant;
 
 /// The fitness of a posture against the desired pose of waypoint j (Eq. 6.5–6.8).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Fitness {
     /// ‖p − p_d‖ (Eq. 6.5) [m].
     Position,
@@ -79,8 +80,10 @@ impl Fitness {
     }
 }
 
-/// How far one action moves a joint.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How far one action moves a joint. Serde: `{"kind": "fixed", "step_rad": 4.363e-5}`,
+/// `{"kind": "adaptive", "gain": 0.5, "min_rad": 4.363e-5, "max_rad": 0.02}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum StepRule {
     /// Always δθ = `step_rad` (Table 6.1: 0.0025° = 4.363e-5 rad).
     Fixed { step_rad: f64 },
@@ -98,8 +101,10 @@ impl StepRule {
     }
 }
 
-/// What an exploring action is.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What an exploring action is. Serde: `{"kind": "uniform"}`,
+/// `{"kind": "look-ahead", "uniform_fraction": 0.1}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Exploration {
     /// A uniformly random action (the thesis, MATLAB's ε-greedy).
     Uniform,
@@ -109,7 +114,8 @@ pub enum Exploration {
 }
 
 /// DQN-IK settings. `Default` is the practical setting, [`DqnIkOptions::faithful`] the thesis's.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DqnIkOptions {
     pub fitness: Fitness,
     /// f_g (Table 6.1: 0.005).

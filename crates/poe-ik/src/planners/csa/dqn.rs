@@ -8,7 +8,8 @@ use crate::learn::{DqnAgent, DqnConfig, Environment};
 use std::time::Instant;
 
 /// DQN options; `Default` is §4.2 and Table 4.1.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DqnOptions {
     /// The agent: hidden layers [24, 48] (3 → 24 → 48 → 27 with ReLU), learning rate 0.1 (the
     /// thesis suggests 0.7 to converge faster), Adam, discount 0.9, gradient threshold 1,

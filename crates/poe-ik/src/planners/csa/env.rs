@@ -9,8 +9,10 @@ use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-/// Where an agent's θ starts.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Where an agent's θ starts. Serde: `{"kind": "random", "half_range_rad": 3.14}`,
+/// `{"kind": "direction-guess"}`, `{"kind": "given", "angles_rad": [0.1, 0.2, 0.3]}`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(from = "CsaStartSpec", into = "CsaStartSpec")]
 pub enum CsaStart {
     /// Uniform in ±`half_range_rad` per angle, drawn from the solver's seed (§4.2: ±180°).
     Random { half_range_rad: f64 },
@@ -20,8 +22,38 @@ pub enum CsaStart {
     Given([f64; 3]),
 }
 
+/// [`CsaStart`] as written: internally tagged, which a tuple variant cannot be.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum CsaStartSpec {
+    Random { half_range_rad: f64 },
+    DirectionGuess,
+    Given { angles_rad: [f64; 3] },
+}
+
+impl From<CsaStartSpec> for CsaStart {
+    fn from(s: CsaStartSpec) -> Self {
+        match s {
+            CsaStartSpec::Random { half_range_rad } => CsaStart::Random { half_range_rad },
+            CsaStartSpec::DirectionGuess => CsaStart::DirectionGuess,
+            CsaStartSpec::Given { angles_rad } => CsaStart::Given(angles_rad),
+        }
+    }
+}
+
+impl From<CsaStart> for CsaStartSpec {
+    fn from(s: CsaStart) -> Self {
+        match s {
+            CsaStart::Random { half_range_rad } => CsaStartSpec::Random { half_range_rad },
+            CsaStart::DirectionGuess => CsaStartSpec::DirectionGuess,
+            CsaStart::Given(angles_rad) => CsaStartSpec::Given { angles_rad },
+        }
+    }
+}
+
 /// The run shared by the Q-learning and DQN solvers; `Default` is §4.2.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct AgentRun {
     /// δθ per action and angle [rad] (0.1°).
     pub step_rad: f64,
@@ -36,6 +68,7 @@ pub struct AgentRun {
     /// Steps over which the variance of E is taken (500).
     pub window: usize,
     /// Stop when var(E) over the last `window` steps < this (1e-8) [m²].
+    #[serde(with = "poe_core::serde_f64")]
     pub variance_tol: f64,
 }
 

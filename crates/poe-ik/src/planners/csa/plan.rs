@@ -9,8 +9,9 @@ use super::q_learning::{QLearningOptions, fit_q_learning};
 use crate::path::cartesian::PathLaw;
 use nalgebra::Vector3;
 
-/// The solvers of §4.2.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The solvers of §4.2 (serde: `"pso"`, `"q-learning"`, `"dqn"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum CsaSolver {
     /// [`fit_pso`].
     Pso,
@@ -35,7 +36,8 @@ impl CsaSolver {
 }
 
 /// Options of every solver; `Default` is the thesis's values.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CsaOptions {
     pub pso: PsoOptions,
     pub q_learning: QLearningOptions,

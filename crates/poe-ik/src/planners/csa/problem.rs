@@ -99,7 +99,8 @@ pub fn canonical_angles(angles: &[f64; 3]) -> [f64; 3] {
 }
 
 /// How the problem is sampled; `Default` is the thesis setting.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CsaProblemOptions {
     /// p_end [m]; `None` = the Bézier path's last control point.
     pub end_position: Option<Vector3<f64>>,
@@ -108,7 +109,8 @@ pub struct CsaProblemOptions {
     /// Time scaling that places the samples s_k = s(t_k) (quintic, Eq. 3.15).
     pub scaling: TimeScaling,
     /// Largest distance between the first control point and the start position [m]
-    /// ([`START_TOLERANCE_M`]); ∞ accepts any start.
+    /// ([`START_TOLERANCE_M`]); ∞ (`"inf"` in a document) accepts any start.
+    #[serde(with = "poe_core::serde_f64")]
     pub start_tolerance_m: f64,
 }
 
@@ -477,7 +479,8 @@ pub struct DirectionGuess {
 }
 
 /// Which method produced a [`CsaFit`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum CsaMethod {
     /// Particle swarm (Eq. 4.13–4.15).
     Pso,

@@ -8,7 +8,8 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 use std::time::Instant;
 
 /// PSO options; `Default` is §4.2.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PsoOptions {
     /// Grid points per axis of the initial swarm (5: 5³ = 125 particles, Fig. 4.2).
     pub grid_per_axis: usize,
@@ -31,6 +32,7 @@ pub struct PsoOptions {
     /// Most swarm updates (200).
     pub max_iterations: usize,
     /// Stop when the variance of E over the swarm in an iteration is below this (1e-7) [m²].
+    #[serde(with = "poe_core::serde_f64")]
     pub variance_tol: f64,
     /// Evaluate the particles of a sweep on rayon's threads (false). The random numbers are still
     /// drawn in particle order first, so the result is bit-identical to the serial run.

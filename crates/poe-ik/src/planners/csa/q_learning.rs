@@ -11,7 +11,8 @@ use crate::rng::SplitMix64;
 use std::time::Instant;
 
 /// Q-learning options; `Default` is §4.2.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct QLearningOptions {
     /// Learning rate α (1.1 as printed in §4.2; the update Q ← Q + α(target − Q) is stable for
     /// 0 < α < 2, where it over-relaxes: the error is multiplied by 1 − α = −0.1 each update).

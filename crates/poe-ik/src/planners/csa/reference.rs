@@ -11,7 +11,8 @@ use std::f64::consts::{FRAC_PI_2, TAU};
 use std::time::Instant;
 
 /// Options of [`reference_optimum`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct ReferenceOptions {
     /// Grid points in θ₁ ∈ [−π, π), θ₂ ∈ [−π/2, π/2] and θ₃ ∈ [−π, π) ([48, 25, 48]: 7.5° steps,
     /// 57 600 evaluations; this box covers every rotation, see the [module docs](self)).

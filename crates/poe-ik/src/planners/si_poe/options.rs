@@ -27,8 +27,8 @@ pub fn default_sigma_j(n: usize) -> Vec<f64> {
 }
 
 /// Which algorithm [`plan`] runs (see the [module docs](self)).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Mode {
     /// The dissertation's algorithm: point membership of virtual points, no refinement, moving
     /// average, finite-difference rates.
@@ -40,8 +40,8 @@ pub enum Mode {
 }
 
 /// How the initial swarm is placed about the previous solution θ_p.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Init {
     /// θ_p, then θ_p ± `structured_offset` on one joint at a time (Fig. 5.3); particles beyond
     /// 2n + 1 are θ_p + U[−offset, offset] per joint.
@@ -52,8 +52,8 @@ pub enum Init {
 }
 
 /// What the joint term σ_Jᵀ|x − θ_ref| of the fitness measures motion from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum JointReference {
     /// θ_ref = θ_p, the previous solution (Eq. 5.6).
     Previous,
@@ -70,7 +70,11 @@ pub enum JointReference {
 /// assert_eq!(o.mode, Mode::Faithful);
 /// assert_eq!((o.max_iterations, o.fitness_goal, o.c1, o.c2), (20, 0.0005, 2.0, 2.5));
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Serde: a document may give any subset of the fields (the rest are the defaults; for the
+/// faithful mode start from [`SiPoeOptions::faithful`] yourself), and an unknown key is an error.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SiPoeOptions {
     /// Faithful or default algorithm (Default).
     pub mode: Mode,
