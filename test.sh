@@ -43,6 +43,15 @@ cargo check --manifest-path fuzz/Cargo.toml --locked --quiet
 echo "== cargo test =="
 cargo test --workspace --locked
 
+echo "== examples ladder =="
+# The Rust steps (examples/examples/NN_name.rs), in order: each checks its own results and exits
+# non-zero if a check fails. Sorted by name, so new steps are picked up without editing this loop.
+for example in examples/examples/*.rs; do
+    name=$(basename "$example" .rs)
+    echo "-- $name"
+    cargo run -q -p poe-examples --example "$name" --locked
+done
+
 echo "== Python readers of poe's MCAP files (written by the poe binary) =="
 # With the poe binary `cargo test` just built for the CLI's end-to-end tests, the readers plan the
 # default SI-PoE scenario and an NR path and read the files back.

@@ -36,3 +36,12 @@ echo "== stub check: mypy.stubtest poe_py._poe =="
 echo "== pytest crates/poe-py/tests =="
 cd "$here"
 "$py" -m pytest -q -p no:cacheprovider tests
+
+echo "== examples ladder (crates/poe-py/examples/*.py, in order) =="
+# Each step checks its own results and exits non-zero if a check fails. The glob expands sorted
+# by name, so the numbered steps run in reading order and new ones are picked up without editing
+# this loop.
+for example in "$here"/examples/*.py; do
+    echo "-- $(basename "$example")"
+    "$py" "$example"
+done
