@@ -134,3 +134,29 @@ fn environment_fills_in_defaults() {
     let back: Environment = serde_json::from_str(&serde_json::to_string(&e).unwrap()).unwrap();
     assert_eq!(back, e);
 }
+
+#[test]
+fn a_model_with_tilted_axes_round_trips() {
+    // Axes that are not along {s}'s axes: Model::new re-normalises them, and reading the written
+    // (already normalised) axes must give the same model again.
+    let w = Vector3::new(1.0, 2.0, 3.0).normalize();
+    let q = Vector3::new(0.1, -0.2, 0.3);
+    let v = -w.cross(&q);
+    let s1 = Twist::new(w.x, w.y, w.z, v.x, v.y, v.z);
+    let u = Vector3::new(-0.3, 0.7, 0.2).normalize();
+    let s2 = Twist::new(0.0, 0.0, 0.0, u.x, u.y, u.z);
+    let link =
+        |x: f64| Link::new("l", 1.0, Pose::from_translation(Vector3::new(x, 0.0, 0.0)), Matrix3::identity() * 0.01);
+    let m = Model::new(
+        &[Joint::revolute("a", s1), Joint::prismatic("b", s2)],
+        &[link(0.1), link(0.2)],
+        Pose::from_translation(Vector3::new(0.3, 0.0, 0.0)),
+    )
+    .unwrap();
+    let back = roundtrip(&m);
+    let q = random_q(2, 7);
+    let (mut d1, mut d2) = (Data::new(&m), Data::new(&back));
+    let (t1, t2) = (m.fk_space(&mut d1, &q).unwrap(), back.fk_space(&mut d2, &q).unwrap());
+    assert_eq!(back.joints(), m.joints());
+    assert_eq!(t2, t1);
+}
