@@ -255,3 +255,56 @@ mod tests {
         assert!(expect_len("--joints", &[0.0; 7], 7, "sawyer").is_ok());
     }
 }
+
+/// Planning methods of the dissertation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Newton–Raphson IK at every sample (Eq. 3.18–3.19), warm-started from the previous one,
+    /// with configuration jumps refused (chapter 3).
+    Nr,
+    /// Swarm-intelligence PoE IK with obstacle avoidance (chapter 5): real link geometry,
+    /// refinement and swept checks (or --faithful for the published algorithm).
+    #[value(name = "si-poe")]
+    SiPoe,
+    /// Constant-screw-axis trajectory (chapter 4): the end orientation whose screw motion
+    /// T(s) = T₀exp(log(T₀⁻¹T₁)s) is closest to the Bézier path (Eq. 4.12) is fitted by --solver
+    /// pso|q|dqn, then the screw motion is planned by NR IK.
+    Csa,
+    /// Deep Q-learning IK (chapter 6): a DQN agent moves the joints by ±δθ until each waypoint's
+    /// fitness ‖log(T⁻¹T_d)‖ is within 0.005 (or --faithful for Table 6.1's setting).
+    Dqn,
+}
+
+/// The CSA solvers of §4.2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CsaSolverArg {
+    /// Particle swarm from a 5×5×5 grid over ±90° with constriction (Eq. 4.13–4.15).
+    Pso,
+    /// Tabular Q-learning, 27 actions of ±0.1° (α = 1.1, γ = 0.8).
+    Q,
+    /// Deep Q-network 3→24→48→27 (Table 4.1).
+    Dqn,
+}
+
+impl Method {
+    /// The library's name of the method (poe_ik::planner::METHOD_NAMES).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Nr => "nr",
+            Method::SiPoe => "si-poe",
+            Method::Csa => "csa",
+            Method::Dqn => "dqn",
+        }
+    }
+}
+
+impl CsaSolverArg {
+    /// The library's name of the solver (poe_ik::planner::csa_solver).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CsaSolverArg::Pso => "pso",
+            CsaSolverArg::Q => "q",
+            CsaSolverArg::Dqn => "dqn",
+        }
+    }
+}

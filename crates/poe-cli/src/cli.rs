@@ -157,7 +157,7 @@ mod tests {
     fn plan_accepts_unavailable_methods_and_negative_coordinates() {
         let cli = parse(&["plan", "--method", "si-poe", "--to", "-0.6,0.3,0.6,0,0,-1"]).unwrap();
         let Command::Plan(p) = cli.command else { panic!("not plan") };
-        assert_eq!(p.method, Some(crate::commands::plan::Method::SiPoe));
+        assert_eq!(p.method, Some(crate::args::Method::SiPoe));
         assert_eq!(p.task.to.unwrap().position, [-0.6, 0.3, 0.6]);
     }
 

@@ -13,6 +13,7 @@ mod args;
 mod artifacts;
 mod cli;
 mod commands;
+mod defaults;
 mod hint;
 mod output;
 mod progress;

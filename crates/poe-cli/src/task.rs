@@ -2,25 +2,17 @@
 //! joint rates are made), and the Newton–Raphson planning pipeline both run.
 
 use crate::args::{PoseSpec, Values, expect_len, parse_list, parse_pose, parse_positive};
-use crate::output::{Failed, tuple};
+use crate::output::tuple;
 use crate::robot::Robot;
 use anyhow::{Result, anyhow, bail};
 use clap::builder::RangedU64ValueParser;
 use clap::{Args, ValueEnum};
-use poe_core::Environment;
 use poe_core::so3::rotation_to_rpy;
-use poe_ik::ik::tracking::TrackingError;
-use poe_ik::ik::tracking::TrackingOptions;
 use poe_ik::path::cartesian::OrientationLaw;
 use poe_ik::path::cartesian::PathLaw;
-use poe_ik::path::cartesian::TaskSample;
 use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::TimeScaling;
 use poe_ik::path::time_scaling::sample_times;
-use poe_ik::plan::NrOptions;
-use poe_ik::plan::Plan;
-use poe_ik::plan::PlanError;
-use poe_ik::planners::nr;
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 
@@ -29,7 +21,7 @@ pub const DEFAULT_DURATION: f64 = 10.0;
 /// Sample period when neither `--dt` nor a path file gives one [s].
 pub const DEFAULT_DT: f64 = 0.01;
 /// Order of the Bézier fit of θ(t) with `--derivatives bezier` (the dissertation's choice).
-pub const DEFAULT_BEZIER_ORDER: usize = 9;
+pub const DEFAULT_BEZIER_ORDER: usize = poe_ik::planner::DEFAULT_BEZIER_ORDER;
 
 /// The dissertation's closed-loop case (§3.2.5): the straight line from the home pose M_s7
 /// (Eq. 3.16) to T(t_f) of Eq. 3.17, t_f = 10 s, dt = 0.01 s. Built in for the Sawyer.
@@ -48,27 +40,13 @@ pub enum Derivatives {
     Bezier,
 }
 
-/// The rate method with its parameter.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Rates {
-    Exact,
-    Bezier { order: usize },
-}
+pub use poe_ik::planner::Rates;
 
-impl Rates {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Rates::Exact => "exact",
-            Rates::Bezier { .. } => "bezier",
-        }
-    }
-
-    /// For the text output.
-    pub fn describe(self) -> String {
-        match self {
-            Rates::Exact => "exact (θ̇ = J†V, θ̈ = d/dt(J†V) from V and V̇)".to_string(),
-            Rates::Bezier { order } => format!("Bézier fit of θ(t), order {order} (§3.2.4)"),
-        }
+/// The rate method for the text output.
+pub fn describe_rates(rates: Rates) -> String {
+    match rates {
+        Rates::Exact => "exact (θ̇ = J†V, θ̈ = d/dt(J†V) from V and V̇)".to_string(),
+        Rates::Bezier { order } => format!("Bézier fit of θ(t), order {order} (§3.2.4)"),
     }
 }
 
@@ -152,11 +130,6 @@ impl TaskArgs {
         put(options, "bezier_order", self.bezier_order.map(Value::from));
     }
 
-    /// Whether any flag that only makes sense with a planned reference was given.
-    pub fn has_rate_flags(&self) -> bool {
-        self.derivatives.is_some() || self.bezier_order.is_some()
-    }
-
     /// Whether --duration, --dt or --start-joints was given.
     pub fn has_timing_flags(&self) -> bool {
         self.duration.is_some() || self.dt.is_some() || self.start_joints.is_some()
@@ -217,7 +190,7 @@ pub fn flag_times(duration: f64, dt: f64) -> Result<Vec<f64>> {
 
 /// The dissertation's closed-loop case, for the built-in Sawyer only.
 pub fn thesis_task(robot: &Robot) -> Result<LoadedTask> {
-    if robot.source != "built-in" || robot.name != "sawyer" {
+    if robot.built_in_kind() != Some(poe_ik::robot::BuiltIn::Sawyer) {
         bail!("the built-in thesis case is for the built-in Sawyer; give the task with --to or --path");
     }
     let task = poe_io::task::parse(THESIS_LINE, THESIS_LINE_ORIGIN, &robot.model).map_err(|e| anyhow!("{e}"))?;
@@ -262,44 +235,6 @@ impl LoadedTask {
             times.len(),
             tuple(&self.task.start_joints)
         )
-    }
-}
-
-/// A plan by Newton–Raphson IK along the task, with its rates and their fit errors.
-pub struct Planned {
-    pub plan: Plan,
-    pub rates: Rates,
-    /// MAAPE of the Bézier fit per joint (Eq. 3.20), with `Rates::Bezier`.
-    pub bezier_maape: Option<Vec<f64>>,
-    /// The desired tool states at the sample times.
-    pub samples: Vec<TaskSample>,
-}
-
-/// Plans `task` by NR IK per sample (warm-started, continuity checked) and computes the rates,
-/// torques (RNEA, gravity −9.81 m/s² along z) and metrics ([`poe_ik::planners::nr::plan_nr`]).
-///
-/// # Errors
-/// [`Failed`] when the IK fails at a sample, the configuration jumps, the Jacobian is singular or
-/// the result is not finite (the message names the sample and the residual); bad input for
-/// invalid start joints or a Bézier order the samples cannot support.
-pub fn plan_nr(robot: &Robot, task: &Task, rates: Rates) -> Result<Planned> {
-    let bezier_order = match rates {
-        Rates::Exact => None,
-        Rates::Bezier { order } => Some(order),
-    };
-    let opts = NrOptions { tracking: TrackingOptions::default(), bezier_order };
-    let planned = nr::plan_nr(&robot.model, robot.joint_names.clone(), task, &Environment::default(), &opts)
-        .map_err(plan_error)?;
-    Ok(Planned { plan: planned.plan, rates, bezier_maape: planned.bezier_maape, samples: planned.samples })
-}
-
-/// A [`PlanError`] as the CLI reports it: bad input (exit 2) for invalid start joints or a Bézier
-/// order the samples cannot support, [`Failed`] (exit 1) for everything the planner could not do.
-pub fn plan_error(e: PlanError) -> anyhow::Error {
-    match e {
-        PlanError::Tracking(e @ TrackingError::Input(_)) => anyhow!("{e}"),
-        PlanError::Bezier { order, source } => anyhow!("--bezier-order {order}: {source}"),
-        e => Failed::new(format!("planning failed: {e}")).into(),
     }
 }
 

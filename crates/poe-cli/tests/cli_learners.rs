@@ -92,10 +92,10 @@ fn dqn_follows_a_path_file_and_rejects_nr_only_flags() {
     assert_eq!(num(&v["samples"]), 21.0);
     let out = run(&["plan", "--method", "dqn", "--derivatives", "bezier"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--method nr only"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--derivatives: Bézier rates do not apply to method dqn"));
     let out = run(&["plan", "--method", "nr", "--faithful", "--path", BEZIER_DEMO]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--faithful applies to --method si-poe and dqn"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--faithful: applies to methods si-poe and dqn only"));
 }
 
 #[test]
@@ -136,7 +136,7 @@ fn csa_rejects_tasks_it_cannot_fit() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("Bézier path"));
     let out = run(&["plan", "--method", "nr", "--solver", "q", "--path", BEZIER_DEMO]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--solver applies to --method csa only"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--solver: applies to method csa only"));
     let out = run(&["plan", "--method", "csa", "--solver", "sgd"]);
     assert_eq!(out.status.code(), Some(2));
 }

@@ -321,7 +321,8 @@ fn inspect_prints_the_summary_as_text_and_json() {
         "method:    nr (seed none, options {",
         "samples:   1001 over 10 s (dt 0.01 s)",
         "errors:    position max",
-        "clearance: not computed (3 obstacles)",
+        "clearance: ",
+        " m (margin 0.02 m)",
         "limits:    within limits yes",
         "/joint_states        sensor_msgs/msg/JointState",
         "1001 msgs",
@@ -427,7 +428,9 @@ fn simulate_writes_the_simulated_motion_as_a_plan_file() {
     assert_eq!(summary.options["substeps"], 2);
     assert_eq!(summary.metrics["max_position_error_m"], v["max_position_error_m"]);
     assert_eq!(summary.metrics["peak_torque"], v["max_torque"]);
-    assert!(summary.metrics["max_joint_error_rad"].as_f64().unwrap() > 0.0);
+    assert!(summary.metrics["max_joint_error_deg"].as_f64().unwrap() > 0.0);
+    assert_eq!(summary.metrics["schema_version"], 1);
+    assert_eq!(summary.request["controller"], "ctc", "the SimRequest is recorded");
     // /joint_states carries the plant's motion and the applied torque: the CSV's numbers.
     let states = read_joint_states(&mcap).unwrap();
     let rows = read_csv(&csv);
@@ -506,7 +509,8 @@ fn report_svg_is_well_formed_and_renders_non_blank() {
     for title in ["Joint angles", "Joint velocities", "Joint accelerations", "Joint torques", "Tool position error"] {
         assert!(text.contains(&format!(">{title}<")) || text.contains(&format!(">\n{title}\n<")), "no panel {title:?}");
     }
-    assert!(!text.contains("Minimum clearance"), "nr computes no clearance");
+    // NR does not avoid the obstacles, but every method reports its clearance to them.
+    assert!(text.contains("Minimum clearance"), "no clearance panel");
     for name in SAWYER_JOINT_NAMES {
         assert!(text.contains(name), "legend has no {name}");
     }

@@ -310,7 +310,7 @@ fn plan_bad_inputs_exit_2_with_a_message() {
         (&["plan", "--method", "rrt", "--to", "0.6,0.3,0.6"], "invalid value 'rrt'"),
         (
             &["plan", "--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
-            "--faithful applies to --method si-poe and dqn only",
+            "--faithful: applies to methods si-poe and dqn only",
         ),
         (&["plan", "--to", "0.6,0.3"], "expected 3 values"),
         (&["plan", "--path", missing], "cannot read path file"),

@@ -302,7 +302,7 @@ fn plan_cases() -> Vec<Case> {
         case(
             "faithful with nr",
             &["--method", "nr", "--faithful", "--to", "0.6,0.3,0.6"],
-            &["--faithful applies to --method si-poe and dqn only"],
+            &["--faithful: applies to methods si-poe and dqn only"],
         ),
         case("negative seed", &["--to", "0.6,0.3,0.6", "--seed=-1"], &["invalid value '-1' for '--seed <N>'"]),
         case(
@@ -338,7 +338,11 @@ fn open_loop_cases() -> Vec<Case> {
             &["--start-joints", "0,0,0"],
             &["--start-joints: expected 7 values for the sawyer, got 3"],
         ),
-        case("uncertainty", &["--uncertainty", "0.02"], &["--controller none has no controller"]),
+        case(
+            "uncertainty",
+            &["--uncertainty", "0.02"],
+            &["--uncertainty: perturbs the controller's model; controller none has no controller"],
+        ),
     ]
 }
 

@@ -18,6 +18,10 @@
 //! - [`learn`]: the MLP, replay buffer, DQN and tabular Q-learning of ch. 2/4/6.
 //! - [`sim`]: the computed-torque and open-loop simulations of §3.1 and §3.2.5.
 //! - [`plan`]: the evaluated [`plan::Plan`] (torques, poses, metrics) all planners return.
+//! - [`robot`]: the one [`Robot`] type (model, names, origin, collision geometry).
+//! - [`planner`]: the façade both faces call — [`planner::plan`] for every method by a
+//!   serializable [`planner::PlanRequest`], typed [`planner::Metrics`], and
+//!   [`planner::simulate`].
 //!
 //! File formats (task and obstacle TOML, MCAP, CSV, URDF) are in `poe-io`, not here.
 //! Conventions are poe-core's: twist (ω, v), SI units, poses in the space frame {s}.
@@ -27,7 +31,11 @@ pub mod ik;
 pub mod learn;
 pub mod path;
 pub mod plan;
+pub mod planner;
 pub mod planners;
 pub mod pso;
 pub mod rng;
+pub mod robot;
 pub mod sim;
+
+pub use robot::Robot;

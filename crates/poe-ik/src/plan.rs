@@ -165,7 +165,7 @@ pub struct NrOptions {
 
 /// A plan and what produced it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Planned {
+pub struct Finished {
     /// The evaluated plan.
     pub plan: Plan,
     /// MAAPE of the Bézier fit per joint (Eq. 3.20), with a Bézier order.
@@ -175,9 +175,9 @@ pub struct Planned {
 }
 
 /// Why [`crate::planners::nr::plan_nr`] or [`Solved::finish`] stopped. The messages do not say "planning failed":
-/// callers prefix it (and name their own flag for [`PlanError::Bezier`]).
+/// callers prefix it (and name their own flag for [`FinishError::Bezier`]).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum PlanError {
+pub enum FinishError {
     /// The IK along the task failed (a sample not reached, a configuration jump, a singular
     /// Jacobian) or the start joints are invalid ([`TrackingError::Input`], bad input).
     #[error("{0}")]
@@ -196,20 +196,20 @@ pub enum PlanError {
     NonFiniteTorque { sample: usize, t: f64, partial: Box<JointTrajectory> },
 }
 
-impl PlanError {
+impl FinishError {
     /// The trajectory up to (not including) the failing sample, when the failure is at a sample.
     pub fn partial(&self) -> Option<&JointTrajectory> {
         match self {
-            PlanError::Tracking(e) => e.partial(),
-            PlanError::NonFiniteRates { partial, .. } | PlanError::NonFiniteTorque { partial, .. } => Some(partial),
-            PlanError::Bezier { .. } | PlanError::Evaluate(_) => None,
+            FinishError::Tracking(e) => e.partial(),
+            FinishError::NonFiniteRates { partial, .. } | FinishError::NonFiniteTorque { partial, .. } => Some(partial),
+            FinishError::Bezier { .. } | FinishError::Evaluate(_) => None,
         }
     }
 
     /// Whether the input was wrong (invalid start joints, an unsupported Bézier order) rather
     /// than the task infeasible.
     pub fn is_input(&self) -> bool {
-        matches!(self, PlanError::Tracking(TrackingError::Input(_)) | PlanError::Bezier { .. })
+        matches!(self, FinishError::Tracking(TrackingError::Input(_)) | FinishError::Bezier { .. })
     }
 }
 
@@ -232,8 +232,8 @@ impl Solved {
     /// rates.
     ///
     /// # Errors
-    /// [`PlanError::Bezier`], [`PlanError::NonFiniteRates`], [`PlanError::Evaluate`],
-    /// [`PlanError::NonFiniteTorque`].
+    /// [`FinishError::Bezier`], [`FinishError::NonFiniteRates`], [`FinishError::Evaluate`],
+    /// [`FinishError::NonFiniteTorque`].
     pub fn finish(
         self,
         model: &Model,
@@ -242,19 +242,24 @@ impl Solved {
         env: &Environment,
         bezier_order: Option<usize>,
         started: Instant,
-    ) -> Result<Planned, PlanError> {
+    ) -> Result<Finished, FinishError> {
         let (trajectory, bezier_maape) = match bezier_order {
             None => (self.trajectory, None),
             Some(order) => {
                 let (t, m) =
-                    bezier_rates(&self.trajectory, order).map_err(|source| PlanError::Bezier { order, source })?;
+                    bezier_rates(&self.trajectory, order).map_err(|source| FinishError::Bezier { order, source })?;
                 (t, Some(m))
             }
         };
         let compute_time_s = started.elapsed().as_secs_f64();
         if let Some((sample, what)) = first_non_finite(&trajectory, None) {
             let t = trajectory.t[sample];
-            return Err(PlanError::NonFiniteRates { sample, t, what, partial: Box::new(prefix(&trajectory, sample)) });
+            return Err(FinishError::NonFiniteRates {
+                sample,
+                t,
+                what,
+                partial: Box::new(prefix(&trajectory, sample)),
+            });
         }
         let plan = Plan::evaluate(
             model,
@@ -264,12 +269,16 @@ impl Solved {
             env,
             self.orientation_tracked,
         )
-        .map_err(PlanError::Evaluate)?;
+        .map_err(FinishError::Evaluate)?;
         if let Some((sample, _)) = first_non_finite(&plan.trajectory, Some(&plan.tau)) {
             let t = plan.trajectory.t[sample];
-            return Err(PlanError::NonFiniteTorque { sample, t, partial: Box::new(prefix(&plan.trajectory, sample)) });
+            return Err(FinishError::NonFiniteTorque {
+                sample,
+                t,
+                partial: Box::new(prefix(&plan.trajectory, sample)),
+            });
         }
-        Ok(Planned { plan, bezier_maape, samples: self.samples })
+        Ok(Finished { plan, bezier_maape, samples: self.samples })
     }
 }
 
@@ -277,7 +286,7 @@ impl Solved {
 /// [`Solved::finish`] labelled `method`, with the compute time from the start of the tracking.
 ///
 /// # Errors
-/// [`PlanError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
+/// [`FinishError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
 /// is singular or the start joints are invalid; then as [`Solved::finish`].
 pub fn track_task(
     model: &Model,
@@ -286,10 +295,10 @@ pub fn track_task(
     task: &Task,
     env: &Environment,
     opts: &NrOptions,
-) -> Result<Planned, PlanError> {
+) -> Result<Finished, FinishError> {
     let started = Instant::now();
-    let (trajectory, samples) =
-        track(model, &task.trajectory, &task.times, &task.start_joints, &opts.tracking).map_err(PlanError::Tracking)?;
+    let (trajectory, samples) = track(model, &task.trajectory, &task.times, &task.start_joints, &opts.tracking)
+        .map_err(FinishError::Tracking)?;
     let orientation_tracked = task.trajectory.orientation.tracks_orientation();
     Solved { trajectory, samples, orientation_tracked }.finish(
         model,

@@ -4,7 +4,7 @@
 
 use poe_ik::learn::mlp::{Clip, Mlp, Optimizer, OptimizerState, clip_gradient};
 use poe_ik::learn::{
-    DiscreteState, DqnAgent, DqnConfig, Environment, Epsilon, LearnError, Loss, ReplayBuffer, Step, TabularQ,
+    DiscreteState, DqnAgent, DqnConfig, Epsilon, LearnError, Loss, ReplayBuffer, RlEnvironment, Step, TabularQ,
     TabularStep, dqn_episode, q_learning_episode,
 };
 use poe_ik::rng::SplitMix64;
@@ -182,7 +182,7 @@ struct Chain {
     s: usize,
 }
 
-impl Environment for Chain {
+impl RlEnvironment for Chain {
     fn state_dim(&self) -> usize {
         self.n
     }

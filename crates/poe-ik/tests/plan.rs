@@ -12,9 +12,9 @@ use poe_ik::path::profiles::bezier_rates;
 use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::TimeScaling;
 use poe_ik::path::time_scaling::sample_times;
+use poe_ik::plan::FinishError;
 use poe_ik::plan::NrOptions;
 use poe_ik::plan::Plan;
-use poe_ik::plan::PlanError;
 use poe_ik::plan::Solved;
 use poe_ik::plan::first_non_finite;
 use poe_ik::planners::nr::plan_nr;
@@ -151,7 +151,7 @@ fn plan_nr_errors_say_what_failed_and_keep_the_partial_plan() {
     // out); bad input it is not.
     let (model, task) = line_task([1.5, 0.0, 0.0]);
     let e = plan_nr(&model, names(&model), &task, &env, &opts).unwrap_err();
-    assert!(matches!(e, PlanError::Tracking(TrackingError::Ik { .. } | TrackingError::Jump { .. })), "{e}");
+    assert!(matches!(e, FinishError::Tracking(TrackingError::Ik { .. } | TrackingError::Jump { .. })), "{e}");
     assert!(!e.is_input());
     let k = e.partial().unwrap().len();
     assert!(k > 0 && e.to_string().contains(&format!(" at sample {k} (t = ")), "{e}");
@@ -160,14 +160,14 @@ fn plan_nr_errors_say_what_failed_and_keep_the_partial_plan() {
     let (model, mut task) = line_task([-0.1, 0.0, 0.0]);
     task.start_joints.truncate(3);
     let e = plan_nr(&model, names(&model), &task, &env, &opts).unwrap_err();
-    assert!(matches!(e, PlanError::Tracking(TrackingError::Input(_))) && e.is_input(), "{e:?}");
+    assert!(matches!(e, FinishError::Tracking(TrackingError::Input(_))) && e.is_input(), "{e:?}");
     assert!(e.partial().is_none() && e.to_string().starts_with("start joints: "), "{e}");
 
     // A Bézier order the samples cannot support.
     let (model, task) = line_task([-0.1, 0.0, 0.0]);
     let short = Task { times: task.times[..5].to_vec(), ..task };
     let e = plan_nr(&model, names(&model), &short, &env, &NrOptions { bezier_order: Some(9), ..opts }).unwrap_err();
-    assert!(matches!(e, PlanError::Bezier { order: 9, .. }) && e.is_input(), "{e:?}");
+    assert!(matches!(e, FinishError::Bezier { order: 9, .. }) && e.is_input(), "{e:?}");
     assert_eq!(
         e.to_string(),
         "Bézier order 9: an order-9 fit needs at least 10 samples (one per control point), got 5"
@@ -187,7 +187,7 @@ fn non_finite_rates_and_torques_are_refused_at_their_sample() {
     let mut bad = jt.clone();
     bad.qd[40 * 7 + 3] = f64::NAN;
     let e = solved(bad).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
-    assert!(matches!(e, PlanError::NonFiniteRates { sample: 40, what: "θ̇", .. }), "{e:?}");
+    assert!(matches!(e, FinishError::NonFiniteRates { sample: 40, what: "θ̇", .. }), "{e:?}");
     assert_eq!(e.partial().unwrap().len(), 40);
     assert_eq!(e.partial().unwrap().q(39), jt.q(39));
     assert_eq!(e.to_string(), "θ̇ is not finite at sample 40 (t = 0.400 s); the path passes through a singularity");
@@ -196,7 +196,7 @@ fn non_finite_rates_and_torques_are_refused_at_their_sample() {
     let mut huge = jt.clone();
     huge.qd[55 * 7 + 1] = 1e200;
     let e = solved(huge).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
-    assert!(matches!(e, PlanError::NonFiniteTorque { sample: 55, .. }), "{e:?}");
+    assert!(matches!(e, FinishError::NonFiniteTorque { sample: 55, .. }), "{e:?}");
     assert_eq!(e.partial().unwrap().len(), 55);
     assert_eq!(e.to_string(), "the torque is not finite at sample 55 (t = 0.550 s)");
 

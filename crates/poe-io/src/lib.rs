@@ -8,7 +8,9 @@
 //! - [`obstacles`]: the obstacle file (TOML) into a [`poe_ik::collision::Scene`];
 //! - [`mcap`]: plan files for Foxglove and ROS 2, written atomically, and their readers and text
 //!   summary (`poe inspect`);
-//! - [`csv`]: the plan as CSV.
+//! - [`csv`]: the plan as CSV;
+//! - [`robot`]: a [`poe_ik::Robot`] from a URDF, with its collision geometry (or a noted
+//!   capsule fallback).
 //!
 //! Everything here allocates and touches files; the algorithms in `poe-ik` and the math in
 //! `poe-core` do neither, so an embedded user of the IK crate compiles no TOML, MCAP or zstd code.
@@ -16,5 +18,6 @@
 pub mod csv;
 pub mod mcap;
 pub mod obstacles;
+pub mod robot;
 pub mod task;
 pub mod urdf;

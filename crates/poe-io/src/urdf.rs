@@ -546,12 +546,45 @@ fn fmt_origin(t: &Pose) -> String {
 /// [`Model::tool_name`]. Numbers are written in Rust's shortest round-trip form, so loading the
 /// result with [`load_str`] reproduces the model to rounding (≈1e-15).
 pub fn to_urdf(model: &Model, robot_name: &str) -> String {
+    to_urdf_with_geometry(model, robot_name, &RobotGeometry::default())
+}
+
+/// [`to_urdf`] with `geometry`'s parts as `<collision>` elements of their links (spheres,
+/// cylinders, capsules and boxes, origins in the link frames), so that loading the document with
+/// [`load_str`] and [`robot_geometry`] gives the same geometry back (to rounding).
+pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGeometry) -> String {
+    let collisions = |link: usize| -> String {
+        let frame = if link == 0 { Pose::IDENTITY } else { *model.joint_home(link - 1) };
+        let mut out = String::new();
+        for p in geometry.parts.iter().filter(|p| p.link == link) {
+            let shape = match p.shape {
+                PartShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
+                PartShape::Cylinder { radius, half_length } => {
+                    format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
+                }
+                PartShape::Capsule { radius, half_length } => {
+                    format!("<capsule radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
+                }
+                PartShape::Cuboid { half_extents } => format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0))),
+            };
+            out.push_str(&format!(
+                "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
+                p.name,
+                fmt_origin(&frame.inv_mul(&p.home))
+            ));
+        }
+        out
+    };
     let mut s = String::new();
     s.push_str(&format!(
         "<?xml version=\"1.0\"?>\n<!-- Written by poe-core {} from its PoE model. Twist order (w, v); SI units. -->\n",
         env!("CARGO_PKG_VERSION")
     ));
-    s.push_str(&format!("<robot name=\"{robot_name}\">\n  <link name=\"base\"/>\n"));
+    s.push_str(&format!("<robot name=\"{robot_name}\">\n"));
+    match collisions(0).as_str() {
+        "" => s.push_str("  <link name=\"base\"/>\n"),
+        c => s.push_str(&format!("  <link name=\"base\">\n{c}  </link>\n")),
+    }
     let mut parent = "base".to_string();
     for (i, (joint, link)) in model.joints().iter().zip(model.links()).enumerate() {
         let lname = link.name.as_str().to_string();
@@ -571,6 +604,7 @@ pub fn to_urdf(model: &Model, robot_name: &str) -> String {
                 it[(2, 2)]
             ));
         }
+        s.push_str(&collisions(i + 1));
         s.push_str("  </link>\n");
         let kind = match joint.kind {
             JointKind::Revolute if joint.limits.lower.is_finite() || joint.limits.upper.is_finite() => "revolute",

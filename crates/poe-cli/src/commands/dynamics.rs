@@ -4,7 +4,7 @@ use crate::args::{Values, expect_len, parse_list, parse_non_negative, parse_vec3
 use crate::cli::Context;
 use crate::commands::core_error;
 use crate::output::{Report, WIDTH, cell, json_matrix, json_vec, matrix_text, short, tuple};
-use crate::robot::{Robot, RobotArgs};
+use crate::robot::{Robot, RobotArgs, RobotUx};
 use anyhow::Result;
 use clap::Args;
 use nalgebra::{DMatrix, Vector3};

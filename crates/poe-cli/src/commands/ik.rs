@@ -3,7 +3,7 @@
 use crate::args::{PoseSpec, Values, expect_len, parse_list, parse_pose, parse_pose_matrix};
 use crate::cli::Context;
 use crate::output::{Failed, Report, json_num, json_pose, json_vec, pose_text, sci, tuple};
-use crate::robot::{Robot, RobotArgs};
+use crate::robot::{Robot, RobotArgs, RobotUx};
 use anyhow::{Result, anyhow};
 use clap::Args;
 use nalgebra::Vector3;

@@ -4,7 +4,7 @@ use crate::args::{Frame, Values, expect_len, parse_list};
 use crate::cli::Context;
 use crate::commands::core_error;
 use crate::output::{Report, WIDTH, cell, json_matrix, tuple};
-use crate::robot::{Robot, RobotArgs};
+use crate::robot::{Robot, RobotArgs, RobotUx};
 use anyhow::Result;
 use clap::Args;
 use nalgebra::DMatrix;

@@ -7,6 +7,7 @@ pub mod inspect;
 pub mod jacobian;
 pub mod model;
 pub mod plan;
+pub mod plan_view;
 pub mod simulate;
 
 use crate::cli::{Command, Context};

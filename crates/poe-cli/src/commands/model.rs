@@ -2,7 +2,7 @@
 
 use crate::cli::Context;
 use crate::output::{Report, json_matrix, json_num, json_pose, json_vec, matrix_text, num, pose_text, row};
-use crate::robot::{Robot, RobotArgs};
+use crate::robot::{Robot, RobotArgs, RobotUx};
 use anyhow::Result;
 use clap::Args;
 use poe_core::JointKind;
@@ -72,7 +72,7 @@ fn json(robot: &Robot) -> Value {
         .collect();
     json!({
         "robot": robot.name,
-        "source": robot.source,
+        "source": robot.source.describe(),
         "base": robot.base,
         "tip": robot.tip,
         "dof": n,

@@ -7,7 +7,7 @@
 //!   (Eq. 2.3 / 6.4);
 //! - [`tabular`]: the Q-table update of Eq. 2.2 / 6.3.
 //!
-//! Both learners act on an [`Environment`]; the tabular one also needs [`DiscreteState`]. All
+//! Both learners act on an [`RlEnvironment`]; the tabular one also needs [`DiscreteState`]. All
 //! randomness comes from [`crate::rng::SplitMix64`] seeds, so runs are reproducible.
 
 pub mod dqn;
@@ -79,7 +79,7 @@ pub struct Step {
 
 /// A Markov decision process {S, A, R, T} (§6.2) seen by an agent: a continuous observation of
 /// fixed width and a finite set of actions.
-pub trait Environment {
+pub trait RlEnvironment {
     /// Width of the observation.
     fn state_dim(&self) -> usize;
     /// Number of discrete actions.
@@ -93,7 +93,7 @@ pub trait Environment {
 }
 
 /// An environment whose states are also numbered, for the tabular learner.
-pub trait DiscreteState: Environment {
+pub trait DiscreteState: RlEnvironment {
     fn n_states(&self) -> usize;
     /// The current state's number in [0, n_states).
     fn state_index(&self) -> usize;
@@ -127,7 +127,7 @@ pub fn q_learning_episode<E: DiscreteState>(
 
 /// Runs one DQN episode of at most `max_steps` steps from `env.reset(agent.rng())`, training as
 /// the agent's configuration says; returns (steps taken, total reward).
-pub fn dqn_episode<E: Environment>(env: &mut E, agent: &mut DqnAgent, max_steps: usize) -> (usize, f64) {
+pub fn dqn_episode<E: RlEnvironment>(env: &mut E, agent: &mut DqnAgent, max_steps: usize) -> (usize, f64) {
     env.reset(agent.rng());
     let d = env.state_dim();
     let mut s = vec![0.0; d];

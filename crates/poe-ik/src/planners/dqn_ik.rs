@@ -285,36 +285,6 @@ pub struct DqnIkReport {
 }
 
 impl DqnIkReport {
-    /// The report as plan metrics, under the keys `poe plan --method dqn --json`, the wheel's
-    /// `Plan.metrics` and the MCAP `metrics` record share: `mode` (`opts.label()`), `actions`,
-    /// `gradient_steps`, `greedy_actions`, `greedy_improving_actions`, `max_fitness`,
-    /// `goal_fitness`, `final_epsilon`, `joint_action_counts` (per joint −/0/+), `top_actions` (the
-    /// 10 most used) and `action_histogram` (all 3ⁿ counts).
-    pub fn metrics(&self, opts: &DqnIkOptions) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::{Value, json};
-        let mut m = serde_json::Map::new();
-        m.insert("mode".into(), Value::from(opts.label()));
-        m.insert("actions".into(), Value::from(self.steps));
-        m.insert("gradient_steps".into(), Value::from(self.train_steps));
-        m.insert("greedy_actions".into(), Value::from(self.greedy_steps));
-        m.insert("greedy_improving_actions".into(), Value::from(self.greedy_improved));
-        m.insert("max_fitness".into(), Value::from(self.max_fitness));
-        m.insert("goal_fitness".into(), Value::from(opts.goal_fitness));
-        m.insert("final_epsilon".into(), Value::from(self.final_epsilon));
-        m.insert(
-            "joint_action_counts".into(),
-            Value::from(self.joint_action_counts.iter().map(|c| Value::from(c.to_vec())).collect::<Vec<_>>()),
-        );
-        let top: Vec<Value> = self
-            .top_actions(10)
-            .into_iter()
-            .map(|(a, signs, count)| json!({"action": a, "signs": signs, "count": count}))
-            .collect();
-        m.insert("top_actions".into(), Value::from(top));
-        m.insert("action_histogram".into(), Value::from(self.action_counts.clone()));
-        m
-    }
-
     /// The `k` most used actions as (index, per-joint step signs −1/0/+1, count), most used first.
     pub fn top_actions(&self, k: usize) -> Vec<(usize, Vec<i8>, u64)> {
         let n = self.joint_action_counts.len();

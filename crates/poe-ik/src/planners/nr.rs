@@ -4,7 +4,7 @@
 //! the common finish ([`crate::plan::Solved::finish`]: finiteness checks, RNEA torques, metrics).
 
 use crate::path::task::Task;
-use crate::plan::{NrOptions, PlanError, Planned, track_task};
+use crate::plan::{FinishError, Finished, NrOptions, track_task};
 use poe_core::{Environment, Model};
 
 /// Plans `task` by Newton–Raphson IK at every sample ([`crate::ik::tracking::track`]: warm-started from the previous
@@ -12,7 +12,7 @@ use poe_core::{Environment, Model};
 /// in `env` (torques by RNEA, errors, limits; method "nr").
 ///
 /// # Errors
-/// [`PlanError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
+/// [`FinishError::Tracking`] when the IK fails at a sample, the configuration jumps, the Jacobian
 /// is singular or the start joints are invalid; then as [`crate::plan::Solved::finish`].
 pub fn plan_nr(
     model: &Model,
@@ -20,6 +20,6 @@ pub fn plan_nr(
     task: &Task,
     env: &Environment,
     opts: &NrOptions,
-) -> Result<Planned, PlanError> {
+) -> Result<Finished, FinishError> {
     track_task(model, "nr", joint_names, task, env, opts)
 }

@@ -117,8 +117,11 @@ pub struct McapMeta {
     pub robot: String,
     /// The planner's seed, if it used one.
     pub seed: Option<u64>,
-    /// The planner's options as given (any JSON; `null` for none).
+    /// The face's arguments as given (any JSON; `null` for none).
     pub options: Value,
+    /// The library request that produced the file (a serialized
+    /// [`poe_ik::planner::PlanRequest`] or [`poe_ik::planner::SimRequest`]; `null` for none).
+    pub request: Value,
     /// MCAP header library: `poe-cli/<version>` or `poe_py/<version>`.
     pub library: String,
     /// Metrics computed outside [`poe_ik::plan::Plan::evaluate`] (e.g. `min_clearance_m`), merged into the
@@ -133,6 +136,7 @@ impl McapMeta {
             robot: robot.to_string(),
             seed: None,
             options: Value::Null,
+            request: Value::Null,
             library: library.to_string(),
             extra_metrics: Map::new(),
         }
@@ -204,6 +208,8 @@ pub struct PlanSummary {
     pub method: String,
     pub seed: Option<u64>,
     pub options: Value,
+    /// The library request recorded (`null` in files written before it was).
+    pub request: Value,
     pub dof: usize,
     pub joint_names: Vec<String>,
     /// The tool frame's name in `/tf`.

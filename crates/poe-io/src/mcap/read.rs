@@ -94,6 +94,7 @@ pub fn read_summary(path: &Path) -> Result<PlanSummary, McapError> {
         method: text("method")?,
         seed: parse(path, "seed", &text("seed")?)?,
         options: field("options")?,
+        request: opt("request")?,
         dof: parse(path, "dof", &text("dof")?)?,
         joint_names: parse(path, "joint_names", &text("joint_names")?)?,
         tool_frame: text("tool_frame")?,

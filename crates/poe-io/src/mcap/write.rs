@@ -311,6 +311,7 @@ pub(super) fn write_contents<W: Write + Seek>(
     put("method", plan.method.clone());
     put("seed", to_json_text(&meta.seed));
     put("options", to_json_text(&meta.options));
+    put("request", to_json_text(&meta.request));
     put("dof", n.to_string());
     put("joint_names", to_json_text(&plan.joint_names));
     put("samples", samples.to_string());

@@ -4,7 +4,7 @@ use super::CsaError;
 use super::env::{AgentRun, CsaEnv, Tracker};
 use super::env::{CSA_ACTIONS, INITIAL};
 use super::problem::{CsaFit, CsaMethod, CsaProblem};
-use crate::learn::{DqnAgent, DqnConfig, Environment};
+use crate::learn::{DqnAgent, DqnConfig, RlEnvironment};
 use std::time::Instant;
 
 /// DQN options; `Default` is §4.2 and Table 4.1.

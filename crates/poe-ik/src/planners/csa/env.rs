@@ -4,7 +4,7 @@
 use super::CsaError;
 use super::problem::{CsaFit, CsaMethod, CsaProblem, canonical_angles, variance};
 use super::problem::{check_finite, check_option, wrap_angle};
-use crate::learn::{DiscreteState, Environment, Step};
+use crate::learn::{DiscreteState, RlEnvironment, Step};
 use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -146,7 +146,7 @@ impl CsaEnv<'_> {
     }
 }
 
-impl Environment for CsaEnv<'_> {
+impl RlEnvironment for CsaEnv<'_> {
     fn state_dim(&self) -> usize {
         3
     }

@@ -9,13 +9,15 @@ use super::q_learning::{QLearningOptions, fit_q_learning};
 use crate::path::cartesian::PathLaw;
 use nalgebra::Vector3;
 
-/// The solvers of §4.2 (serde: `"pso"`, `"q-learning"`, `"dqn"`).
+/// The solvers of §4.2 (serde: `"pso"`, `"q-learning"` (also read as `"q"`, the CLI's
+/// `--solver q`), `"dqn"`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CsaSolver {
     /// [`fit_pso`].
     Pso,
     /// [`fit_q_learning`].
+    #[serde(alias = "q")]
     QLearning,
     /// [`fit_dqn`].
     Dqn,
@@ -74,38 +76,12 @@ pub struct CsaPlanned {
     pub fit: CsaFit,
     /// The screw motion planned by NR IK ([`crate::plan::track_task`]), labelled method "csa"; its compute
     /// time includes the fit.
-    pub planned: crate::plan::Planned,
+    pub planned: crate::plan::Finished,
     /// Samples n of the fitness E.
     pub fitness_samples: usize,
     /// Largest distance between the planned tool position and the Bézier point B(s(t)) over the
     /// plan's samples [m]: what the constant-screw constraint costs against the path.
     pub max_bezier_deviation_m: f64,
-}
-
-impl CsaPlanned {
-    /// The fit as plan metrics, under the keys `poe plan --method csa --json`, the wheel's
-    /// `Plan.metrics` and the MCAP `metrics` record share: `solver`, `csa_angles_rad`, `fitness`,
-    /// `start_fitness`, `fitness_samples`, `iterations`, `evaluations`, `converged`, `fit_time_s`,
-    /// `max_bezier_deviation_m`, and `bezier_maape` when the rates were Bézier-fitted.
-    pub fn metrics(&self) -> serde_json::Map<String, serde_json::Value> {
-        use serde_json::Value;
-        let fit = &self.fit;
-        let mut m = serde_json::Map::new();
-        m.insert("solver".into(), Value::from(fit.solver.name()));
-        m.insert("csa_angles_rad".into(), Value::from(fit.angles_rad.to_vec()));
-        m.insert("fitness".into(), Value::from(fit.fitness));
-        m.insert("start_fitness".into(), Value::from(fit.start_fitness));
-        m.insert("fitness_samples".into(), Value::from(self.fitness_samples));
-        m.insert("iterations".into(), Value::from(fit.iterations));
-        m.insert("evaluations".into(), Value::from(fit.evaluations));
-        m.insert("converged".into(), Value::from(fit.converged));
-        m.insert("fit_time_s".into(), Value::from(fit.compute_time_s));
-        m.insert("max_bezier_deviation_m".into(), Value::from(self.max_bezier_deviation_m));
-        if let Some(maape) = &self.planned.bezier_maape {
-            m.insert("bezier_maape".into(), Value::from(maape.clone()));
-        }
-        m
-    }
 }
 
 /// Why [`plan`] stopped.
@@ -119,7 +95,7 @@ pub enum CsaPlanError {
     Csa(#[from] CsaError),
     /// Planning the screw motion (IK failure, bad start joints, non-finite rates).
     #[error(transparent)]
-    Plan(#[from] crate::plan::PlanError),
+    Plan(#[from] crate::plan::FinishError),
 }
 
 /// Which fit [`plan`] runs: the solver, its options and the seed of its random streams.
@@ -157,7 +133,7 @@ pub fn plan(
     let mut data = poe_core::Data::new(model);
     let t_start = model
         .fk_space(&mut data, &task.start_joints)
-        .map_err(|e| crate::plan::PlanError::Tracking(crate::ik::tracking::TrackingError::Input(e)))?;
+        .map_err(|e| crate::plan::FinishError::Tracking(crate::ik::tracking::TrackingError::Input(e)))?;
     let problem = CsaProblem::with_options(
         t_start,
         bezier.clone(),

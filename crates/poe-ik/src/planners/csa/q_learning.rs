@@ -6,7 +6,7 @@ use super::env::{CSA_ACTIONS, FINAL, INITIAL};
 use super::problem::check_option;
 use super::problem::{CsaFit, CsaMethod, CsaProblem};
 use crate::learn::DqnConfig;
-use crate::learn::{DiscreteState, Environment, Epsilon, TabularQ, TabularStep};
+use crate::learn::{DiscreteState, Epsilon, RlEnvironment, TabularQ, TabularStep};
 use crate::rng::SplitMix64;
 use std::time::Instant;
 

@@ -1,0 +1,240 @@
+//! What `poe plan` prints: the text report, the JSON document (the library's typed metrics plus
+//! the CLI's "obstacles" and "outputs"), and how a planning failure is reported.
+
+use crate::artifacts::Written;
+use crate::output::{Failed, mm, num, sci, short, tuple};
+use crate::robot::Robot;
+use crate::task::{LoadedTask, describe_rates};
+use poe_ik::plan::{FinishError, Plan};
+use poe_ik::planner::{self, MethodMetrics, PlanError, PlanRequest, Planned};
+use poe_ik::planners::csa::CsaPlanError;
+use poe_ik::planners::dqn_ik::{DqnIkOptions, Exploration, StepRule};
+use poe_ik::planners::si_poe::Mode;
+use serde_json::Value;
+use std::fmt::Write as _;
+
+/// `poe plan --json`: the plan's [`poe_ik::planner::Metrics`], the obstacle file and the outputs.
+pub fn json(planned: &Planned, obstacles: Value, written: &Written) -> Value {
+    let mut v = planned.metrics.to_json();
+    v.insert("obstacles".into(), obstacles);
+    v.insert("outputs".into(), written.json.clone());
+    Value::Object(v)
+}
+
+/// A planning failure: bad input (exit 2) naming the flag where there is one, else [`Failed`]
+/// (exit 1) with the sample, time and residual.
+pub fn failure(e: PlanError) -> anyhow::Error {
+    match &e {
+        PlanError::Request(r) => super::plan::flag_error(r),
+        PlanError::Finish(FinishError::Bezier { order, source })
+        | PlanError::Csa(CsaPlanError::Plan(FinishError::Bezier { order, source })) => {
+            anyhow::anyhow!("--bezier-order {order}: {source}")
+        }
+        PlanError::Csa(CsaPlanError::NotBezier(_)) => anyhow::anyhow!(
+            "--method csa: {e} (give a path file with a [bezier] section, or no task for the demo path)"
+        ),
+        PlanError::Csa(CsaPlanError::Csa(_)) => anyhow::anyhow!("--method csa: {e}"),
+        _ if e.is_input() => anyhow::anyhow!("{e}"),
+        _ => Failed::new(format!("planning failed: {e}")).into(),
+    }
+}
+
+/// One line naming the method and its mode, and the method's own result lines.
+fn describe_method(method: &planner::Method, metrics: &MethodMetrics) -> (String, Vec<String>) {
+    match (method, metrics) {
+        (planner::Method::SiPoe(o), _) => {
+            let mode = match o.mode {
+                Mode::Faithful => "faithful mode, virtual points",
+                Mode::Default => "default mode, link geometry",
+            };
+            (format!("si-poe (swarm-intelligence PoE IK, ch. 5; {mode})"), Vec::new())
+        }
+        (planner::Method::Csa(_), MethodMetrics::Csa(c)) => {
+            let a = c.csa_angles_rad.map(f64::to_degrees);
+            let cap = if c.converged { "converged" } else { "stopped at its iteration cap" };
+            let details = vec![
+                format!(
+                    "CSA: θ = ({}, {}, {})°, fitness E = {} m over {} samples (from {} m), {} iterations, {cap}, fitted in {:.1} ms",
+                    short(a[0]),
+                    short(a[1]),
+                    short(a[2]),
+                    short(c.fitness),
+                    c.fitness_samples,
+                    short(c.start_fitness),
+                    c.iterations,
+                    c.fit_time_s * 1e3
+                ),
+                format!("CSA: the screw motion runs at most {} mm from the Bézier path", mm(c.max_bezier_deviation_m)),
+            ];
+            (format!("csa (constant screw axis fitted by {}, ch. 4; then NR IK)", c.solver), details)
+        }
+        (planner::Method::DqnIk(o), MethodMetrics::DqnIk(d)) => (
+            describe_dqn(o),
+            vec![
+                format!(
+                    "DQN: {} actions ({} by the network, {} of them lowered the fitness), {} gradient steps, ε now {:.3}",
+                    d.actions, d.greedy_actions, d.greedy_improving_actions, d.gradient_steps, d.final_epsilon
+                ),
+                format!(
+                    "DQN: every waypoint within fitness {} (max {:.5}); per joint −/0/+ action counts {}",
+                    short(d.goal_fitness),
+                    d.max_fitness,
+                    d.joint_action_counts
+                        .iter()
+                        .map(|c| format!("{}/{}/{}", c[0], c[1], c[2]))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ),
+            ],
+        ),
+        _ => ("nr (Newton–Raphson IK per sample, Eq. 3.18–3.19)".to_string(), Vec::new()),
+    }
+}
+
+fn describe_dqn(o: &DqnIkOptions) -> String {
+    let step = match o.step {
+        StepRule::Fixed { step_rad } => format!("δθ = {}°", short(step_rad.to_degrees())),
+        StepRule::Adaptive { min_rad, max_rad, .. } => {
+            format!("adaptive δθ {}°..{}°", short(min_rad.to_degrees()), short(max_rad.to_degrees()))
+        }
+    };
+    let explore = match o.exploration {
+        Exploration::Uniform => "uniform exploration",
+        Exploration::LookAhead { .. } => "FK look-ahead exploration",
+    };
+    let mode = if o.label() == "faithful" { "faithful, Table 6.1" } else { "practical" };
+    format!("dqn (deep Q-learning IK, ch. 6; {mode}: {step}, {explore})")
+}
+
+fn final_joints(plan: &Plan) -> &[f64] {
+    let t = &plan.trajectory;
+    if t.is_empty() { &[] } else { t.q(t.len() - 1) }
+}
+
+/// `part` as a percentage of `whole` ("-" when the limit is missing).
+fn percent(part: f64, whole: f64) -> String {
+    if whole.is_finite() && whole > 0.0 { format!("{:.0} %", 100.0 * part / whole) } else { "-".to_string() }
+}
+
+fn limit(x: f64) -> String {
+    if x.is_finite() { short(x) } else { "none".to_string() }
+}
+
+/// The text output of `poe plan`.
+pub fn text(robot: &Robot, task: &LoadedTask, request: &PlanRequest, planned: &Planned, written: &Written) -> String {
+    let plan = &planned.plan;
+    let m = &plan.metrics;
+    let mut o = String::new();
+    let _ = writeln!(o, "Robot: {}", robot.describe());
+    let _ = writeln!(o, "Task: {}", task.describe());
+    let (description, details) = describe_method(&request.method, &planned.metrics.method_metrics);
+    let _ = writeln!(o, "Method: {description}");
+    for line in &details {
+        let _ = writeln!(o, "{line}");
+    }
+    if !matches!(request.method, planner::Method::DqnIk(_)) {
+        let _ = writeln!(o, "Joint rates: {}", describe_rates(request.rates));
+    }
+    if let Some(scene) = &request.scene {
+        let avoided = if request.method.avoids_obstacles() { "" } else { "; drawn in the MCAP file, not avoided" };
+        let clearance =
+            planned.metrics.min_clearance_m.map(|c| format!("; min clearance {} mm", mm(c))).unwrap_or_default();
+        let _ =
+            writeln!(o, "Obstacles: {} (margin {} m{avoided}{clearance})", scene.obstacles.len(), short(scene.margin));
+    }
+
+    let _ = writeln!(o, "\nTracking ({} samples over {} s):", m.samples, short(m.duration_s));
+    let _ = writeln!(
+        o,
+        "  position error      max {} mm, mean {} mm",
+        mm(m.max_position_error_m),
+        mm(m.mean_position_error_m)
+    );
+    match m.max_orientation_error_rad {
+        Some(e) => {
+            let _ = writeln!(o, "  orientation error   max {} rad ({}°)", sci(e), sci(e.to_degrees()));
+        }
+        None => {
+            let _ = writeln!(o, "  orientation error   not tracked (position-only path)");
+        }
+    }
+    match m.min_joint_limit_margin {
+        Some(margin) => {
+            let state = if margin >= 0.0 { "inside the limits" } else { "VIOLATES a limit" };
+            let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
+            let _ = writeln!(
+                o,
+                "  joint-limit margin  {} {unit} (closest approach to a position limit; {state})",
+                num(margin)
+            );
+        }
+        None => {
+            let _ = writeln!(o, "  joint-limit margin  no position limits");
+        }
+    }
+
+    let w = robot.joint_names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(5);
+    let _ = writeln!(o, "\nPer joint (peak |θ̇| and |τ| against the velocity and effort limits):");
+    let _ = writeln!(
+        o,
+        "  {:>2}  {:<w$}  {:>12} {:>10} {:>6}  {:>12} {:>10} {:>6}{}",
+        "#",
+        "joint",
+        "peak speed",
+        "limit",
+        "",
+        "peak torque",
+        "limit",
+        "",
+        if planned.metrics.bezier_maape.is_some() { "    MAAPE" } else { "" }
+    );
+    for (i, name) in robot.joint_names.iter().enumerate() {
+        let lim = &robot.model.joints()[i].limits;
+        let (speed, torque) = (m.peak_joint_speed[i], m.peak_torque[i]);
+        let maape = planned.metrics.bezier_maape.as_ref().map(|e| format!("  {:.1e}", e[i])).unwrap_or_default();
+        let _ = writeln!(
+            o,
+            "  {:>2}  {name:<w$}  {:>12} {:>10} {:>6}  {:>12} {:>10} {:>6}{maape}",
+            i + 1,
+            format!("{:.4}", speed),
+            limit(lim.velocity),
+            percent(speed, lim.velocity),
+            format!("{:.3}", torque),
+            limit(lim.effort),
+            percent(torque, lim.effort),
+        );
+    }
+    let units = if robot.all_revolute() { "(rad/s and N·m)" } else { "(rad/s or m/s, N·m or N by joint kind)" };
+    let _ = writeln!(o, "  {units}");
+    if planned.metrics.bezier_maape.is_some() {
+        let _ = writeln!(o, "  MAAPE: mean arctangent absolute percentage error of the Bézier fit of θ(t) (Eq. 3.20)");
+    }
+    let verdict = if m.within_limits {
+        "yes".to_string()
+    } else {
+        format!(
+            "NO (peak speed {} and torque {} of the limits)",
+            percent(m.peak_speed_ratio, 1.0),
+            percent(m.peak_torque_ratio, 1.0)
+        )
+    };
+    let _ = writeln!(o, "\nWithin limits: {verdict}");
+    let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
+    let _ = writeln!(o, "Final θ = {} {unit}", tuple(final_joints(plan)));
+    let _ = writeln!(o, "Compute time: {:.1} ms", m.compute_time_s * 1e3);
+    for line in &written.lines {
+        let _ = writeln!(o, "{line}");
+    }
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_well() {
+        assert_eq!(percent(0.5, 2.0), "25 %");
+        assert_eq!(percent(0.5, f64::INFINITY), "-");
+    }
+}

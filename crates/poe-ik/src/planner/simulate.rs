@@ -1,0 +1,444 @@
+//! The simulation façade: [`simulate`]`(&Robot, &SimRequest)` runs the plant (forward dynamics,
+//! RK4, §3.1) under computed-torque control of a task's NR plan (Eq. 3.22–3.23, §3.2.5) or with
+//! zero torque (§3.1.2), and measures it against the reference. Both faces call it.
+
+use super::request::{Rates, RequestError, SCHEMA_VERSION};
+use crate::path::cartesian::{CartesianTrajectory, TaskSample};
+use crate::path::joint::JointTrajectory;
+use crate::path::task::Task;
+use crate::path::time_scaling::TimeScaling;
+use crate::plan::{FinishError, Finished, Label, NrOptions, Plan, PlanMetrics, first_non_finite, track_task};
+use crate::robot::Robot;
+use crate::sim::{Gains, Simulation, perturbed_model, simulate_computed_torque, simulate_open_loop};
+use poe_core::{Data, Environment};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Viscous friction of the open-loop experiment (§3.1.2) [N·m·s/rad].
+pub const OPEN_LOOP_FRICTION: f64 = 0.05;
+
+/// What drives the joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Controller {
+    /// Computed torque (Eq. 3.22–3.23) tracking the NR plan of the task.
+    Ctc,
+    /// Zero torque: the arm moves under gravity and friction (§3.1.2).
+    None,
+}
+
+impl Controller {
+    /// "ctc" or "none".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Controller::Ctc => "ctc",
+            Controller::None => "none",
+        }
+    }
+}
+
+/// What the simulation is measured against.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+// One per simulation: boxing the task would only make it awkward to build and match.
+#[allow(clippy::large_enum_variant)]
+pub enum SimReference {
+    /// A task, planned by NR: the controller tracks that plan (ctc), or the zero-torque motion
+    /// from its start is compared with it (none).
+    Task { task: Task },
+    /// Zero torque from `start_joints` at rest over `times`, compared with that posture (the
+    /// drift). Controller none only.
+    Hold { start_joints: Vec<f64>, times: Vec<f64> },
+}
+
+/// Everything a simulation depends on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimRequest {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    pub controller: Controller,
+    pub reference: SimReference,
+    /// Rates of the reference plan (ctc only).
+    pub rates: Rates,
+    /// Controller model uncertainty: every component of the relative link frame positions and of
+    /// gravity scaled by 1 + u, u uniform in [−uncertainty, uncertainty] (ctc only; 0 exact).
+    pub uncertainty: f64,
+    /// Seed of that perturbation.
+    pub seed: u64,
+    /// Viscous friction η of the plant [N·m·s/rad]; `None`: 0 for ctc, 0.05 for none.
+    pub friction: Option<f64>,
+    /// RK4 steps per sample period (1..=1000).
+    pub substeps: usize,
+    /// PID gains of the computed-torque law.
+    pub gains: Gains,
+}
+
+impl SimRequest {
+    /// A request with the CLI's defaults: exact rates, no uncertainty, seed 1, friction by
+    /// controller, 2 substeps, the thesis's gains.
+    pub fn new(controller: Controller, reference: SimReference) -> SimRequest {
+        SimRequest {
+            schema_version: SCHEMA_VERSION,
+            controller,
+            reference,
+            rates: Rates::Exact,
+            uncertainty: 0.0,
+            seed: 1,
+            friction: None,
+            substeps: 2,
+            gains: Gains::default(),
+        }
+    }
+
+    /// The plant's friction in force.
+    pub fn friction(&self) -> f64 {
+        self.friction.unwrap_or(match self.controller {
+            Controller::Ctc => 0.0,
+            Controller::None => OPEN_LOOP_FRICTION,
+        })
+    }
+}
+
+/// Where an error maximum was found.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ErrorAt {
+    pub sample: usize,
+    pub t: f64,
+    /// 1-based joint (for joint errors).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint: Option<usize>,
+}
+
+/// What `poe simulate --json` and `poe_py.simulate(...).metrics` show.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimMetrics {
+    pub schema_version: u32,
+    /// "ctc" or "none".
+    pub controller: &'static str,
+    pub robot: String,
+    /// "nr plan" or "start posture".
+    pub reference: &'static str,
+    /// Rates of the reference plan (ctc), else `null`.
+    pub derivatives: Option<&'static str>,
+    pub uncertainty: f64,
+    /// The perturbation seed (ctc), else `null`.
+    pub seed: Option<u64>,
+    pub friction: f64,
+    pub substeps: usize,
+    /// The PID gains (ctc), else `null`.
+    pub gains: Option<Gains>,
+    pub samples: usize,
+    pub duration_s: f64,
+    /// max over samples and joints of |θ_sim − θ_ref| [deg].
+    pub max_joint_error_deg: f64,
+    pub max_joint_error_at: ErrorAt,
+    /// max over samples of ‖p(θ_sim) − p_d‖ [m].
+    pub max_position_error_m: f64,
+    pub max_position_error_at: ErrorAt,
+    /// Per joint max |τ| applied [N·m].
+    pub max_torque: Vec<f64>,
+    /// max over joints of that / the effort limit.
+    pub max_torque_ratio: f64,
+    pub final_joints: Vec<f64>,
+    /// The reference plan's metrics (as `poe plan --json`), or `null`.
+    pub plan: Option<PlanMetrics>,
+    /// MAAPE of the reference's Bézier rates, or `null`.
+    pub bezier_maape: Option<Vec<f64>>,
+    /// Wall-clock time of the simulation [s].
+    pub simulation_time_s: f64,
+}
+
+/// A finished simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulated {
+    /// The plant's motion as a plan (method "simulate-ctc" / "simulate-none"): its θ, θ̇, θ̈ and
+    /// the applied torque against the reference tool path, for CSV, MCAP and the report figure.
+    pub plan: Plan,
+    /// The NR plan of the task, if there was one.
+    pub reference: Option<Finished>,
+    /// The states and applied torques.
+    pub simulation: Simulation,
+    pub metrics: SimMetrics,
+}
+
+/// Why [`simulate`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// An inconsistent request (bad input).
+    #[error(transparent)]
+    Request(#[from] RequestError),
+    /// The reference could not be planned.
+    #[error("planning the reference failed: {0}")]
+    Reference(#[from] FinishError),
+    /// The state became NaN or infinite (`sample`, time `t`, and the errors up to then).
+    #[error("simulation diverged{0}")]
+    Diverged(String),
+}
+
+impl SimError {
+    /// Whether the input was wrong rather than the simulation infeasible.
+    pub fn is_input(&self) -> bool {
+        match self {
+            SimError::Request(_) => true,
+            SimError::Reference(e) => e.is_input(),
+            SimError::Diverged(_) => false,
+        }
+    }
+}
+
+/// Simulates `request` on `robot`.
+///
+/// # Errors
+/// [`SimError::Request`] for an inconsistent request (uncertainty or Bézier rates with
+/// controller none, a hold reference with ctc, substeps out of 1..=1000, bad friction or
+/// uncertainty); [`SimError::Reference`] when the task's NR plan fails; [`SimError::Diverged`]
+/// when the state stops being finite.
+pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimError> {
+    check(request)?;
+    let model = &robot.model;
+    let env = Environment { friction: request.friction(), ..Environment::default() };
+    let n = robot.dof();
+    let reference = match &request.reference {
+        SimReference::Task { task } => Some((task, plan_reference(robot, task, request.rates)?)),
+        SimReference::Hold { start_joints, .. } if start_joints.len() != n => {
+            return Err(
+                RequestError::new("start_joints", format!("expected {n} values, got {}", start_joints.len())).into()
+            );
+        }
+        SimReference::Hold { .. } => None,
+    };
+    let started = Instant::now();
+    let sim = match (request.controller, &reference) {
+        (Controller::Ctc, Some((_, planned))) => {
+            let (ctrl_model, ctrl_gravity) = if request.uncertainty > 0.0 {
+                perturbed_model(model, &env.gravity, request.uncertainty, request.seed)
+                    .map_err(|e| RequestError::new("uncertainty", format!("cannot perturb the model: {e}")))?
+            } else {
+                (model.clone(), env.gravity)
+            };
+            let reference = &planned.plan.trajectory;
+            simulate_computed_torque(
+                model,
+                &env,
+                &ctrl_model,
+                &ctrl_gravity,
+                reference,
+                &request.gains,
+                request.substeps,
+            )
+        }
+        (Controller::Ctc, None) => return Err(RequestError::new("reference", "controller ctc tracks a task").into()),
+        (Controller::None, _) => {
+            let (q0, times) = match &request.reference {
+                SimReference::Task { task } => (task.start_joints.clone(), task.times.clone()),
+                SimReference::Hold { start_joints, times } => (start_joints.clone(), times.clone()),
+            };
+            let zeros = vec![0.0; n];
+            simulate_open_loop(model, &env, &q0, &zeros, &zeros, &times, request.substeps)
+        }
+    }
+    .map_err(|e| SimError::Diverged(format!(": {e} (the integration blew up; try a smaller dt or more substeps)")))?;
+    let time_s = started.elapsed().as_secs_f64();
+    let reference = reference.map(|(_, p)| p);
+    let (desired, tracked) = desired_path(robot, request, reference.as_ref(), &sim)?;
+    let errors = measure(robot, reference.as_ref(), &desired, &sim)?;
+    let plan = simulated_plan(robot, request, &env, &sim, &desired, tracked, &errors.max_torque, time_s)?;
+    let metrics = sim_metrics(robot, request, &env, &sim, reference.as_ref(), errors, time_s);
+    Ok(Simulated { plan, reference, simulation: sim, metrics })
+}
+
+fn check(r: &SimRequest) -> Result<(), RequestError> {
+    if r.schema_version != SCHEMA_VERSION {
+        return Err(RequestError::new("schema_version", format!("{} is not supported", r.schema_version)));
+    }
+    if !(1..=1000).contains(&r.substeps) {
+        return Err(RequestError::new("substeps", format!("must be in 1..=1000, got {}", r.substeps)));
+    }
+    if !(r.uncertainty >= 0.0 && r.uncertainty < 1.0) {
+        return Err(RequestError::new("uncertainty", format!("must be in [0, 1), got {}", r.uncertainty)));
+    }
+    if r.friction.is_some_and(|f| !(f >= 0.0 && f.is_finite())) {
+        return Err(RequestError::new("friction", "must be non-negative and finite"));
+    }
+    if r.controller == Controller::None {
+        if r.uncertainty > 0.0 {
+            return Err(RequestError::new(
+                "uncertainty",
+                "perturbs the controller's model; controller none has no controller",
+            ));
+        }
+        if r.rates != Rates::Exact {
+            return Err(RequestError::new(
+                "derivatives",
+                "set the reference rates of controller ctc; none uses no rates",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The NR plan of the task (default environment: the reference is the ideal motion).
+fn plan_reference(robot: &Robot, task: &Task, rates: Rates) -> Result<Finished, FinishError> {
+    let nr = NrOptions { bezier_order: rates.bezier_order(), ..NrOptions::default() };
+    track_task(&robot.model, "nr", robot.joint_names.clone(), task, &Environment::default(), &nr)
+}
+
+/// The reference tool path at the sample times: the task's, or the start pose held still.
+fn desired_path(
+    robot: &Robot,
+    request: &SimRequest,
+    reference: Option<&Finished>,
+    sim: &Simulation,
+) -> Result<(Vec<TaskSample>, bool), SimError> {
+    if let (Some(p), SimReference::Task { task }) = (reference, &request.reference) {
+        return Ok((p.samples.clone(), task.trajectory.orientation.tracks_orientation()));
+    }
+    let model = &robot.model;
+    let states = &sim.states;
+    let q0 = if states.is_empty() { vec![0.0; robot.dof()] } else { states.q(0).to_vec() };
+    let start =
+        model.fk_space(&mut Data::new(model), &q0).map_err(|e| RequestError::new("start_joints", e.to_string()))?;
+    let duration = states.t.last().copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+    let hold = CartesianTrajectory::line(&start, &start, duration, TimeScaling::Quintic);
+    Ok((hold.sample_times(&states.t), true))
+}
+
+/// The errors of a simulation against its reference.
+struct Errors {
+    /// max |θ_sim − θ_ref| [rad], at (sample, joint).
+    joint: (f64, usize, usize),
+    /// max ‖p(θ_sim) − p_d‖ [m], at sample.
+    position: (f64, usize),
+    max_torque: Vec<f64>,
+}
+
+fn measure(
+    robot: &Robot,
+    reference: Option<&Finished>,
+    desired: &[TaskSample],
+    sim: &Simulation,
+) -> Result<Errors, SimError> {
+    let model = &robot.model;
+    let n = robot.dof();
+    let states = &sim.states;
+    let len = states.len();
+    let mut data = Data::new(model);
+    let ref_q = match reference {
+        Some(p) => p.plan.trajectory.q.clone(),
+        None => (if len > 0 { states.q(0).to_vec() } else { vec![0.0; n] }).repeat(len),
+    };
+    if desired.len() != len || ref_q.len() != len * n {
+        return Err(SimError::Diverged(format!(
+            ": {len} simulated samples against {} reference samples",
+            desired.len()
+        )));
+    }
+    let mut e = Errors { joint: (0.0, 0, 0), position: (0.0, 0), max_torque: vec![0.0; n] };
+    let bad = first_non_finite(states, Some(&sim.tau));
+    for k in 0..bad.map_or(len, |(k, _)| k) {
+        for i in 0..n {
+            let d = (states.q(k)[i] - ref_q[k * n + i]).abs();
+            if d > e.joint.0 {
+                e.joint = (d, k, i);
+            }
+            e.max_torque[i] = e.max_torque[i].max(sim.tau[k * n + i].abs());
+        }
+        let p = model.fk_space(&mut data, states.q(k)).map_err(|err| SimError::Diverged(format!(": {err}")))?;
+        let d = (p.translation - desired[k].pose.translation).norm();
+        if d > e.position.0 {
+            e.position = (d, k);
+        }
+    }
+    if let Some((k, what)) = bad {
+        return Err(SimError::Diverged(format!(
+            " at sample {k} (t = {:.3} s): {what} is not finite; up to then the max joint error was {:.4}° and \
+             the max position error {:.4} mm",
+            states.t[k],
+            e.joint.0.to_degrees(),
+            e.position.0 * 1e3
+        )));
+    }
+    Ok(e)
+}
+
+fn torque_ratio(robot: &Robot, max_torque: &[f64]) -> f64 {
+    max_torque.iter().zip(robot.model.joints()).map(|(t, j)| t / j.limits.effort).fold(0.0, f64::max)
+}
+
+/// The simulated motion as a plan: [`Plan::evaluate`]'s metrics with the applied torque.
+#[allow(clippy::too_many_arguments)] // private: the pieces of one simulation, named at the one call
+fn simulated_plan(
+    robot: &Robot,
+    request: &SimRequest,
+    env: &Environment,
+    sim: &Simulation,
+    desired: &[TaskSample],
+    tracked: bool,
+    max_torque: &[f64],
+    time_s: f64,
+) -> Result<Plan, SimError> {
+    let method = format!("simulate-{}", request.controller.as_str());
+    let label = Label { method: &method, joint_names: robot.joint_names.clone(), compute_time_s: time_s };
+    let mut plan = Plan::evaluate(&robot.model, label, sim.states.clone(), desired, env, tracked)
+        .map_err(|e| SimError::Diverged(format!(": cannot evaluate the simulated motion: {e}")))?;
+    // The effort is the torque the plant was driven with, not inverse dynamics of its motion.
+    plan.tau.clone_from(&sim.tau);
+    let m = &mut plan.metrics;
+    m.peak_torque = max_torque.to_vec();
+    m.peak_torque_ratio = torque_ratio(robot, max_torque);
+    m.within_limits =
+        m.min_joint_limit_margin.is_none_or(|x| x >= 0.0) && m.peak_speed_ratio <= 1.0 && m.peak_torque_ratio <= 1.0;
+    Ok(plan)
+}
+
+fn sim_metrics(
+    robot: &Robot,
+    request: &SimRequest,
+    env: &Environment,
+    sim: &Simulation,
+    reference: Option<&Finished>,
+    e: Errors,
+    time_s: f64,
+) -> SimMetrics {
+    let states: &JointTrajectory = &sim.states;
+    let t = |k: usize| states.t.get(k).copied().unwrap_or(0.0);
+    let ctc = request.controller == Controller::Ctc;
+    let (je, jk, ji) = e.joint;
+    let (pe, pk) = e.position;
+    let final_joints = if states.is_empty() { Vec::new() } else { states.q(states.len() - 1).to_vec() };
+    SimMetrics {
+        schema_version: SCHEMA_VERSION,
+        controller: request.controller.as_str(),
+        robot: robot.name.clone(),
+        reference: if reference.is_some() { "nr plan" } else { "start posture" },
+        derivatives: (ctc && reference.is_some()).then(|| request.rates.as_str()),
+        uncertainty: if ctc { request.uncertainty } else { 0.0 },
+        seed: ctc.then_some(request.seed),
+        friction: env.friction,
+        substeps: request.substeps,
+        gains: ctc.then_some(request.gains),
+        samples: states.len(),
+        duration_s: states.t.last().copied().unwrap_or(0.0) - states.t.first().copied().unwrap_or(0.0),
+        max_joint_error_deg: je.to_degrees(),
+        max_joint_error_at: ErrorAt { sample: jk, t: t(jk), joint: Some(ji + 1) },
+        max_position_error_m: pe,
+        max_position_error_at: ErrorAt { sample: pk, t: t(pk), joint: None },
+        max_torque_ratio: torque_ratio(robot, &e.max_torque),
+        max_torque: e.max_torque,
+        final_joints,
+        plan: reference.map(|p| p.plan.metrics.clone()),
+        bezier_maape: reference.and_then(|p| p.bezier_maape.clone()),
+        simulation_time_s: time_s,
+    }
+}
+
+impl SimMetrics {
+    /// The metrics as a JSON object.
+    pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => serde_json::Map::new(),
+        }
+    }
+}

@@ -1,0 +1,249 @@
+//! [`Robot`]: the one robot type both faces use: a validated [`Model`], the names of its joints,
+//! where it came from, and the collision geometry SI-PoE and the clearance checks use.
+//!
+//! Loading one from a URDF file is `poe_io::urdf::load_robot`; the built-in Sawyer is
+//! [`Robot::sawyer`]; any other chain is [`Robot::from_model`]. A `Robot` serializes (serde) with
+//! its resolved geometry and a `schema_version`, so a plan file or another process gets the
+//! exact robot that was planned for.
+
+use crate::collision::{MESH_CAPSULE_RADIUS, RobotGeometry};
+use poe_core::{JointKind, Model, robots};
+use serde::{Deserialize, Serialize};
+
+/// Version of the serialized [`Robot`] document; bumped when a field changes meaning.
+pub const ROBOT_SCHEMA_VERSION: u32 = 1;
+
+/// The robots poe has built in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BuiltIn {
+    /// The 7-DoF Rethink Sawyer of the dissertation ([`poe_core::robots::sawyer`]).
+    Sawyer,
+}
+
+impl BuiltIn {
+    /// Its name, e.g. "sawyer".
+    pub fn name(self) -> &'static str {
+        match self {
+            BuiltIn::Sawyer => "sawyer",
+        }
+    }
+}
+
+/// Where a [`Robot`] came from.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum RobotSource {
+    /// A model poe has built in.
+    BuiltIn { robot: BuiltIn },
+    /// A URDF file (`path`), or URDF text (`path` is `None`).
+    Urdf { path: Option<String> },
+    /// A model built by the caller (e.g. from screw axes).
+    Model,
+}
+
+impl RobotSource {
+    /// "built-in", "urdf:PATH", "urdf:<string>" or "model", for messages.
+    pub fn describe(&self) -> String {
+        match self {
+            RobotSource::BuiltIn { .. } => "built-in".to_string(),
+            RobotSource::Urdf { path: Some(p) } => format!("urdf:{p}"),
+            RobotSource::Urdf { path: None } => "urdf:<string>".to_string(),
+            RobotSource::Model => "model".to_string(),
+        }
+    }
+}
+
+/// Where a [`Robot`]'s collision geometry came from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum GeometrySource {
+    /// The built-in robot's own primitives (the Sawyer's URDF collision shapes).
+    BuiltIn,
+    /// The URDF's `<collision>` elements (meshes replaced by capsules, as the robot's notes say).
+    UrdfCollision,
+    /// No geometry was given: a capsule of `radius_m` along each link (a note says so).
+    Capsules { radius_m: f64 },
+}
+
+/// A serial robot: its model, names, origin and collision geometry.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "RobotDocument", into = "RobotDocument")]
+pub struct Robot {
+    /// The robot's name, e.g. "sawyer".
+    pub name: String,
+    /// The kinematic and dynamic model.
+    pub model: Model,
+    /// One name per joint, in chain order.
+    pub joint_names: Vec<String>,
+    /// Base and tip links of a URDF chain (`None` otherwise).
+    pub base: Option<String>,
+    pub tip: Option<String>,
+    /// Where it came from.
+    pub source: RobotSource,
+    /// Link collision shapes (SI-PoE's obstacle avoidance, the clearance of every plan).
+    pub geometry: RobotGeometry,
+    /// Where `geometry` came from.
+    pub geometry_source: GeometrySource,
+    /// What the loader decided that the user may want to know (e.g. a capsule fallback).
+    pub notes: Vec<String>,
+}
+
+impl Robot {
+    /// The built-in robot `which`.
+    pub fn built_in(which: BuiltIn) -> Robot {
+        let (model, geometry) = match which {
+            BuiltIn::Sawyer => (robots::sawyer(), RobotGeometry::sawyer()),
+        };
+        Robot {
+            name: which.name().to_string(),
+            joint_names: joint_names_of(&model),
+            model,
+            base: None,
+            tip: None,
+            source: RobotSource::BuiltIn { robot: which },
+            geometry,
+            geometry_source: GeometrySource::BuiltIn,
+            notes: Vec::new(),
+        }
+    }
+
+    /// The 7-DoF Rethink Sawyer of the dissertation, with its URDF collision primitives.
+    pub fn sawyer() -> Robot {
+        Robot::built_in(BuiltIn::Sawyer)
+    }
+
+    /// A robot from a model the caller built: joint names from the model, and (having no
+    /// collision shapes) a capsule of [`MESH_CAPSULE_RADIUS`] along each link, with a note.
+    pub fn from_model(model: Model, name: &str) -> Robot {
+        let mut robot = Robot {
+            name: name.to_string(),
+            joint_names: joint_names_of(&model),
+            geometry: RobotGeometry::default(),
+            model,
+            base: None,
+            tip: None,
+            source: RobotSource::Model,
+            geometry_source: GeometrySource::BuiltIn,
+            notes: Vec::new(),
+        };
+        robot.use_capsules(MESH_CAPSULE_RADIUS);
+        robot
+    }
+
+    /// Replaces the geometry by a capsule of `radius_m` along each link, and notes it.
+    pub fn use_capsules(&mut self, radius_m: f64) {
+        self.geometry = RobotGeometry::capsules_along_chain(&self.model, radius_m);
+        self.geometry_source = GeometrySource::Capsules { radius_m };
+        self.notes.push(format!(
+            "no collision geometry: obstacle clearance uses a capsule of radius {} m along each link",
+            radius_m
+        ));
+    }
+
+    /// Which built-in robot this is, if any.
+    pub fn built_in_kind(&self) -> Option<BuiltIn> {
+        match self.source {
+            RobotSource::BuiltIn { robot } => Some(robot),
+            _ => None,
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// Link names, in chain order (link i moves with joint i).
+    pub fn link_names(&self) -> Vec<String> {
+        self.model.links().iter().map(|l| l.name.as_str().to_string()).collect()
+    }
+
+    /// Names of every frame the model carries (link CG frames and added frames).
+    pub fn frame_names(&self) -> Vec<String> {
+        self.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
+    }
+
+    /// Whether every joint is revolute (so one unit fits the whole joint vector).
+    pub fn all_revolute(&self) -> bool {
+        self.model.joints().iter().all(|j| j.kind == JointKind::Revolute)
+    }
+
+    /// One line describing the robot, e.g. "sawyer (built-in, 7 joints)".
+    pub fn describe(&self) -> String {
+        let source = self.source.describe();
+        match (&self.base, &self.tip) {
+            (Some(b), Some(t)) => format!("{} ({source}: {b} → {t}, {} joints)", self.name, self.dof()),
+            _ => format!("{} ({source}, {} joints)", self.name, self.dof()),
+        }
+    }
+}
+
+fn joint_names_of(model: &Model) -> Vec<String> {
+    model.joints().iter().map(|j| j.name.as_str().to_string()).collect()
+}
+
+/// The serialized form of a [`Robot`]: its fields and a `schema_version`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotDocument {
+    schema_version: u32,
+    name: String,
+    source: RobotSource,
+    base: Option<String>,
+    tip: Option<String>,
+    joint_names: Vec<String>,
+    model: Model,
+    geometry_source: GeometrySource,
+    geometry: RobotGeometry,
+    #[serde(default)]
+    notes: Vec<String>,
+}
+
+impl From<Robot> for RobotDocument {
+    fn from(r: Robot) -> Self {
+        RobotDocument {
+            schema_version: ROBOT_SCHEMA_VERSION,
+            name: r.name,
+            source: r.source,
+            base: r.base,
+            tip: r.tip,
+            joint_names: r.joint_names,
+            model: r.model,
+            geometry_source: r.geometry_source,
+            geometry: r.geometry,
+            notes: r.notes,
+        }
+    }
+}
+
+impl TryFrom<RobotDocument> for Robot {
+    type Error = String;
+
+    fn try_from(d: RobotDocument) -> Result<Self, String> {
+        if d.schema_version != ROBOT_SCHEMA_VERSION {
+            return Err(format!(
+                "robot schema_version {} is not supported (this poe reads version {ROBOT_SCHEMA_VERSION})",
+                d.schema_version
+            ));
+        }
+        let n = d.model.dof();
+        if d.joint_names.len() != n {
+            return Err(format!("robot has {} joint names for {n} joints", d.joint_names.len()));
+        }
+        if let Some(p) = d.geometry.parts.iter().find(|p| p.link > n || !p.shape.is_valid()) {
+            return Err(format!("robot geometry part '{}' is invalid or on link {} of {n}", p.name, p.link));
+        }
+        Ok(Robot {
+            name: d.name,
+            model: d.model,
+            joint_names: d.joint_names,
+            base: d.base,
+            tip: d.tip,
+            source: d.source,
+            geometry: d.geometry,
+            geometry_source: d.geometry_source,
+            notes: d.notes,
+        })
+    }
+}
