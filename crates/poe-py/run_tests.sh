@@ -33,6 +33,11 @@ echo "== stub check: mypy.stubtest poe_py._poe =="
 # (crates/poe-py/python is not on sys.path).
 (cd "$repo" && "$py" -m mypy.stubtest poe_py._poe)
 
+echo "== the poe binary, for the CLI = wheel parity test =="
+# The parity test runs the real CLI next to the wheel; cargo test has usually built it already.
+(cd "$repo" && cargo build -q -p poe-cli --locked)
+export POE_BIN="${CARGO_TARGET_DIR:-$repo/target}/debug/poe"
+
 echo "== pytest crates/poe-py/tests =="
 cd "$here"
 "$py" -m pytest -q -p no:cacheprovider tests

@@ -3,7 +3,7 @@
 //! math lives in poe-core and poe-ik.
 //!
 //! One file per area: [`robot`] (the `Robot` class: model, kinematics, dynamics, IK calls),
-//! [`ik`] (IK results and options), [`plan`] (`plan()` and `Plan`), [`trajectory`] (time
+//! [`ik`] (IK results and options), [`plan`] (`plan()`, `simulate()`, `Plan` and the option classes), [`trajectory`] (time
 //! scalings and point-to-point trajectories), [`lie`] (SO(3)/SE(3) functions), [`convert`]
 //! (arrays, shapes, the rayon batch driver) and [`errors`] (the exception hierarchy).
 
@@ -25,7 +25,12 @@ fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ik::IkResult>()?;
     m.add_class::<ik::IkBatchResult>()?;
     m.add_class::<plan::Plan>()?;
+    m.add_class::<plan::NrOptions>()?;
+    m.add_class::<plan::SiPoeOptions>()?;
+    m.add_class::<plan::CsaOptions>()?;
+    m.add_class::<plan::DqnIkOptions>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::simulate, m)?)?;
     lie::register(m)?;
     trajectory::register(m)?;
     m.add("MAX_DOF", poe_core::MAX_DOF)?;

@@ -146,12 +146,14 @@ def test_csa_refuses_what_it_cannot_fit(sawyer_robot, tmp_path):
     assert isinstance(e.value, ValueError)
     with pytest.raises(ValueError, match="solver"):
         poe_py.plan(r, method="csa", path=DEMO, solver="ga")
-    with pytest.raises(ValueError, match="solver applies to method='csa'"):
+    with pytest.raises(ValueError, match="solver: applies to method csa only"):
         poe_py.plan(r, method="nr", path=DEMO, solver="pso")
     with pytest.raises(ValueError, match="faithful"):
         poe_py.plan(r, method="csa", path=DEMO, faithful=True)
-    with pytest.raises(TypeError, match="csa"):
-        poe_py.plan(r, method="csa", path=DEMO, particles=10)
+    with pytest.raises(TypeError, match="CsaOptions"):
+        poe_py.plan(r, method="csa", path=DEMO, options=poe_py.SiPoeOptions(particles=10))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'particles'.*solver, fit, tracking"):
+        poe_py.CsaOptions(particles=10)
     # Obstacles are kept with the plan but not avoided, as for NR.
     scene = tmp_path / "scene.toml"
     scene.write_text('[[obstacle]]\nshape = "sphere"\ncenter = [0.2, -0.5, 0.3]\nradius = 0.05\n')
@@ -217,7 +219,7 @@ def test_dqn_seeds_and_action_bookkeeping(dqn_plans, sawyer_robot):
     for p in (a, b):
         m = p.metrics
         actions = m["actions"]
-        hist = m["action_histogram"]
+        hist = p.action_histogram
         assert isinstance(actions, int) and actions > 0
         assert hist.dtype == np.int64 and hist.shape == (3**n,) and int(hist.sum()) == actions
         assert 0 <= m["greedy_improving_actions"] <= m["greedy_actions"] <= actions
@@ -258,10 +260,12 @@ def test_faithful_dqn_steps_by_a_fixed_quarter_hundredth_degree(sawyer_robot):
 
 def test_dqn_errors(sawyer_robot, tmp_path):
     r = sawyer_robot
-    with pytest.raises(ValueError, match="do not apply to method='dqn'"):
+    with pytest.raises(ValueError, match="do not apply to method dqn"):
         poe_py.plan(r, method="dqn", path=DEMO, derivatives="bezier")
-    with pytest.raises(TypeError, match="dqn"):
-        poe_py.plan(r, method="dqn", path=DEMO, eps_omega=1e-3)
+    with pytest.raises(TypeError, match="DqnIkOptions"):
+        poe_py.plan(r, method="dqn", path=DEMO, options=poe_py.NrOptions())
+    with pytest.raises(TypeError, match="unexpected keyword argument 'eps_omega'"):
+        poe_py.DqnIkOptions(eps_omega=1e-3)
     with pytest.raises(ValueError, match="faithful"):
         poe_py.plan(r, method="nr", path=DEMO, faithful=True)
     # 3¹⁰ actions: more joints than DQN-IK takes, a bad input.
@@ -291,12 +295,12 @@ def test_faithful_is_si_poe_mode_faithful(sawyer_robot):
     to = tuple(r.fk_space(q0)[:3, 3] + [-0.1, 0.1, 0.1])
     kw = dict(method="si-poe", to=to, start_joints=q0, duration=2.0, dt=0.1, seed=3)
     a = poe_py.plan(r, faithful=True, **kw)
-    b = poe_py.plan(r, mode="faithful", **kw)
+    b = poe_py.plan(r, options=poe_py.SiPoeOptions(mode="faithful"), **kw)
     c = poe_py.plan(r, **kw)
     assert a.metrics["mode"] == "faithful" and c.metrics["mode"] == "default"
     assert np.array_equal(a.q, b.q) and not np.array_equal(a.q, c.q)
-    with pytest.raises(ValueError, match="contradicts"):
-        poe_py.plan(r, faithful=True, mode="default", **kw)
+    with pytest.raises(ValueError, match="not both"):
+        poe_py.plan(r, faithful=True, options=poe_py.SiPoeOptions(), **kw)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -348,7 +352,7 @@ def test_dqn_mcap_round_trip(dqn_plans, tmp_path):
     for k in ("mode", "actions", "gradient_steps", "greedy_actions", "greedy_improving_actions", "max_fitness",
               "goal_fitness", "final_epsilon"):
         assert metrics[k] == m[k], k
-    assert metrics["action_histogram"] == m["action_histogram"].tolist() and len(metrics["action_histogram"]) == 3**7
+    assert metrics["action_histogram"] == p.action_histogram.tolist() and len(metrics["action_histogram"]) == 3**7
     assert sum(metrics["action_histogram"]) == m["actions"]
     assert metrics["joint_action_counts"] == m["joint_action_counts"].tolist()
     assert [(t["action"], t["signs"], t["count"]) for t in metrics["top_actions"]] == [

@@ -115,8 +115,10 @@ def test_si_poe_plan_avoids_obstacles(tmp_path):
     again = poe_py.plan(r, method="si-poe", to=to, start_joints=q0, duration=2.0, dt=0.1, obstacles=scene, seed=3)
     assert np.array_equal(again.q, p.q)
     p.to_mcap(tmp_path / "si.mcap")
-    with pytest.raises(TypeError, match="si-poe"):
-        poe_py.plan(r, method="si-poe", to=to, start_joints=q0, eps_omega=1e-3)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'eps_omega'.*particles"):
+        poe_py.SiPoeOptions(eps_omega=1e-3)
+    with pytest.raises(TypeError, match="SiPoeOptions"):
+        poe_py.plan(r, method="si-poe", to=to, start_joints=q0, options=poe_py.NrOptions())
     # A waypoint inside an obstacle is refused up front, naming it.
     scene.write_text(f"[[obstacle]]\nshape = \"sphere\"\ncenter = [{to[0]}, {to[1]}, {to[2]}]\nradius = 0.05\n")
     with pytest.raises(poe_py.InfeasiblePlanError) as e:
@@ -170,8 +172,10 @@ def test_plan_argument_errors(tmp_path):
         poe_py.plan(r, path=bad)
     with pytest.raises(poe_py.InvalidInputError):
         poe_py.plan(r, to=(0.6, 0.3, 0.6), dt=-0.1)
-    with pytest.raises(poe_py.InvalidInputError):
-        poe_py.plan(r, to=(0.6, 0.3, 0.6), max_joint_step=0.0)
+    with pytest.raises(poe_py.InvalidInputError, match="max_joint_step"):
+        poe_py.plan(r, to=(0.6, 0.3, 0.6), options=poe_py.NrOptions(max_joint_step=0.0))
+    with pytest.raises(poe_py.InvalidInputError, match="max_iterations"):
+        poe_py.NrOptions(ik={"max_iterations": "many"})
     scene = tmp_path / "scene.toml"
     scene.write_text('[[obstacle]]\nshape = "sphere"\ncenter = [0.5, 0.0, 0.35]\nradius = 0.1\n')
     with warnings.catch_warnings(record=True) as w:

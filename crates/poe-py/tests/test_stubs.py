@@ -37,7 +37,11 @@ p = poe_py.plan(r, to=(0.8, 0.2, 0.5))
 m: dict[str, object] = p.metrics
 c = poe_py.plan(r, method="csa", path="path.toml", solver="q", seed=1)
 d = poe_py.plan(r, method="dqn", path="path.toml", faithful=True, seed=2)
-hist = d.metrics["action_histogram"]
+hist = d.action_histogram
+o = poe_py.plan(r, method="si-poe", to=(0.8, 0.2, 0.5), options=poe_py.SiPoeOptions(particles=40, margin=0.02))
+n = poe_py.plan(r, to=(0.8, 0.2, 0.5), options=poe_py.NrOptions(max_joint_step=0.2, ik={"max_iterations": 50}))
+s = poe_py.simulate(r, "ctc", to=(0.8, 0.2, 0.5), uncertainty=0.02, seed=3)
+ref = s.reference
 tau = mr.InverseDynamics(q, q, q, [0, 0, -9.8], np.zeros(6), *r.to_mr())
 """
 
@@ -57,3 +61,34 @@ def test_package_is_typed_and_strict_clean(tmp_path):
             cwd=tmp_path,
         )
         assert r.returncode == 0, r.stdout + r.stderr
+
+
+@needs_mypy
+def test_a_misspelt_option_is_caught_by_the_type_checker(tmp_path):
+    """The option classes' keywords are typed in the stub: mypy rejects a misspelt one before the
+    code runs (at run time it is a TypeError listing the valid names)."""
+    user = tmp_path / "typo.py"
+    user.write_text("import poe_py\nopts = poe_py.SiPoeOptions(partcles=40)\n")
+    r = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--no-incremental", str(user)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert r.returncode != 0 and 'Unexpected keyword argument "partcles"' in r.stdout, r.stdout
+    with pytest.raises(TypeError, match="unexpected keyword argument 'partcles'.*particles"):
+        poe_py.SiPoeOptions(partcles=40)
+
+
+@pytest.mark.parametrize("cls", ["NrOptions", "SiPoeOptions", "CsaOptions", "DqnIkOptions"])
+def test_stub_keywords_are_the_library_option_names(cls):
+    """The stub lists exactly the options the library's struct has (its serde field names), so
+    the stub cannot drift from poe-ik: a field added there fails here until the stub has it."""
+    import ast
+
+    tree = ast.parse((PKG / "_poe.pyi").read_text())
+    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls)
+    new = next(f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__new__")
+    stub = [a.arg for a in new.args.kwonlyargs]
+    extra = ["faithful"] if cls == "DqnIkOptions" else []
+    assert stub == extra + getattr(poe_py, cls).names()

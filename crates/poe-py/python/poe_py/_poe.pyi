@@ -5,7 +5,7 @@ screw axes are (ω, v), wrenches (m, f); poses are (4, 4) [[R, p], [0, 0, 0, 1]]
 """
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union, final
+from typing import Any, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 
 import numpy as np
@@ -22,9 +22,13 @@ __all__ = [
     "InvalidInputError",
     "InvalidModelError",
     "NotConvergedError",
+    "CsaOptions",
+    "DqnIkOptions",
+    "NrOptions",
     "Plan",
     "PoeError",
     "Robot",
+    "SiPoeOptions",
     "__version__",
     "ad",
     "adjoint",
@@ -43,6 +47,7 @@ __all__ = [
     "rotation_to_rpy",
     "rpy_to_rotation",
     "sample_times",
+    "simulate",
     "time_scaling",
     "vee",
     "vee6",
@@ -280,13 +285,120 @@ class Plan:
     def has_obstacles(self) -> bool: ...
     @property
     def metrics(self) -> dict[str, Any]: ...
+    @property
+    def action_histogram(self) -> Optional[NDArray[np.int64]]: ...
+    @property
+    def clearance(self) -> Optional[_F64]: ...
+    @property
+    def reference(self) -> Optional[Plan]: ...
     def to_csv(self, path: _Path) -> None: ...
     def to_mcap(self, path: _Path) -> Tuple[int, int]: ...
     def __len__(self) -> int: ...
 
+@final
+class NrOptions:
+    def __new__(
+        cls,
+        *,
+        ik: Mapping[str, Any] = ...,
+        max_joint_step: float = ...,
+        rate_damping: float = ...,
+    ) -> NrOptions: ...
+    @staticmethod
+    def names() -> list[str]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class SiPoeOptions:
+    def __new__(
+        cls,
+        *,
+        mode: Literal["default", "faithful"] = ...,
+        init: Literal["structured", "random"] = ...,
+        particles: Optional[int] = ...,
+        structured_offset: float = ...,
+        random_offset: float = ...,
+        initial_velocity: float = ...,
+        inertia: float = ...,
+        c1: float = ...,
+        c2: float = ...,
+        constriction: Optional[float] = ...,
+        random_per_joint: bool = ...,
+        max_iterations: int = ...,
+        fitness_goal: float = ...,
+        sigma_p: float = ...,
+        sigma_r: float = ...,
+        sigma_j: Optional[Sequence[float]] = ...,
+        joint_reference: Optional[Literal["previous", "predictor"]] = ...,
+        seed: int = ...,
+        margin: Optional[float] = ...,
+        collision_penalty: float = ...,
+        clearance_weight: float = ...,
+        interpolation: int = ...,
+        filter_window: Optional[int] = ...,
+        refine: bool = ...,
+        warm_start: bool = ...,
+        refine_candidates: int = ...,
+        refine_max_iterations: int = ...,
+        eps_position: float = ...,
+        eps_orientation: float = ...,
+        clearance_buffer: float = ...,
+        refine_damping: float = ...,
+        nullspace_gain: float = ...,
+        push_distance: float = ...,
+        push_gain: float = ...,
+        limit_buffer: float = ...,
+        max_step: float = ...,
+        max_travel: float = ...,
+        velocity_limits: bool = ...,
+        swept_retries: int = ...,
+        backtracks: int = ...,
+        backtrack_window: int = ...,
+        rate_damping: float = ...,
+        parallel: bool = ...,
+        parallel_min_particles: int = ...,
+    ) -> SiPoeOptions: ...
+    @staticmethod
+    def names() -> list[str]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class CsaOptions:
+    def __new__(
+        cls,
+        *,
+        solver: Literal["pso", "q-learning", "q", "dqn"] = ...,
+        fit: Mapping[str, Any] = ...,
+        tracking: Mapping[str, Any] = ...,
+    ) -> CsaOptions: ...
+    @staticmethod
+    def names() -> list[str]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class DqnIkOptions:
+    def __new__(
+        cls,
+        *,
+        faithful: bool = ...,
+        fitness: Mapping[str, Any] = ...,
+        goal_fitness: float = ...,
+        magnification: float = ...,
+        step: Mapping[str, Any] = ...,
+        exploration: Mapping[str, Any] = ...,
+        observe_error: bool = ...,
+        max_steps_per_waypoint: int = ...,
+        smooth_window: int = ...,
+        dqn: Mapping[str, Any] = ...,
+        seed: int = ...,
+    ) -> DqnIkOptions: ...
+    @staticmethod
+    def names() -> list[str]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
 def plan(
     robot: Robot,
-    method: str = "nr",
+    method: Literal["nr", "si-poe", "csa", "dqn"] = "nr",
     path: Optional[_Path] = None,
     to: Optional[Sequence[float]] = None,
     obstacles: Optional[_Path] = None,
@@ -294,11 +406,30 @@ def plan(
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     start_joints: Optional[ArrayLike] = None,
-    derivatives: str = "exact",
+    derivatives: Literal["exact", "bezier"] = "exact",
     *,
-    solver: Optional[str] = None,
+    bezier_order: Optional[int] = None,
+    solver: Optional[Literal["pso", "q", "dqn"]] = None,
     faithful: bool = False,
-    **options: Any,
+    options: Union[NrOptions, SiPoeOptions, CsaOptions, DqnIkOptions, None] = None,
+    gravity: Optional[ArrayLike] = None,
+    friction: float = 0.0,
+) -> Plan: ...
+def simulate(
+    robot: Robot,
+    controller: Literal["ctc", "none"],
+    path: Optional[_Path] = None,
+    to: Optional[Sequence[float]] = None,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    start_joints: Optional[ArrayLike] = None,
+    derivatives: Literal["exact", "bezier"] = "exact",
+    *,
+    bezier_order: Optional[int] = None,
+    uncertainty: float = 0.0,
+    seed: int = 1,
+    friction: Optional[float] = None,
+    substeps: int = 2,
 ) -> Plan: ...
 
 # SO(3) / SE(3)

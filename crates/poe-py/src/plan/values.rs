@@ -24,7 +24,7 @@ pub(super) fn numbers_to_py<'py>(py: Python<'py>, a: &[Value]) -> Bound<'py, PyA
 /// JSON metrics as Python: numbers as int/float, a list of numbers as a 1-D array, a list of
 /// equally long lists of numbers (a table, e.g. DQN-IK's joint_action_counts) as a 2-D array,
 /// other lists as lists, objects as dicts.
-pub(super) fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
+pub fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
     let numbers = |a: &[Value]| a.iter().all(Value::is_number);
     Ok(match v {
         Value::Null => py.None(),
@@ -58,9 +58,54 @@ pub(super) fn value_to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
     })
 }
 
-pub(super) fn opt_f64(py: Python<'_>, x: Option<f64>) -> Py<PyAny> {
-    match x {
-        Some(v) => v.into_pyobject(py).map(|v| v.into_any().unbind()).unwrap_or(py.None()),
-        None => py.None(),
+/// A Python value as JSON, for the library's serde documents: None, bools, ints, floats
+/// (±inf and NaN as the strings "inf", "-inf", "nan", which poe_core::serde_f64 reads), strings,
+/// dicts with string keys, and lists, tuples and NumPy arrays or scalars (through `tolist()`).
+///
+/// # Errors
+/// TypeError for anything else.
+pub fn py_to_value(v: &Bound<'_, PyAny>) -> PyResult<Value> {
+    use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
+    if v.is_none() {
+        return Ok(Value::Null);
     }
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if v.is_instance_of::<PyInt>() {
+        if let Ok(i) = v.extract::<i64>() {
+            return Ok(Value::from(i));
+        }
+        return Ok(Value::from(v.extract::<u64>()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        let x: f64 = v.extract()?;
+        return Ok(match serde_json::Number::from_f64(x) {
+            Some(n) => Value::Number(n),
+            None if x.is_nan() => Value::from("nan"),
+            None => Value::from(if x > 0.0 { "inf" } else { "-inf" }),
+        });
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(Value::String(v.extract::<String>()?));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, x) in d.iter() {
+            let key: String =
+                k.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("option keys must be strings"))?;
+            m.insert(key, py_to_value(&x)?);
+        }
+        return Ok(Value::Object(m));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        return Ok(Value::Array(v.try_iter()?.map(|x| py_to_value(&x?)).collect::<PyResult<Vec<_>>>()?));
+    }
+    if let Ok(list) = v.call_method0("tolist") {
+        return py_to_value(&list);
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "cannot use a {} as an option value (expected numbers, strings, lists or dicts)",
+        v.get_type().name()?
+    )))
 }

@@ -57,7 +57,7 @@ impl Robot {
                 let mut err = None;
                 let out = self.with_data(|d| {
                     new_array(py, out_tail, |o| {
-                        if let Err(e) = f(&self.model, d, &sl[..inputs.len()], o) {
+                        if let Err(e) = f(&self.robot.model, d, &sl[..inputs.len()], o) {
                             err = Some(e);
                         }
                     })
@@ -70,7 +70,7 @@ impl Robot {
             Some((rows, _)) => {
                 let owned: Vec<(Vec<f64>, usize, bool)> =
                     inputs.iter().map(|(a, w)| (a.slice().to_vec(), *w, a.ndim() == 2)).collect();
-                let out = batch(py, &self.model, rows, stride, |m, d, k, o| {
+                let out = batch(py, &self.robot.model, rows, stride, |m, d, k, o| {
                     let mut sl: [&[f64]; MAX_INPUTS] = [&[]; MAX_INPUTS];
                     for (i, (v, w, batched)) in owned.iter().enumerate() {
                         sl[i] = if *batched { &v[k * w..(k + 1) * w] } else { &v[..] };

@@ -11,7 +11,7 @@ mod screws;
 
 use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
 use nalgebra::Vector6;
-use poe_core::{Data, Environment, Model, Pose, robots};
+use poe_core::{Data, Environment, Pose};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -26,58 +26,15 @@ use std::sync::{Mutex, TryLockError};
 /// the GIL released. Arguments of shape (n,) next to (N, n) ones are shared by every row.
 #[pyclass(module = "poe_py._poe", frozen)]
 pub struct Robot {
-    pub model: Box<Model>,
-    pub name: String,
-    pub joint_names: Vec<String>,
-    pub source: String,
-    pub base_link: Option<String>,
-    pub tip_link: Option<String>,
-    pub notes: Vec<String>,
-    /// The URDF load, kept for its collision primitives (SI-PoE geometry).
-    pub urdf: Option<Box<poe_io::urdf::LoadedUrdf>>,
+    /// The library's robot: model, names, origin, collision geometry.
+    pub robot: Box<poe_ik::Robot>,
     data: Mutex<Box<Data>>,
 }
 
 impl Robot {
-    pub fn new(model: Model, name: &str, joint_names: Vec<String>, source: &str) -> Robot {
-        let data = Mutex::new(Box::new(Data::new(&model)));
-        Robot {
-            model: Box::new(model),
-            name: name.to_string(),
-            joint_names,
-            source: source.to_string(),
-            base_link: None,
-            tip_link: None,
-            notes: Vec::new(),
-            urdf: None,
-            data,
-        }
-    }
-
-    fn from_loaded(l: poe_io::urdf::LoadedUrdf, source: String) -> Robot {
-        let mut r = Robot::new(l.model.clone(), &l.robot_name, l.joint_names.clone(), &source);
-        r.base_link = Some(l.base.clone());
-        r.tip_link = Some(l.tip.clone());
-        r.notes = l.notes.clone();
-        r.urdf = Some(Box::new(l));
-        r
-    }
-
-    /// The collision geometry SI-PoE uses: the built-in Sawyer's URDF primitives, a URDF's
-    /// `<collision>` elements, or (for other models, or a URDF without any) a capsule of
-    /// `poe_ik::collision::MESH_CAPSULE_RADIUS` along each link.
-    pub fn geometry(&self) -> poe_ik::collision::RobotGeometry {
-        use poe_ik::collision::{MESH_CAPSULE_RADIUS, RobotGeometry};
-        if self.source == "built-in" && self.name == "sawyer" {
-            return RobotGeometry::sawyer();
-        }
-        if let Some(l) = &self.urdf {
-            let g = poe_io::urdf::robot_geometry(l);
-            if !g.parts.is_empty() {
-                return g;
-            }
-        }
-        RobotGeometry::capsules_along_chain(&self.model, MESH_CAPSULE_RADIUS)
+    pub fn new(robot: poe_ik::Robot) -> Robot {
+        let data = Mutex::new(Box::new(Data::new(&robot.model)));
+        Robot { robot: Box::new(robot), data }
     }
 
     /// Runs `f` with this robot's scratch `Data` (a fresh one if another thread holds it).
@@ -86,10 +43,10 @@ impl Robot {
             Ok(mut d) => f(&mut d),
             Err(TryLockError::Poisoned(p)) => {
                 let mut d = p.into_inner();
-                **d = Data::new(&self.model);
+                **d = Data::new(&self.robot.model);
                 f(&mut d)
             }
-            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.model)),
+            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.robot.model)),
         }
     }
 }
@@ -103,11 +60,7 @@ impl Robot {
     /// inertias of Tables 1.1–1.2, joint limits of the official URDF.
     #[staticmethod]
     fn sawyer() -> PyResult<Robot> {
-        guard(|| {
-            let model = robots::sawyer();
-            let names = model.joints().iter().map(|j| j.name.as_str().to_string()).collect();
-            Ok(Robot::new(model, "sawyer", names, "built-in"))
-        })
+        guard(|| Ok(Robot::new(poe_ik::Robot::sawyer())))
     }
 
     /// Loads the serial chain from link `base` (default: the root) to link `tip` (default: the
@@ -120,8 +73,8 @@ impl Robot {
     #[pyo3(signature = (path, base=None, tip=None))]
     fn from_urdf(path: std::path::PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
         guard(|| {
-            let l = poe_io::urdf::load_file(&path, base, tip).map_err(|e| errors::urdf(&e))?;
-            Ok(Robot::from_loaded(l, format!("urdf:{}", path.display())))
+            let r = poe_io::robot::load_urdf_file(&path, base, tip).map_err(|e| errors::urdf(&e))?;
+            Ok(Robot::new(r))
         })
     }
 
@@ -130,8 +83,8 @@ impl Robot {
     #[pyo3(signature = (text, base=None, tip=None))]
     fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
         guard(|| {
-            let l = poe_io::urdf::load_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
-            Ok(Robot::from_loaded(l, "urdf:<string>".to_string()))
+            let r = poe_io::robot::load_urdf_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
+            Ok(Robot::new(r))
         })
     }
 
@@ -172,85 +125,86 @@ impl Robot {
     /// The robot's name.
     #[getter]
     fn name(&self) -> &str {
-        &self.name
+        &self.robot.name
     }
-    /// Where the model came from: "built-in", "urdf:<path>" or "screws".
+    /// Where the model came from: "built-in", "urdf:<path>", "urdf:<string>" or "model" (from
+    /// screw axes).
     #[getter]
-    fn source(&self) -> &str {
-        &self.source
+    fn source(&self) -> String {
+        self.robot.source.describe()
     }
     /// Number of joints n.
     #[getter]
     fn dof(&self) -> usize {
-        self.model.dof()
+        self.robot.model.dof()
     }
     /// Joint names, in chain order.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.joint_names.clone()
+        self.robot.joint_names.clone()
     }
     /// "revolute" or "prismatic" per joint.
     #[getter]
     fn joint_kinds(&self) -> Vec<&'static str> {
-        self.model.joints().iter().map(|j| kind_name(j.kind)).collect()
+        self.robot.model.joints().iter().map(|j| kind_name(j.kind)).collect()
     }
     /// Link names (link i moves with joint i).
     #[getter]
     fn link_names(&self) -> Vec<String> {
-        self.model.links().iter().map(|l| l.name.as_str().to_string()).collect()
+        self.robot.model.links().iter().map(|l| l.name.as_str().to_string()).collect()
     }
     /// Names of the frames `fk_all` returns: the link CG frames, then any extra frames.
     #[getter]
     fn frame_names(&self) -> Vec<String> {
-        self.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
+        self.robot.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
     }
     /// The URDF base link (None for other models).
     #[getter]
     fn base_link(&self) -> Option<String> {
-        self.base_link.clone()
+        self.robot.base.clone()
     }
     /// The URDF tip link, the tool frame (None for other models).
     #[getter]
     fn tip_link(&self) -> Option<String> {
-        self.tip_link.clone()
+        self.robot.tip.clone()
     }
     /// What the URDF loader decided that a user may want to know.
     #[getter]
     fn notes(&self) -> Vec<String> {
-        self.notes.clone()
+        self.robot.notes.clone()
     }
     /// Space screw axes S_i, shape (n, 6), rows (ω, v) in {s} at θ = 0 (MR's Slist is its
     /// transpose).
     #[getter]
     fn screw_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         new_array(py, &[n, 6], |o| {
             for i in 0..n {
-                copy_into(&mut o[6 * i..6 * i + 6], self.model.space_screw(i).as_slice());
+                copy_into(&mut o[6 * i..6 * i + 6], self.robot.model.space_screw(i).as_slice());
             }
         })
     }
     /// Body screw axes B_i = Ad_{M⁻¹} S_i, shape (n, 6), rows (ω, v) in the tool frame at θ = 0.
     #[getter]
     fn body_screw_axes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         new_array(py, &[n, 6], |o| {
             for i in 0..n {
-                copy_into(&mut o[6 * i..6 * i + 6], self.model.body_screw(i).as_slice());
+                copy_into(&mut o[6 * i..6 * i + 6], self.robot.model.body_screw(i).as_slice());
             }
         })
     }
     /// Tool home pose M, (4, 4).
     #[getter]
     fn home_pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        pose_to_py(py, self.model.tool_home())
+        pose_to_py(py, self.robot.model.tool_home())
     }
     /// Joint limits as a dict of (n,) arrays: "lower", "upper" [rad or m], "velocity"
     /// [rad/s or m/s], "effort" [N·m or N]; missing limits are ±inf.
     #[getter]
     fn joint_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let j = self.model.joints();
+        let j = self.robot.model.joints();
         d.set_item("lower", vec1(py, &j.iter().map(|j| j.limits.lower).collect::<Vec<_>>()))?;
         d.set_item("upper", vec1(py, &j.iter().map(|j| j.limits.upper).collect::<Vec<_>>()))?;
         d.set_item("velocity", vec1(py, &j.iter().map(|j| j.limits.velocity).collect::<Vec<_>>()))?;
@@ -260,14 +214,14 @@ impl Robot {
     /// Link masses m_i [kg], shape (n,).
     #[getter]
     fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        vec1(py, &self.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
+        vec1(py, &self.robot.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
     }
     /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (n, 3, 3).
     #[getter]
     fn inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         new_array(py, &[n, 3, 3], |o| {
-            for (i, l) in self.model.links().iter().enumerate() {
+            for (i, l) in self.robot.model.links().iter().enumerate() {
                 for r in 0..3 {
                     for c in 0..3 {
                         o[9 * i + 3 * r + c] = l.inertia[(r, c)];
@@ -279,9 +233,9 @@ impl Robot {
     /// Home poses M_si of the link CG frames in {s}, (n, 4, 4).
     #[getter]
     fn cg_home_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         new_array(py, &[n, 4, 4], |o| {
-            for (i, l) in self.model.links().iter().enumerate() {
+            for (i, l) in self.robot.model.links().iter().enumerate() {
                 write_pose(&mut o[16 * i..16 * i + 16], &l.cg_home);
             }
         })
@@ -289,10 +243,10 @@ impl Robot {
     /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (n, 6, 6), rows (ω, v).
     #[getter]
     fn spatial_inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         new_array(py, &[n, 6, 6], |o| {
             for i in 0..n {
-                let g = self.model.spatial_inertia_cg(i).to_matrix();
+                let g = self.robot.model.spatial_inertia_cg(i).to_matrix();
                 for r in 0..6 {
                     for c in 0..6 {
                         o[36 * i + 6 * r + c] = g[(r, c)];
@@ -304,7 +258,7 @@ impl Robot {
     /// Total mass [kg].
     #[getter]
     fn total_mass(&self) -> f64 {
-        self.model.total_mass()
+        self.robot.model.total_mass()
     }
 
     /// The model in Modern Robotics' form: (Mlist (n+1, 4, 4), Glist (n, 6, 6), Slist (6, n)),
@@ -312,16 +266,16 @@ impl Robot {
     /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
     #[allow(non_snake_case)]
     fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let n = self.model.dof();
+        let n = self.robot.model.dof();
         let mlist = new_array(py, &[n + 1, 4, 4], |o| {
             for i in 0..=n {
-                write_pose(&mut o[16 * i..16 * i + 16], &self.model.relative_cg_home(i));
+                write_pose(&mut o[16 * i..16 * i + 16], &self.robot.model.relative_cg_home(i));
             }
         });
         let glist = self.spatial_inertias(py);
         let slist = new_array(py, &[6, n], |o| {
             for i in 0..n {
-                let s = self.model.space_screw(i);
+                let s = self.robot.model.space_screw(i);
                 for r in 0..6 {
                     o[r * n + i] = s[r];
                 }
@@ -330,20 +284,29 @@ impl Robot {
         Ok((mlist, glist, slist))
     }
 
-    /// The model as URDF text (poe_io::urdf::to_urdf).
+    /// The model as URDF text, with the robot's collision geometry as <collision> elements
+    /// (poe_io::urdf::to_urdf_with_geometry; loading it back gives the same geometry).
     #[pyo3(signature = (robot_name=None))]
     fn to_urdf(&self, robot_name: Option<&str>) -> PyResult<String> {
-        guard(|| Ok(poe_io::urdf::to_urdf(&self.model, robot_name.unwrap_or(&self.name))))
+        guard(|| {
+            let r = &self.robot;
+            Ok(poe_io::urdf::to_urdf_with_geometry(&r.model, robot_name.unwrap_or(&r.name), &r.geometry))
+        })
     }
 
     /// Whether q (n,) lies within the position limits.
     fn within_limits(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
-        let q = array(q, "q")?.expect(&[self.model.dof()])?;
-        Ok(self.model.within_limits(q.slice()))
+        let q = array(q, "q")?.expect(&[self.robot.model.dof()])?;
+        Ok(self.robot.model.within_limits(q.slice()))
     }
 
     fn __repr__(&self) -> String {
-        format!("Robot(name={:?}, dof={}, source={:?})", self.name, self.model.dof(), self.source)
+        format!(
+            "Robot(name={:?}, dof={}, source={:?})",
+            self.robot.name,
+            self.robot.dof(),
+            self.robot.source.describe()
+        )
     }
 
     // ---------------------------------------------------------------- kinematics
@@ -353,7 +316,7 @@ impl Robot {
     fn fk_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            self.eval(py, &[(&q, self.model.dof())], &[4, 4], |m, d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], |m, d, x, o| {
                 write_pose(o, &m.fk_space(d, x[0])?);
                 Ok(())
             })
@@ -365,7 +328,7 @@ impl Robot {
     fn fk_body<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            self.eval(py, &[(&q, self.model.dof())], &[4, 4], |m, _d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], |m, _d, x, o| {
                 write_pose(o, &m.fk_body(x[0])?);
                 Ok(())
             })
@@ -377,8 +340,8 @@ impl Robot {
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            let f = self.model.frames().len();
-            self.eval(py, &[(&q, self.model.dof())], &[f, 4, 4], |m, d, x, o| {
+            let f = self.robot.model.frames().len();
+            self.eval(py, &[(&q, self.robot.model.dof())], &[f, 4, 4], |m, d, x, o| {
                 m.fk_all(d, x[0])?;
                 for (k, t) in d.frame_poses().iter().enumerate() {
                     write_pose(&mut o[16 * k..16 * k + 16], t);
@@ -392,7 +355,7 @@ impl Robot {
     fn jacobian_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_space(d, x[0])?, n);
                 Ok(())
@@ -405,7 +368,7 @@ impl Robot {
     fn jacobian_body<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_body(d, x[0])?, n);
                 Ok(())
@@ -422,7 +385,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_dot_space(d, x[0], x[1])?, n);
                 Ok(())
@@ -439,7 +402,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_dot_body(d, x[0], x[1])?, n);
                 Ok(())
@@ -471,7 +434,7 @@ impl Robot {
             let (q, qd, qdd) = (array(q, "q")?, array(qd, "qd")?, array(qdd, "qdd")?);
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
                 copy_into(o, m.rnea(d, x[0], x[1], x[2], &env)?);
@@ -484,7 +447,7 @@ impl Robot {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n)], &[n, n], |m, d, x, o| {
                 let mm = m.mass_matrix(d, x[0])?;
                 for i in 0..n {
@@ -513,7 +476,7 @@ impl Robot {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&ft, 6)], &[n], |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[2]), ..env };
                 copy_into(o, m.bias(d, x[0], x[1], &env)?);
@@ -534,7 +497,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let g = vec3_arg(gravity, "gravity", default_gravity())?;
-            self.eval(py, &[(&q, self.model.dof())], &[self.model.dof()], |m, d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[self.robot.model.dof()], |m, d, x, o| {
                 copy_into(o, m.gravity_torques(d, x[0], &g)?);
                 Ok(())
             })
@@ -551,7 +514,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n)], &[n], |m, d, x, o| {
                 copy_into(o, m.velocity_torques(d, x[0], x[1])?);
                 Ok(())
@@ -569,7 +532,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, ft) = (array(q, "q")?, array(f_tip, "f_tip")?);
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&ft, 6)], &[n], |m, d, x, o| {
                 copy_into(o, m.tip_torques(d, x[0], &Vector6::from_row_slice(x[1]))?);
                 Ok(())
@@ -596,7 +559,7 @@ impl Robot {
             let (q, qd, tau) = (array(q, "q")?, array(qd, "qd")?, array(tau, "tau")?);
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&tau, n), (&ft, 6)], &[n], |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
                 copy_into(o, m.forward_dynamics(d, x[0], x[1], x[2], &env)?);
@@ -621,13 +584,13 @@ impl Robot {
         friction: f64,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         guard(|| {
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             let (q, qd, tau) =
                 (array(q, "q")?.expect(&[n])?, array(qd, "qd")?.expect(&[n])?, array(tau, "tau")?.expect(&[n])?);
             let mut env = Robot::env(gravity, friction)?;
             env.f_tip = crate::convert::vec6_arg(f_tip, "f_tip", Vector6::zeros())?;
             let (mut qv, mut qdv) = (q.slice().to_vec(), qd.slice().to_vec());
-            self.with_data(|d| self.model.rk4_step(d, &mut qv, &mut qdv, tau.slice(), &env, dt))
+            self.with_data(|d| self.robot.model.rk4_step(d, &mut qv, &mut qdv, tau.slice(), &env, dt))
                 .map_err(|e| core(&e))?;
             Ok((vec1(py, &qv), vec1(py, &qdv)))
         })
@@ -678,7 +641,7 @@ impl Robot {
         raise_on_failure: bool,
     ) -> PyResult<IkResult> {
         guard(|| {
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             let kw = ik::IkKwargs {
                 eps_omega,
                 eps_v,
@@ -695,13 +658,13 @@ impl Robot {
                 nullspace,
                 nullspace_gain,
             };
-            let opts = ik::options(&self.model, kw)?;
+            let opts = ik::options(&self.robot.model, kw)?;
             let target = pose_arg(target, "target")?;
             let seed = match opt_array(seed, "seed")? {
                 Some(s) => s.expect(&[n])?.slice().to_vec(),
                 None => vec![0.0; n],
             };
-            let r = self.with_data(|d| poe_ik::ik::ik(&self.model, d, &target, &seed, &opts));
+            let r = self.with_data(|d| poe_ik::ik::ik(&self.robot.model, d, &target, &seed, &opts));
             ik::result(r, raise_on_failure)
         })
     }
@@ -734,7 +697,7 @@ impl Robot {
         nullspace_gain: Option<f64>,
     ) -> PyResult<IkBatchResult> {
         guard(|| {
-            let n = self.model.dof();
+            let n = self.robot.model.dof();
             let kw = ik::IkKwargs {
                 eps_omega,
                 eps_v,
@@ -751,7 +714,7 @@ impl Robot {
                 nullspace,
                 nullspace_gain,
             };
-            let opts = ik::options(&self.model, kw)?;
+            let opts = ik::options(&self.robot.model, kw)?;
             let t = pose_input(targets, "targets")?;
             let rows = match t.shape() {
                 [r, 4, 4] => *r,
@@ -773,7 +736,7 @@ impl Robot {
                     }
                 },
             };
-            ik::solve_batch(py, &self.model, &poses, &seeds, &opts)
+            ik::solve_batch(py, &self.robot.model, &poses, &seeds, &opts)
         })
     }
 }

@@ -116,7 +116,9 @@ pub(super) fn from_screws(
             _ => return Err(PyValueError::new_err("give both Mlist and Glist, or neither")),
         };
         let model = Model::new(&joints, &links, tool).map_err(|e| core(&e))?;
-        Ok(Robot::new(model, name, names, "screws"))
+        let mut r = poe_ik::Robot::from_model(model, name);
+        r.joint_names = names;
+        Ok(Robot::new(r))
     })
 }
 

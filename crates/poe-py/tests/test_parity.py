@@ -1,0 +1,197 @@
+"""CLI = wheel: the same task and seed through `poe plan … --json --csv` (the real binary) and
+through `poe_py.plan(...)` give identical metric keys, values equal to 1e-12 (timings excluded)
+and identical joint trajectories; the same for `poe simulate` and `poe_py.simulate`.
+
+Both faces build the library's one request (poe_ik::planner) from their arguments; this test is
+what keeps them from drifting. A new option goes into both faces and into CASES here.
+
+The binary is $POE_BIN (run_tests.sh builds target/debug/poe and sets it).
+"""
+
+import csv
+import json
+import math
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import poe_py
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+ASSETS = ROOT / "assets"
+BEZIER = str(ASSETS / "paths" / "bezier_demo.toml")
+SCENE_PATH = str(ASSETS / "scenarios" / "thesis_path.toml")
+SPHERES = str(ASSETS / "scenarios" / "thesis_spheres.toml")
+BENT = [0.0, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0]
+BENT_FLAG = ",".join(str(x) for x in BENT)
+
+# Keys measured in wall-clock time: never equal between two runs.
+TIMINGS = {"compute_time_s", "fit_time_s", "simulation_time_s"}
+# Keys only the CLI has: the obstacle file as given and the files written.
+CLI_ONLY = {"obstacles", "outputs"}
+
+
+def poe_bin() -> str:
+    path = os.environ.get("POE_BIN")
+    assert path, "set POE_BIN to the poe binary (crates/poe-py/run_tests.sh does)"
+    assert os.access(path, os.X_OK), f"POE_BIN={path} is not an executable"
+    return path
+
+
+def run_cli(args, tmp_path):
+    out_csv = tmp_path / "cli.csv"
+    proc = subprocess.run(
+        [poe_bin(), *args, "--json", "--csv", str(out_csv)], capture_output=True, text=True, cwd=tmp_path
+    )
+    assert proc.returncode == 0, f"poe {' '.join(args)} failed:\n{proc.stderr}"
+    return json.loads(proc.stdout), read_csv(out_csv)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
+
+
+def same(a, b, where=""):
+    """a == b for JSON-like values, numbers to 1e-12 (relative for large ones)."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict), f"{where}: {a!r} vs {b!r}"
+        assert set(a) == set(b), f"{where}: keys differ: {sorted(set(a) ^ set(b))}"
+        for k in a:
+            if k not in TIMINGS:
+                same(a[k], b[k], f"{where}.{k}")
+        return
+    if isinstance(b, np.ndarray):
+        b = b.tolist()
+    if isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), f"{where}: {a!r} vs {b!r}"
+        for i, (x, y) in enumerate(zip(a, b)):
+            same(x, y, f"{where}[{i}]")
+        return
+    if isinstance(a, bool) or a is None or isinstance(a, str):
+        assert a == b, f"{where}: {a!r} vs {b!r}"
+        return
+    assert isinstance(b, (int, float)) and not isinstance(b, bool), f"{where}: {a!r} vs {b!r}"
+    if math.isinf(a) or math.isnan(a):
+        assert a == b or (math.isnan(a) and math.isnan(b)), f"{where}: {a!r} vs {b!r}"
+    else:
+        assert abs(a - b) <= 1e-12 * max(1.0, abs(a)), f"{where}: {a!r} vs {b!r}"
+
+
+def as_json(d):
+    """The wheel's metrics (arrays, numpy ints) as the JSON the CLI prints."""
+    return json.loads(json.dumps(d, default=lambda x: x.tolist() if hasattr(x, "tolist") else str(x)))
+
+
+def check(cli_args, wheel, tmp_path):
+    doc, (header, rows) = run_cli(cli_args, tmp_path)
+    assert doc.pop("schema_version") == wheel.metrics["schema_version"] == 1
+    for k in CLI_ONLY:
+        doc.pop(k)
+    metrics = as_json(wheel.metrics)
+    metrics.pop("schema_version")
+    same(doc, metrics, "metrics")
+    wheel_csv = tmp_path / "wheel.csv"
+    wheel.to_csv(wheel_csv)
+    wheel_header, wheel_rows = read_csv(wheel_csv)
+    assert header == wheel_header
+    assert rows.shape == wheel_rows.shape
+    # Identical joint trajectories: t, θ, θ̇, θ̈ (the first 1 + 3n columns) bit for bit.
+    n = len(wheel.joint_names)
+    assert np.array_equal(rows[:, : 1 + 3 * n], wheel_rows[:, : 1 + 3 * n])
+    assert np.array_equal(wheel_rows[:, 1 : 1 + n], wheel.q)
+    np.testing.assert_allclose(rows, wheel_rows, rtol=0, atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def sawyer():
+    return poe_py.Robot.sawyer()
+
+
+@pytest.fixture(scope="module")
+def collision_urdf(tmp_path_factory):
+    """The built-in Sawyer written as a URDF with its collision primitives (<collision>
+    elements), so both faces take the URDF geometry path."""
+    path = tmp_path_factory.mktemp("urdf") / "sawyer_collision.urdf"
+    path.write_text(poe_py.Robot.sawyer().to_urdf())
+    assert "<collision" in path.read_text()
+    return path
+
+
+def test_nr_line(sawyer, tmp_path):
+    cli = ["plan", "--method", "nr", "--to", "0.85,0.25,0.45", "--start-joints", BENT_FLAG, "--duration", "2", "--dt", "0.02"]
+    p = poe_py.plan(sawyer, method="nr", to=(0.85, 0.25, 0.45), start_joints=BENT, duration=2, dt=0.02)
+    check(cli, p, tmp_path)
+
+
+def test_nr_bezier_rates(sawyer, tmp_path):
+    cli = ["plan", "--path", BEZIER, "--derivatives", "bezier", "--bezier-order", "7"]
+    p = poe_py.plan(sawyer, path=BEZIER, derivatives="bezier", bezier_order=7)
+    check(cli, p, tmp_path)
+
+
+def test_nr_with_obstacles_reports_clearance(sawyer, tmp_path):
+    cli = ["plan", "--method", "nr", "--path", SCENE_PATH, "--obstacles", SPHERES]
+    with pytest.warns(UserWarning, match="does not avoid obstacles"):
+        p = poe_py.plan(sawyer, method="nr", path=SCENE_PATH, obstacles=SPHERES)
+    check(cli, p, tmp_path)
+    assert p.clearance is not None and p.metrics["min_clearance_m"] == min(p.clearance)
+
+
+@pytest.mark.parametrize("faithful", [False, True])
+def test_si_poe_built_in(sawyer, tmp_path, faithful):
+    cli = ["plan", "--method", "si-poe", "--path", SCENE_PATH, "--obstacles", SPHERES, "--seed", "11"]
+    if faithful:
+        cli.append("--faithful")
+    p = poe_py.plan(sawyer, method="si-poe", path=SCENE_PATH, obstacles=SPHERES, seed=11, faithful=faithful)
+    check(cli, p, tmp_path)
+    assert p.metrics["mode"] == ("faithful" if faithful else "default")
+
+
+@pytest.mark.parametrize("faithful", [False, True])
+def test_si_poe_urdf_with_collisions(collision_urdf, tmp_path, faithful):
+    robot = poe_py.Robot.from_urdf(collision_urdf)
+    assert not any("capsule" in n for n in robot.notes), robot.notes
+    cli = [
+        "plan", "--method", "si-poe", "--urdf", str(collision_urdf), "--to", "0.8,0.25,0.5",
+        "--start-joints", BENT_FLAG, "--duration", "2", "--dt", "0.1", "--obstacles", SPHERES, "--seed", "11",
+    ]  # fmt: skip
+    if faithful:
+        cli.append("--faithful")
+    p = poe_py.plan(
+        robot, method="si-poe", to=(0.8, 0.25, 0.5), start_joints=BENT, duration=2, dt=0.1,
+        obstacles=SPHERES, seed=11, faithful=faithful,
+    )  # fmt: skip
+    check(cli, p, tmp_path)
+
+
+@pytest.mark.parametrize("solver", ["pso", "q", "dqn"])
+def test_csa(sawyer, tmp_path, solver):
+    cli = ["plan", "--method", "csa", "--path", BEZIER, "--solver", solver, "--seed", "3"]
+    p = poe_py.plan(sawyer, method="csa", path=BEZIER, solver=solver, seed=3)
+    check(cli, p, tmp_path)
+
+
+def test_dqn_ik_short(sawyer, tmp_path):
+    cli = ["plan", "--method", "dqn", "--to", "0.94,0.16,0.33", "--start-joints", BENT_FLAG, "--duration", "1", "--dt", "0.1", "--seed", "5"]
+    p = poe_py.plan(sawyer, method="dqn", to=(0.94, 0.16, 0.33), start_joints=BENT, duration=1, dt=0.1, seed=5)
+    check(cli, p, tmp_path)
+    assert p.action_histogram is not None and int(p.action_histogram.sum()) == p.metrics["actions"]
+
+
+def test_simulate_ctc(sawyer, tmp_path):
+    cli = ["simulate", "--controller", "ctc", "--path", BEZIER, "--uncertainty", "0.02", "--seed", "4"]
+    s = poe_py.simulate(sawyer, "ctc", path=BEZIER, uncertainty=0.02, seed=4)
+    check(cli, s, tmp_path)
+    assert s.method == "simulate-ctc" and s.reference is not None and s.reference.method == "nr"
+
+
+def test_simulate_none(sawyer, tmp_path):
+    cli = ["simulate", "--controller", "none", "--duration", "2", "--dt", "0.01"]
+    s = poe_py.simulate(sawyer, "none", duration=2, dt=0.01)
+    check(cli, s, tmp_path)
+    assert s.reference is None and s.metrics["reference"] == "start posture"
