@@ -381,6 +381,10 @@ def test_metadata_and_obstacles(content):
     if case:
         assert poe["method"] == case["method"]
         assert json.loads(poe["options"]) == case["options"], "the flags as given, no others"
+        # The library request itself (poe_ik::planner::PlanRequest), replayable as it is.
+        request = json.loads(poe["request"])
+        assert request["schema_version"] == 1 and request["method"]["name"] == case["method"]
+        assert len(request["task"]["times"]) == int(poe["samples"])
         # SI-PoE is seeded (a default seed when --seed is not given); NR is deterministic.
         assert (json.loads(poe["seed"]) is not None) == (case["method"] == "si-poe")
         if case["obstacles"] is None:
