@@ -165,7 +165,9 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     let out = progress::run(ctx, label, || planner::simulate(&robot, &request)).map_err(|e| match e {
         SimError::Request(r) => flag_error(&r),
         SimError::Reference(e) if e.is_input() => anyhow!("{e}"),
-        SimError::Diverged(_) => Failed::new(format!("{e} (try a smaller --dt or more --substeps)")).into(),
+        SimError::Diverged(_) => {
+            Failed::new(format!("{e} (the integration blew up; try a smaller --dt or more --substeps)")).into()
+        }
         e => Failed::new(e.to_string()).into(),
     })?;
     let mut notes = robot.notes_for(ctx.json);

@@ -171,9 +171,13 @@ pub enum SimError {
     /// The reference could not be planned.
     #[error("planning the reference failed: {0}")]
     Reference(#[from] FinishError),
-    /// The state became NaN or infinite (`sample`, time `t`, and the errors up to then).
-    #[error("simulation diverged{0}")]
+    /// The state became NaN or infinite: where, and the errors up to then (faces add a hint
+    /// about the sample period and substeps).
+    #[error("simulation diverged: {0}")]
     Diverged(String),
+    /// The simulated motion could not be measured against its reference (a bug if it happens).
+    #[error("cannot measure the simulation: {0}")]
+    Measure(String),
 }
 
 impl SimError {
@@ -182,7 +186,7 @@ impl SimError {
         match self {
             SimError::Request(_) => true,
             SimError::Reference(e) => e.is_input(),
-            SimError::Diverged(_) => false,
+            SimError::Diverged(_) | SimError::Measure(_) => false,
         }
     }
 }
@@ -238,7 +242,7 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
             simulate_open_loop(model, &env, &q0, &zeros, &zeros, &times, request.substeps)
         }
     }
-    .map_err(|e| SimError::Diverged(format!(": {e} (the integration blew up; try a smaller dt or more substeps)")))?;
+    .map_err(|e| SimError::Diverged(e.to_string()))?;
     let time_s = started.elapsed().as_secs_f64();
     let reference = reference.map(|(_, p)| p);
     let (desired, tracked) = desired_path(robot, request, reference.as_ref(), &sim)?;
@@ -329,10 +333,7 @@ fn measure(
         None => (if len > 0 { states.q(0).to_vec() } else { vec![0.0; n] }).repeat(len),
     };
     if desired.len() != len || ref_q.len() != len * n {
-        return Err(SimError::Diverged(format!(
-            ": {len} simulated samples against {} reference samples",
-            desired.len()
-        )));
+        return Err(SimError::Measure(format!("{len} simulated samples against {} reference samples", desired.len())));
     }
     let mut e = Errors { joint: (0.0, 0, 0), position: (0.0, 0), max_torque: vec![0.0; n] };
     let bad = first_non_finite(states, Some(&sim.tau));
@@ -344,7 +345,7 @@ fn measure(
             }
             e.max_torque[i] = e.max_torque[i].max(sim.tau[k * n + i].abs());
         }
-        let p = model.fk_space(&mut data, states.q(k)).map_err(|err| SimError::Diverged(format!(": {err}")))?;
+        let p = model.fk_space(&mut data, states.q(k)).map_err(|err| SimError::Diverged(err.to_string()))?;
         let d = (p.translation - desired[k].pose.translation).norm();
         if d > e.position.0 {
             e.position = (d, k);
@@ -352,7 +353,7 @@ fn measure(
     }
     if let Some((k, what)) = bad {
         return Err(SimError::Diverged(format!(
-            " at sample {k} (t = {:.3} s): {what} is not finite; up to then the max joint error was {:.4}° and \
+            "at sample {k} (t = {:.3} s): {what} is not finite; up to then the max joint error was {:.4}° and \
              the max position error {:.4} mm",
             states.t[k],
             e.joint.0.to_degrees(),
@@ -381,7 +382,7 @@ fn simulated_plan(
     let method = format!("simulate-{}", request.controller.as_str());
     let label = Label { method: &method, joint_names: robot.joint_names.clone(), compute_time_s: time_s };
     let mut plan = Plan::evaluate(&robot.model, label, sim.states.clone(), desired, env, tracked)
-        .map_err(|e| SimError::Diverged(format!(": cannot evaluate the simulated motion: {e}")))?;
+        .map_err(|e| SimError::Measure(format!("cannot evaluate the simulated motion: {e}")))?;
     // The effort is the torque the plant was driven with, not inverse dynamics of its motion.
     plan.tau.clone_from(&sim.tau);
     let m = &mut plan.metrics;

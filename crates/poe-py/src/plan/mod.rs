@@ -270,7 +270,11 @@ pub fn simulate(
         let sim = py.detach(|| planner::simulate(&r.robot, &request)).map_err(|e| match e {
             SimError::Request(e) => errors::invalid_input(e.to_string()),
             SimError::Reference(e) => plan_error(py, planner::PlanError::Finish(e)),
-            e => errors::new(errors::Kind::InfeasiblePlan, e.to_string()),
+            e @ SimError::Diverged(_) => errors::new(
+                errors::Kind::InfeasiblePlan,
+                format!("{e} (the integration blew up; try a smaller dt or more substeps)"),
+            ),
+            e => errors::new(errors::Kind::Poe, e.to_string()),
         })?;
         let reference = match sim.reference {
             Some(f) => Some(Py::new(
