@@ -9,19 +9,21 @@
 
 use crate::cli::Context;
 use crate::hint::did_you_mean;
-use crate::output::{Failed, json_num, write_atomically};
+use crate::output::{Failed, json_num};
 use crate::progress::Spinner;
 use crate::report::{self, Figure};
 use crate::robot::Robot;
+use crate::transaction::Transaction;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
 use poe_ik::collision::Scene;
 use poe_ik::plan::Plan;
 use poe_io::mcap::McapError;
 use poe_io::mcap::McapMeta;
-use poe_io::mcap::write_plan;
+use poe_io::mcap::write_plan_to;
 use serde_json::{Map, Value, json};
 use std::fs;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// MCAP header library of the files the CLI writes.
@@ -100,12 +102,16 @@ impl OutputArgs {
     ///
     /// # Errors
     /// Bad input, naming the flag and the path.
-    pub fn check(&self) -> Result<()> {
+    pub fn check(&self, inputs: &[(&str, Option<&Path>)]) -> Result<()> {
         let mut seen: Vec<(&str, PathBuf)> = Vec::new();
         for (flag, path) in self.files() {
             let Some(name) = path.file_name() else {
                 bail!("{flag} {}: not a file name", path.display());
             };
+            // Path drops a trailing '/': "x.csv/" names a directory, not a file.
+            if path.as_os_str().as_encoded_bytes().ends_with(b"/") {
+                bail!("{flag} {}: ends with '/', which names a directory, not a file", path.display());
+            }
             if path.is_dir() {
                 bail!("{flag} {}: is a directory, not a file", path.display());
             }
@@ -123,6 +129,11 @@ impl OutputArgs {
             let key = fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf()).join(name);
             if let Some((other, _)) = seen.iter().find(|(_, k)| *k == key) {
                 bail!("{other} and {flag} name the same file {}", path.display());
+            }
+            for (input_flag, input) in inputs.iter().filter_map(|(f, p)| p.map(|p| (f, p))) {
+                if same_file(path, input) {
+                    bail!("{flag} {}: is the {input_flag} file; writing it would destroy the input", path.display());
+                }
             }
             seen.push((flag, key));
         }
@@ -159,33 +170,33 @@ impl OutputArgs {
             })?),
             None => None,
         };
-        let mut done: Vec<&Path> = Vec::new();
+        // Stage every file, then move them all into place: a failure anywhere leaves every file
+        // that was there before as it was (crate::transaction).
+        let mut tx = Transaction::default();
         let mut lines = Vec::new();
         let mut mcap = None;
-        let result = (|| -> Result<()> {
-            if let Some(path) = &self.out {
-                let w = write_plan(path, &a.robot.model, a.plan, a.scene, &a.meta).map_err(mcap_write_error)?;
-                done.push(path);
-                lines.push(format!("MCAP written to {} ({} bytes, {} messages)", path.display(), w.bytes, w.messages));
-                mcap = Some(w);
-            }
-            if let Some(path) = &self.csv {
-                write_atomically("--csv", path, |w| poe_io::csv::write_plan(a.plan, w))?;
-                done.push(path);
-                lines.push(format!("CSV written to {}", path.display()));
-            }
-            if let (Some(path), Some(svg)) = (&self.report, &svg) {
-                write_atomically("--report", path, |w| w.write_all(svg.as_bytes()))?;
-                done.push(path);
-                lines.push(format!("Report written to {} ({} bytes)", path.display(), svg.len()));
-            }
-            Ok(())
-        })();
-        if let Err(e) = result {
-            for path in &done {
-                let _ = fs::remove_file(path);
-            }
-            return Err(e);
+        if let Some(path) = &self.out {
+            tx.stage("-o", path, |f| {
+                mcap =
+                    Some(write_plan_to(f, path, &a.robot.model, a.plan, a.scene, &a.meta).map_err(mcap_write_error)?);
+                Ok(())
+            })?;
+        }
+        if let Some(path) = &self.csv {
+            tx.stage("--csv", path, |f| write_synced("--csv", path, f, |w| poe_io::csv::write_plan(a.plan, w)))?;
+        }
+        if let (Some(path), Some(svg)) = (&self.report, &svg) {
+            tx.stage("--report", path, |f| write_synced("--report", path, f, |w| w.write_all(svg.as_bytes())))?;
+        }
+        tx.commit()?;
+        if let (Some(path), Some(w)) = (&self.out, &mcap) {
+            lines.push(format!("MCAP written to {} ({} bytes, {} messages)", path.display(), w.bytes, w.messages));
+        }
+        if let Some(path) = &self.csv {
+            lines.push(format!("CSV written to {}", path.display()));
+        }
+        if let (Some(path), Some(svg)) = (&self.report, &svg) {
+            lines.push(format!("Report written to {} ({} bytes)", path.display(), svg.len()));
         }
         Ok(Written { lines, json: self.json(mcap.map(|w| (w.bytes, w.messages)), svg.as_ref().map(String::len)) })
     }
@@ -202,6 +213,31 @@ impl OutputArgs {
             "report_bytes": svg,
         })
     }
+}
+
+/// Whether `a` and `b` are the same file: the same device and inode (after following links), or
+/// the same canonical path.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
+        return x.dev() == y.dev() && x.ino() == y.ino();
+    }
+    matches!((fs::canonicalize(a), fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// Fills `file` through a buffer and syncs it; the error names the flag and the file.
+fn write_synced(
+    flag: &str,
+    path: &Path,
+    file: fs::File,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let result = (|| -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(file);
+        write(&mut w)?;
+        w.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()
+    })();
+    result.map_err(|e| anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
 }
 
 fn mcap_write_error(e: McapError) -> anyhow::Error {
@@ -254,15 +290,15 @@ mod tests {
     fn output_paths_are_checked_before_the_work() {
         let dir = std::env::temp_dir().join(format!("poe-cli-artifacts-{}", std::process::id()));
         fs::create_dir_all(&dir).unwrap();
-        assert!(outputs(Some(&dir.join("a.mcap")), Some(&dir.join("a.csv")), None).check().is_ok());
-        assert!(OutputArgs::default().check().is_ok());
-        let e = outputs(Some(&dir.join("no/such/a.mcap")), None, None).check().unwrap_err().to_string();
+        assert!(outputs(Some(&dir.join("a.mcap")), Some(&dir.join("a.csv")), None).check(&[]).is_ok());
+        assert!(OutputArgs::default().check(&[]).is_ok());
+        let e = outputs(Some(&dir.join("no/such/a.mcap")), None, None).check(&[]).unwrap_err().to_string();
         assert!(e.starts_with("-o ") && e.contains("does not exist"), "{e}");
-        let e = outputs(None, None, Some(&dir)).check().unwrap_err().to_string();
+        let e = outputs(None, None, Some(&dir)).check(&[]).unwrap_err().to_string();
         assert!(e.starts_with("--report ") && e.contains("is a directory"), "{e}");
-        let e = outputs(Some(&dir.join("x")), Some(&dir.join("x")), None).check().unwrap_err().to_string();
+        let e = outputs(Some(&dir.join("x")), Some(&dir.join("x")), None).check(&[]).unwrap_err().to_string();
         assert!(e.contains("-o and --csv name the same file"), "{e}");
-        let e = outputs(None, Some(Path::new("/")), None).check().unwrap_err().to_string();
+        let e = outputs(None, Some(Path::new("/")), None).check(&[]).unwrap_err().to_string();
         assert!(e.starts_with("--csv /"), "{e}");
         fs::remove_dir_all(&dir).unwrap();
     }

@@ -20,6 +20,7 @@ mod progress;
 mod report;
 mod robot;
 mod task;
+mod transaction;
 
 use clap::Parser;
 use output::{Failed, Report};

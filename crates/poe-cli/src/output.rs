@@ -3,14 +3,10 @@
 //! Text numbers have 6 decimals and are right-aligned so that columns line up. JSON numbers keep
 //! full f64 precision (shortest round-trip form); ±∞ (e.g. a missing joint limit) become `null`.
 
-use anyhow::{Result, bail};
 use nalgebra::{Dim, Matrix, RawStorage};
 use poe_core::Pose;
 use serde_json::Value;
 use std::fmt::{self, Write as _};
-use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
-use std::path::Path;
 
 /// Decimals in text output.
 pub const DECIMALS: usize = 6;
@@ -63,31 +59,6 @@ impl fmt::Display for Failed {
 }
 
 impl std::error::Error for Failed {}
-
-/// Writes `path` atomically: `write` fills `PATH.tmp-<pid>` in the same directory, which is then
-/// renamed to `path`. On any error the temporary file is removed and `path` is left as it was (no
-/// half-written file). `flag` names the option in the message.
-pub fn write_atomically(flag: &str, path: &Path, write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> Result<()> {
-    let Some(name) = path.file_name() else {
-        bail!("{flag} {}: not a file name", path.display());
-    };
-    let mut tmp_name = name.to_os_string();
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = (|| -> io::Result<()> {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        write(&mut w)?;
-        let file = w.into_inner().map_err(io::IntoInnerError::into_error)?;
-        file.sync_all()?;
-        drop(file);
-        fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = fs::remove_file(&tmp);
-        bail!("{flag} {}: cannot write the file: {e}", path.display());
-    }
-    Ok(())
-}
 
 /// `x` with [`DECIMALS`] decimals; never prints "-0.000000"; ±∞ as "inf" / "-inf".
 pub fn num(x: f64) -> String {
@@ -262,27 +233,6 @@ mod tests {
         assert!(s.contains("[1.0, 0.1]"), "{s}");
         let back: Value = serde_json::from_str(&s).unwrap();
         assert_eq!(back, v);
-    }
-
-    #[test]
-    fn atomic_writes_leave_no_file_on_failure() {
-        let dir = std::env::temp_dir().join(format!("poe-cli-atomic-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("out.csv");
-        write_atomically("--csv", &path, |w| w.write_all(b"a,b\n")).unwrap();
-        assert_eq!(fs::read_to_string(&path).unwrap(), "a,b\n");
-        let failed = dir.join("failed.csv");
-        let e = write_atomically("--csv", &failed, |w| {
-            w.write_all(b"partial")?;
-            Err(io::Error::other("disk full"))
-        })
-        .unwrap_err();
-        assert!(e.to_string().contains("disk full"), "{e}");
-        let left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(left, vec![std::ffi::OsString::from("out.csv")]);
-        let e = write_atomically("--csv", &dir.join("no/such/dir.csv"), |_| Ok(())).unwrap_err();
-        assert!(e.to_string().starts_with("--csv "), "{e}");
-        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

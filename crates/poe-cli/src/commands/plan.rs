@@ -122,7 +122,11 @@ pub fn flag_error(e: &RequestError) -> anyhow::Error {
 }
 
 pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
-    cmd.output.check()?;
+    cmd.output.check(&[
+        ("--path", cmd.task.path.as_deref()),
+        ("--obstacles", cmd.obstacles.as_deref()),
+        ("--urdf", cmd.robot.urdf.as_deref()),
+    ])?;
     let robot = cmd.robot.load()?;
     let rates = cmd.task.rates()?;
     let mut scene = load_obstacles(cmd.obstacles.as_deref())?;

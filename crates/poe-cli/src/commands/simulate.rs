@@ -131,7 +131,11 @@ poe simulate --controller ctc --to 0.6,0.3,0.6 --csv ctc.csv -o ctc.mcap --repor
 poe simulate --controller none --duration 10 --dt 0.01\n(--help shows the MCAP topics)";
 
 pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
-    cmd.output.check()?;
+    cmd.output.check(&[
+        ("--path", cmd.task.path.as_deref()),
+        ("--obstacles", cmd.obstacles.as_deref()),
+        ("--urdf", cmd.robot.urdf.as_deref()),
+    ])?;
     let robot = cmd.robot.load()?;
     let scene = load_obstacles(cmd.obstacles.as_deref())?;
     let rates = cmd.task.rates()?;

@@ -73,7 +73,7 @@ mod ros;
 mod write;
 
 pub use read::{read_joint_states, read_summary, read_urdf};
-pub use write::write_plan;
+pub use write::{write_plan, write_plan_to};
 
 /// The layout written by this module (metadata `poe`, key `layout`).
 pub const LAYOUT: &str = "poe-mcap/1";

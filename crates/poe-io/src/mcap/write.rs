@@ -375,18 +375,9 @@ pub fn write_plan(
     let fail = |message: String| McapError::Write { path: path.to_path_buf(), message };
     let tmp = temp_path(path).ok_or_else(|| fail("the path has no file name".to_string()))?;
     let file = File::create(&tmp).map_err(|e| fail(format!("cannot create {}: {e}", tmp.display())))?;
-    let result = (|| {
-        let (buf, messages) = write_contents(BufWriter::new(file), model, plan, scene, meta).map_err(|e| match e {
-            WriteFailure::Plan(message) => McapError::InvalidPlan { path: path.to_path_buf(), message },
-            WriteFailure::Mcap(e) => fail(e.to_string()),
-        })?;
-        let file = buf.into_inner().map_err(|e| fail(e.error().to_string()))?;
-        file.sync_all().map_err(|e| fail(e.to_string()))?;
-        let bytes = file.metadata().map_err(|e| fail(e.to_string()))?.len();
-        drop(file);
-        fs::rename(&tmp, path).map_err(|e| fail(format!("cannot rename {} to it: {e}", tmp.display())))?;
-        Ok(McapWritten { bytes, messages })
-    })();
+    let result = write_plan_to(file, path, model, plan, scene, meta).and_then(|w| {
+        fs::rename(&tmp, path).map(|()| w).map_err(|e| fail(format!("cannot rename {} to it: {e}", tmp.display())))
+    });
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     } else if let Some(dir) = path.parent() {
@@ -397,4 +388,29 @@ pub fn write_plan(
         }
     }
     result
+}
+
+/// Writes the plan file of [`write_plan`] into `file` (opened for writing, at its start) and
+/// syncs it, without renaming anything: for callers that stage several outputs and move them
+/// into place together. `path` names the destination in messages.
+///
+/// # Errors
+/// As [`write_plan`].
+pub fn write_plan_to(
+    file: File,
+    path: &Path,
+    model: &Model,
+    plan: &Plan,
+    scene: Option<&Scene>,
+    meta: &McapMeta,
+) -> Result<McapWritten, McapError> {
+    let fail = |message: String| McapError::Write { path: path.to_path_buf(), message };
+    let (buf, messages) = write_contents(BufWriter::new(file), model, plan, scene, meta).map_err(|e| match e {
+        WriteFailure::Plan(message) => McapError::InvalidPlan { path: path.to_path_buf(), message },
+        WriteFailure::Mcap(e) => fail(e.to_string()),
+    })?;
+    let file = buf.into_inner().map_err(|e| fail(e.error().to_string()))?;
+    file.sync_all().map_err(|e| fail(e.to_string()))?;
+    let bytes = file.metadata().map_err(|e| fail(e.to_string()))?.len();
+    Ok(McapWritten { bytes, messages })
 }
