@@ -186,7 +186,7 @@ fn shared_cases() -> Vec<Case> {
         // Path files that cannot be read.
         path_io("missing.toml", &["No such file or directory"]),
         path_io("a_directory.toml", &["directory"]),
-        path_io("binary.toml", &["did not contain valid UTF-8"]),
+        path_io("binary.toml", &["is not UTF-8 text"]),
         // Obstacle files.
         obstacles("o_unknown_shape.toml", &["obstacle 1", "unknown shape \"sphear\" (did you mean \"sphere\"?)"]),
         obstacles("o_zero_radius.toml", &["obstacle 1 ('ball'): radius must be a positive number of metres, got 0"]),

@@ -9,6 +9,7 @@
 //! - [`mcap`]: plan files for Foxglove and ROS 2, written atomically, and their readers and text
 //!   summary (`poe inspect`);
 //! - [`csv`]: the plan as CSV;
+//! - [`input`]: bounded reading of every input file (size caps, no devices, XML depth);
 //! - [`robot`]: a [`poe_ik::Robot`] from a URDF, with its collision geometry (or a noted
 //!   capsule fallback).
 //!
@@ -16,6 +17,7 @@
 //! `poe-core` do neither, so an embedded user of the IK crate compiles no TOML, MCAP or zstd code.
 
 pub mod csv;
+pub mod input;
 pub mod mcap;
 pub mod obstacles;
 pub mod robot;

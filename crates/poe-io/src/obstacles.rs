@@ -179,7 +179,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
 
 /// Reads and parses an obstacle file.
 pub fn read(path: &std::path::Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input::read_text(path)
         .map_err(|e| SceneError(format!("cannot read obstacle file {}: {e}", path.display())))?;
     parse(&text, &path.display().to_string())
 }

@@ -140,7 +140,7 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
 
 /// Reads and parses a path file.
 pub fn read(path: &std::path::Path, model: &Model) -> Result<Task, TaskError> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input::read_text(path)
         .map_err(|e| TaskError(format!("cannot read path file {}: {e}", path.display())))?;
     parse(&text, &path.display().to_string(), model)
 }

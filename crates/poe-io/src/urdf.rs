@@ -220,8 +220,8 @@ fn urdf_pose(what: &str, p: &urdf_rs::Pose) -> Result<Pose, UrdfError> {
 /// longest chain) of the URDF file at `path`.
 pub fn load_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| UrdfError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    let text =
+        crate::input::read_text(path).map_err(|message| UrdfError::Io { path: path.display().to_string(), message })?;
     load_str(&text, base, tip)
 }
 
@@ -237,6 +237,8 @@ struct Body {
 
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
+    // The XML parser recurses per element: refuse a nesting that would overflow its stack.
+    crate::input::check_xml_depth(text).map_err(|message| UrdfError::Parse { message })?;
     // urdf-rs 0.10 (through RustyXML) panics on some malformed XML, e.g. `<i xmlns=" ":=""/>`
     // (found by fuzzing): turn that into a parse error instead of aborting the caller.
     let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|payload| {

@@ -6,11 +6,11 @@ use super::*;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
-use std::fs;
 use std::path::Path;
 
 pub(super) fn read_bytes(path: &Path) -> Result<Vec<u8>, McapError> {
-    fs::read(path).map_err(|e| McapError::Read { path: path.to_path_buf(), message: e.to_string() })
+    crate::input::read_bounded(path, crate::input::MAX_MCAP_BYTES)
+        .map_err(|message| McapError::Read { path: path.to_path_buf(), message })
 }
 
 pub(super) fn read_err(path: &Path) -> impl Fn(mcap::McapError) -> McapError + '_ {

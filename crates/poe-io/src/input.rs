@@ -1,0 +1,105 @@
+//! Bounded reading of input files (#14): every file poe reads (URDF, path and obstacle TOML,
+//! MCAP) goes through [`read_bounded`], so `--urdf /dev/zero` or a 2 GiB file ends at once with
+//! an error instead of filling the memory.
+//!
+//! - Regular files are read if their size is within the cap (checked before reading); pipes and
+//!   FIFOs (`--urdf <(xacro …)`) and `-` (standard input) are read up to the cap, and a longer
+//!   stream is an error naming the cap.
+//! - Directories, devices and sockets are refused with a message saying what they are.
+//! - XML is checked for its nesting depth before it is parsed ([`check_xml_depth`]), so a
+//!   deeply nested document is an error, not a stack overflow.
+
+use std::fs;
+use std::io::{self, Read};
+use std::os::unix::fs::FileTypeExt;
+use std::path::Path;
+
+/// Largest URDF or TOML file read [bytes] (64 MiB: a URDF of a few hundred links is ~1 MB).
+pub const MAX_TEXT_BYTES: u64 = 64 << 20;
+/// Largest MCAP file read [bytes] (4 GiB: a 10⁶-sample 7-joint plan is ~1 GB).
+pub const MAX_MCAP_BYTES: u64 = 4 << 30;
+/// Deepest XML element nesting accepted (a URDF nests 4–6 levels).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// The bytes of `path` (`-` is standard input), at most `cap` of them.
+///
+/// # Errors
+/// The file cannot be opened or read, is a directory, device or socket, or is longer than
+/// `cap` (the message says which, with the size and the cap).
+pub fn read_bounded(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
+    let too_long = |size: &str| format!("is {size} bytes, more than the limit of {cap} bytes");
+    if path.as_os_str() == "-" {
+        return read_stream(io::stdin().lock(), cap).map_err(|e| e.unwrap_or_else(|| too_long("more than")));
+    }
+    let meta = fs::metadata(path).map_err(|e| e.to_string())?;
+    let kind = meta.file_type();
+    if kind.is_dir() {
+        return Err("is a directory, not a file".to_string());
+    }
+    if kind.is_char_device() || kind.is_block_device() || kind.is_socket() {
+        return Err("is a device or socket, not a file".to_string());
+    }
+    if kind.is_file() && meta.len() > cap {
+        return Err(too_long(&meta.len().to_string()));
+    }
+    let file = fs::File::open(path).map_err(|e| e.to_string())?;
+    read_stream(file, cap).map_err(|e| e.unwrap_or_else(|| too_long("more than")))
+}
+
+/// [`read_bounded`] as UTF-8 text.
+///
+/// # Errors
+/// As [`read_bounded`], or the bytes are not UTF-8.
+pub fn read_text(path: &Path) -> Result<String, String> {
+    let bytes = read_bounded(path, MAX_TEXT_BYTES)?;
+    String::from_utf8(bytes).map_err(|e| format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
+}
+
+/// Reads at most `cap` bytes; `Err(None)` when there are more.
+fn read_stream(r: impl Read, cap: u64) -> Result<Vec<u8>, Option<String>> {
+    let mut buf = Vec::new();
+    r.take(cap + 1).read_to_end(&mut buf).map_err(|e| Some(e.to_string()))?;
+    if buf.len() as u64 > cap { Err(None) } else { Ok(buf) }
+}
+
+/// Checks that no element of the XML `text` is nested deeper than [`MAX_XML_DEPTH`], by a scan
+/// of its tags (comments, CDATA, processing instructions and declarations skipped), so that a
+/// recursive parser is never handed a document that would overflow its stack.
+///
+/// # Errors
+/// The depth and the line where it was exceeded.
+pub fn check_xml_depth(text: &str) -> Result<(), String> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0usize, 0usize);
+    while let Some(off) = b[i..].iter().position(|&c| c == b'<') {
+        i += off;
+        let rest = &b[i..];
+        let skip_to = |end: &[u8]| rest.windows(end.len()).position(|w| w == end).map(|p| p + end.len());
+        let step = if rest.starts_with(b"<!--") {
+            skip_to(b"-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            skip_to(b"]]>")
+        } else if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
+            skip_to(b">")
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            skip_to(b">")
+        } else {
+            let close = skip_to(b">");
+            let self_closing = close.is_some_and(|c| c >= 2 && rest[c - 2] == b'/');
+            if !self_closing {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    let line = 1 + b[..i].iter().filter(|&&c| c == b'\n').count();
+                    return Err(format!("elements nested deeper than {MAX_XML_DEPTH} levels (line {line})"));
+                }
+            }
+            close
+        };
+        match step {
+            Some(s) => i += s,
+            None => return Ok(()), // an unterminated tag: the parser reports it
+        }
+    }
+    Ok(())
+}
