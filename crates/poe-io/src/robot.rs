@@ -12,11 +12,10 @@ use std::path::Path;
 /// longest chain) of the URDF file `path`.
 ///
 /// # Errors
-/// As [`urdf::load_file`]; also a file the XML parser cannot take without panicking (reported
-/// as [`UrdfError::Parse`]).
+/// As [`urdf::load_file`].
 pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
     let path = path.as_ref();
-    let loaded = guarded(|| urdf::load_file(path, base, tip))?;
+    let loaded = urdf::load_file(path, base, tip)?;
     Ok(from_loaded(loaded, Some(path.display().to_string())))
 }
 
@@ -25,7 +24,7 @@ pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&s
 /// # Errors
 /// As [`urdf::load_str`].
 pub fn load_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
-    let loaded = guarded(|| urdf::load_str(text, base, tip))?;
+    let loaded = urdf::load_str(text, base, tip)?;
     Ok(from_loaded(loaded, None))
 }
 
@@ -49,34 +48,4 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>) -> Robot {
         robot.use_capsules(MESH_CAPSULE_RADIUS);
     }
     robot
-}
-
-/// Runs a URDF load, turning a panic inside the XML parser into a bad-input error.
-///
-/// urdf-rs 0.10 (through RustyXML 0.3) panics on some malformed XML instead of returning an error:
-/// fuzzing found `<i xmlns=" ":=""/>` ("No namespace prefix bound", in urdf-rs's
-/// `sort_link_joint`). The panic is caught here, with a silent panic hook for the duration so no
-/// backtrace is printed, and reported as an invalid file.
-fn guarded(load: impl FnOnce() -> Result<LoadedUrdf, UrdfError>) -> Result<LoadedUrdf, UrdfError> {
-    use std::sync::{Arc, Mutex};
-    let message = Arc::new(Mutex::new(String::new()));
-    let previous = std::panic::take_hook();
-    let sink = Arc::clone(&message);
-    std::panic::set_hook(Box::new(move |info| {
-        let payload = info.payload();
-        let text = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown panic".to_string());
-        if let Ok(mut m) = sink.lock() {
-            *m = text;
-        }
-    }));
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(load));
-    std::panic::set_hook(previous);
-    result.unwrap_or_else(|_| {
-        let why = message.lock().map(|m| m.clone()).unwrap_or_default();
-        Err(UrdfError::Parse { message: format!("the XML parser failed ({why})") })
-    })
 }

@@ -235,20 +235,40 @@ struct Body {
     frame: Pose,
 }
 
+/// `urdf_rs::read_from_string`, with a panic inside the XML parser turned into a parse error.
+///
+/// urdf-rs 0.10 (through RustyXML 0.3) panics on some malformed XML instead of returning an error:
+/// fuzzing found `<i xmlns=" ":=""/>` ("No namespace prefix bound"). The panic is caught, with a
+/// silent panic hook for the duration so that no backtrace reaches the user's terminal.
+fn parse_quietly(text: &str) -> Result<Result<urdf_rs::Robot, urdf_rs::UrdfError>, UrdfError> {
+    use std::sync::{Arc, Mutex};
+    let message = Arc::new(Mutex::new(String::new()));
+    let previous = std::panic::take_hook();
+    let sink = Arc::clone(&message);
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "malformed XML".to_string());
+        if let Ok(mut m) = sink.lock() {
+            *m = text;
+        }
+    }));
+    let result = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
+    std::panic::set_hook(previous);
+    result.map_err(|_| {
+        let why = message.lock().map(|m| m.clone()).unwrap_or_default();
+        UrdfError::Parse { message: format!("the XML parser failed ({why})") }
+    })
+}
+
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
     // The XML parser recurses per element: refuse a nesting that would overflow its stack.
     crate::input::check_xml_depth(text).map_err(|message| UrdfError::Parse { message })?;
-    // urdf-rs 0.10 (through RustyXML) panics on some malformed XML, e.g. `<i xmlns=" ":=""/>`
-    // (found by fuzzing): turn that into a parse error instead of aborting the caller.
-    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|payload| {
-        let why = payload
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| payload.downcast_ref::<&str>().copied())
-            .unwrap_or("malformed XML");
-        UrdfError::Parse { message: format!("the XML parser failed ({why})") }
-    })?;
+    let parsed = parse_quietly(text)?;
     let robot = parsed.map_err(|e| UrdfError::Parse { message: e.to_string() })?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();

@@ -10,6 +10,14 @@ use crate::planners::dqn_ik::{DqnIkOptions, DqnIkReport};
 use crate::planners::si_poe::{ClearanceAt, Mode, SiPoeReport};
 use serde::Serialize;
 
+/// `x` serialized as a JSON object (a struct of numbers, strings and lists always is one).
+pub(super) fn json_object<T: Serialize>(x: &T) -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(x) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => serde_json::Map::new(),
+    }
+}
+
 /// What every plan reports, flattened with its method's own metrics when serialized.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Metrics {
@@ -41,11 +49,7 @@ pub struct Metrics {
 impl Metrics {
     /// The metrics as a JSON object (what `--json`, `Plan.metrics` and MCAP show).
     pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-        match serde_json::to_value(self) {
-            Ok(serde_json::Value::Object(m)) => m,
-            // A struct of numbers, strings and lists always serializes to an object.
-            _ => serde_json::Map::new(),
-        }
+        json_object(self)
     }
 
     pub(super) fn new(

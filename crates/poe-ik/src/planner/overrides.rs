@@ -9,10 +9,7 @@ use serde_json::{Map, Value};
 
 /// The option names of `base` (its serialized fields), in declaration order.
 pub fn names<T: Serialize>(base: &T) -> Vec<String> {
-    match serde_json::to_value(base) {
-        Ok(Value::Object(m)) => m.keys().cloned().collect(),
-        _ => Vec::new(),
-    }
+    super::metrics::json_object(base).keys().cloned().collect()
 }
 
 /// `base` with the named options of `overrides` replaced (a JSON object value merges into a

@@ -437,9 +437,6 @@ fn sim_metrics(
 impl SimMetrics {
     /// The metrics as a JSON object.
     pub fn to_json(&self) -> serde_json::Map<String, serde_json::Value> {
-        match serde_json::to_value(self) {
-            Ok(serde_json::Value::Object(m)) => m,
-            _ => serde_json::Map::new(),
-        }
+        super::metrics::json_object(self)
     }
 }
