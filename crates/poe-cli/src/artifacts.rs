@@ -8,7 +8,6 @@
 //! leaves none of its outputs behind.
 
 use crate::cli::Context;
-use crate::hint::did_you_mean;
 use crate::output::{Failed, json_num};
 use crate::progress::Spinner;
 use crate::report::{self, Figure};
@@ -254,7 +253,7 @@ fn mcap_write_error(e: McapError) -> anyhow::Error {
 /// file, the obstacle and the field, with a did-you-mean for unknown keys).
 pub fn load_obstacles(path: Option<&Path>) -> Result<Option<Scene>> {
     let Some(path) = path else { return Ok(None) };
-    poe_io::obstacles::read(path).map(Some).map_err(|e| anyhow!("--obstacles: {}", did_you_mean(&e.0)))
+    poe_io::obstacles::read(path).map(Some).map_err(|e| anyhow!("--obstacles: {}", e.0))
 }
 
 /// `key` = `value` into `options` when the flag was given.

@@ -14,15 +14,15 @@ mod artifacts;
 mod cli;
 mod commands;
 mod defaults;
-mod hint;
 mod output;
 mod progress;
 mod report;
 mod robot;
 mod task;
 mod transaction;
+mod usage_error;
 
-use clap::Parser;
+use clap::{CommandFactory, Parser};
 use output::{Failed, Report};
 use std::io::{self, Write};
 use std::process::ExitCode;
@@ -38,9 +38,21 @@ fn main() -> ExitCode {
     let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            // `--help` and `--version` also come through here, on stdout with exit code 0.
-            let _ = e.print();
-            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_BAD_INPUT));
+            // `--help` and `--version` also come through here, on stdout with exit code 0; usage
+            // errors get poe's one-line format.
+            let command = cli::Cli::command();
+            let names: Vec<&str> = command.get_subcommands().map(|c| c.get_name()).filter(|n| *n != "help").collect();
+            let given = std::env::args().skip(1).find(|a| names.contains(&a.as_str()));
+            match usage_error::one_line(&e, &names, given.as_deref()) {
+                None => {
+                    let _ = e.print();
+                    return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_BAD_INPUT));
+                }
+                Some(message) => {
+                    let _ = writeln!(io::stderr(), "{message}");
+                    return ExitCode::from(EXIT_BAD_INPUT);
+                }
+            }
         }
     };
     let ctx = cli.context();

@@ -12,7 +12,8 @@ use poe_ik::path::cartesian::OrientationLaw;
 use poe_ik::path::cartesian::PathLaw;
 use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::TimeScaling;
-use poe_ik::path::time_scaling::sample_times;
+use poe_ik::path::time_scaling::{MAX_SAMPLES, sample_times};
+use poe_ik::planner::{Limits, MAX_CONTROL_POINTS, MAX_OBSTACLES};
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 
@@ -72,7 +73,7 @@ pub struct TaskArgs {
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub duration: Option<f64>,
 
-    /// Sample period, in s; samples at 0, dt, 2dt, …, t_f [default: 0.01]. At most 1 000 000
+    /// Sample period, in s; samples at 0, dt, 2dt, …, t_f [default: 0.01]. At most --max-samples
     /// samples (duration / dt + 1) are planned; more are refused.
     #[arg(long, value_name = "S", value_parser = parse_positive, allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -89,6 +90,20 @@ pub struct TaskArgs {
     /// Order of the Bézier fit of θ(t), with --derivatives bezier [default: 9].
     #[arg(long, value_name = "K", value_parser = RangedU64ValueParser::<usize>::new().range(1..=30))]
     pub bezier_order: Option<usize>,
+
+    /// Most samples a task may have; a longer one is refused before planning [default: 250000;
+    /// at most 10000000]. The README's "Limits" lists what a plan of that size costs.
+    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_SAMPLES as u64))]
+    pub max_samples: Option<usize>,
+
+    /// Most obstacles the obstacle file may have [default: 1000; at most 1000000].
+    #[arg(long, value_name = "N", value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_OBSTACLES as u64))]
+    pub max_obstacles: Option<usize>,
+
+    /// Most control points a Bézier path may have [default: 100; at most 10000].
+    #[arg(long, value_name = "N",
+          value_parser = RangedU64ValueParser::<usize>::new().range(1..=MAX_CONTROL_POINTS as u64))]
+    pub max_control_points: Option<usize>,
 }
 
 /// A task ready to plan, and how to describe it.
@@ -128,6 +143,19 @@ impl TaskArgs {
             }),
         );
         put(options, "bezier_order", self.bezier_order.map(Value::from));
+        put(options, "max_samples", self.max_samples.map(Value::from));
+        put(options, "max_obstacles", self.max_obstacles.map(Value::from));
+        put(options, "max_control_points", self.max_control_points.map(Value::from));
+    }
+
+    /// The size limits: the flags given, the library's defaults for the others.
+    pub fn limits(&self) -> Limits {
+        let d = Limits::default();
+        Limits {
+            max_samples: self.max_samples.unwrap_or(d.max_samples),
+            max_obstacles: self.max_obstacles.unwrap_or(d.max_obstacles),
+            max_control_points: self.max_control_points.unwrap_or(d.max_control_points),
+        }
     }
 
     /// Whether --duration, --dt or --start-joints was given.
@@ -175,8 +203,7 @@ impl TaskArgs {
             return Ok(Some(LoadedTask { task, source: "--to".to_string() }));
         }
         if let Some(path) = &self.path {
-            let task =
-                poe_io::task::read(path, model).map_err(|e| anyhow!("--path: {}", crate::hint::did_you_mean(&e.0)))?;
+            let task = poe_io::task::read(path, model).map_err(|e| anyhow!("--path: {}", e.0))?;
             return Ok(Some(LoadedTask { task, source: format!("path file {}", path.display()) }));
         }
         Ok(None)

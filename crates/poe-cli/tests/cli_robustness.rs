@@ -76,7 +76,7 @@ fn write_inputs(dir: &Path) {
     put("inf_joints.toml", &LINE.replace("dt = 0.1\n", "dt = 0.1\nstart_joints = [0, 0, 0, 0, 0, 0, inf]\n"));
     put("nan_point.toml", "duration = 1\ndt = 0.1\n[bezier]\ncontrol_points = [[0.986, 0.1517, 0.317], [nan, 0, 0]]\n");
     put("one_point.toml", "duration = 1\ndt = 0.1\n[bezier]\ncontrol_points = [[0.986, 0.1517, 0.317]]\n");
-    put("short_point.toml", "duration = 1\ndt = 0.1\n[bezier]\ncontrol_points = [[0.986, 0.1517]]\n");
+    put("short_point.toml", "duration = 1\ndt = 0.1\n[bezier]\ncontrol_points = [[0.986, 0.1517], [0.9, 0.3, 0.45]]\n");
     put("far_start.toml", "duration = 1\ndt = 0.1\n[bezier]\ncontrol_points = [[0.5, 0.0, 0.3], [0.6, 0.1, 0.9]]\n");
     put("no_path.toml", "duration = 1\ndt = 0.1\n");
     put("missing_dt.toml", "duration = 1\n[line]\nto = [0.6, 0.1, 0.9]\n");
@@ -158,12 +158,12 @@ fn shared_cases() -> Vec<Case> {
     };
     vec![
         // Path files: syntax.
-        path("malformed.toml", &["TOML parse error at line 2"]),
-        path("truncated.toml", &["TOML parse error", "unclosed array"]),
-        path("wrong_type.toml", &["line 1", "invalid type: string \"ten\", expected f64"]),
+        path("malformed.toml", &["dt: extra `=`, expected nothing at line 2, column 6"]),
+        path("truncated.toml", &["unclosed array, expected `]` at line 26"]),
+        path("wrong_type.toml", &["duration: invalid type: string \"ten\", expected f64 at line 1, column 12"]),
         path("empty.toml", &["missing field `duration`"]),
         path("missing_dt.toml", &["missing field `dt`"]),
-        path("short_point.toml", &["line 4", "invalid length 2, expected an array of length 3"]),
+        path("short_point.toml", &["bezier.control_points[0]: expected 3 numbers, got 2 at line 4"]),
         // Path files: unknown keys, with a did-you-mean.
         path("unknown_key.toml", &["unknown field `durration`", "(did you mean `duration`?)"]),
         path("unknown_nested_key.toml", &["line 5", "unknown field `to_rp`", "(did you mean `to_rpy`?)"]),
@@ -176,7 +176,7 @@ fn shared_cases() -> Vec<Case> {
         path("zero_duration.toml", &["duration must be a positive number of seconds, got 0"]),
         path("negative_duration.toml", &["duration must be a positive number of seconds, got -1"]),
         path("dt_over_duration.toml", &["dt = 2 s is longer than the duration 1 s"]),
-        path("huge.toml", &["needs 1000000000001 samples, more than the limit of 1000000"]),
+        path("huge.toml", &["needs 1000000000001 samples, more than the limit of 10000000"]),
         path("short_joints.toml", &["start_joints: expected 7 values for this robot, got 3"]),
         path("inf_joints.toml", &["start_joints[6] is not a finite number"]),
         path("nan_point.toml", &["bezier.control_points[1][0] is not a finite number"]),
@@ -197,7 +197,10 @@ fn shared_cases() -> Vec<Case> {
         obstacles("o_missing_shape.toml", &["missing field `shape`"]),
         obstacles("o_nan_center.toml", &["center[1] is not a finite number"]),
         obstacles("o_inf_center.toml", &["center[0] is not a finite number"]),
-        obstacles("o_short_center.toml", &["line 3", "invalid length 2, expected an array of length 3"]),
+        obstacles(
+            "o_short_center.toml",
+            &["obstacle 1 ('obstacle 1'): center: expected 3 numbers, got 2 at line 3, column 10"],
+        ),
         obstacles("o_unknown_key.toml", &["unknown field `radious`", "(did you mean `radius`?)"]),
         obstacles("o_unknown_top_key.toml", &["line 1", "unknown field `margn`", "(did you mean `margin`?)"]),
         obstacles("o_negative_margin.toml", &["margin must be a non-negative number of metres, got -0.02"]),
@@ -207,8 +210,8 @@ fn shared_cases() -> Vec<Case> {
         obstacles("o_negative_length.toml", &["half_length must be a positive number of metres, got -0.2"]),
         obstacles("o_zero_normal.toml", &["normal must not be zero"]),
         obstacles("o_wrong_field.toml", &["half_extents does not apply to a sphere"]),
-        obstacles("o_malformed.toml", &["TOML parse error at line 1", "unclosed array table"]),
-        obstacles("o_truncated.toml", &["TOML parse error"]),
+        obstacles("o_malformed.toml", &["unclosed array table, expected `]` at line 1, column 12"]),
+        obstacles("o_truncated.toml", &["obstacle.radius: string values must be quoted", "at line 22, column 9"]),
         {
             let mut c = case("missing obstacle file", &TO, &["cannot read obstacle file {in}/o_missing.toml"]);
             c.args.extend(["--obstacles".to_string(), f("o_missing.toml")]);
@@ -278,12 +281,12 @@ fn shared_cases() -> Vec<Case> {
         case(
             "huge sample count",
             &["--to", "0.6,0.3,0.6", "--duration", "1e6", "--dt", "1e-6"],
-            &["--duration 1000000 / --dt 0.000001", "more than the limit of 1000000"],
+            &["--duration 1000000 / --dt 0.000001", "more than the limit of 10000000"],
         ),
         case(
             "just over the limit",
             &["--to", "0.6,0.3,0.6", "--duration", "100", "--dt", "0.0000999"],
-            &["more than the limit of 1000000"],
+            &["--max-samples: the task has 1001002 samples, more than the limit of 250000", "raise this limit"],
         ),
         case("nan target", &["--to", "nan,0.3,0.6"], &["'--to <x,y,z[,roll,pitch,yaw]>'", "not finite"]),
         case("short target", &["--to", "0.6,0.3"], &["'--to <x,y,z[,roll,pitch,yaw]>'", "expected 3 values"]),
@@ -332,7 +335,7 @@ fn open_loop_cases() -> Vec<Case> {
             &["--duration", "1", "--dt", "2"],
             &["--duration 1 / --dt 2", "longer than the duration"],
         ),
-        case("huge sample count", &["--duration", "1e6", "--dt", "1e-6"], &["more than the limit of 1000000"]),
+        case("huge sample count", &["--duration", "1e6", "--dt", "1e-6"], &["more than the limit of 10000000"]),
         case(
             "short joints",
             &["--start-joints", "0,0,0"],
@@ -425,8 +428,9 @@ fn simulate_rejects_bad_input_with_exit_2_and_no_output() {
 
 #[test]
 fn the_sample_limit_is_the_documented_one() {
-    assert_eq!(poe_ik::path::time_scaling::MAX_SAMPLES, 1_000_000, "update --dt's help and the README");
+    assert_eq!(poe_ik::path::time_scaling::MAX_SAMPLES, 10_000_000, "update --max-samples' help and the README");
+    assert_eq!(poe_ik::planner::DEFAULT_MAX_SAMPLES, 250_000, "update --max-samples' help and the README");
     let help = Command::new(POE).args(["plan", "--help"]).output().unwrap();
     let help = String::from_utf8_lossy(&help.stdout).replace(['\n', ' '], "");
-    assert!(help.contains("Atmost1000000samples"), "{help}");
+    assert!(help.contains("[default:250000;atmost10000000]"), "{help}");
 }

@@ -36,6 +36,9 @@ pub enum Error {
     NoSuchLink { link: usize },
     /// The mass matrix was not positive definite during a Cholesky solve (a degenerate model).
     SingularMassMatrix,
+    /// A result came out NaN or ±∞ from finite inputs (they overflow f64, e.g. joint velocities
+    /// of 1e200 rad/s squared in the Coriolis terms): `what[index]` is the first such entry.
+    NonFiniteResult { what: &'static str, index: usize },
 }
 
 pub type Result<T> = core::result::Result<T, Error>;
@@ -82,6 +85,9 @@ impl fmt::Display for Error {
             }
             Error::NoSuchLink { link } => write!(f, "link {link} does not exist in this chain"),
             Error::SingularMassMatrix => write!(f, "the mass matrix is not positive definite"),
+            Error::NonFiniteResult { what, index } => {
+                write!(f, "the result {what}[{index}] is not a finite number: the inputs overflow double precision")
+            }
         }
     }
 }
@@ -97,6 +103,15 @@ pub(crate) fn check_vec(what: &'static str, x: &[f64], n: usize) -> Result<()> {
     match first_non_finite(x) {
         Some(index) => Err(Error::NonFinite { what, index }),
         None => Ok(()),
+    }
+}
+
+/// `Ok(x)` when every entry of the result `x` is finite, else [`Error::NonFiniteResult`].
+#[inline]
+pub(crate) fn finite_result<'a>(what: &'static str, x: &'a [f64]) -> Result<&'a [f64]> {
+    match first_non_finite(x) {
+        Some(index) => Err(Error::NonFiniteResult { what, index }),
+        None => Ok(x),
     }
 }
 

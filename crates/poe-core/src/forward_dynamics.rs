@@ -2,7 +2,7 @@
 //! M and an in-place Cholesky solve.
 
 use crate::data::Data;
-use crate::error::{Error, Result, check_vec};
+use crate::error::{Error, Result, check_vec, finite_result};
 use crate::math::sqrt;
 use crate::model::Model;
 use crate::rnea::Environment;
@@ -82,6 +82,6 @@ impl Model {
         check_vec("joint torques", tau, self.n)?;
         env.check()?;
         self.forward_dynamics_unchecked(data, q, qd, tau, env)?;
-        Ok(data.qdd())
+        finite_result("joint accelerations", data.qdd())
     }
 }

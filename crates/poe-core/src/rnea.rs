@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler inverse dynamics (Eq. 1.1, §3.1.1; MR §8.3.2, Featherstone 2008 ch. 5).
 
 use crate::data::Data;
-use crate::error::{Result, check_finite, check_vec};
+use crate::error::{Result, check_finite, check_vec, finite_result};
 use crate::model::{JointKind, Model};
 use crate::se3::{Twist, Wrench, angular, linear, stack};
 use nalgebra::Vector3;
@@ -125,7 +125,9 @@ impl Model {
     /// ```
     ///
     /// # Errors
-    /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad input.
+    /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad input;
+    /// [`crate::Error::NonFiniteResult`] when finite inputs overflow (e.g. θ̇ ≈ 1e200), here and
+    /// in the other torque functions below.
     pub fn rnea<'d>(
         &self,
         data: &'d mut Data,
@@ -139,7 +141,7 @@ impl Model {
         check_vec("joint accelerations", qdd, self.n)?;
         env.check()?;
         self.rnea_unchecked(data, q, qd, Some(qdd), env);
-        Ok(data.tau())
+        finite_result("joint torques", data.tau())
     }
 
     /// h(θ, θ̇) = RNEA(θ, θ̇, 0) (Eq. 3.2): Coriolis, centripetal, gravity and friction torques,
@@ -149,7 +151,7 @@ impl Model {
         check_vec("joint velocities", qd, self.n)?;
         env.check()?;
         self.rnea_unchecked(data, q, qd, None, env);
-        Ok(data.tau())
+        finite_result("joint torques", data.tau())
     }
 
     /// Gravity torques g(θ) = RNEA(θ, 0, 0) with gravity `g` only (MR `GravityForces`).
@@ -158,7 +160,7 @@ impl Model {
         check_finite("gravity", g.as_slice())?;
         let zero = [0.0; crate::MAX_DOF];
         self.rnea_unchecked(data, q, &zero[..self.n], None, &Environment::gravity(*g));
-        Ok(data.tau())
+        finite_result("joint torques", data.tau())
     }
 
     /// J_bᵀ(θ) F_tip: the joint torques that make the tool apply the wrench `f_tip` (tool frame),
@@ -169,7 +171,7 @@ impl Model {
         let zero = [0.0; crate::MAX_DOF];
         let env = Environment { f_tip: *f_tip, ..Environment::NONE };
         self.rnea_unchecked(data, q, &zero[..self.n], None, &env);
-        Ok(data.tau())
+        finite_result("joint torques", data.tau())
     }
 
     /// c(θ, θ̇) = RNEA(θ, θ̇, 0) without gravity, tip wrench or friction: the Coriolis and
@@ -178,6 +180,6 @@ impl Model {
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         self.rnea_unchecked(data, q, qd, None, &Environment::NONE);
-        Ok(data.tau())
+        finite_result("joint torques", data.tau())
     }
 }

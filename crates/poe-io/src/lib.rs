@@ -9,6 +9,7 @@
 //! - [`mcap`]: plan files for Foxglove and ROS 2, written atomically, and their readers and text
 //!   summary (`poe inspect`);
 //! - [`csv`]: the plan as CSV;
+//! - [`toml_error`]: one-line TOML messages with line and column, and did-you-mean hints;
 //! - [`input`]: bounded reading of every input file (size caps, no devices, XML depth);
 //! - [`robot`]: a [`poe_ik::Robot`] from a URDF, with its collision geometry (or a noted
 //!   capsule fallback).
@@ -22,4 +23,5 @@ pub mod mcap;
 pub mod obstacles;
 pub mod robot;
 pub mod task;
+pub mod toml_error;
 pub mod urdf;

@@ -30,11 +30,13 @@
 //! Every obstacle may have a `name`. Unknown shapes or keys, missing fields, zero or negative
 //! sizes and NaN are errors naming the file, the obstacle (index and name) and the field.
 
+use crate::toml_error::{array3, describe};
 use nalgebra::{Matrix3, Vector3};
 use poe_core::Pose;
 use poe_core::so3::rpy_to_rotation;
 use poe_ik::collision::{Obstacle, Scene, Shape};
 use serde::Deserialize;
+use toml::Spanned;
 
 /// An obstacle-file problem; the message names the file, the obstacle and the field.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -55,20 +57,20 @@ struct RawScene {
 struct RawObstacle {
     shape: String,
     name: Option<String>,
-    center: Option<[f64; 3]>,
-    rpy: Option<[f64; 3]>,
+    center: Option<Spanned<Vec<f64>>>,
+    rpy: Option<Spanned<Vec<f64>>>,
     radius: Option<f64>,
-    half_extents: Option<[f64; 3]>,
+    half_extents: Option<Spanned<Vec<f64>>>,
     half_length: Option<f64>,
-    point: Option<[f64; 3]>,
-    normal: Option<[f64; 3]>,
+    point: Option<Spanned<Vec<f64>>>,
+    normal: Option<Spanned<Vec<f64>>>,
 }
 
 const SHAPES: [&str; 5] = ["sphere", "box", "capsule", "cylinder", "half_space"];
 
 /// Parses an obstacle file's text; `origin` names the file in messages.
 pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
-    let raw: RawScene = toml::from_str(text).map_err(|e| SceneError(format!("{origin}: {e}")))?;
+    let raw: RawScene = toml::from_str(text).map_err(|e| SceneError(describe(origin, text, &e)))?;
     let margin = raw.margin.unwrap_or(0.0);
     if !(margin.is_finite() && margin >= 0.0) {
         return Err(SceneError(format!("{origin}: margin must be a non-negative number of metres, got {margin}")));
@@ -84,8 +86,9 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
             }
             Ok(x)
         };
-        let vec3 = |v: Option<[f64; 3]>, field: &str| -> Result<Vector3<f64>, SceneError> {
-            let x = v.ok_or_else(|| SceneError(format!("{} is missing", at(field))))?;
+        let vec3 = |v: &Option<Spanned<Vec<f64>>>, field: &str| -> Result<Vector3<f64>, SceneError> {
+            let v = v.as_ref().ok_or_else(|| SceneError(format!("{} is missing", at(field))))?;
+            let x = array3(&at(field), v, text).map_err(SceneError)?;
             if let Some(k) = x.iter().position(|c| !c.is_finite()) {
                 return Err(SceneError(format!("{}[{k}] is not a finite number", at(field))));
             }
@@ -98,13 +101,11 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
             }
         };
         let rotation = || -> Result<Matrix3<f64>, SceneError> {
-            match o.rpy {
-                None => Ok(Matrix3::identity()),
-                Some(r) => {
-                    let r = vec3(Some(r), "rpy")?;
-                    Ok(rpy_to_rotation(r.x, r.y, r.z))
-                }
+            if o.rpy.is_none() {
+                return Ok(Matrix3::identity());
             }
+            let r = vec3(&o.rpy, "rpy")?;
+            Ok(rpy_to_rotation(r.x, r.y, r.z))
         };
         let (shape, pose) = match o.shape.as_str() {
             "sphere" => {
@@ -114,7 +115,10 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
                     ("point", o.point.is_some()),
                     ("normal", o.normal.is_some()),
                 ])?;
-                (Shape::Sphere { radius: need(o.radius, "radius")? }, Pose::new(rotation()?, vec3(o.center, "center")?))
+                (
+                    Shape::Sphere { radius: need(o.radius, "radius")? },
+                    Pose::new(rotation()?, vec3(&o.center, "center")?),
+                )
             }
             "box" => {
                 unused(&[
@@ -123,11 +127,11 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
                     ("point", o.point.is_some()),
                     ("normal", o.normal.is_some()),
                 ])?;
-                let h = vec3(o.half_extents, "half_extents")?;
+                let h = vec3(&o.half_extents, "half_extents")?;
                 if let Some(k) = h.iter().position(|x| *x <= 0.0) {
                     return Err(SceneError(format!("{}[{k}] must be positive, got {}", at("half_extents"), h[k])));
                 }
-                (Shape::Cuboid { half_extents: h }, Pose::new(rotation()?, vec3(o.center, "center")?))
+                (Shape::Cuboid { half_extents: h }, Pose::new(rotation()?, vec3(&o.center, "center")?))
             }
             "capsule" | "cylinder" => {
                 unused(&[
@@ -141,7 +145,7 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
                 } else {
                     Shape::Cylinder { radius, half_length }
                 };
-                (shape, Pose::new(rotation()?, vec3(o.center, "center")?))
+                (shape, Pose::new(rotation()?, vec3(&o.center, "center")?))
             }
             "half_space" => {
                 unused(&[
@@ -151,8 +155,8 @@ pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
                     ("center", o.center.is_some()),
                     ("rpy", o.rpy.is_some()),
                 ])?;
-                let p = vec3(o.point, "point")?;
-                let nrm = vec3(o.normal, "normal")?;
+                let p = vec3(&o.point, "point")?;
+                let nrm = vec3(&o.normal, "normal")?;
                 if nrm.norm() < 1e-9 {
                     return Err(SceneError(format!("{} must not be zero", at("normal"))));
                 }

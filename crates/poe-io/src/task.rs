@@ -13,8 +13,11 @@
 //! `to_rpy = [r, p, y]` (then the orientation is slerped to it). The tool position at time t is
 //! B(s(t)) with the quintic time scaling s (the Bézier parameter runs with s, not arc length);
 //! the first control point must be the tool position at `start_joints` (checked to 1 mm).
-//! Unknown keys are errors, and every error names the file and the field.
+//! Unknown keys are errors, and every error names the file and the field; TOML errors and
+//! 3-vectors of the wrong length also give the line and column (one line, no echoed input:
+//! [`crate::toml_error`]).
 
+use crate::toml_error::{array3, describe, did_you_mean};
 use nalgebra::Vector3;
 use poe_core::so3::rpy_to_rotation;
 use poe_core::{Data, Model};
@@ -23,6 +26,7 @@ use poe_ik::path::cartesian::{CartesianTrajectory, OrientationLaw, PathLaw};
 use poe_ik::path::task::{Task, TaskError, check_finite};
 use poe_ik::path::time_scaling::{TimeScaling, sample_times};
 use serde::Deserialize;
+use toml::Spanned;
 
 /// How far the first Bézier control point may be from the start tool position [m].
 pub const START_TOLERANCE_M: f64 = 1e-3;
@@ -35,7 +39,7 @@ struct RawTask {
     start_joints: Option<Vec<f64>>,
     #[serde(default)]
     orientation: Option<String>,
-    end_rpy: Option<[f64; 3]>,
+    end_rpy: Option<Spanned<Vec<f64>>>,
     bezier: Option<RawBezier>,
     line: Option<RawLine>,
 }
@@ -43,26 +47,29 @@ struct RawTask {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawBezier {
-    control_points: Vec<[f64; 3]>,
+    control_points: Vec<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLine {
-    to: [f64; 3],
-    to_rpy: Option<[f64; 3]>,
+    to: Spanned<Vec<f64>>,
+    to_rpy: Option<Spanned<Vec<f64>>>,
 }
 
 /// Parses a path file's text for `model`. `origin` names the file in messages.
 pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError> {
-    let raw: RawTask = toml::from_str(text).map_err(|e| TaskError(format!("{origin}: {e}")))?;
+    let raw: RawTask = toml::from_str(text).map_err(|e| TaskError(describe(origin, text, &e)))?;
     let fail = |m: String| TaskError(format!("{origin}: {m}"));
+    let vec3 = |field: &str, v: &Spanned<Vec<f64>>| array3(field, v, text).map_err(fail);
+    let end_rpy = raw.end_rpy.as_ref().map(|v| vec3("end_rpy", v)).transpose()?;
     let n = model.dof();
     let start_joints = raw.start_joints.unwrap_or_else(|| vec![0.0; n]);
     if start_joints.len() != n {
         return Err(fail(format!("start_joints: expected {n} values for this robot, got {}", start_joints.len())));
     }
     check_finite("start_joints", &start_joints).map_err(|e| fail(e.0))?;
+    poe_ik::planner::check_start_joints(model, &start_joints).map_err(|e| fail(e.to_string()))?;
     if !(raw.duration.is_finite() && raw.duration > 0.0) {
         return Err(fail(format!("duration must be a positive number of seconds, got {}", raw.duration)));
     }
@@ -80,10 +87,14 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
                     b.control_points.len()
                 )));
             }
+            let mut pts = Vec::with_capacity(b.control_points.len());
             for (i, p) in b.control_points.iter().enumerate() {
-                check_finite(&format!("bezier.control_points[{i}]"), p).map_err(|e| fail(e.0))?;
+                let field = format!("bezier.control_points[{i}]");
+                let p = vec3(&field, p)?;
+                check_finite(&field, &p).map_err(|e| fail(e.0))?;
+                pts.push(p);
             }
-            let gap = (Vector3::from(b.control_points[0]) - start.translation).norm();
+            let gap = (Vector3::from(pts[0]) - start.translation).norm();
             if gap > START_TOLERANCE_M {
                 let p = start.translation;
                 return Err(fail(format!(
@@ -95,20 +106,20 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
                 )));
             }
             // Start exactly at the tool (the check above allows 1 mm of rounding in the file).
-            let mut pts = b.control_points.clone();
             pts[0] = [start.translation.x, start.translation.y, start.translation.z];
             PathLaw::Bezier(Bezier::from_points3(&pts).map_err(|e| fail(format!("bezier: {e}")))?)
         }
         (None, Some(l)) => {
-            check_finite("line.to", &l.to).map_err(|e| fail(e.0))?;
-            if let (Some(_), Some(_)) = (l.to_rpy, raw.end_rpy) {
+            let to = vec3("line.to", &l.to)?;
+            check_finite("line.to", &to).map_err(|e| fail(e.0))?;
+            line_rpy = l.to_rpy.as_ref().map(|v| vec3("line.to_rpy", v)).transpose()?;
+            if line_rpy.is_some() && end_rpy.is_some() {
                 return Err(fail("give the end orientation once: line.to_rpy or end_rpy".into()));
             }
-            line_rpy = l.to_rpy;
-            PathLaw::Line { from: start.translation, to: Vector3::from(l.to) }
+            PathLaw::Line { from: start.translation, to: Vector3::from(to) }
         }
     };
-    let end_rpy = raw.end_rpy.or(line_rpy);
+    let end_rpy = end_rpy.or(line_rpy);
     // A line's `to_rpy` implies the slerp law; otherwise the default is "fixed".
     let law = raw.orientation.as_deref().unwrap_or(if line_rpy.is_some() { "slerp" } else { "fixed" });
     let orientation = match law {
@@ -126,9 +137,9 @@ pub fn parse(text: &str, origin: &str, model: &Model) -> Result<Task, TaskError>
             OrientationLaw::Slerp { from: start.rotation, to: rpy_to_rotation(rpy[0], rpy[1], rpy[2]) }
         }
         other => {
-            return Err(fail(format!(
+            return Err(fail(did_you_mean(&format!(
                 "orientation: unknown law \"{other}\" (expected \"fixed\", \"slerp\" or \"free\")"
-            )));
+            ))));
         }
     };
     Ok(Task {

@@ -30,7 +30,12 @@ pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
 }
 
 /// Maps a poe-core error (only size or finiteness problems can reach here, since the CLI checks
-/// its inputs first) into an error that names the command.
+/// its inputs first) into an error that names the command: a non-finite *result* from finite
+/// inputs means the command ran and could not give an answer (exit code 1, #14 item 3), anything
+/// else is bad input (exit code 2).
 pub(crate) fn core_error(what: &str, e: poe_core::Error) -> anyhow::Error {
-    anyhow::anyhow!("{what}: {e}")
+    match e {
+        poe_core::Error::NonFiniteResult { .. } => crate::output::Failed::new(format!("{what}: {e}")).into(),
+        e => anyhow::anyhow!("{what}: {e}"),
+    }
 }

@@ -153,6 +153,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     }
     let mut request = PlanRequest::new(task.task.clone(), method).with_rates(rates).with_seed(cmd.seed.unwrap_or(0));
     request.scene = scene;
+    request.limits = cmd.task.limits();
     let planned = if choice == Method::Dqn {
         let bar = progress::Bar::start(ctx, request.task.times.len().saturating_sub(1) as u64, "planning (dqn)");
         let mut on_progress = |p: planner::Progress| bar.set(p.done as u64, p.status);

@@ -158,6 +158,7 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     let (reference, task) = reference;
     let mut request = SimRequest::new(cmd.controller.to_library(), reference);
     request.rates = rates;
+    request.limits = cmd.task.limits();
     request.uncertainty = cmd.uncertainty.unwrap_or(0.0);
     request.seed = cmd.seed;
     request.friction = cmd.friction;

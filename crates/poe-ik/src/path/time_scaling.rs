@@ -7,10 +7,11 @@
 //!
 //! Units: t and t_f in seconds; s is dimensionless, ṡ in 1/s, s̈ in 1/s², s⃛ in 1/s³.
 
-/// Largest number of samples [`sample_times`] will produce. Larger requests are refused with
-/// [`TimingError::TooManySamples`] instead of exhausting memory (10⁶ samples = 8 MB of times, and
-/// every sample of a 7-joint trajectory costs far more downstream).
-pub const MAX_SAMPLES: usize = 1_000_000;
+/// Largest number of samples [`sample_times`] will produce: the hard ceiling. Larger requests are
+/// refused with [`TimingError::TooManySamples`] before allocating (10⁷ samples = 80 MB of times,
+/// and every sample of a 7-joint trajectory costs far more downstream); the planner's default
+/// limit is far lower ([`crate::planner::DEFAULT_MAX_SAMPLES`], raised by `--max-samples`).
+pub const MAX_SAMPLES: usize = 10_000_000;
 
 /// Relative tolerance under which `duration` counts as a whole multiple of `dt` in
 /// [`sample_times`]: |k·dt − duration| < `SAMPLE_TIME_REL_TOL`·duration. It absorbs the rounding

@@ -14,12 +14,16 @@
 //! checked.
 
 mod error;
+mod limits;
 mod metrics;
 pub mod overrides;
 mod request;
 mod simulate;
 
 pub use error::PlanError;
+pub use limits::{
+    DEFAULT_MAX_CONTROL_POINTS, DEFAULT_MAX_OBSTACLES, DEFAULT_MAX_SAMPLES, Limits, MAX_CONTROL_POINTS, MAX_OBSTACLES,
+};
 pub use metrics::{CsaMetrics, DqnIkMetrics, MethodMetrics, Metrics, NrMetrics, SiPoeMetrics, TopAction};
 pub use request::{
     CsaMethod, DEFAULT_BEZIER_ORDER, METHOD_NAMES, Method, NrMethod, PlanRequest, Rates, RequestError, SCHEMA_VERSION,
@@ -35,7 +39,7 @@ use crate::path::cartesian::TaskSample;
 use crate::plan::{Finished, NrOptions, Plan, Solved, track_task};
 use crate::planners::{csa, dqn_ik, si_poe};
 use crate::robot::Robot;
-use poe_core::Data;
+use poe_core::{Data, Model};
 use std::time::Instant;
 
 /// A finished plan: the evaluated trajectory, its typed metrics and what the faces draw.
@@ -176,6 +180,9 @@ fn check(robot: &Robot, request: &PlanRequest) -> Result<(), RequestError> {
             format!("{} is not supported (this poe reads version {SCHEMA_VERSION})", request.schema_version),
         ));
     }
+    request.limits.check()?;
+    request.limits.check_task(&request.task)?;
+    request.limits.check_scene(request.scene.as_ref())?;
     let n = robot.dof();
     let q0 = &request.task.start_joints;
     if q0.len() != n {
@@ -184,6 +191,7 @@ fn check(robot: &Robot, request: &PlanRequest) -> Result<(), RequestError> {
             format!("expected {n} values for {}, got {}", robot.name, q0.len()),
         ));
     }
+    check_start_joints(&robot.model, q0)?;
     let env = &request.environment;
     if !(env.gravity.iter().chain(env.f_tip.iter()).all(|x| x.is_finite())) {
         return Err(RequestError::new("gravity", "gravity and the tip wrench must be finite"));
@@ -201,6 +209,35 @@ fn check(robot: &Robot, request: &PlanRequest) -> Result<(), RequestError> {
             ));
         }
         Method::SiPoe(_) | Method::DqnIk(_) => {}
+    }
+    Ok(())
+}
+
+/// How far a start joint may lie outside its position limits (rounding in a file) [rad or m].
+pub const START_LIMIT_TOLERANCE: f64 = 1e-9;
+
+/// Start joints outside the position limits are an error naming the joint and its limits
+/// (#14 item 3), never clamped or wrapped into range; a continuous joint (±∞ limits) takes any
+/// value as given. NaN is refused too.
+///
+/// # Errors
+/// `start_joints`: the first joint that is not finite or is outside its limits.
+pub fn check_start_joints(model: &Model, q0: &[f64]) -> Result<(), RequestError> {
+    for (i, (joint, &q)) in model.joints().iter().zip(q0).enumerate() {
+        let name = &joint.name;
+        if !q.is_finite() {
+            return Err(RequestError::new(
+                "start_joints",
+                format!("joint {} ({name}) is {q}, not a finite number", i + 1),
+            ));
+        }
+        let (lo, hi) = (joint.limits.lower, joint.limits.upper);
+        if q < lo - START_LIMIT_TOLERANCE || q > hi + START_LIMIT_TOLERANCE {
+            return Err(RequestError::new(
+                "start_joints",
+                format!("joint {} ({name}) is {q}, outside its position limits [{lo:.4}, {hi:.4}]", i + 1),
+            ));
+        }
     }
     Ok(())
 }

@@ -206,6 +206,9 @@ pub struct PlanRequest {
     pub seed: u64,
     /// The method and its options.
     pub method: Method,
+    /// Size limits (samples, obstacles, control points); defaults when absent.
+    #[serde(default)]
+    pub limits: super::Limits,
 }
 
 impl PlanRequest {
@@ -220,6 +223,7 @@ impl PlanRequest {
             rates: Rates::Exact,
             seed: 0,
             method,
+            limits: super::Limits::default(),
         }
     }
 

@@ -72,6 +72,9 @@ pub struct SimRequest {
     pub substeps: usize,
     /// PID gains of the computed-torque law.
     pub gains: Gains,
+    /// Size limits (samples, control points of the task); defaults when absent.
+    #[serde(default)]
+    pub limits: super::Limits,
 }
 
 impl SimRequest {
@@ -88,6 +91,7 @@ impl SimRequest {
             friction: None,
             substeps: 2,
             gains: Gains::default(),
+            limits: super::Limits::default(),
         }
     }
 
@@ -210,7 +214,10 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
                 RequestError::new("start_joints", format!("expected {n} values, got {}", start_joints.len())).into()
             );
         }
-        SimReference::Hold { .. } => None,
+        SimReference::Hold { start_joints, .. } => {
+            super::check_start_joints(model, start_joints)?;
+            None
+        }
     };
     let started = Instant::now();
     let sim = match (request.controller, &reference) {
@@ -255,6 +262,11 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
 fn check(r: &SimRequest) -> Result<(), RequestError> {
     if r.schema_version != SCHEMA_VERSION {
         return Err(RequestError::new("schema_version", format!("{} is not supported", r.schema_version)));
+    }
+    r.limits.check()?;
+    match &r.reference {
+        SimReference::Task { task } => r.limits.check_task(task)?,
+        SimReference::Hold { times, .. } => r.limits.check_samples(times.len())?,
     }
     if !(1..=1000).contains(&r.substeps) {
         return Err(RequestError::new("substeps", format!("must be in 1..=1000, got {}", r.substeps)));

@@ -1,13 +1,81 @@
-//! "Did you mean" hints for the messages of the TOML front ends (path and obstacle files).
+//! One-line messages for the TOML front ends (path and obstacle files), shared by the CLI and the
+//! wheel (#14 item 4).
 //!
-//! The parsers in poe-ik reject unknown keys through serde, whose message lists the expected
-//! keys but suggests none: `unknown field `durration`, expected one of `duration`, `dt`, ...`.
-//! [`did_you_mean`] appends the closest expected key (by edit distance, the rule of
-//! `poe_io::urdf::closest`) to that line, does the same for the path file's
-//! `unknown law "fixd" (expected "fixed", "slerp" or "free")`, and trims the trailing newline toml
-//! leaves.
+//! toml's own `Display` runs to five lines: "TOML parse error at line 3, column 1", the echoed
+//! input line, a caret line and, last, the reason. [`describe`] turns it into one line that
+//! starts with the reason and ends with the place: ``FILE: unknown field `speed`, expected one
+//! of `duration`, `dt`, … (did you mean `dt`?) at line 3, column 1`` — never echoing the input.
+//!
+//! serde's "unknown field `X`, expected ..." suggests no key; [`did_you_mean`] appends the
+//! closest expected key (by edit distance, the rule of `poe_io::urdf::closest`), and does the
+//! same for the path file's `unknown law "fixd" (expected "fixed", "slerp" or "free")`.
+//!
+//! [`array3`] is the length check of the files' 3-vectors: serde's fixed-size arrays drop extra
+//! entries silently, so the files declare them as lists and check the length here.
 
-use poe_io::urdf::closest;
+use crate::urdf::closest;
+
+/// The one-line message for a TOML error in the text of `origin`: the reason (with a
+/// did-you-mean) and, when toml knows it, "at line L, column C" (1-based, columns in characters).
+pub fn describe(origin: &str, text: &str, e: &toml::de::Error) -> String {
+    let reason = did_you_mean(&e.message().split_whitespace().collect::<Vec<_>>().join(" "));
+    match e.span() {
+        Some(span) => {
+            let (line, column) = line_column(text, span.start);
+            let key = if reason.contains("field `") { None } else { key_at(text, span.start) };
+            let key = key.map(|k| format!("{k}: ")).unwrap_or_default();
+            format!("{origin}: {key}{reason} at line {line}, column {column}")
+        }
+        None => format!("{origin}: {reason}"),
+    }
+}
+
+/// The dotted key whose value contains byte `offset` (`bezier.control_points` for a value on a
+/// `control_points = …` line under `[bezier]`), when the line has the simple `key = value` form.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let offset = (0..=offset.min(text.len())).rev().find(|&i| text.is_char_boundary(i))?;
+    let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    let (key, _) = text[line_start..offset].split_once('=')?;
+    let key = key.trim();
+    let simple = |k: &str| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+    if !simple(key) {
+        return None;
+    }
+    // The table the line is in: the last `[name]` or `[[name]]` header above it.
+    let table = text[..line_start].lines().rev().map(str::trim).find(|l| l.starts_with('[')).and_then(|h| {
+        let name = h.trim_start_matches('[').split(']').next()?.trim();
+        simple(name).then(|| name.to_string())
+    });
+    Some(match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_string(),
+    })
+}
+
+/// The 1-based line and column (in characters) of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = 1 + before.matches('\n').count();
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, 1 + before[line_start..].chars().count())
+}
+
+/// `v` as a 3-vector, or a message naming `field` ("expected 3 numbers (x, y, z), got 4") and,
+/// from `span` into `text`, the line.
+pub fn array3(field: &str, v: &toml::Spanned<Vec<f64>>, text: &str) -> Result<[f64; 3], String> {
+    let got = v.get_ref();
+    match <[f64; 3]>::try_from(got.as_slice()) {
+        Ok(a) => Ok(a),
+        Err(_) => {
+            let (line, column) = line_column(text, v.span().start);
+            Err(format!("{field}: expected 3 numbers, got {} at line {line}, column {column}", got.len()))
+        }
+    }
+}
 
 const UNKNOWN_FIELD: &str = "unknown field `";
 
