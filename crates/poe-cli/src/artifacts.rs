@@ -55,7 +55,8 @@ prints them."
 #[command(next_help_heading = "Output files (written atomically, only on success)")]
 pub struct OutputArgs {
     /// Write the trajectory as an MCAP file for Foxglove and ROS 2 tools (topics below); check it
-    /// with `poe inspect FILE.mcap`.
+    /// with `poe inspect FILE.mcap`. `-o -` writes it to standard output (not a terminal), and
+    /// what poe would print there (text or --json) goes to stderr instead.
     #[arg(short = 'o', long = "out", value_name = "FILE.mcap")]
     pub out: Option<PathBuf>,
 
@@ -104,6 +105,17 @@ impl OutputArgs {
     pub fn check(&self, inputs: &[(&str, Option<&Path>)]) -> Result<()> {
         let mut seen: Vec<(&str, PathBuf)> = Vec::new();
         for (flag, path) in self.files() {
+            if crate::transaction::is_stdout(path) {
+                if flag != "-o" {
+                    bail!("{flag} -: only -o can write to standard output; give {flag} a file name");
+                }
+                if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+                    bail!(
+                        "-o -: standard output is a terminal; redirect it to a file or a pipe (e.g. -o - | mcap info -)"
+                    );
+                }
+                continue;
+            }
             let Some(name) = path.file_name() else {
                 bail!("{flag} {}: not a file name", path.display());
             };
@@ -125,6 +137,9 @@ impl OutputArgs {
                     dir.display()
                 );
             }
+            if let Err(e) = writable(dir) {
+                bail!("{flag} {}: cannot write in the directory {}: {e}", path.display(), dir.display());
+            }
             let key = fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf()).join(name);
             if let Some((other, _)) = seen.iter().find(|(_, k)| *k == key) {
                 bail!("{other} and {flag} name the same file {}", path.display());
@@ -142,6 +157,11 @@ impl OutputArgs {
     /// Whether any output file was asked for.
     pub fn any(&self) -> bool {
         self.files().next().is_some()
+    }
+
+    /// Whether the MCAP goes to standard output (`-o -`), so the report must not.
+    pub fn to_stdout(&self) -> bool {
+        self.out.as_deref().is_some_and(crate::transaction::is_stdout)
     }
 
     /// What [`OutputArgs::write`] reports when no file was asked for.
@@ -189,7 +209,8 @@ impl OutputArgs {
         }
         tx.commit()?;
         if let (Some(path), Some(w)) = (&self.out, &mcap) {
-            lines.push(format!("MCAP written to {} ({} bytes, {} messages)", path.display(), w.bytes, w.messages));
+            let to = if self.to_stdout() { "standard output".to_string() } else { path.display().to_string() };
+            lines.push(format!("MCAP written to {to} ({} bytes, {} messages)", w.bytes, w.messages));
         }
         if let Some(path) = &self.csv {
             lines.push(format!("CSV written to {}", path.display()));
@@ -211,6 +232,19 @@ impl OutputArgs {
             "report": path(&self.report),
             "report_bytes": svg,
         })
+    }
+}
+
+/// Whether this process may create files in `dir` (access(2) with W_OK | X_OK: a read-only file
+/// system or a directory without write permission says so before planning, in the OS's words).
+fn writable(dir: &Path) -> std::io::Result<()> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).map_err(std::io::Error::other)?;
+    // SAFETY: `c` is a valid NUL-terminated path for the duration of the call.
+    if unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) } == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
     }
 }
 

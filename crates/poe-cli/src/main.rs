@@ -84,6 +84,10 @@ fn print(report: &Report, quiet: bool) -> u8 {
     for note in report.notes.iter().filter(|_| !quiet) {
         let _ = writeln!(stderr, "note: {note}");
     }
+    if report.stdout_taken {
+        let _ = stderr.write_all(report.stdout.as_bytes());
+        return 0;
+    }
     let mut stdout = io::stdout().lock();
     match stdout.write_all(report.stdout.as_bytes()).and_then(|()| stdout.flush()) {
         Ok(()) => 0,

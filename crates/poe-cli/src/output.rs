@@ -20,13 +20,21 @@ pub struct Report {
     pub stdout: String,
     pub notes: Vec<String>,
     pub warnings: Vec<String>,
+    /// Print `stdout` on stderr instead: stdout carries a file (`-o -`).
+    pub stdout_taken: bool,
 }
 
 impl Report {
     /// Text or JSON, as chosen by `json`.
     pub fn new(json: bool, text: impl FnOnce() -> String, value: impl FnOnce() -> Value, notes: Vec<String>) -> Report {
         let stdout = if json { to_json(&value()) } else { text() };
-        Report { stdout, notes, warnings: Vec::new() }
+        Report { stdout, notes, warnings: Vec::new(), stdout_taken: false }
+    }
+
+    /// The same report, printed on stderr when `taken` (the MCAP went to stdout, `-o -`).
+    pub fn stdout_taken(mut self, taken: bool) -> Report {
+        self.stdout_taken = taken;
+        self
     }
 
     /// The same report with these warnings.

@@ -10,6 +10,9 @@
 //!   restored if one fails; the new file gets the old one's mode (and owner where permitted). A
 //!   symlink is followed (its target is replaced, the link kept). Anything else (`/dev/null`, a
 //!   FIFO, a device) is written through, like a shell redirection, never replaced.
+//! - Standard output (`-o -`): staged in the temporary directory (`$TMPDIR`, else /tmp) like any
+//!   output, and copied to stdout at commit, after every other output was written through and
+//!   before any rename; nothing reaches stdout if planning or staging fails.
 //! - The window that remains: between two renames of a commit, a crash (SIGKILL, power loss)
 //!   can leave the first output new and the second old, with its backup beside it.
 
@@ -51,8 +54,9 @@ impl Transaction {
         path: &Path,
         write: impl FnOnce(File) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
-        let target = resolve(path);
-        let dir = parent(&target);
+        let target = if is_stdout(path) { path.to_path_buf() } else { resolve(path) };
+        let temp_dir = std::env::temp_dir();
+        let dir = if is_stdout(path) { temp_dir.as_path() } else { parent(&target) };
         remove_stale(dir);
         let name = target.file_name().map(|n| n.to_os_string()).unwrap_or_else(|| OsString::from("out"));
         let tmp = dir.join(short_name(TEMP_PREFIX, &name));
@@ -81,6 +85,9 @@ impl Transaction {
         for s in staged.iter().filter(|s| is_special(&s.target)) {
             if let Err(e) = copy_through(&s.tmp, &s.target) {
                 discard(&staged);
+                if is_stdout(&s.target) {
+                    anyhow::bail!("{} -: cannot write to standard output: {e}", s.flag);
+                }
                 anyhow::bail!("{} {}: cannot write: {e}", s.flag, s.target.display());
             }
         }
@@ -184,12 +191,22 @@ fn resolve(path: &Path) -> PathBuf {
     }
 }
 
-/// Whether something other than a regular file (or nothing) is at `path`.
+/// Whether `path` is `-`, standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Whether something other than a regular file (or nothing) is at `path`; `-` (stdout) is.
 pub fn is_special(path: &Path) -> bool {
-    fs::metadata(path).is_ok_and(|m| !m.is_file())
+    is_stdout(path) || fs::metadata(path).is_ok_and(|m| !m.is_file())
 }
 
 fn copy_through(from: &Path, to: &Path) -> io::Result<()> {
+    if is_stdout(to) {
+        let mut out = io::stdout().lock();
+        io::copy(&mut File::open(from)?, &mut out)?;
+        return out.flush();
+    }
     let mut out = fs::OpenOptions::new().write(true).truncate(true).open(to)?;
     io::copy(&mut File::open(from)?, &mut out)?;
     out.flush()

@@ -4,9 +4,10 @@
 //! the limit, and bad obstacle files.
 //!
 //! Every case runs the built binary with `-o`, `--csv` and `--report` all given and checks: exit
-//! code 2, nothing on stdout, one `error:` message on stderr that contains the case's key phrase
-//! and names the file, flag or field, and an output directory that is still empty afterwards (no
-//! output file, no temporary file).
+//! code 2, nothing on stdout, an `error:` first line on stderr that contains the case's key phrase
+//! and names the file, flag or field (at most one hint line after it), every input file
+//! byte-identical afterwards, and an output directory that is still empty (no output file, no
+//! temporary file). The newer corpus (cli_corpus*.rs) checks every file's state the same way.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -349,8 +350,14 @@ fn open_loop_cases() -> Vec<Case> {
     ]
 }
 
+/// Every regular file of `dir` with its bytes (directories by name only).
+fn contents(dir: &Path) -> Vec<(String, Option<Vec<u8>>)> {
+    files_in(dir).into_iter().map(|n| (n.clone(), fs::read(dir.join(&n)).ok())).collect()
+}
+
 fn check(command: &[&str], cases: Vec<Case>, input: &Path, out: &Path) -> usize {
     let dir = input.to_str().unwrap();
+    let inputs = contents(input);
     let outputs = ["-o", "x.mcap", "--csv", "x.csv", "--report", "x.svg"];
     let mut failures = Vec::new();
     for c in &cases {
@@ -371,11 +378,18 @@ fn check(command: &[&str], cases: Vec<Case>, input: &Path, out: &Path) -> usize 
         if !stderr.starts_with("error: ") {
             problems.push("stderr does not start with 'error: '".to_string());
         }
+        if stderr.lines().count() > 2 {
+            problems.push(format!("{} stderr lines, at most 2 (error + hint)", stderr.lines().count()));
+        }
+        let first = stderr.lines().next().unwrap_or("");
         for needle in &c.needles {
             let needle = needle.replace("{in}", dir);
-            if !stderr.contains(&needle) {
-                problems.push(format!("no {needle:?}"));
+            if !first.contains(&needle) {
+                problems.push(format!("no {needle:?} on the first line"));
             }
+        }
+        if contents(input) != inputs {
+            problems.push("an input file changed".to_string());
         }
         let left = files_in(out);
         if !left.is_empty() {

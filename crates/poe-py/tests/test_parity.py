@@ -195,3 +195,32 @@ def test_simulate_none(sawyer, tmp_path):
     s = poe_py.simulate(sawyer, "none", duration=2, dt=0.01)
     check(cli, s, tmp_path)
     assert s.reference is None and s.metrics["reference"] == "start posture"
+
+
+def test_raised_sample_limit_plans_the_same(sawyer, tmp_path):
+    # 301 samples: over a limit of 300, planned once the limit is raised, in both faces.
+    cli = ["plan", "--method", "nr", "--to", "0.85,0.25,0.45", "--duration", "3", "--dt", "0.01", "--max-samples", "301"]
+    p = poe_py.plan(sawyer, method="nr", to=(0.85, 0.25, 0.45), duration=3, dt=0.01, max_samples=301)
+    check(cli, p, tmp_path)
+
+
+def cli_error(args):
+    proc = subprocess.run([poe_bin(), *args], capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stdout == "", proc
+    lines = proc.stderr.splitlines()
+    assert lines[0].startswith("error: "), proc.stderr
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    "flag, kwargs, words",
+    [
+        (["--max-samples", "300"], {"max_samples": 300}, "the task has 301 samples, more than the limit of 300"),
+        (["--start-joints", "0,0,0,0,0,0,9"], {"start_joints": [0, 0, 0, 0, 0, 0, 9]}, "joint 7 (right_j6) is 9, outside its position limits"),
+    ],
+)  # fmt: skip
+def test_refusals_say_the_same(sawyer, flag, kwargs, words):
+    line = cli_error(["plan", "--to", "0.85,0.25,0.45", "--duration", "3", "--dt", "0.01", *flag])
+    with pytest.raises(ValueError) as e:
+        poe_py.plan(sawyer, to=(0.85, 0.25, 0.45), duration=3, dt=0.01, **kwargs)
+    assert words in line and words in str(e.value), (line, str(e.value))

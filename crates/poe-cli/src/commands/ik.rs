@@ -102,7 +102,7 @@ pub fn dispatch(ctx: &Context, cmd: &IkCommand) -> Result<Report> {
             let stdout = if ctx.json { report.stdout } else { String::new() };
             Err(Failed {
                 message: format!("{message} (target position {})", position(&target)),
-                report: Report { stdout, notes: report.notes, warnings: report.warnings },
+                report: Report { stdout, notes: report.notes, warnings: report.warnings, stdout_taken: false },
             }
             .into())
         }

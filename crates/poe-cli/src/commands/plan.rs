@@ -196,7 +196,8 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         || json(&planned, obstacles, &written),
         notes,
     )
-    .with_warnings(warnings))
+    .with_warnings(warnings)
+    .stdout_taken(cmd.output.to_stdout()))
 }
 
 /// Every flag as given (and the method), for the MCAP `poe` metadata.

@@ -213,7 +213,9 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
         v.insert("outputs".into(), written.json.clone());
         Value::Object(v)
     };
-    Ok(Report::new(ctx.json, || text(&robot, cmd, task.as_ref(), &out, &written), json, notes).with_warnings(warnings))
+    Ok(Report::new(ctx.json, || text(&robot, cmd, task.as_ref(), &out, &written), json, notes)
+        .with_warnings(warnings)
+        .stdout_taken(cmd.output.to_stdout()))
 }
 
 /// Every flag as given, for the MCAP `poe` metadata.

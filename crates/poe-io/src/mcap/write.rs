@@ -341,6 +341,16 @@ pub(super) enum WriteFailure {
     Mcap(mcap::McapError),
 }
 
+/// The reason of a write failure in the OS's words ("No space left on device (os error 28)"):
+/// the mcap crate's `Io` variant says only "I/O error from writing, or reading a compression
+/// stream", so its source is shown instead (#14 item 4).
+pub(super) fn mcap_reason(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => io.to_string(),
+        e => e.to_string(),
+    }
+}
+
 impl From<mcap::McapError> for WriteFailure {
     fn from(e: mcap::McapError) -> Self {
         WriteFailure::Mcap(e)
@@ -407,7 +417,7 @@ pub fn write_plan_to(
     let fail = |message: String| McapError::Write { path: path.to_path_buf(), message };
     let (buf, messages) = write_contents(BufWriter::new(file), model, plan, scene, meta).map_err(|e| match e {
         WriteFailure::Plan(message) => McapError::InvalidPlan { path: path.to_path_buf(), message },
-        WriteFailure::Mcap(e) => fail(e.to_string()),
+        WriteFailure::Mcap(e) => fail(mcap_reason(&e)),
     })?;
     let file = buf.into_inner().map_err(|e| fail(e.error().to_string()))?;
     file.sync_all().map_err(|e| fail(e.to_string()))?;

@@ -414,6 +414,9 @@ def plan(
     options: Union[NrOptions, SiPoeOptions, CsaOptions, DqnIkOptions, None] = None,
     gravity: Optional[ArrayLike] = None,
     friction: float = 0.0,
+    max_samples: Optional[int] = None,
+    max_obstacles: Optional[int] = None,
+    max_control_points: Optional[int] = None,
 ) -> Plan: ...
 def simulate(
     robot: Robot,
@@ -430,6 +433,8 @@ def simulate(
     seed: int = 1,
     friction: Optional[float] = None,
     substeps: int = 2,
+    max_samples: Optional[int] = None,
+    max_control_points: Optional[int] = None,
 ) -> Plan: ...
 
 # SO(3) / SE(3)

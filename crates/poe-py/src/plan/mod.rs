@@ -18,7 +18,9 @@ use failures::plan_error;
 use nalgebra::Vector3;
 use poe_core::Environment;
 use poe_ik::collision::Scene;
-use poe_ik::planner::{self, Method, NrMethod, PlanRequest, Rates, RequestError, SimError, SimReference, SimRequest};
+use poe_ik::planner::{
+    self, Limits, Method, NrMethod, PlanRequest, Rates, RequestError, SimError, SimReference, SimRequest,
+};
 use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -119,6 +121,10 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 /// default (0, 0, −9.81)] and friction η give the torques τ = RNEA(θ, θ̇, θ̈). obstacles: an
 /// obstacle file (TOML); only "si-poe" avoids it, every method reports its clearance.
 ///
+/// max_samples (default 250000), max_obstacles (1000) and max_control_points (100) are the size
+/// limits: a larger task or scene raises ValueError naming the limit (the CLI's --max-samples,
+/// --max-obstacles, --max-control-points; the README's "Limits" gives their cost).
+///
 /// Raises InfeasiblePlanError when a sample cannot be followed (attributes waypoint, t, reason,
 /// partial), InvalidInputError (a ValueError) for bad files or values, ValueError for
 /// inconsistent arguments and TypeError for an options object of another method.
@@ -126,7 +132,7 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, bezier_order=None, solver=None, faithful=false, options=None,
-    gravity=None, friction=0.0))]
+    gravity=None, friction=0.0, max_samples=None, max_obstacles=None, max_control_points=None))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -145,6 +151,9 @@ pub fn plan(
     options: Option<&Bound<'_, PyAny>>,
     gravity: Option<&Bound<'_, PyAny>>,
     friction: f64,
+    max_samples: Option<usize>,
+    max_obstacles: Option<usize>,
+    max_control_points: Option<usize>,
 ) -> PyResult<Plan> {
     guard(|| {
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
@@ -171,6 +180,7 @@ pub fn plan(
         let mut request = PlanRequest::new(task, method).with_rates(rates).with_seed(seed);
         request.scene = scene;
         request.environment = Environment { gravity, friction, ..Environment::default() };
+        request.limits = limits(max_samples, max_obstacles, max_control_points);
         let given = recorded(
             py,
             &[
@@ -189,6 +199,9 @@ pub fn plan(
                 ("bezier_order", bezier_order.into_pyobject(py)?.into_any().unbind()),
                 ("solver", solver.into_pyobject(py)?.into_any().unbind()),
                 ("faithful", (if faithful { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind()),
+                ("max_samples", max_samples.into_pyobject(py)?.into_any().unbind()),
+                ("max_obstacles", max_obstacles.into_pyobject(py)?.into_any().unbind()),
+                ("max_control_points", max_control_points.into_pyobject(py)?.into_any().unbind()),
             ],
         )?;
         let planned = py.detach(|| planner::plan(&r.robot, &request)).map_err(|e| plan_error(py, e))?;
@@ -226,7 +239,8 @@ pub fn plan(
 #[allow(clippy::too_many_arguments)] // the Python keyword signature
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
-    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2))]
+    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, max_samples=None,
+    max_control_points=None))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -242,6 +256,8 @@ pub fn simulate(
     seed: u64,
     friction: Option<f64>,
     substeps: usize,
+    max_samples: Option<usize>,
+    max_control_points: Option<usize>,
 ) -> PyResult<Plan> {
     guard(|| {
         let controller = match controller {
@@ -267,6 +283,7 @@ pub fn simulate(
         request.seed = seed;
         request.friction = friction;
         request.substeps = substeps;
+        request.limits = limits(max_samples, None, max_control_points);
         let sim = py.detach(|| planner::simulate(&r.robot, &request)).map_err(|e| match e {
             SimError::Request(e) => errors::invalid_input(e.to_string()),
             SimError::Reference(e) => plan_error(py, planner::PlanError::Finish(e)),
@@ -311,4 +328,14 @@ pub fn simulate(
             reference,
         })
     })
+}
+
+/// The size limits: the given ones, the library's defaults for the others.
+fn limits(max_samples: Option<usize>, max_obstacles: Option<usize>, max_control_points: Option<usize>) -> Limits {
+    let d = Limits::default();
+    Limits {
+        max_samples: max_samples.unwrap_or(d.max_samples),
+        max_obstacles: max_obstacles.unwrap_or(d.max_obstacles),
+        max_control_points: max_control_points.unwrap_or(d.max_control_points),
+    }
 }
