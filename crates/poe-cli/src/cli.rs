@@ -44,6 +44,12 @@ pub struct Cli {
     #[arg(short, long, global = true)]
     pub quiet: bool,
 
+    /// Largest input file read, in MiB (URDF, path and obstacle TOML, MCAP; also through `-` or a
+    /// pipe) [default: 64 for URDF and TOML, 4096 for MCAP]; a longer input is an error.
+    #[arg(long, global = true, value_name = "MIB",
+          value_parser = clap::builder::RangedU64ValueParser::<u64>::new().range(1..=1 << 20))]
+    pub max_input_mib: Option<u64>,
+
     #[command(subcommand)]
     pub command: Command,
 }
@@ -59,6 +65,9 @@ pub struct Context {
 
 impl Cli {
     pub fn context(&self) -> Context {
+        if let Some(mib) = self.max_input_mib {
+            poe_io::input::set_input_cap(mib << 20);
+        }
         Context { json: self.json, quiet: self.quiet }
     }
 }

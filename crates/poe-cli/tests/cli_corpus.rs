@@ -564,6 +564,14 @@ fn input_files_are_read_within_bounds() {
             &["cannot read path file big.toml: is 104857600 bytes, more than the limit of 67108864 bytes"],
         )
         .setup(|d| fs::File::create(d.join("big.toml")).unwrap().set_len(100 << 20).unwrap()),
+        case("a lowered input cap", &["plan", "-q", "--path", "line.toml", "--max-input-mib", "1"], 0, &[]),
+        case(
+            "sparse 3 MiB file over a 1 MiB cap",
+            &["plan", "--max-input-mib", "1", "--path", "big.toml"],
+            2,
+            &["is 3145728 bytes, more than the limit of 1048576 bytes (raise it with --max-input-mib)"],
+        )
+        .setup(|d| fs::File::create(d.join("big.toml")).unwrap().set_len(3 << 20).unwrap()),
         case("stdin beyond the cap", &["plan", "--path", "-"], 2, &["more than the limit of 67108864 bytes"])
             .stdin(vec![b' '; (64 << 20) + 10]),
         case("path from stdin", &["plan", "--path", "-", "-q", "--json"], 0, &[]).stdin(LINE.as_bytes().to_vec()),

@@ -13,11 +13,35 @@ use std::fs;
 use std::io::{self, Read};
 use std::os::unix::fs::FileTypeExt;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Largest URDF or TOML file read [bytes] (64 MiB: a URDF of a few hundred links is ~1 MB).
 pub const MAX_TEXT_BYTES: u64 = 64 << 20;
 /// Largest MCAP file read [bytes] (4 GiB: a 10⁶-sample 7-joint plan is ~1 GB).
 pub const MAX_MCAP_BYTES: u64 = 4 << 30;
+/// The caps in force: [`MAX_TEXT_BYTES`] and [`MAX_MCAP_BYTES`] unless raised (or lowered) for
+/// the whole process by [`set_input_cap`] (the CLI's `--max-input-mib`, the wheel's
+/// `poe_py.set_max_input_mib`).
+static TEXT_CAP: AtomicU64 = AtomicU64::new(MAX_TEXT_BYTES);
+static MCAP_CAP: AtomicU64 = AtomicU64::new(MAX_MCAP_BYTES);
+
+/// Sets the cap of every input file read from now on, text and MCAP alike, to `bytes` (> 0).
+pub fn set_input_cap(bytes: u64) {
+    let bytes = bytes.max(1);
+    TEXT_CAP.store(bytes, Ordering::Relaxed);
+    MCAP_CAP.store(bytes, Ordering::Relaxed);
+}
+
+/// The cap of URDF and TOML files in force [bytes].
+pub fn text_cap() -> u64 {
+    TEXT_CAP.load(Ordering::Relaxed)
+}
+
+/// The cap of MCAP files in force [bytes].
+pub fn mcap_cap() -> u64 {
+    MCAP_CAP.load(Ordering::Relaxed)
+}
+
 /// Deepest XML element nesting accepted (a URDF nests 4–6 levels).
 pub const MAX_XML_DEPTH: usize = 256;
 
@@ -27,7 +51,8 @@ pub const MAX_XML_DEPTH: usize = 256;
 /// The file cannot be opened or read, is a directory, device or socket, or is longer than
 /// `cap` (the message says which, with the size and the cap).
 pub fn read_bounded(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
-    let too_long = |size: &str| format!("is {size} bytes, more than the limit of {cap} bytes");
+    let too_long =
+        |size: &str| format!("is {size} bytes, more than the limit of {cap} bytes (raise it with --max-input-mib)");
     if path.as_os_str() == "-" {
         return read_stream(io::stdin().lock(), cap).map_err(|e| e.unwrap_or_else(|| too_long("more than")));
     }
@@ -51,7 +76,7 @@ pub fn read_bounded(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
 /// # Errors
 /// As [`read_bounded`], or the bytes are not UTF-8.
 pub fn read_text(path: &Path) -> Result<String, String> {
-    let bytes = read_bounded(path, MAX_TEXT_BYTES)?;
+    let bytes = read_bounded(path, text_cap())?;
     String::from_utf8(bytes).map_err(|e| format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))
 }
 

@@ -185,3 +185,22 @@ def test_plan_argument_errors(tmp_path):
     scene.write_text('[[obstacle]]\nshape = "sphre"\ncenter = [0.5, 0.0, 0.35]\nradius = 0.1\n')
     with pytest.raises(poe_py.InvalidInputError, match="did you mean"):
         poe_py.plan(r, to=(0.8, 0.25, 0.5), obstacles=scene)
+
+
+def test_input_size_cap_is_settable(tmp_path):
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as f:
+        f.truncate(3 << 20)  # sparse: costs no disk
+    sawyer = poe_py.Robot.sawyer()
+    try:
+        poe_py.set_max_input_mib(1)
+        with pytest.raises(poe_py.InvalidInputError, match="is 3145728 bytes, more than the limit of 1048576 bytes"):
+            poe_py.plan(sawyer, path=big)
+    finally:
+        poe_py.set_max_input_mib(64)
+    # Within the default cap the file is read (and refused as TOML, not for its size).
+    with pytest.raises(poe_py.InvalidInputError) as e:
+        poe_py.plan(sawyer, path=big)
+    assert "limit" not in str(e.value)
+    with pytest.raises(ValueError, match="max_input_mib"):
+        poe_py.set_max_input_mib(0)

@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::Path;
 
 pub(super) fn read_bytes(path: &Path) -> Result<Vec<u8>, McapError> {
-    crate::input::read_bounded(path, crate::input::MAX_MCAP_BYTES)
+    crate::input::read_bounded(path, crate::input::mcap_cap())
         .map_err(|message| McapError::Read { path: path.to_path_buf(), message })
 }
 

@@ -339,3 +339,15 @@ fn limits(max_samples: Option<usize>, max_obstacles: Option<usize>, max_control_
         max_control_points: max_control_points.unwrap_or(d.max_control_points),
     }
 }
+
+/// Sets the largest input file read from now on (URDF, path and obstacle TOML), in MiB, for the
+/// whole process: the CLI's --max-input-mib. The default is 64 MiB; a longer file raises
+/// InvalidInputError naming the limit.
+#[pyfunction]
+pub fn set_max_input_mib(mib: u64) -> PyResult<()> {
+    if !(1..=1 << 20).contains(&mib) {
+        return Err(PyValueError::new_err(format!("max_input_mib: must be in 1..=1048576, got {mib}")));
+    }
+    poe_io::input::set_input_cap(mib << 20);
+    Ok(())
+}
