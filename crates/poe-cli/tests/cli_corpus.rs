@@ -551,6 +551,14 @@ fn input_files_are_read_within_bounds() {
             .setup(|d| mknod(&d.join("zero"), 1, 5))
             .needs(is_root),
         case(
+            "obstacles is a char device",
+            &with(&["plan", "--obstacles", "zero"], &TASK),
+            2,
+            &["cannot read obstacle file zero: is a device or socket, not a file"],
+        )
+        .setup(|d| mknod(&d.join("zero"), 1, 5))
+        .needs(is_root),
+        case(
             "obstacles is a directory",
             &with(&["plan", "--obstacles", "dir"], &TASK),
             2,
@@ -603,7 +611,15 @@ fn outputs_never_lose_or_clobber_a_file() {
         // The data-loss case: a later bad output must not delete an earlier one.
         case(
             "trailing slash keeps the earlier output",
-            &["plan", "--path", "bezier.toml", "-o", "old.mcap", "--csv", "x.csv/"],
+            &[
+                "plan",
+                "--path",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/paths/bezier_demo.toml"),
+                "-o",
+                "old.mcap",
+                "--csv",
+                "x.csv/",
+            ],
             2,
             &["--csv x.csv/: ends with '/'"],
         ),
