@@ -384,13 +384,13 @@ fn inspect_rejects_truncated_corrupt_and_foreign_files() {
         w.finish().unwrap();
     }
     let cases: [(&Path, &str); 8] = [
-        (&truncated, "cannot read"),
-        (&tail_cut, "cannot read"),
-        (&flipped, "cannot read"),
-        (&damaged, "cannot read"),
-        (&empty, "cannot read"),
+        (&truncated, "is truncated: it ends at byte"),
+        (&tail_cut, "is truncated: it ends at byte"),
+        (&flipped, "is damaged: "),
+        (&damaged, "is damaged: the chunk at byte"),
+        (&empty, "is empty (0 bytes), not an MCAP file"),
         (&missing, "cannot read"),
-        (&csv, "cannot read"),
+        (&csv, "is not an MCAP file (it does not start with the MCAP magic bytes)"),
         (&foreign, "is not a poe plan file"),
     ];
     for (path, message) in cases {

@@ -46,6 +46,25 @@ pub fn read_bounded(path: &Path, cap: u64) -> Result<Vec<u8>, String> {
     read_stream(file, cap).map_err(|e| e.unwrap_or_else(|| too_long("more than")))
 }
 
+/// The first `n` bytes of `path` (fewer if it is shorter) and its size, when `path` is a regular
+/// file; `None` for `-` and anything else, which [`read_bounded`] then reads or refuses. For a
+/// format check (magic bytes) that must fail before a large file is read.
+///
+/// # Errors
+/// The file's metadata cannot be read, or it cannot be opened or read.
+pub fn peek_regular_file(path: &Path, n: usize) -> Result<Option<(Vec<u8>, u64)>, String> {
+    if path.as_os_str() == "-" {
+        return Ok(None);
+    }
+    let meta = fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.file_type().is_file() {
+        return Ok(None);
+    }
+    let mut head = Vec::with_capacity(n);
+    fs::File::open(path).and_then(|f| f.take(n as u64).read_to_end(&mut head)).map_err(|e| e.to_string())?;
+    Ok(Some((head, meta.len())))
+}
+
 /// [`read_bounded`] as UTF-8 text.
 ///
 /// # Errors

@@ -560,7 +560,8 @@ fn readers_reject_files_that_are_not_plans() {
     let dir = tmp_dir("notplan");
     let text = dir.join("notes.mcap");
     std::fs::write(&text, b"not an mcap file").unwrap();
-    assert!(matches!(mcap_io::read_summary(&text), Err(McapError::Read { .. })));
+    let err = mcap_io::read_summary(&text).unwrap_err();
+    assert!(matches!(err, McapError::Malformed { .. }) && err.to_string().contains("is not an MCAP file"), "{err}");
     assert!(matches!(mcap_io::read_summary(&dir.join("absent.mcap")), Err(McapError::Read { .. })));
 
     // Valid MCAP without poe's records.

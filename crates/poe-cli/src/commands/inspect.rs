@@ -2,10 +2,9 @@
 
 use crate::cli::Context;
 use crate::output::Report;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, anyhow};
 use clap::Args;
-use poe_io::mcap::read_joint_states;
-use poe_io::mcap::read_summary;
+use poe_io::mcap::inspect_file;
 use serde_json::{Map, Value};
 use std::path::PathBuf;
 
@@ -38,16 +37,7 @@ pub struct InspectCommand {
 }
 
 pub fn dispatch(ctx: &Context, cmd: &InspectCommand) -> Result<Report> {
-    let summary = read_summary(&cmd.file).map_err(|e| anyhow!("{e}"))?;
-    let states = read_joint_states(&cmd.file).map_err(|e| anyhow!("{e}"))?;
-    if states.t.len() as u64 != summary.samples {
-        bail!(
-            "{} is damaged: /joint_states has {} messages, the metadata says {} samples",
-            cmd.file.display(),
-            states.t.len(),
-            summary.samples
-        );
-    }
+    let (summary, _states) = inspect_file(&cmd.file).map_err(|e| anyhow!("{e}"))?;
     Ok(Report::new(
         ctx.json,
         || format!("{summary}\n"),

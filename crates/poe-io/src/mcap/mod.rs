@@ -59,8 +59,12 @@
 //! it was (absent, or the previous file). A process killed mid-write can leave only the
 //! `.tmp-<pid>` file behind, never a partial `path`.
 //!
-//! Readers ([`read_summary`], [`read_joint_states`], [`read_urdf`]) load the whole file into
-//! memory and read files written by this module (zstd or uncompressed chunks).
+//! Readers ([`read_summary`], [`read_joint_states`], [`read_urdf`], and their `_bytes` forms for
+//! a file already in memory) load the whole file into memory ([`read_file`]: the magic bytes of a
+//! regular file are checked before the rest is read), verify it record by record before
+//! decoding anything ([`verify_bytes`]: structure, every CRC, each chunk inflated into a buffer
+//! bounded by its declared and plausible size), and read files written by this module (zstd or
+//! uncompressed chunks).
 
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -70,9 +74,16 @@ use std::path::PathBuf;
 mod foxglove;
 mod read;
 mod ros;
+mod verify;
 mod write;
 
-pub use read::{read_joint_states, read_summary, read_urdf};
+pub use read::{
+    inspect_bytes, inspect_file, read_joint_states, read_joint_states_bytes, read_summary, read_summary_bytes,
+    read_urdf, read_urdf_bytes,
+};
+pub use verify::{
+    CHUNK_SLACK_BYTES, Integrity, MAGIC, MAX_INFLATED_BYTES, MAX_INFLATION_RATIO, read_file, verify_bytes,
+};
 pub use write::{write_plan, write_plan_to};
 
 /// The layout written by this module (metadata `poe`, key `layout`).
@@ -161,9 +172,13 @@ pub enum McapError {
     /// Creating, writing, syncing or renaming failed; nothing was written.
     #[error("cannot write {}: {message}", path.display())]
     Write { path: PathBuf, message: String },
-    /// The file could not be read or is not valid MCAP.
+    /// The file could not be read (missing, a directory or device, over the size cap).
     #[error("cannot read {}: {message}", path.display())]
     Read { path: PathBuf, message: String },
+    /// The file is not MCAP, is truncated, or fails an integrity check ([`verify_bytes`]); the
+    /// message starts with "is not an MCAP file", "is truncated" or "is damaged" and says where.
+    #[error("{} {message}", path.display())]
+    Malformed { path: PathBuf, message: String },
     /// Valid MCAP, but not a poe plan file (a channel, record or field is missing or malformed).
     #[error("{} is not a poe plan file: {message}", path.display())]
     NotAPlan { path: PathBuf, message: String },

@@ -1,5 +1,6 @@
-//! Reading plan files back ([`read_summary`], [`read_joint_states`], [`read_urdf`]) and the text
-//! summary `poe inspect` prints.
+//! Reading plan files back ([`read_summary`], [`read_joint_states`], [`read_urdf`], [`inspect_file`]
+//! and their forms for bytes in memory) and the text summary `poe inspect` prints. Every entry
+//! point verifies the file first ([`super::verify_bytes`]), then decodes it with the `mcap` crate.
 
 use super::ros::*;
 use super::*;
@@ -7,11 +8,6 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
-
-pub(super) fn read_bytes(path: &Path) -> Result<Vec<u8>, McapError> {
-    crate::input::read_bounded(path, crate::input::MAX_MCAP_BYTES)
-        .map_err(|message| McapError::Read { path: path.to_path_buf(), message })
-}
 
 pub(super) fn read_err(path: &Path) -> impl Fn(mcap::McapError) -> McapError + '_ {
     move |e| McapError::Read { path: path.to_path_buf(), message: e.to_string() }
@@ -21,24 +17,74 @@ pub(super) fn not_a_plan(path: &Path, message: impl Into<String>) -> McapError {
     McapError::NotAPlan { path: path.to_path_buf(), message: message.into() }
 }
 
+/// What `poe inspect` reads: the summary and the decoded `/joint_states` of the plan file `path`,
+/// read and verified once ([`super::read_file`]), with one `/joint_states` message per sample.
+///
+/// # Errors
+/// As [`read_summary`] and [`read_joint_states`]; [`McapError::Malformed`] ("is damaged") if the
+/// message count differs from the `poe` metadata's sample count.
+pub fn inspect_file(path: &Path) -> Result<(PlanSummary, JointStateSeries), McapError> {
+    let buf = super::read_file(path)?;
+    inspect_verified(&buf, path)
+}
+
+/// [`inspect_file`] for a file held in memory; `origin` names it in messages.
+///
+/// # Errors
+/// As [`inspect_file`].
+pub fn inspect_bytes(buf: &[u8], origin: &Path) -> Result<(PlanSummary, JointStateSeries), McapError> {
+    super::verify_bytes(buf, origin)?;
+    inspect_verified(buf, origin)
+}
+
+fn inspect_verified(buf: &[u8], path: &Path) -> Result<(PlanSummary, JointStateSeries), McapError> {
+    let summary = summary_of(buf, path)?;
+    let states = joint_states_of(buf, path)?;
+    if states.t.len() as u64 != summary.samples {
+        return Err(McapError::Malformed {
+            path: path.to_path_buf(),
+            message: format!(
+                "is damaged: {} has {} messages, the metadata says {} samples",
+                topic::JOINT_STATES,
+                states.t.len(),
+                summary.samples
+            ),
+        });
+    }
+    Ok((summary, states))
+}
+
 /// Reads the summary of a plan file: the `poe` and `metrics` metadata, channels with message
 /// counts, attachments. For `poe inspect`.
 ///
 /// # Errors
-/// [`McapError::Read`] if the file cannot be read or is not MCAP, [`McapError::NotAPlan`] if it
-/// has no summary section or no valid `poe` metadata record.
+/// [`McapError::Read`] if the file cannot be read, [`McapError::Malformed`] if it is not MCAP,
+/// truncated or damaged ([`super::verify_bytes`]), [`McapError::NotAPlan`] if it has no summary
+/// section or no valid `poe` metadata record.
 pub fn read_summary(path: &Path) -> Result<PlanSummary, McapError> {
-    let buf = read_bytes(path)?;
+    summary_of(&super::read_file(path)?, path)
+}
+
+/// [`read_summary`] for a file held in memory; `origin` names it in messages.
+///
+/// # Errors
+/// As [`read_summary`].
+pub fn read_summary_bytes(buf: &[u8], origin: &Path) -> Result<PlanSummary, McapError> {
+    super::verify_bytes(buf, origin)?;
+    summary_of(buf, origin)
+}
+
+fn summary_of(buf: &[u8], path: &Path) -> Result<PlanSummary, McapError> {
     let rerr = read_err(path);
-    let (profile, library) = match mcap::read::LinearReader::new(&buf).map_err(&rerr)?.next() {
+    let (profile, library) = match mcap::read::LinearReader::new(buf).map_err(&rerr)?.next() {
         Some(Ok(mcap::records::Record::Header(h))) => (h.profile, h.library),
         Some(Err(e)) => return Err(rerr(e)),
         _ => return Err(not_a_plan(path, "no MCAP header record")),
     };
-    let summary = mcap::Summary::read(&buf).map_err(&rerr)?.ok_or_else(|| not_a_plan(path, "no summary section"))?;
+    let summary = mcap::Summary::read(buf).map_err(&rerr)?.ok_or_else(|| not_a_plan(path, "no summary section"))?;
     let mut records = BTreeMap::new();
     for index in &summary.metadata_indexes {
-        let m = mcap::read::metadata(&buf, index).map_err(&rerr)?;
+        let m = mcap::read::metadata(buf, index).map_err(&rerr)?;
         records.insert(m.name, m.metadata);
     }
     let poe = records.get(POE_METADATA).ok_or_else(|| not_a_plan(path, "no 'poe' metadata record"))?;
@@ -115,10 +161,23 @@ pub fn read_summary(path: &Path) -> Result<PlanSummary, McapError> {
 /// Decodes `/joint_states` (in log-time order).
 ///
 /// # Errors
-/// [`McapError::Read`] for an unreadable file, [`McapError::NotAPlan`] if the channel is missing,
-/// a message does not decode, or the joint names change between messages.
+/// [`McapError::Read`] for an unreadable file, [`McapError::Malformed`] for one that fails
+/// [`super::verify_bytes`], [`McapError::NotAPlan`] if the channel is missing, a message does
+/// not decode, or the joint names change between messages.
 pub fn read_joint_states(path: &Path) -> Result<JointStateSeries, McapError> {
-    let buf = read_bytes(path)?;
+    joint_states_of(&super::read_file(path)?, path)
+}
+
+/// [`read_joint_states`] for a file held in memory; `origin` names it in messages.
+///
+/// # Errors
+/// As [`read_joint_states`].
+pub fn read_joint_states_bytes(buf: &[u8], origin: &Path) -> Result<JointStateSeries, McapError> {
+    super::verify_bytes(buf, origin)?;
+    joint_states_of(buf, origin)
+}
+
+fn joint_states_of(buf: &[u8], path: &Path) -> Result<JointStateSeries, McapError> {
     let rerr = read_err(path);
     let mut s = JointStateSeries {
         t: Vec::new(),
@@ -129,7 +188,7 @@ pub fn read_joint_states(path: &Path) -> Result<JointStateSeries, McapError> {
         effort: Vec::new(),
     };
     let mut found = false;
-    for m in mcap::MessageStream::new(&buf).map_err(&rerr)? {
+    for m in mcap::MessageStream::new(buf).map_err(&rerr)? {
         let m = m.map_err(&rerr)?;
         if m.channel.topic != topic::JOINT_STATES {
             continue;
@@ -163,16 +222,29 @@ pub fn read_joint_states(path: &Path) -> Result<JointStateSeries, McapError> {
 /// The `robot.urdf` attachment's text, if present.
 ///
 /// # Errors
-/// [`McapError::Read`] for an unreadable file or a broken index, [`McapError::NotAPlan`] for a
-/// file without a summary or an attachment that is not UTF-8.
+/// [`McapError::Read`] for an unreadable file or a broken index, [`McapError::Malformed`] for
+/// one that fails [`super::verify_bytes`] (the attachment's CRC included),
+/// [`McapError::NotAPlan`] for a file without a summary or an attachment that is not UTF-8.
 pub fn read_urdf(path: &Path) -> Result<Option<String>, McapError> {
-    let buf = read_bytes(path)?;
+    urdf_of(&super::read_file(path)?, path)
+}
+
+/// [`read_urdf`] for a file held in memory; `origin` names it in messages.
+///
+/// # Errors
+/// As [`read_urdf`].
+pub fn read_urdf_bytes(buf: &[u8], origin: &Path) -> Result<Option<String>, McapError> {
+    super::verify_bytes(buf, origin)?;
+    urdf_of(buf, origin)
+}
+
+fn urdf_of(buf: &[u8], path: &Path) -> Result<Option<String>, McapError> {
     let rerr = read_err(path);
-    let summary = mcap::Summary::read(&buf).map_err(&rerr)?.ok_or_else(|| not_a_plan(path, "no summary section"))?;
+    let summary = mcap::Summary::read(buf).map_err(&rerr)?.ok_or_else(|| not_a_plan(path, "no summary section"))?;
     let Some(index) = summary.attachment_indexes.iter().find(|a| a.name == URDF_ATTACHMENT) else {
         return Ok(None);
     };
-    let a = mcap::read::attachment(&buf, index).map_err(&rerr)?;
+    let a = mcap::read::attachment(buf, index).map_err(&rerr)?;
     String::from_utf8(a.data.into_owned())
         .map(Some)
         .map_err(|_| not_a_plan(path, format!("attachment {URDF_ATTACHMENT} is not UTF-8")))
