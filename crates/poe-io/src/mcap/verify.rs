@@ -375,7 +375,7 @@ impl Walk<'_> {
             let computed = crc(&data);
             if computed != stored {
                 return Err(self.damaged(format!(
-                    "the CRC of the chunk at byte {at} does not match (stored 0x{stored:08x}, computed 0x{computed:08x})"
+                    "the chunk at byte {at} does not match its CRC (stored 0x{stored:08x}, computed 0x{computed:08x})"
                 )));
             }
             self.report.chunk_crcs_checked += 1;
@@ -426,7 +426,7 @@ impl Walk<'_> {
             let computed = crc(&body[..covered]);
             if computed != stored {
                 return Err(self.damaged(format!(
-                    "the CRC of the attachment {} at byte {at} does not match (stored 0x{stored:08x}, computed 0x{computed:08x})",
+                    "the attachment {} at byte {at} does not match its CRC (stored 0x{stored:08x}, computed 0x{computed:08x})",
                     quote(name)
                 )));
             }

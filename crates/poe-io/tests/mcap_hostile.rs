@@ -1,0 +1,323 @@
+//! Hostile MCAP files (#14): a real plan file written by `poe_io::mcap::write_plan`, then
+//! truncated, bit-flipped, spliced with a zstd bomb or an absurd declared size, and a 2 GiB sparse
+//! file. Every reader must fail fast with a message that names the file, the reason and the byte
+//! offset (`poe_io::mcap::verify`).
+
+use nalgebra::Vector3;
+use poe_core::{Data, Environment, Model, Pose, robots};
+use poe_ik::ik::tracking::TrackingOptions;
+use poe_ik::ik::tracking::track;
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::time_scaling::TimeScaling;
+use poe_ik::path::time_scaling::sample_times;
+use poe_ik::plan::Plan;
+use poe_io::mcap as mcap_io;
+use poe_io::mcap::{McapError, McapMeta};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
+
+fn demo_plan(model: &Model, samples: usize) -> Plan {
+    let a = model.fk_space(&mut Data::new(model), &BENT).unwrap();
+    let b = Pose::new(a.rotation, a.translation + Vector3::new(-0.1, 0.08, 0.1));
+    let traj = CartesianTrajectory::line(&a, &b, 1.0, TimeScaling::Quintic);
+    let times = sample_times(1.0, 1.0 / (samples - 1) as f64).unwrap();
+    let (jt, task) = track(model, &traj, &times, &BENT, &TrackingOptions::default()).unwrap();
+    let names = model.joints().iter().map(|j| j.name.to_string()).collect();
+    let label = poe_ik::plan::Label { method: "nr", joint_names: names, compute_time_s: 0.25 };
+    Plan::evaluate(model, label, jt, &task, &Environment::default(), true).unwrap()
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("poe-mcap-hostile-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A real plan file's bytes.
+fn plan_bytes(dir: &Path) -> Vec<u8> {
+    let model = robots::sawyer();
+    let path = dir.join("plan.mcap");
+    mcap_io::write_plan(&path, &model, &demo_plan(&model, 21), None, &McapMeta::new("sawyer", "poe-test/0")).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+fn le64(b: &[u8], at: usize) -> u64 {
+    u64::from_le_bytes(b[at..at + 8].try_into().unwrap())
+}
+
+/// Top-level records: (opcode, offset, body length).
+fn records(b: &[u8]) -> Vec<(u8, usize, usize)> {
+    let mut v = Vec::new();
+    let mut p = 8;
+    while p + 9 <= b.len() - 8 {
+        let n = le64(b, p + 1) as usize;
+        v.push((b[p], p, n));
+        p += 9 + n;
+    }
+    v
+}
+
+fn first(b: &[u8], op: u8, from: usize) -> (usize, usize) {
+    records(b).into_iter().find(|r| r.0 == op && r.1 >= from).map(|r| (r.1, r.2)).expect("record")
+}
+
+fn summary_start(b: &[u8]) -> usize {
+    le64(b, b.len() - 8 - 20) as usize
+}
+
+/// The file with its first chunk replaced by one holding `records` (zstd) and declaring
+/// `declared` uncompressed bytes.
+fn splice_chunk(b: &[u8], records_z: &[u8], declared: u64) -> (Vec<u8>, usize) {
+    let (at, n) = first(b, 0x06, 0);
+    let mut body = Vec::new();
+    body.extend_from_slice(&0u64.to_le_bytes());
+    body.extend_from_slice(&0u64.to_le_bytes());
+    body.extend_from_slice(&declared.to_le_bytes());
+    body.extend_from_slice(&0x1234_5678u32.to_le_bytes());
+    body.extend_from_slice(&4u32.to_le_bytes());
+    body.extend_from_slice(b"zstd");
+    body.extend_from_slice(&(records_z.len() as u64).to_le_bytes());
+    body.extend_from_slice(records_z);
+    let mut out = b[..at].to_vec();
+    out.push(0x06);
+    out.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    out.extend_from_slice(&body);
+    out.extend_from_slice(&b[at + 9 + n..]);
+    (out, at)
+}
+
+fn flip(b: &[u8], at: usize) -> Vec<u8> {
+    let mut v = b.to_vec();
+    v[at] ^= 0x20;
+    v
+}
+
+struct Case {
+    name: &'static str,
+    bytes: Vec<u8>,
+    words: Vec<String>,
+}
+
+fn case(name: &'static str, bytes: Vec<u8>, words: &[&str]) -> Case {
+    Case { name, bytes, words: words.iter().map(|w| w.to_string()).collect() }
+}
+
+#[test]
+fn every_corruption_of_a_plan_file_is_an_error_that_says_where() {
+    let dir = tmp_dir("table");
+    let b = plan_bytes(&dir);
+    let len = b.len();
+    let (chunk, chunk_len) = first(&b, 0x06, 0);
+    let sum = summary_start(&b);
+    let (channel, _) = first(&b, 0x04, sum);
+    let (schema, schema_len) = first(&b, 0x03, sum);
+    let (attachment, _) = first(&b, 0x09, 0);
+    let (msg_index, _) = first(&b, 0x07, 0);
+    let footer = len - 8 - 29;
+    let trunc = |n: usize| {
+        let words = [format!("is truncated: it ends at byte {n}")];
+        Case { name: "truncated", bytes: b[..n].to_vec(), words: words.to_vec() }
+    };
+
+    let mut cases = vec![
+        case("empty", Vec::new(), &["is empty (0 bytes), not an MCAP file"]),
+        case(
+            "wrong magic",
+            b"\x89MCAP1\r\n rest of a file".to_vec(),
+            &["is not an MCAP file (it does not start with the MCAP magic bytes)"],
+        ),
+        case("text", b"not an mcap file at all".to_vec(), &["is not an MCAP file"]),
+        case(
+            "magic only",
+            b[..8].to_vec(),
+            &["is truncated: it ends at byte 8, after the magic bytes, before its DataEnd record"],
+        ),
+        case(
+            "renamed topic in the summary",
+            flip(&b, channel + 9 + 2 + 2 + 4 + 2),
+            &["is damaged: the summary section's CRC does not match (stored 0x"],
+        ),
+        case(
+            "flipped schema bytes in the summary",
+            flip(&b, schema + 9 + schema_len - 3),
+            &["is damaged: the summary section's CRC does not match"],
+        ),
+        case(
+            "flipped compressed byte in a chunk",
+            flip(&b, chunk + 9 + chunk_len / 2),
+            &[&format!("is damaged: the chunk at byte {chunk} ")],
+        ),
+        case(
+            "flipped byte in the footer's CRC",
+            flip(&b, footer + 9 + 16),
+            &["is damaged: the summary section's CRC does not match"],
+        ),
+        case(
+            "flipped byte in the footer's summary_start",
+            flip(&b, footer + 9 + 1),
+            &["is damaged: the Footer's summary_start is", &format!("but the summary section starts at byte {sum}")],
+        ),
+        case(
+            "flipped byte in the closing magic",
+            flip(&b, len - 3),
+            &[&format!("is not followed by the MCAP magic bytes (at byte {})", len - 8)],
+        ),
+        case(
+            "flipped URDF attachment",
+            flip(&b, attachment + 200),
+            &[&format!(
+                "is damaged: the attachment \"robot.urdf\" at byte {attachment} does not match its CRC (stored 0x"
+            )],
+        ),
+        case(
+            "flipped message index",
+            flip(&b, msg_index + 9 + 3),
+            &["is damaged: the data section's CRC does not match (stored 0x"],
+        ),
+        case(
+            "flipped record opcode",
+            {
+                let mut v = b.clone();
+                v[msg_index] = 0x00;
+                v
+            },
+            &[&format!("is damaged: the record at byte {msg_index} has the invalid opcode 0x00")],
+        ),
+        case(
+            "trailing bytes",
+            [&b[..], b"x"].concat(),
+            &["is damaged: it goes on for 1 bytes after its closing magic bytes"],
+        ),
+    ];
+    for n in 1..8 {
+        cases.push(Case {
+            name: "1..7 bytes of magic",
+            bytes: b[..n].to_vec(),
+            words: vec![format!("is truncated: it ends at byte {n}, inside the MCAP magic bytes")],
+        });
+    }
+    for n in [
+        12,
+        20,
+        chunk + 5,
+        chunk + 100,
+        chunk + chunk_len,
+        sum + 3,
+        sum + 40,
+        footer + 4,
+        footer + 20,
+        len - 4,
+        len - 1,
+    ] {
+        cases.push(trunc(n));
+    }
+    cases.push(case(
+        "truncated inside the first chunk",
+        b[..chunk + 100].to_vec(),
+        &[&format!("inside a Chunk record (at byte {chunk}) that declares {chunk_len} bytes")],
+    ));
+    cases.push(case(
+        "truncated after the data section",
+        b[..sum].to_vec(),
+        &[&format!("is truncated: it ends at byte {sum}, after a DataEnd record, before its Footer record")],
+    ));
+    cases.push(case("truncated inside the closing magic", b[..len - 1].to_vec(), &["inside its closing magic bytes"]));
+
+    // A zstd bomb: 64 MiB of zeros (a few KB compressed), declared as 1 KiB.
+    let mut bomb = Vec::new();
+    zstd::stream::copy_encode(std::io::repeat(0).take(64 << 20), &mut bomb, 3).unwrap();
+    assert!(bomb.len() < 64 << 10, "{}", bomb.len());
+    let (bombed, at) = splice_chunk(&b, &bomb, 1024);
+    let bomb_case = case(
+        "zstd bomb",
+        bombed,
+        &[&format!("is damaged: the chunk at byte {at} inflates past its declared size of 1024 bytes")],
+    );
+    let small = zstd::encode_all(&b"0123456789"[..], 3).unwrap();
+    for declared in [u64::MAX, 5 << 30] {
+        let (absurd, at) = splice_chunk(&b, &small, declared);
+        cases.push(case(
+            "absurd declared size",
+            absurd,
+            &[&format!(
+                "is damaged: the chunk at byte {at} declares an uncompressed size of {declared} bytes, more than the"
+            )],
+        ));
+    }
+    let (short, at) = splice_chunk(&b, &small, 11);
+    cases.push(case(
+        "inflates short",
+        short,
+        &[&format!("the chunk at byte {at} inflates to 10 bytes, less than its declared size of 11 bytes")],
+    ));
+
+    for (k, c) in cases.iter().chain([&bomb_case]).enumerate() {
+        let path = dir.join(format!("case{k}.mcap"));
+        std::fs::write(&path, &c.bytes).unwrap();
+        let started = Instant::now();
+        let errors = [
+            mcap_io::read_summary(&path).unwrap_err(),
+            mcap_io::read_joint_states(&path).unwrap_err(),
+            mcap_io::read_urdf(&path).unwrap_err(),
+            mcap_io::inspect_file(&path).unwrap_err(),
+            mcap_io::inspect_bytes(&c.bytes, &path).unwrap_err(),
+        ];
+        let elapsed = started.elapsed();
+        for e in &errors {
+            let m = e.to_string();
+            assert!(matches!(e, McapError::Malformed { .. }), "{}: {m}", c.name);
+            assert!(m.starts_with(&format!("{} ", path.display())), "{}: {m}", c.name);
+            assert!(!m.contains('\n'), "{}: {m}", c.name);
+            for w in &c.words {
+                assert!(m.contains(w.as_str()), "{}: {m:?} lacks {w:?}", c.name);
+            }
+            assert_eq!(m, errors[0].to_string(), "{}: every reader says the same", c.name);
+        }
+        assert!(elapsed < Duration::from_secs(2), "{}: {elapsed:?}", c.name);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn poe_files_have_every_crc_and_they_are_checked() {
+    let dir = tmp_dir("crcs");
+    let b = plan_bytes(&dir);
+    let v = mcap_io::verify_bytes(&b, Path::new("plan.mcap")).unwrap();
+    assert!(v.chunks >= 1 && v.chunk_crcs_checked == v.chunks, "{v:?}");
+    assert_eq!((v.attachments, v.attachment_crcs_checked), (1, 1), "{v:?}");
+    assert!(v.data_crc_checked && v.summary_crc_checked, "{v:?}");
+    assert!(v.inflated_bytes > b.len() as u64, "{v:?}");
+    let (summary, states) = mcap_io::inspect_bytes(&b, Path::new("plan.mcap")).unwrap();
+    assert_eq!(states.t.len() as u64, summary.samples);
+
+    // A CRC of 0 means "not computed" (MCAP spec): accepted, and counted as not checked.
+    let footer = b.len() - 8 - 29;
+    let mut zero = b.clone();
+    zero[footer + 9 + 16..footer + 9 + 20].fill(0);
+    let v = mcap_io::verify_bytes(&zero, Path::new("plan.mcap")).unwrap();
+    assert!(!v.summary_crc_checked && v.data_crc_checked, "{v:?}");
+    assert!(mcap_io::inspect_bytes(&zero, Path::new("plan.mcap")).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_2_gib_sparse_file_without_the_magic_fails_at_once() {
+    let dir = tmp_dir("sparse");
+    let path = dir.join("sparse.mcap");
+    std::fs::File::create(&path).unwrap().set_len(2 << 30).unwrap();
+    let started = Instant::now();
+    let e = mcap_io::read_summary(&path).unwrap_err();
+    let e2 = mcap_io::inspect_file(&path).unwrap_err();
+    let elapsed = started.elapsed();
+    assert_eq!(
+        e.to_string(),
+        format!("{} is not an MCAP file (it does not start with the MCAP magic bytes)", path.display())
+    );
+    assert_eq!(e.to_string(), e2.to_string());
+    assert!(elapsed < Duration::from_millis(200), "{elapsed:?}: the file was read before its magic was checked");
+    let _ = std::fs::remove_dir_all(&dir);
+}
