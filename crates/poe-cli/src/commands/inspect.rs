@@ -11,15 +11,22 @@ use std::path::PathBuf;
 /// Summarise an MCAP plan file: robot, method, samples, errors, clearance, limits, channels
 ///
 /// Reads the file's summary section and its `poe` and `metrics` metadata, and checks the data:
-/// every chunk is decompressed and every message read (a damaged chunk fails its CRC or its
-/// decompression), and /joint_states is decoded and must have one message per sample. Prints the robot and its joints, the method
-/// with its seed and options (the flags the file was made with), the sample count, duration and
-/// step, the tracking errors, the minimum clearance when the planner computed one, the
-/// joint-limit margin and the peak speed and torque ratios, every channel with its schema,
-/// encodings and message count, and the attachments (the robot.urdf).
+/// /joint_states is decoded and must have one message per sample. Prints the robot and its
+/// joints, the method with its seed and options (the flags the file was made with), the sample
+/// count, duration and step, the tracking errors, the minimum clearance when the planner computed
+/// one, the joint-limit margin and the peak speed and torque ratios, every channel with its
+/// schema, encodings and message count, and the attachments (the robot.urdf).
 ///
-/// A file that is not MCAP, is truncated or corrupt (in its summary or in any chunk), or is MCAP but not a poe plan file gives a
-/// message naming it and exit code 2.
+/// Before decoding, the whole file is verified: the MCAP magic bytes (a regular file's first 8
+/// bytes are checked before the rest is read), every record's length against the file, the CRC
+/// of every chunk, of every attachment, of the data section (DataEnd) and of the summary section
+/// (Footer) (a CRC of 0 means "not computed" in MCAP and is skipped; poe writes all of them), and
+/// every zstd chunk is inflated into a buffer no larger than its declared uncompressed size,
+/// which must be at most 1024 x its compressed size + 4 KiB (all chunks together at most 64 GiB).
+///
+/// A file that is not MCAP, is truncated or damaged, or is MCAP but not a poe plan file gives exit
+/// code 2 and one line "error: FILE <what is wrong, at which byte>", e.g. "FILE is truncated: it
+/// ends at byte N, inside a Chunk record (at byte K) that declares M bytes". Nothing is written.
 ///
 /// JSON: {"file", "file_bytes", "library", "profile", "layout", "poe_version", "robot", "method",
 /// "seed", "options", "dof", "joint_names", "tool_frame", "samples", "duration_s", "dt_s",
