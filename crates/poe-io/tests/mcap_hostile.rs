@@ -321,3 +321,32 @@ fn a_2_gib_sparse_file_without_the_magic_fails_at_once() {
     assert!(elapsed < Duration::from_millis(200), "{elapsed:?}: the file was read before its magic was checked");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With the summary CRC 0 ("not computed"), nothing vouches for the summary's indexes: an index
+/// whose offset + length wraps around must be an error, not a panic in the `mcap` crate (which
+/// adds them unchecked and slices the file with the sum).
+#[test]
+fn an_unprotected_summary_index_that_wraps_is_an_error() {
+    let dir = tmp_dir("index");
+    let b = plan_bytes(&dir);
+    let sum = summary_start(&b);
+    let footer = b.len() - 8 - 29;
+    for (op, what) in [(0x0D, "a metadata record"), (0x0A, "the attachment")] {
+        let mut v = b.clone();
+        v[footer + 9 + 16..footer + 9 + 20].fill(0);
+        let (at, _) = first(&v, op, sum);
+        let offset = le64(&v, at + 9);
+        v[at + 17..at + 25].copy_from_slice(&(u64::MAX - offset + 50).to_le_bytes());
+        let path = dir.join("wrapped.mcap");
+        std::fs::write(&path, &v).unwrap();
+        let e =
+            if op == 0x0D { mcap_io::read_summary(&path).unwrap_err() } else { mcap_io::read_urdf(&path).unwrap_err() };
+        let m = e.to_string();
+        assert!(
+            m.contains(&format!("is damaged: the summary's index of {what} points at"))
+                && m.contains("outside the file"),
+            "{m}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

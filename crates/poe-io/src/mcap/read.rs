@@ -13,6 +13,22 @@ pub(super) fn read_err(path: &Path) -> impl Fn(mcap::McapError) -> McapError + '
     move |e| McapError::Read { path: path.to_path_buf(), message: e.to_string() }
 }
 
+/// Checks that an index record of the summary (MetadataIndex, AttachmentIndex: `offset`,
+/// `length`) points inside the file, before the `mcap` crate slices the file with it (it adds
+/// the two unchecked). Needed when the summary CRC is 0 ("not computed") and so did not vouch
+/// for the index.
+fn index_in_file(path: &Path, what: &str, offset: u64, length: u64, len: usize) -> Result<(), McapError> {
+    match offset.checked_add(length) {
+        Some(end) if end <= len as u64 => Ok(()),
+        _ => Err(McapError::Malformed {
+            path: path.to_path_buf(),
+            message: format!(
+                "is damaged: the summary's index of {what} points at {length} bytes from byte {offset}, outside the file ({len} bytes)"
+            ),
+        }),
+    }
+}
+
 pub(super) fn not_a_plan(path: &Path, message: impl Into<String>) -> McapError {
     McapError::NotAPlan { path: path.to_path_buf(), message: message.into() }
 }
@@ -84,6 +100,7 @@ fn summary_of(buf: &[u8], path: &Path) -> Result<PlanSummary, McapError> {
     let summary = mcap::Summary::read(buf).map_err(&rerr)?.ok_or_else(|| not_a_plan(path, "no summary section"))?;
     let mut records = BTreeMap::new();
     for index in &summary.metadata_indexes {
+        index_in_file(path, "a metadata record", index.offset, index.length, buf.len())?;
         let m = mcap::read::metadata(buf, index).map_err(&rerr)?;
         records.insert(m.name, m.metadata);
     }
@@ -244,6 +261,7 @@ fn urdf_of(buf: &[u8], path: &Path) -> Result<Option<String>, McapError> {
     let Some(index) = summary.attachment_indexes.iter().find(|a| a.name == URDF_ATTACHMENT) else {
         return Ok(None);
     };
+    index_in_file(path, "the attachment", index.offset, index.length, buf.len())?;
     let a = mcap::read::attachment(buf, index).map_err(&rerr)?;
     String::from_utf8(a.data.into_owned())
         .map(Some)
