@@ -3,6 +3,7 @@
 //! point verifies the file first ([`super::verify_bytes`]), then decodes it with the `mcap` crate.
 
 use super::ros::*;
+use super::verify::one_line;
 use super::*;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -10,7 +11,7 @@ use std::fmt;
 use std::path::Path;
 
 pub(super) fn read_err(path: &Path) -> impl Fn(mcap::McapError) -> McapError + '_ {
-    move |e| McapError::Read { path: path.to_path_buf(), message: e.to_string() }
+    move |e| McapError::Read { path: path.to_path_buf(), message: one_line(&e.to_string(), 200) }
 }
 
 /// Checks that an index record of the summary (MetadataIndex, AttachmentIndex: `offset`,
@@ -30,7 +31,7 @@ fn index_in_file(path: &Path, what: &str, offset: u64, length: u64, len: usize) 
 }
 
 pub(super) fn not_a_plan(path: &Path, message: impl Into<String>) -> McapError {
-    McapError::NotAPlan { path: path.to_path_buf(), message: message.into() }
+    McapError::NotAPlan { path: path.to_path_buf(), message: one_line(&message.into(), 300) }
 }
 
 /// What `poe inspect` reads: the summary and the decoded `/joint_states` of the plan file `path`,
@@ -109,7 +110,8 @@ fn summary_of(buf: &[u8], path: &Path) -> Result<PlanSummary, McapError> {
         poe.get(key).cloned().ok_or_else(|| not_a_plan(path, format!("metadata 'poe' has no '{key}'")))
     };
     pub(super) fn parse<T: serde::de::DeserializeOwned>(path: &Path, key: &str, s: &str) -> Result<T, McapError> {
-        serde_json::from_str(s).map_err(|e| not_a_plan(path, format!("metadata 'poe' field '{key}' = {s:?}: {e}")))
+        serde_json::from_str(s)
+            .map_err(|e| not_a_plan(path, format!("metadata 'poe' field '{key}' = \"{}\": {e}", one_line(s, 60))))
     }
     let field = |key: &str| -> Result<Value, McapError> { parse(path, key, &text(key)?) };
 

@@ -138,11 +138,25 @@ fn a_record(op: u8) -> String {
 
 /// Text from the file, for a message: lossy UTF-8, escaped (one line), at most 40 characters.
 fn quote(bytes: &[u8]) -> String {
-    let s: String = String::from_utf8_lossy(bytes).escape_debug().collect();
-    match s.char_indices().nth(40) {
-        Some((i, _)) => format!("\"{}…\"", &s[..i]),
-        None => format!("\"{s}\""),
+    format!("\"{}\"", one_line(&String::from_utf8_lossy(bytes), 40))
+}
+
+/// `s` with its control characters escaped (so it is one line), cut after `max` of its
+/// characters (`…` marks the cut). Every message that carries text from the file goes through this.
+pub(super) fn one_line(s: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (n, c) in s.chars().enumerate() {
+        if n == max {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
     }
+    out
 }
 
 fn crc(bytes: &[u8]) -> u32 {
@@ -489,5 +503,18 @@ impl Walk<'_> {
             self.report.summary_crc_checked = true;
         }
         Ok(self.report)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_from_the_file_stays_on_one_short_line() {
+        assert_eq!(one_line("a\nb\r\u{1b}c", 40), "a\\nb\\r\\u{1b}c");
+        assert_eq!(one_line(&"x".repeat(100), 5), "xxxxx…");
+        assert_eq!(quote(b"lz4\n\xff"), "\"lz4\\n\u{fffd}\"");
+        assert_eq!(one_line("\n\n\n\n", 3), "\\n\\n\\n…");
     }
 }
