@@ -217,6 +217,13 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
     zstd::stream::copy_encode(std::io::repeat(0).take(64 << 20), &mut bomb, 3).unwrap();
     let (bombed, bomb_at) = splice_chunk(&b, &bomb, 1024);
     let (absurd, absurd_at) = splice_chunk(&b, &zstd::encode_all(&b"0123"[..], 3).unwrap(), u64::MAX);
+    // Summary CRC 0 ("not computed") and a MetadataIndex whose offset + length wraps around: mcap
+    // 0.26 panicked on it (exit 101) before poe checked indexes itself.
+    let mut wrapped = b.clone();
+    wrapped[footer + 9 + 16..footer + 9 + 20].fill(0);
+    let (index, _) = first(&b, 0x0D, sum);
+    let offset = le64(&b, index + 9);
+    wrapped[index + 17..index + 25].copy_from_slice(&(u64::MAX - offset + 50).to_le_bytes());
     let trunc = |n: usize| format!("is truncated: it ends at byte {n}");
     let file = |v: &[u8]| Input::File(v.to_vec());
 
@@ -276,6 +283,11 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
             )],
         ),
         case("trailing bytes", file(&[&b[..], b"\n"].concat()), &["goes on for 1 bytes after its closing magic bytes"]),
+        case(
+            "wrapping summary index",
+            file(&wrapped),
+            &["is damaged: the summary's index of a metadata record points at", "outside the file"],
+        ),
         case("missing file", Input::Special(|d| Some(d.join("absent.mcap"))), &["cannot read {file}: No such file"]),
         case(
             "a directory",

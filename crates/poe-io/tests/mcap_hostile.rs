@@ -350,3 +350,22 @@ fn an_unprotected_summary_index_that_wraps_is_an_error() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every input in `fuzz/regressions/mcap_inspect/` (the fuzz target's findings, and the ones
+/// found by hand) is an error that names the file, on one line, not a panic.
+#[test]
+fn the_fuzz_regressions_are_clean_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions/mcap_inspect");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let origin = Path::new("regression.mcap");
+        let e = mcap_io::inspect_bytes(&bytes, origin).unwrap_err();
+        let m = e.to_string();
+        assert!(m.starts_with("regression.mcap ") && !m.contains('\n'), "{}: {m}", path.display());
+        let _ = mcap_io::read_urdf_bytes(&bytes, origin);
+        n += 1;
+    }
+    assert!(n >= 1, "no regression inputs in {}", dir.display());
+}
