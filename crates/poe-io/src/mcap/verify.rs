@@ -127,13 +127,16 @@ fn name(op: u8) -> String {
     ];
     match op {
         1..=15 => known[op as usize - 1].to_string(),
-        _ => format!("private (opcode 0x{op:02x})"),
+        0x80..=0xff => format!("private (opcode 0x{op:02x})"),
+        _ => format!("invalid (opcode 0x{op:02x})"),
     }
 }
 
-/// "a Chunk record", "a private (opcode 0x80) record".
+/// "a Chunk record", "an Attachment record", "a private (opcode 0x80) record".
 fn a_record(op: u8) -> String {
-    format!("a {} record", name(op))
+    let name = name(op);
+    let article = if name.starts_with(['A', 'E', 'I', 'O', 'U', 'i']) { "an" } else { "a" };
+    format!("{article} {name} record")
 }
 
 /// Text from the file, for a message: lossy UTF-8, escaped (one line), at most 40 characters.
@@ -516,5 +519,14 @@ mod tests {
         assert_eq!(one_line(&"x".repeat(100), 5), "xxxxx…");
         assert_eq!(quote(b"lz4\n\xff"), "\"lz4\\n\u{fffd}\"");
         assert_eq!(one_line("\n\n\n\n", 3), "\\n\\n\\n…");
+    }
+
+    #[test]
+    fn records_are_named_with_their_article() {
+        assert_eq!(a_record(0x06), "a Chunk record");
+        assert_eq!(a_record(0x09), "an Attachment record");
+        assert_eq!(a_record(0x0A), "an AttachmentIndex record");
+        assert_eq!(a_record(0x90), "a private (opcode 0x90) record");
+        assert_eq!(a_record(0x20), "an invalid (opcode 0x20) record");
     }
 }
