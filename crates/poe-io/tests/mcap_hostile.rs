@@ -174,9 +174,16 @@ fn every_corruption_of_a_plan_file_is_an_error_that_says_where() {
             )],
         ),
         case(
-            "flipped message index",
-            flip(&b, msg_index + 9 + 3),
+            "flipped message index entry",
+            flip(&b, msg_index + 9 + 6 + 1),
             &["is damaged: the data section's CRC does not match (stored 0x"],
+        ),
+        case(
+            "flipped message index length",
+            flip(&b, msg_index + 9 + 5),
+            &[&format!(
+                "is damaged: the MessageIndex record at byte {msg_index} is malformed: its records field runs past the record's end"
+            )],
         ),
         case(
             "flipped record opcode",
@@ -348,6 +355,32 @@ fn an_unprotected_summary_index_that_wraps_is_an_error() {
             "{m}"
         );
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A string length of 4 GiB inside a Metadata record (CRCs 0, so nothing else catches it): the
+/// `mcap` crate reserved that many bytes before reading them, which aborts under a memory limit.
+#[test]
+fn a_string_longer_than_its_record_is_an_error_before_mcap_reserves_it() {
+    let dir = tmp_dir("string");
+    let b = plan_bytes(&dir);
+    let footer = b.len() - 8 - 29;
+    let sum = summary_start(&b);
+    let mut v = b.clone();
+    v[footer + 9 + 16..footer + 9 + 20].fill(0);
+    v[sum - 4..sum].fill(0);
+    assert_eq!(v[sum - 13], 0x0F, "DataEnd just before the summary");
+    let (at, _) = first(&v, 0x0C, 0);
+    v[at + 9..at + 13].copy_from_slice(&0xffff_fff7u32.to_le_bytes());
+    let path = dir.join("long_string.mcap");
+    std::fs::write(&path, &v).unwrap();
+    let m = mcap_io::inspect_file(&path).unwrap_err().to_string();
+    assert!(
+        m.ends_with(&format!(
+            "is damaged: the Metadata record at byte {at} is malformed: its name field runs past the record's end"
+        )),
+        "{m}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

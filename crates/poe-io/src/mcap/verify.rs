@@ -9,7 +9,9 @@
 //!   Header; for a regular file the first 8 bytes are checked before the rest is read
 //!   ([`read_file`]), so a 2 GiB file of zeros fails at once;
 //! - every record's declared length fits in the file (else: truncated, with the offset where the
-//!   file ends and the record it ends in);
+//!   file ends and the record it ends in), its opcode is a spec one or private (0x80–0xff), and
+//!   the length-prefixed fields of every record the `mcap` crate decodes (strings, maps, byte
+//!   arrays; [`layout`]) fit inside it, so no declared length reaches an allocation;
 //! - every Chunk ("Chunk"): its compression is `zstd` or `""`; its declared `uncompressed_size`
 //!   is plausible, at most [`MAX_INFLATION_RATIO`] × its compressed bytes + [`CHUNK_SLACK_BYTES`]
 //!   and at most [`crate::input::MAX_MCAP_BYTES`], and all chunks together at most
@@ -202,6 +204,99 @@ fn le64(b: &[u8]) -> u64 {
     u64::from_le_bytes(a)
 }
 
+/// A field of a record, for [`layout`].
+#[derive(Clone, Copy)]
+enum F {
+    U8,
+    U16,
+    U32,
+    U64,
+    /// A `String` or `Bytes` field: u32 length + that many bytes.
+    Str,
+    /// A `Map<String, String>`: u32 byte length, then key and value strings filling it.
+    StrMap,
+}
+
+/// The leading fields of each record the `mcap` crate decodes (MCAP spec, "Records"); a Message's
+/// data, a Footer, a Chunk and an Attachment are checked elsewhere, private records not at all.
+/// Every length-prefixed field must fit in its record before `mcap` sees it: it reserves a
+/// string's declared length before reading it (a 4 GiB `String` length in a Metadata record
+/// aborted `poe inspect` under a memory limit; found by the fuzz target with CRCs zeroed).
+fn layout(op: u8) -> &'static [(&'static str, F)] {
+    use F::*;
+    match op {
+        0x01 => &[("profile", Str), ("library", Str)],
+        0x03 => &[("id", U16), ("name", Str), ("encoding", Str), ("data", Str)],
+        0x04 => &[("id", U16), ("schema_id", U16), ("topic", Str), ("message_encoding", Str), ("metadata", StrMap)],
+        0x05 => &[("channel_id", U16), ("sequence", U32), ("log_time", U64), ("publish_time", U64)],
+        0x07 => &[("channel_id", U16), ("records", Str)],
+        0x08 => &[
+            ("message_start_time", U64),
+            ("message_end_time", U64),
+            ("chunk_start_offset", U64),
+            ("chunk_length", U64),
+            ("message_index_offsets", Str),
+            ("message_index_length", U64),
+            ("compression", Str),
+            ("compressed_size", U64),
+            ("uncompressed_size", U64),
+        ],
+        0x0A => &[
+            ("offset", U64),
+            ("length", U64),
+            ("log_time", U64),
+            ("create_time", U64),
+            ("data_size", U64),
+            ("name", Str),
+            ("media_type", Str),
+        ],
+        0x0B => &[
+            ("message_count", U64),
+            ("schema_count", U16),
+            ("channel_count", U32),
+            ("attachment_count", U32),
+            ("metadata_count", U32),
+            ("chunk_count", U32),
+            ("message_start_time", U64),
+            ("message_end_time", U64),
+            ("channel_message_counts", Str),
+        ],
+        0x0C => &[("name", Str), ("metadata", StrMap)],
+        0x0D => &[("offset", U64), ("length", U64), ("name", Str)],
+        0x0E => &[("group_opcode", U8), ("group_start", U64), ("group_length", U64)],
+        0x0F => &[("data_section_crc", U32)],
+        _ => &[],
+    }
+}
+
+/// The first field of record `op` (body `body`) that runs past the record's end (or, for a
+/// map entry, past the map's end).
+fn overrun(op: u8, body: &[u8]) -> Option<&'static str> {
+    let mut f = Fields { body, at: 0 };
+    for &(field, kind) in layout(op) {
+        let ok = match kind {
+            F::U8 => f.take(1).is_some(),
+            F::U16 => f.take(2).is_some(),
+            F::U32 => f.take(4).is_some(),
+            F::U64 => f.take(8).is_some(),
+            F::Str => f.string().is_some(),
+            F::StrMap => f.string().is_some_and(|map| {
+                let mut m = Fields { body: map, at: 0 };
+                while m.rest() > 0 {
+                    if m.string().is_none() || m.string().is_none() {
+                        return false;
+                    }
+                }
+                true
+            }),
+        };
+        if !ok {
+            return Some(field);
+        }
+    }
+    None
+}
+
 struct Walk<'a> {
     buf: &'a [u8],
     path: &'a Path,
@@ -272,6 +367,9 @@ impl Walk<'_> {
                 return Err(
                     self.damaged(format!("the first record (at byte {pos}) is a {} record, not the Header", name(op)))
                 );
+            }
+            if let Some(field) = overrun(op, body) {
+                return Err(self.field_err(&name(op), pos, field));
             }
             match (section, op) {
                 (_, 0x01) if prev.is_some() => {
@@ -418,6 +516,14 @@ impl Walk<'_> {
                 return Err(self.damaged(format!(
                     "the chunk at byte {at} is malformed: its {} record at byte {p} (of {} uncompressed) declares {n} bytes, past the chunk's end",
                     name(op),
+                    data.len()
+                )));
+            }
+            let inner = &data[p + 9..p + 9 + n as usize];
+            if let Some(field) = overrun(op, inner) {
+                return Err(self.damaged(format!(
+                    "the chunk at byte {at} is malformed: its {} at byte {p} (of {} uncompressed) has a {field} field that runs past the record's end",
+                    a_record(op),
                     data.len()
                 )));
             }
