@@ -224,6 +224,13 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
     let (index, _) = first(&b, 0x0D, sum);
     let offset = le64(&b, index + 9);
     wrapped[index + 17..index + 25].copy_from_slice(&(u64::MAX - offset + 50).to_le_bytes());
+    // Both CRCs 0 and a Metadata name declaring 4 GiB: mcap 0.26 reserved that before reading
+    // it (an abort under a memory limit) until poe checked every field against its record.
+    let mut long_string = b.clone();
+    long_string[footer + 9 + 16..footer + 9 + 20].fill(0);
+    long_string[sum - 4..sum].fill(0);
+    let (meta_at, _) = first(&b, 0x0C, 0);
+    long_string[meta_at + 9..meta_at + 13].copy_from_slice(&0xffff_fff7u32.to_le_bytes());
     let trunc = |n: usize| format!("is truncated: it ends at byte {n}");
     let file = |v: &[u8]| Input::File(v.to_vec());
 
@@ -287,6 +294,13 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
             "wrapping summary index",
             file(&wrapped),
             &["is damaged: the summary's index of a metadata record points at", "outside the file"],
+        ),
+        case(
+            "4 GiB string length, CRCs 0",
+            file(&long_string),
+            &[&format!(
+                "is damaged: the Metadata record at byte {meta_at} is malformed: its name field runs past the record's end"
+            )],
         ),
         case("missing file", Input::Special(|d| Some(d.join("absent.mcap"))), &["cannot read {file}: No such file"]),
         case(
