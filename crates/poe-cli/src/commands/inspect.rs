@@ -18,11 +18,12 @@ use std::path::PathBuf;
 /// schema, encodings and message count, and the attachments (the robot.urdf).
 ///
 /// Before decoding, the whole file is verified: the MCAP magic bytes (a regular file's first 8
-/// bytes are checked before the rest is read), every record's length against the file, the CRC
-/// of every chunk, of every attachment, of the data section (DataEnd) and of the summary section
-/// (Footer) (a CRC of 0 means "not computed" in MCAP and is skipped; poe writes all of them), and
-/// every zstd chunk is inflated into a buffer no larger than its declared uncompressed size,
-/// which must be at most 1024 x its compressed size + 4 KiB (all chunks together at most 64 GiB).
+/// bytes are checked before the rest is read), every record's length and the lengths of its
+/// fields, every summary index against the file, the CRC of every chunk, of every attachment,
+/// of the data section (DataEnd) and of the summary section (Footer) (a CRC of 0 means "not
+/// computed" in MCAP and is skipped; poe writes all of them), and every zstd chunk is inflated
+/// into a buffer no larger than its declared uncompressed size, which must be at most 1024 x its
+/// compressed size + 4 KiB (all chunks together at most 64 GiB).
 ///
 /// A file that is not MCAP, is truncated or damaged, or is MCAP but not a poe plan file gives exit
 /// code 2 and one line "error: FILE <what is wrong, at which byte>", e.g. "FILE is truncated: it
