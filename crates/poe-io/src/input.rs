@@ -63,43 +63,11 @@ fn read_stream(r: impl Read, cap: u64) -> Result<Vec<u8>, Option<String>> {
 }
 
 /// Checks that no element of the XML `text` is nested deeper than [`MAX_XML_DEPTH`], by a scan
-/// of its tags (comments, CDATA, processing instructions and declarations skipped), so that a
-/// recursive parser is never handed a document that would overflow its stack.
+/// of its tags without recursion (quote-aware; comments, CDATA, processing instructions and
+/// declarations skipped): the scan the URDF reader runs before it parses.
 ///
 /// # Errors
 /// The depth and the line where it was exceeded.
 pub fn check_xml_depth(text: &str) -> Result<(), String> {
-    let b = text.as_bytes();
-    let (mut i, mut depth) = (0usize, 0usize);
-    while let Some(off) = b[i..].iter().position(|&c| c == b'<') {
-        i += off;
-        let rest = &b[i..];
-        let skip_to = |end: &[u8]| rest.windows(end.len()).position(|w| w == end).map(|p| p + end.len());
-        let step = if rest.starts_with(b"<!--") {
-            skip_to(b"-->")
-        } else if rest.starts_with(b"<![CDATA[") {
-            skip_to(b"]]>")
-        } else if rest.starts_with(b"<?") || rest.starts_with(b"<!") {
-            skip_to(b">")
-        } else if rest.starts_with(b"</") {
-            depth = depth.saturating_sub(1);
-            skip_to(b">")
-        } else {
-            let close = skip_to(b">");
-            let self_closing = close.is_some_and(|c| c >= 2 && rest[c - 2] == b'/');
-            if !self_closing {
-                depth += 1;
-                if depth > MAX_XML_DEPTH {
-                    let line = 1 + b[..i].iter().filter(|&&c| c == b'\n').count();
-                    return Err(format!("elements nested deeper than {MAX_XML_DEPTH} levels (line {line})"));
-                }
-            }
-            close
-        };
-        match step {
-            Some(s) => i += s,
-            None => return Ok(()), // an unterminated tag: the parser reports it
-        }
-    }
-    Ok(())
+    crate::urdf::xml::outline(text).map(|_| ())
 }

@@ -44,9 +44,12 @@ fn a_urdf_without_collisions_gets_noted_capsules() {
 
 #[test]
 fn a_parser_panic_is_an_invalid_file() {
-    // urdf-rs 0.10 panics on this (found by fuzzing); the loader reports it instead.
+    // urdf-rs 0.10's parser (RustyXML) panicked on this (found by fuzzing); it no longer runs, and
+    // the reader says where the XML is malformed.
     match load_urdf_str(r#"<i xmlns=" ":=""/>"#, None, None) {
-        Err(UrdfError::Parse { message }) => assert!(message.contains("XML parser"), "{message}"),
+        Err(UrdfError::Parse { message }) => {
+            assert!(message.contains("is not well-formed XML") && message.contains("line 1, column 13"), "{message}")
+        }
         other => panic!("expected a parse error, got {other:?}"),
     }
 }

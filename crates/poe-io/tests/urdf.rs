@@ -213,7 +213,12 @@ fn malformed_urdfs_are_specific_errors() {
     assert!(load_str(&planar, None, None).unwrap_err().to_string().contains("planar"));
     let zero_axis = ok.replace("axis xyz=\"1 0 0\"", "axis xyz=\"0 0 0\"");
     assert!(matches!(load_str(&zero_axis, None, None), Err(UrdfError::BadAxis { .. })));
-    let not_pd = ok.replace("ixx=\"0.01\"", "ixx=\"-0.01\"");
+    // A negative moment is refused where it is read; a tensor that is not physical (ixx above
+    // iyy + izz) by the model's validation.
+    let negative = ok.replace("ixx=\"0.01\"", "ixx=\"-0.01\"");
+    let e = load_str(&negative, None, None).unwrap_err();
+    assert!(matches!(e, UrdfError::Parse { .. }) && e.to_string().contains("link 'b'") && e.to_string().contains("line 3"), "{e}");
+    let not_pd = ok.replace("ixx=\"0.01\"", "ixx=\"0.05\"");
     let e = load_str(&not_pd, None, None).unwrap_err();
     assert!(matches!(e, UrdfError::Model { .. }) && e.to_string().contains("link 'b'"), "{e}");
     let nan = ok.replace("xyz=\"0 0 0.3\"", "xyz=\"0 NaN 0.3\"");

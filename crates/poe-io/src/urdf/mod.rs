@@ -1,6 +1,35 @@
 //! URDF models: load a serial chain from a URDF into a PoE [`Model`],
 //! and write a model back out as URDF.
 //!
+//! # How the XML is read
+//!
+//! The text goes through a position-aware reader of poe's own ([`xml`]): a non-recursive tag scan
+//! refuses a nesting deeper than [`MAX_XML_DEPTH`] (256) levels with its line, then roxmltree
+//! (non-recursive, DTDs refused, so no entity is expanded) parses it, and the reader builds
+//! urdf-rs's own types (`urdf_rs::Robot`, `Link`, `Joint`, …) from that tree, with a side table
+//! of the line and column of every link and joint ([`xml::Positions`]). urdf-rs stays the type
+//! vocabulary, but its parser (RustyXML, which gives no positions, recurses per element and
+//! panicked on some inputs) no longer runs. Why not keep urdf-rs's parser behind a pre-pass:
+//! line numbers and lenient reading (the next issues) need the tree itself, and one reader that
+//! both checks and builds keeps every rule in one place. Defaults are those of the URDF
+//! specification (<https://wiki.ros.org/urdf/XML>): see [`xml`].
+//!
+//! Every message says what is wrong and where (the element, its line, the link or joint):
+//! an empty text, text that is not XML, a document that ends inside an element (naming it and
+//! the line where it opened), a root other than `<robot>`, no `<link>` (an unexpanded xacro
+//! file says so), a link or joint name defined twice, a joint whose parent or child link does
+//! not exist (with "did you mean"), a link with two parent joints, a cycle of joints
+//! (`a → b → c → a`), a negative mass, a negative or non-finite inertia diagonal, a negative
+//! `<limit velocity>` or `effort`, `lower > upper`, an unknown joint type, and a number that is
+//! not one (or not finite, or the wrong count of them).
+//!
+//! `<mimic>`: not supported yet. A mimic joint on the chain is an **error**: treating it as an
+//! independent joint would give plans the robot cannot follow (its controller moves it with the
+//! joint it mimics) — a silent wrong answer, since notes do not reach `--json` output. A mimic
+//! joint off the chain (a gripper finger, typically) is skipped like every branch, with a note.
+//!
+//! # How the chain is built
+//!
 //! Loading picks the chain from a base link to a tip link (default: the root link and the end of
 //! the longest chain, counted in movable joints), then for each movable joint i takes the joint
 //! frame at θ = 0 in the base frame, T_si, and its axis a (in that frame) to form the space screw
@@ -30,12 +59,22 @@
 use nalgebra::{Matrix3, Vector3};
 use poe_core::Error;
 use poe_core::se3::{Pose, Twist, stack};
-use poe_core::so3::{hat, rotation_to_rpy, rpy_to_rotation};
-use poe_core::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
-use poe_ik::collision::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+use poe_core::so3::{hat, rpy_to_rotation};
 use std::collections::HashMap;
+use poe_core::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
+#[cfg(doc)]
+use crate::input::MAX_XML_DEPTH;
 use std::fmt;
 use std::path::Path;
+
+mod checks;
+mod export;
+mod geometry;
+pub(crate) mod xml;
+
+pub use export::{to_urdf, to_urdf_with_geometry};
+pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
+use geometry::collision_geometry;
 
 /// Inertials with a mass below this [kg] are ignored as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
@@ -46,10 +85,23 @@ pub const PLACEHOLDER_MASS: f64 = 1e-6;
 pub enum UrdfError {
     /// The file could not be read.
     Io { path: String, message: String },
-    /// The text is not a valid URDF document.
+    /// The text is not a valid URDF document; the message says what is wrong and where (line).
     Parse { message: String },
-    /// A link named on the command line or in a joint does not exist.
+    /// A link named on the command line (`--base`, `--tip`) does not exist.
     UnknownLink { link: String, known: Vec<String> },
+    /// A joint's `<parent>` or `<child>` (`role`) names a link that does not exist.
+    MissingLink { joint: String, role: &'static str, link: String, line: usize, known: Vec<String> },
+    /// The document defines no `<link>` (`line`: of its `<robot>` element; `xacro`: it uses the
+    /// xacro namespace).
+    NoLinks { line: usize, xacro: bool },
+    /// A link or joint (`kind`) name is defined twice, at these lines.
+    Duplicate { kind: &'static str, name: String, lines: (usize, usize) },
+    /// A link is the child of two joints (names and lines).
+    TwoParents { link: String, joints: [(String, usize); 2] },
+    /// The joints form a cycle through these links (the first repeated at the end).
+    Cycle { links: Vec<String> },
+    /// A joint on the chain mimics another joint (not supported yet).
+    Mimic { joint: String, mimics: String, line: usize },
     /// Several links have no parent: the base must be chosen.
     AmbiguousRoot { roots: Vec<String> },
     /// A link has two parent joints, or the joints form a loop.
@@ -59,9 +111,9 @@ pub enum UrdfError {
     /// The chain has no movable joint, or more than [`MAX_DOF`].
     DofOutOfRange { dof: usize },
     /// A joint type poe cannot represent lies on the chain.
-    UnsupportedJoint { joint: String, kind: String },
+    UnsupportedJoint { joint: String, kind: String, line: usize },
     /// A joint's axis is zero or not finite.
-    BadAxis { joint: String },
+    BadAxis { joint: String, line: usize },
     /// A value is NaN or infinite where a number is required.
     NonFinite { what: String },
     /// The chain failed model validation (e.g. a non-positive-definite inertia); `context` names
@@ -73,7 +125,33 @@ impl fmt::Display for UrdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             UrdfError::Io { path, message } => write!(f, "cannot read URDF file {path}: {message}"),
-            UrdfError::Parse { message } => write!(f, "invalid URDF: {message}"),
+            UrdfError::Parse { message } => f.write_str(message),
+            UrdfError::MissingLink { joint, role, link, line, known } => {
+                write!(f, "joint '{joint}': the {role} link '{link}' (line {line}) is not defined")?;
+                if let Some(best) = closest(link, known) {
+                    write!(f, " (did you mean '{best}'?)")?;
+                }
+                Ok(())
+            }
+            UrdfError::NoLinks { line, xacro } => {
+                write!(f, "defines no links (the <robot> element at line {line} has no <link>)")?;
+                if *xacro {
+                    f.write_str(" (it is a xacro file: expand it first, e.g. `xacro robot.urdf.xacro | poe … --urdf -`)")?;
+                }
+                Ok(())
+            }
+            UrdfError::Duplicate { kind, name, lines: (a, b) } => {
+                write!(f, "{kind} '{name}' is defined twice (lines {a} and {b})")
+            }
+            UrdfError::TwoParents { link, joints: [(j1, l1), (j2, l2)] } => write!(
+                f,
+                "link '{link}' has two parent joints, '{j1}' (line {l1}) and '{j2}' (line {l2}); the joints must form a tree"
+            ),
+            UrdfError::Cycle { links } => write!(f, "the joints form a cycle: {}", links.join(" → ")),
+            UrdfError::Mimic { joint, mimics, line } => write!(
+                f,
+                "joint '{joint}' (line {line}) on the chain mimics '{mimics}': mimic joints are not supported yet (poe would treat '{joint}' as an independent joint); choose a --tip before it"
+            ),
             UrdfError::UnknownLink { link, known } => {
                 write!(f, "no link named '{link}' in the URDF")?;
                 if let Some(best) = closest(link, known) {
@@ -91,11 +169,11 @@ impl fmt::Display for UrdfError {
             UrdfError::DofOutOfRange { dof } => {
                 write!(f, "the chain has {dof} movable joints; poe supports 1 to {MAX_DOF}")
             }
-            UrdfError::UnsupportedJoint { joint, kind } => write!(
+            UrdfError::UnsupportedJoint { joint, kind, line } => write!(
                 f,
-                "joint '{joint}' is of type {kind}, which a serial PoE chain cannot represent (supported: revolute, continuous, prismatic, fixed)"
+                "joint '{joint}' (line {line}) is of type {kind}, which a serial PoE chain cannot represent (supported: revolute, continuous, prismatic, fixed)"
             ),
-            UrdfError::BadAxis { joint } => write!(f, "joint '{joint}' has a zero or non-finite axis"),
+            UrdfError::BadAxis { joint, line } => write!(f, "joint '{joint}' (line {line}) has a zero or non-finite axis"),
             UrdfError::NonFinite { what } => write!(f, "{what} is not a finite number"),
             UrdfError::Model { context, error } => write!(f, "{context}: {error}"),
         }
@@ -160,50 +238,6 @@ pub struct CollisionPrimitive {
     pub geometry: CollisionGeometry,
 }
 
-/// A URDF collision shape, centred on its frame (URDF conventions), sizes in metres.
-#[derive(Clone, Debug, PartialEq)]
-pub enum CollisionGeometry {
-    /// `<sphere radius>`.
-    Sphere { radius: f64 },
-    /// `<box size>`, given here as half the size along x, y, z.
-    Box { half_extents: Vector3<f64> },
-    /// `<cylinder radius length>`: the axis is the local z, |z| ≤ length / 2.
-    Cylinder { radius: f64, length: f64 },
-    /// `<capsule radius length>` (a URDF extension): the cylinder part of `length` along the local
-    /// z axis, capped by hemispheres of `radius`.
-    Capsule { radius: f64, length: f64 },
-    /// `<mesh filename>`: not read (the scale is ignored too).
-    Mesh { filename: String },
-}
-
-fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
-    let check = |what: &str, xs: &[f64]| {
-        if poe_core::first_non_finite(xs).is_none() {
-            Ok(())
-        } else {
-            Err(UrdfError::NonFinite { what: format!("collision {what} of link '{link}'") })
-        }
-    };
-    Ok(match g {
-        urdf_rs::Geometry::Sphere { radius } => {
-            check("sphere radius", &[*radius])?;
-            CollisionGeometry::Sphere { radius: *radius }
-        }
-        urdf_rs::Geometry::Box { size } => {
-            check("box size", &size.0)?;
-            CollisionGeometry::Box { half_extents: Vector3::from(size.0) * 0.5 }
-        }
-        urdf_rs::Geometry::Cylinder { radius, length } => {
-            check("cylinder size", &[*radius, *length])?;
-            CollisionGeometry::Cylinder { radius: *radius, length: *length }
-        }
-        urdf_rs::Geometry::Capsule { radius, length } => {
-            check("capsule size", &[*radius, *length])?;
-            CollisionGeometry::Capsule { radius: *radius, length: *length }
-        }
-        urdf_rs::Geometry::Mesh { filename, .. } => CollisionGeometry::Mesh { filename: filename.clone() },
-    })
-}
 
 fn finite3(what: &str, v: &[f64; 3]) -> Result<(), UrdfError> {
     if poe_core::first_non_finite(v).is_none() { Ok(()) } else { Err(UrdfError::NonFinite { what: what.to_string() }) }
@@ -235,58 +269,16 @@ struct Body {
     frame: Pose,
 }
 
-/// `urdf_rs::read_from_string`, with a panic inside the XML parser turned into a parse error.
-///
-/// urdf-rs 0.10 (through RustyXML 0.3) panics on some malformed XML instead of returning an error:
-/// fuzzing found `<i xmlns=" ":=""/>` ("No namespace prefix bound"). The panic is caught, with a
-/// silent panic hook for the duration so that no backtrace reaches the user's terminal.
-fn parse_quietly(text: &str) -> Result<Result<urdf_rs::Robot, urdf_rs::UrdfError>, UrdfError> {
-    use std::sync::{Arc, Mutex};
-    let message = Arc::new(Mutex::new(String::new()));
-    let previous = std::panic::take_hook();
-    let sink = Arc::clone(&message);
-    std::panic::set_hook(Box::new(move |info| {
-        let payload = info.payload();
-        let text = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "malformed XML".to_string());
-        if let Ok(mut m) = sink.lock() {
-            *m = text;
-        }
-    }));
-    let result = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
-    std::panic::set_hook(previous);
-    result.map_err(|_| {
-        let why = message.lock().map(|m| m.clone()).unwrap_or_default();
-        UrdfError::Parse { message: format!("the XML parser failed ({why})") }
-    })
-}
-
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
-    // The XML parser recurses per element: refuse a nesting that would overflow its stack.
-    crate::input::check_xml_depth(text).map_err(|message| UrdfError::Parse { message })?;
-    let parsed = parse_quietly(text)?;
-    let robot = parsed.map_err(|e| UrdfError::Parse { message: e.to_string() })?;
+    let (robot, pos, mut notes) = xml::read(text)?;
+    let checks::Tree { parent, children, ends } = checks::tree(&robot, &pos)?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
     let lookup = |name: &str| -> Result<usize, UrdfError> {
         index.get(name).copied().ok_or_else(|| UrdfError::UnknownLink { link: name.to_string(), known: names.clone() })
     };
-    // Parent joint of each link; children of each link.
-    let mut parent: Vec<Option<usize>> = vec![None; names.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); names.len()];
-    for (j, joint) in robot.joints.iter().enumerate() {
-        let p = lookup(&joint.parent.link)?;
-        let c = lookup(&joint.child.link)?;
-        if parent[c].is_some() {
-            return Err(UrdfError::NotATree { link: joint.child.link.clone() });
-        }
-        parent[c] = Some(j);
-        children[p].push(j);
-    }
+    let joint_line = |j: usize| pos.joints.get(j).map_or(0, |p| p.at.line);
     let base_idx = match base {
         Some(b) => lookup(b)?,
         None => {
@@ -313,7 +305,7 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         }
         for &j in &children[l] {
             let joint = &robot.joints[j];
-            let c = lookup(&joint.child.link)?;
+            let c = ends[j].1;
             let t = home[l].unwrap_or_default().mul(&urdf_pose(&format!("joint '{}'", joint.name), &joint.origin)?);
             home[c] = Some(t);
             depth[c] = depth[l] + usize::from(movable(j));
@@ -343,7 +335,7 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         let j = parent[l]
             .ok_or_else(|| UrdfError::NoChain { base: names[base_idx].clone(), tip: names[tip_idx].clone() })?;
         path_joints.push(j);
-        l = lookup(&robot.joints[j].parent.link)?;
+        l = ends[j].0;
     }
     path_joints.reverse();
     let on_path: Vec<bool> = {
@@ -353,7 +345,6 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         }
         v
     };
-    let mut notes = Vec::new();
     // Body index of each link: 0 for the base body, k for the body after the k-th movable joint.
     let mut body_of: Vec<Option<usize>> = vec![None; names.len()];
     body_of[base_idx] = Some(0);
@@ -364,7 +355,11 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         let Some(b) = body_of[l] else { continue };
         for &j in &children[l] {
             let joint = &robot.joints[j];
-            let c = lookup(&joint.child.link)?;
+            let c = ends[j].1;
+            if let (Some(m), true) = (&joint.mimic, on_path[j] && movable(j)) {
+                let line = pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line);
+                return Err(UrdfError::Mimic { joint: joint.name.clone(), mimics: m.joint.clone(), line });
+            }
             if on_path[j] && movable(j) {
                 let kind = match joint.joint_type {
                     urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
@@ -373,12 +368,13 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                         return Err(UrdfError::UnsupportedJoint {
                             joint: joint.name.clone(),
                             kind: format!("{other:?}").to_lowercase(),
+                            line: joint_line(j),
                         });
                     }
                 };
                 let a = Vector3::from(joint.axis.xyz.0);
                 if !(a.norm() > 1e-9) || !a.iter().all(|x| x.is_finite()) {
-                    return Err(UrdfError::BadAxis { joint: joint.name.clone() });
+                    return Err(UrdfError::BadAxis { joint: joint.name.clone(), line: joint_line(j) });
                 }
                 let t = home[c].unwrap_or_default();
                 let w = t.rotation * (a / a.norm());
@@ -414,6 +410,14 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                     "skipped the branch at joint '{}' ({:?}) off the chain",
                     joint.name, joint.joint_type
                 ));
+                if let Some(m) = &joint.mimic {
+                    notes.push(format!(
+                        "joint '{}' mimics '{}' (line {}): mimic joints are not supported yet; it is off the chain and ignored",
+                        joint.name,
+                        m.joint,
+                        pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line)
+                    ));
+                }
             }
         }
     }
@@ -551,182 +555,3 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
     })
 }
 
-fn fmt_vec(v: &Vector3<f64>) -> String {
-    format!("{} {} {}", v.x, v.y, v.z)
-}
-
-fn fmt_origin(t: &Pose) -> String {
-    let (r, p, y) = rotation_to_rpy(&t.rotation);
-    format!("<origin xyz=\"{}\" rpy=\"{} {} {}\"/>", fmt_vec(&t.translation), r, p, y)
-}
-
-/// Writes `model` as a URDF document named `robot_name`.
-///
-/// Link k's frame is poe's internal joint frame k (z along the joint axis, `<axis xyz="0 0 1"/>`),
-/// each joint's origin is the home transform between consecutive joint frames, the inertial of
-/// link k is its CG frame seen from joint frame k, and the tool is a fixed child link named after
-/// [`Model::tool_name`]. Numbers are written in Rust's shortest round-trip form, so loading the
-/// result with [`load_str`] reproduces the model to rounding (≈1e-15).
-pub fn to_urdf(model: &Model, robot_name: &str) -> String {
-    to_urdf_with_geometry(model, robot_name, &RobotGeometry::default())
-}
-
-/// [`to_urdf`] with `geometry`'s parts as `<collision>` elements of their links (spheres,
-/// cylinders, capsules and boxes, origins in the link frames), so that loading the document with
-/// [`load_str`] and [`robot_geometry`] gives the same geometry back (to rounding).
-pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGeometry) -> String {
-    let collisions = |link: usize| -> String {
-        let frame = if link == 0 { Pose::IDENTITY } else { *model.joint_home(link - 1) };
-        let mut out = String::new();
-        for p in geometry.parts.iter().filter(|p| p.link == link) {
-            let shape = match p.shape {
-                PartShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
-                PartShape::Cylinder { radius, half_length } => {
-                    format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
-                }
-                PartShape::Capsule { radius, half_length } => {
-                    format!("<capsule radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
-                }
-                PartShape::Cuboid { half_extents } => format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0))),
-            };
-            out.push_str(&format!(
-                "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
-                p.name,
-                fmt_origin(&frame.inv_mul(&p.home))
-            ));
-        }
-        out
-    };
-    let mut s = String::new();
-    s.push_str(&format!(
-        "<?xml version=\"1.0\"?>\n<!-- Written by poe-core {} from its PoE model. Twist order (w, v); SI units. -->\n",
-        env!("CARGO_PKG_VERSION")
-    ));
-    s.push_str(&format!("<robot name=\"{robot_name}\">\n"));
-    match collisions(0).as_str() {
-        "" => s.push_str("  <link name=\"base\"/>\n"),
-        c => s.push_str(&format!("  <link name=\"base\">\n{c}  </link>\n")),
-    }
-    let mut parent = "base".to_string();
-    for (i, (joint, link)) in model.joints().iter().zip(model.links()).enumerate() {
-        let lname = link.name.as_str().to_string();
-        let cg = model.joint_home(i).inv_mul(&link.cg_home);
-        s.push_str(&format!("  <link name=\"{lname}\">\n"));
-        if link.mass > 0.0 {
-            let it = &link.inertia;
-            s.push_str(&format!(
-                "    <inertial>\n      {}\n      <mass value=\"{}\"/>\n      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n    </inertial>\n",
-                fmt_origin(&cg),
-                link.mass,
-                it[(0, 0)],
-                it[(0, 1)],
-                it[(0, 2)],
-                it[(1, 1)],
-                it[(1, 2)],
-                it[(2, 2)]
-            ));
-        }
-        s.push_str(&collisions(i + 1));
-        s.push_str("  </link>\n");
-        let kind = match joint.kind {
-            JointKind::Revolute if joint.limits.lower.is_finite() || joint.limits.upper.is_finite() => "revolute",
-            JointKind::Revolute => "continuous",
-            JointKind::Prismatic => "prismatic",
-        };
-        let l = &joint.limits;
-        let num = |x: f64| {
-            if x.is_finite() {
-                x.to_string()
-            } else if x > 0.0 {
-                "1e300".to_string()
-            } else {
-                "-1e300".to_string()
-            }
-        };
-        // Unlimited velocity/effort are written as 0, which the loader reads back as unlimited.
-        let rate = |x: f64| if x.is_finite() { x.to_string() } else { "0".to_string() };
-        let position = if kind == "continuous" {
-            String::new()
-        } else {
-            format!("lower=\"{}\" upper=\"{}\" ", num(l.lower), num(l.upper))
-        };
-        s.push_str(&format!(
-            "  <joint name=\"{}\" type=\"{kind}\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{lname}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit {position}effort=\"{}\" velocity=\"{}\"/>\n  </joint>\n",
-            joint.name,
-            fmt_origin(model.joint_relative_home(i)),
-            rate(l.effort),
-            rate(l.velocity),
-        ));
-        parent = lname;
-    }
-    // A tool frame loaded from a URDF tip that follows a movable joint carries that link's name:
-    // give the tool link its own name so the document has no duplicate link.
-    let mut tool = model.tool_name().to_string();
-    while tool == "base" || model.links().iter().any(|l| l.name.as_str() == tool) {
-        tool.push_str("_tool");
-    }
-    s.push_str(&format!(
-        "  <link name=\"{tool}\"/>\n  <joint name=\"{tool}_fixed\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",
-        fmt_origin(model.tool_in_joint())
-    ));
-    s
-}
-
-// ---------------------------------------------------------------------------------------------
-// Collision geometry of a loaded URDF, for poe_ik::collision.
-
-/// The collision primitives of a loaded URDF ([`LoadedUrdf::collisions`]). A `<mesh>` is
-/// replaced by a capsule of [`MESH_CAPSULE_RADIUS`] along the link (the segment
-/// [`RobotGeometry::capsules_along_chain`] uses; one per link however many meshes it has);
-/// primitives with a zero or negative size are left out. A URDF without any collision
-/// element gives an empty geometry: use [`RobotGeometry::capsules_along_chain`] then.
-/// [`robot_geometry_with`] also says what was replaced or left out.
-pub fn robot_geometry(loaded: &LoadedUrdf) -> RobotGeometry {
-    robot_geometry_with(loaded, MESH_CAPSULE_RADIUS).0
-}
-
-/// [`robot_geometry`] with the capsule radius for meshes \[m\], and notes naming
-/// each replaced mesh and each primitive left out.
-pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeometry, Vec<String>) {
-    let model = &loaded.model;
-    let anchors = chain_anchors(model);
-    let mut parts = Vec::new();
-    let mut notes = Vec::new();
-    let mut meshed = vec![false; model.dof() + 1];
-    for c in &loaded.collisions {
-        let shape = match &c.geometry {
-            CollisionGeometry::Sphere { radius } => PartShape::Sphere { radius: *radius },
-            CollisionGeometry::Box { half_extents } => PartShape::Cuboid { half_extents: *half_extents },
-            CollisionGeometry::Cylinder { radius, length } => {
-                PartShape::Cylinder { radius: *radius, half_length: length / 2.0 }
-            }
-            CollisionGeometry::Capsule { radius, length } => {
-                PartShape::Capsule { radius: *radius, half_length: length / 2.0 }
-            }
-            CollisionGeometry::Mesh { filename } => {
-                if c.link < meshed.len() && !meshed[c.link] {
-                    meshed[c.link] = true;
-                    // Link k (≥ 1) runs from anchor k to anchor k + 1; the base from {s}'s
-                    // origin to anchor 1.
-                    let (a, b) = if c.link == 0 {
-                        (Vector3::zeros(), anchors[0])
-                    } else {
-                        (anchors[c.link - 1], anchors[c.link])
-                    };
-                    parts.push(segment_part(c.name.clone(), c.link, a, b, mesh_radius));
-                    notes.push(format!(
-                        "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link",
-                        c.name
-                    ));
-                }
-                continue;
-            }
-        };
-        if !shape.is_valid() {
-            notes.push(format!("link '{}': collision {shape:?} has a non-positive size; left out", c.name));
-            continue;
-        }
-        parts.push(Part { name: c.name.clone(), link: c.link, home: c.home, shape });
-    }
-    (RobotGeometry { parts }, notes)
-}

@@ -1,0 +1,130 @@
+//! Writing a PoE model as URDF ([`to_urdf`], [`to_urdf_with_geometry`]).
+
+use nalgebra::Vector3;
+use poe_core::se3::Pose;
+use poe_core::so3::rotation_to_rpy;
+use poe_core::{JointKind, Model};
+use poe_ik::collision::{PartShape, RobotGeometry};
+#[cfg(doc)]
+use super::{load_str, robot_geometry};
+
+fn fmt_vec(v: &Vector3<f64>) -> String {
+    format!("{} {} {}", v.x, v.y, v.z)
+}
+
+fn fmt_origin(t: &Pose) -> String {
+    let (r, p, y) = rotation_to_rpy(&t.rotation);
+    format!("<origin xyz=\"{}\" rpy=\"{} {} {}\"/>", fmt_vec(&t.translation), r, p, y)
+}
+
+/// Writes `model` as a URDF document named `robot_name`.
+///
+/// Link k's frame is poe's internal joint frame k (z along the joint axis, `<axis xyz="0 0 1"/>`),
+/// each joint's origin is the home transform between consecutive joint frames, the inertial of
+/// link k is its CG frame seen from joint frame k, and the tool is a fixed child link named after
+/// [`Model::tool_name`]. Numbers are written in Rust's shortest round-trip form, so loading the
+/// result with [`load_str`] reproduces the model to rounding (≈1e-15).
+pub fn to_urdf(model: &Model, robot_name: &str) -> String {
+    to_urdf_with_geometry(model, robot_name, &RobotGeometry::default())
+}
+
+/// [`to_urdf`] with `geometry`'s parts as `<collision>` elements of their links (spheres,
+/// cylinders, capsules and boxes, origins in the link frames), so that loading the document with
+/// [`load_str`] and [`robot_geometry`] gives the same geometry back (to rounding).
+pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGeometry) -> String {
+    let collisions = |link: usize| -> String {
+        let frame = if link == 0 { Pose::IDENTITY } else { *model.joint_home(link - 1) };
+        let mut out = String::new();
+        for p in geometry.parts.iter().filter(|p| p.link == link) {
+            let shape = match p.shape {
+                PartShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
+                PartShape::Cylinder { radius, half_length } => {
+                    format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
+                }
+                PartShape::Capsule { radius, half_length } => {
+                    format!("<capsule radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
+                }
+                PartShape::Cuboid { half_extents } => format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0))),
+            };
+            out.push_str(&format!(
+                "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
+                p.name,
+                fmt_origin(&frame.inv_mul(&p.home))
+            ));
+        }
+        out
+    };
+    let mut s = String::new();
+    s.push_str(&format!(
+        "<?xml version=\"1.0\"?>\n<!-- Written by poe-core {} from its PoE model. Twist order (w, v); SI units. -->\n",
+        env!("CARGO_PKG_VERSION")
+    ));
+    s.push_str(&format!("<robot name=\"{robot_name}\">\n"));
+    match collisions(0).as_str() {
+        "" => s.push_str("  <link name=\"base\"/>\n"),
+        c => s.push_str(&format!("  <link name=\"base\">\n{c}  </link>\n")),
+    }
+    let mut parent = "base".to_string();
+    for (i, (joint, link)) in model.joints().iter().zip(model.links()).enumerate() {
+        let lname = link.name.as_str().to_string();
+        let cg = model.joint_home(i).inv_mul(&link.cg_home);
+        s.push_str(&format!("  <link name=\"{lname}\">\n"));
+        if link.mass > 0.0 {
+            let it = &link.inertia;
+            s.push_str(&format!(
+                "    <inertial>\n      {}\n      <mass value=\"{}\"/>\n      <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n    </inertial>\n",
+                fmt_origin(&cg),
+                link.mass,
+                it[(0, 0)],
+                it[(0, 1)],
+                it[(0, 2)],
+                it[(1, 1)],
+                it[(1, 2)],
+                it[(2, 2)]
+            ));
+        }
+        s.push_str(&collisions(i + 1));
+        s.push_str("  </link>\n");
+        let kind = match joint.kind {
+            JointKind::Revolute if joint.limits.lower.is_finite() || joint.limits.upper.is_finite() => "revolute",
+            JointKind::Revolute => "continuous",
+            JointKind::Prismatic => "prismatic",
+        };
+        let l = &joint.limits;
+        let num = |x: f64| {
+            if x.is_finite() {
+                x.to_string()
+            } else if x > 0.0 {
+                "1e300".to_string()
+            } else {
+                "-1e300".to_string()
+            }
+        };
+        // Unlimited velocity/effort are written as 0, which the loader reads back as unlimited.
+        let rate = |x: f64| if x.is_finite() { x.to_string() } else { "0".to_string() };
+        let position = if kind == "continuous" {
+            String::new()
+        } else {
+            format!("lower=\"{}\" upper=\"{}\" ", num(l.lower), num(l.upper))
+        };
+        s.push_str(&format!(
+            "  <joint name=\"{}\" type=\"{kind}\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{lname}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit {position}effort=\"{}\" velocity=\"{}\"/>\n  </joint>\n",
+            joint.name,
+            fmt_origin(model.joint_relative_home(i)),
+            rate(l.effort),
+            rate(l.velocity),
+        ));
+        parent = lname;
+    }
+    // A tool frame loaded from a URDF tip that follows a movable joint carries that link's name:
+    // give the tool link its own name so the document has no duplicate link.
+    let mut tool = model.tool_name().to_string();
+    while tool == "base" || model.links().iter().any(|l| l.name.as_str() == tool) {
+        tool.push_str("_tool");
+    }
+    s.push_str(&format!(
+        "  <link name=\"{tool}\"/>\n  <joint name=\"{tool}_fixed\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",
+        fmt_origin(model.tool_in_joint())
+    ));
+    s
+}

@@ -1,0 +1,111 @@
+//! The collision geometry of a URDF: the `<collision>` shapes as [`CollisionGeometry`], and the
+//! loaded robot's [`RobotGeometry`] for `poe_ik::collision`.
+
+use super::{LoadedUrdf, UrdfError};
+use nalgebra::Vector3;
+use poe_ik::collision::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+
+/// A URDF collision shape, centred on its frame (URDF conventions), sizes in metres.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CollisionGeometry {
+    /// `<sphere radius>`.
+    Sphere { radius: f64 },
+    /// `<box size>`, given here as half the size along x, y, z.
+    Box { half_extents: Vector3<f64> },
+    /// `<cylinder radius length>`: the axis is the local z, |z| ≤ length / 2.
+    Cylinder { radius: f64, length: f64 },
+    /// `<capsule radius length>` (a URDF extension): the cylinder part of `length` along the local
+    /// z axis, capped by hemispheres of `radius`.
+    Capsule { radius: f64, length: f64 },
+    /// `<mesh filename>`: not read (the scale is ignored too).
+    Mesh { filename: String },
+}
+
+pub(crate) fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
+    let check = |what: &str, xs: &[f64]| {
+        if poe_core::first_non_finite(xs).is_none() {
+            Ok(())
+        } else {
+            Err(UrdfError::NonFinite { what: format!("collision {what} of link '{link}'") })
+        }
+    };
+    Ok(match g {
+        urdf_rs::Geometry::Sphere { radius } => {
+            check("sphere radius", &[*radius])?;
+            CollisionGeometry::Sphere { radius: *radius }
+        }
+        urdf_rs::Geometry::Box { size } => {
+            check("box size", &size.0)?;
+            CollisionGeometry::Box { half_extents: Vector3::from(size.0) * 0.5 }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            check("cylinder size", &[*radius, *length])?;
+            CollisionGeometry::Cylinder { radius: *radius, length: *length }
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            check("capsule size", &[*radius, *length])?;
+            CollisionGeometry::Capsule { radius: *radius, length: *length }
+        }
+        urdf_rs::Geometry::Mesh { filename, .. } => CollisionGeometry::Mesh { filename: filename.clone() },
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Collision geometry of a loaded URDF, for poe_ik::collision.
+
+/// The collision primitives of a loaded URDF ([`LoadedUrdf::collisions`]). A `<mesh>` is
+/// replaced by a capsule of [`MESH_CAPSULE_RADIUS`] along the link (the segment
+/// [`RobotGeometry::capsules_along_chain`] uses; one per link however many meshes it has);
+/// primitives with a zero or negative size are left out. A URDF without any collision
+/// element gives an empty geometry: use [`RobotGeometry::capsules_along_chain`] then.
+/// [`robot_geometry_with`] also says what was replaced or left out.
+pub fn robot_geometry(loaded: &LoadedUrdf) -> RobotGeometry {
+    robot_geometry_with(loaded, MESH_CAPSULE_RADIUS).0
+}
+
+/// [`robot_geometry`] with the capsule radius for meshes \[m\], and notes naming
+/// each replaced mesh and each primitive left out.
+pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeometry, Vec<String>) {
+    let model = &loaded.model;
+    let anchors = chain_anchors(model);
+    let mut parts = Vec::new();
+    let mut notes = Vec::new();
+    let mut meshed = vec![false; model.dof() + 1];
+    for c in &loaded.collisions {
+        let shape = match &c.geometry {
+            CollisionGeometry::Sphere { radius } => PartShape::Sphere { radius: *radius },
+            CollisionGeometry::Box { half_extents } => PartShape::Cuboid { half_extents: *half_extents },
+            CollisionGeometry::Cylinder { radius, length } => {
+                PartShape::Cylinder { radius: *radius, half_length: length / 2.0 }
+            }
+            CollisionGeometry::Capsule { radius, length } => {
+                PartShape::Capsule { radius: *radius, half_length: length / 2.0 }
+            }
+            CollisionGeometry::Mesh { filename } => {
+                if c.link < meshed.len() && !meshed[c.link] {
+                    meshed[c.link] = true;
+                    // Link k (≥ 1) runs from anchor k to anchor k + 1; the base from {s}'s
+                    // origin to anchor 1.
+                    let (a, b) = if c.link == 0 {
+                        (Vector3::zeros(), anchors[0])
+                    } else {
+                        (anchors[c.link - 1], anchors[c.link])
+                    };
+                    parts.push(segment_part(c.name.clone(), c.link, a, b, mesh_radius));
+                    notes.push(format!(
+                        "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link",
+                        c.name
+                    ));
+                }
+                continue;
+            }
+        };
+        if !shape.is_valid() {
+            notes.push(format!("link '{}': collision {shape:?} has a non-positive size; left out", c.name));
+            continue;
+        }
+        parts.push(Part { name: c.name.clone(), link: c.link, home: c.home, shape });
+    }
+    (RobotGeometry { parts }, notes)
+}
+
