@@ -542,24 +542,42 @@ fn quaternion_to_rpy([x, y, z, w]: [f64; 4]) -> [f64; 3] {
     }
 }
 
+/// A document that ends too early: in which element.
+fn truncated(text: &str) -> String {
+    match outline(text) {
+        Err(depth) => depth,
+        Ok(open) => match open.last() {
+            Some((name, line)) => format!("ends before the <{}> element opened at line {line} is closed", shown(name)),
+            None => "ends in the middle of an XML construct".to_string(),
+        },
+    }
+}
+
 /// The XML error of roxmltree in the user's words, with line and column.
 fn xml_error(text: &str, e: &roxmltree::Error) -> UrdfError {
     use roxmltree::Error as E;
     let p = e.pos();
     let at = format!("line {}, column {}", p.row, p.col);
+    let lines = Lines::new(text);
+    let end = lines.pos(text.len());
+    let at_end = (p.row as usize, p.col as usize) >= (end.line, end.column);
+    let first = text.trim_start();
     let message = match e {
-        E::NoRootNode if !text.contains('<') => "is not XML (it has no element)".to_string(),
+        _ if !first.starts_with('<') => {
+            let start = lines.pos(text.len() - first.len());
+            let c: String = first.chars().take(1).collect();
+            format!(
+                "is not XML: it starts with {c:?} at line {}, column {}, not with '<'",
+                start.line, start.column
+            )
+        }
         E::NoRootNode => "is not XML: it has no element".to_string(),
-        E::UnclosedRootNode | E::UnexpectedEndOfStream => match outline(text) {
-            Err(depth) => depth,
-            Ok(open) => match open.last() {
-                Some((name, line)) => format!("ends before the <{name}> element opened at line {line} is closed"),
-                None => "ends in the middle of the XML".to_string(),
-            },
-        },
+        _ if at_end => truncated(text),
+        E::NoRootNode => "is not XML: it has no element".to_string(),
+        E::UnclosedRootNode | E::UnexpectedEndOfStream => truncated(text),
         E::NodesLimitReached => format!("has more than {MAX_XML_NODES} XML nodes"),
         E::DtdDetected => {
-            let line = text.find("<!DOCTYPE").map_or(1, |i| Lines::new(text).pos(i).line);
+            let line = text.find("<!DOCTYPE").map_or(1, |i| lines.pos(i).line);
             format!(
                 "has a <!DOCTYPE> declaration at line {line}: URDF does not use one, and poe expands no XML entities"
             )

@@ -1,0 +1,264 @@
+//! Hostile URDF texts (#14): each ends in an error (or a note) that says what is wrong and on
+//! which line, fast and without overflowing the stack; valid controls load with unchanged FK.
+
+use nalgebra::{Matrix4, Rotation3, Vector3};
+use poe_core::robots;
+use poe_io::urdf::{LoadedUrdf, load_file, load_str};
+
+const ASSET: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sawyer.urdf");
+
+/// A minimal 2-link arm; the line numbers below are those of this text.
+const ARM: &str = r#"<?xml version="1.0"?>
+<robot name="arm">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="l2"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute">
+    <origin xyz="0 0 0.1" rpy="0 0 0"/>
+    <parent link="base"/>
+    <child link="l1"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <origin xyz="0 0 0.3"/>
+    <parent link="l1"/>
+    <child link="l2"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="5" velocity="3"/>
+  </joint>
+</robot>
+"#;
+
+/// `ARM` with `from` replaced by `to` (which must occur).
+fn arm(from: &str, to: &str) -> String {
+    assert!(ARM.contains(from), "{from}");
+    ARM.replacen(from, to, 1)
+}
+
+/// `ARM` with `extra` inserted before `</robot>` (so it starts at line 20).
+fn arm_plus(extra: &str) -> String {
+    ARM.replace("</robot>", &format!("{extra}\n</robot>"))
+}
+
+/// `depth` nested elements (each opened and closed), on one line.
+fn nested(depth: usize) -> String {
+    format!("<robot name=\"deep\">{}{}</robot>", "<a>".repeat(depth), "</a>".repeat(depth))
+}
+
+enum Expect {
+    /// An error whose message has all these words.
+    Error(&'static [&'static str]),
+    /// Loads, with a note that has all these words.
+    Note(&'static [&'static str]),
+    /// Loads with the FK of `ARM`.
+    SameArm,
+}
+use Expect::*;
+
+fn cases() -> Vec<(&'static str, String, Expect)> {
+    let cycle = r#"<robot name="c">
+  <link name="a"/>
+  <link name="b"/>
+  <link name="c"/>
+  <joint name="ab" type="revolute"><parent link="a"/><child link="b"/></joint>
+  <joint name="bc" type="revolute"><parent link="b"/><child link="c"/></joint>
+  <joint name="ca" type="revolute"><parent link="c"/><child link="a"/></joint>
+</robot>"#;
+    let laughs = format!(
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE lolz [<!ENTITY lol \"lol\">{}]>\n<robot name=\"&lol9;\"/>",
+        (1..10).map(|i| format!("<!ENTITY lol{i} \"{}\">", format!("&lol{};", i - 1).repeat(10))).collect::<String>()
+    );
+    let long_value = "0 ".repeat(500_000);
+    let long_name = "n".repeat(100_000);
+    vec![
+        // Empty and not XML.
+        ("empty file", String::new(), Error(&["is empty"])),
+        ("only whitespace", " \n\t\r\n  ".into(), Error(&["is empty"])),
+        ("only a BOM", "\u{feff}\n".into(), Error(&["is empty"])),
+        ("plain text", "hello, robot".into(), Error(&["is not XML"])),
+        ("JSON", "{\"robot\": {\"name\": \"x\"}}".into(), Error(&["is not XML"])),
+        ("control bytes", "\u{1}\u{2}<robot/>".into(), Error(&["is not", "line 1"])),
+        // Truncated.
+        ("truncated in a joint", ARM.lines().take(15).collect::<Vec<_>>().join("\n"), Error(&["ends before the <joint> element opened at line 13 is closed"])),
+        ("truncated in a tag", "<robot name=\"x\">\n  <link name=".into(), Error(&["ends before the <link> element opened at line 2 is closed"])),
+        ("truncated after the root", ARM.lines().take(3).collect::<Vec<_>>().join("\n"), Error(&["ends before the <robot> element opened at line 2 is closed"])),
+        ("truncated in a comment", "<robot name=\"x\">\n<!-- a comment".into(), Error(&["ends before the <robot> element opened at line 1 is closed"])),
+        // Wrong root, xacro.
+        ("another root", "<foo/>".into(), Error(&["has no <robot> element (the root element is <foo> at line 1)"])),
+        ("another root after a comment", "<?xml version=\"1.0\"?>\n<!-- sdf -->\n<sdf version=\"1.6\"><model/></sdf>".into(), Error(&["has no <robot> element (the root element is <sdf> at line 3)"])),
+        ("empty xacro stub", "<robot name=\"ur3\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n  <xacro:include filename=\"$(find ur_description)/urdf/ur3.urdf.xacro\"/>\n</robot>".into(), Error(&["defines no links", "line 1", "xacro"])),
+        ("empty robot", "<robot name=\"x\"/>".into(), Error(&["defines no links"])),
+        ("xacro prefix not declared", arm_plus("<xacro:property name=\"pi\" value=\"3.14\"/>"), Error(&["namespace prefix 'xacro:'", "line 20, column 2", "expanded with xacro"])),
+        // XML that is not well-formed.
+        ("mismatched close tag", arm("<child link=\"l1\"/>", "<child link=\"l1\"></parent>"), Error(&["is not well-formed XML", "</parent>", "line 9"])),
+        ("unbound prefix (RustyXML panicked)", "<i xmlns=\" \":=\"\"/>".into(), Error(&["is not well-formed XML", "line 1"])),
+        ("billion laughs", laughs, Error(&["<!DOCTYPE> declaration at line 2", "expands no XML entities"])),
+        ("undefined entity", arm("name=\"arm\"", "name=\"&arm;\""), Error(&["unknown entity reference '&arm;'", "line 2"])),
+        ("deep nesting (12 500)", nested(12_500), Error(&["elements nested deeper than 256 levels (line 1)"])),
+        ("deep nesting, truncated", nested(12_500)[..40_000].to_string(), Error(&["elements nested deeper than 256 levels (line 1)"])),
+        // Names defined twice, missing, two parents, cycles.
+        ("duplicate link", arm_plus("  <link name=\"l1\"/>"), Error(&["link 'l1' is defined twice (lines 4 and 20)"])),
+        ("duplicate joint", arm("name=\"j2\"", "name=\"j1\""), Error(&["joint 'j1' is defined twice (lines 6 and 13)"])),
+        ("cycle a → b → c → a", cycle.into(), Error(&["the joints form a cycle: a → b → c → a"])),
+        ("joint from a link to itself", arm("<child link=\"l2\"/>", "<child link=\"l1\"/>"), Error(&["cycle: l1 → l1"])),
+        ("two parent joints", arm_plus("  <joint name=\"j3\" type=\"fixed\"><parent link=\"base\"/><child link=\"l2\"/></joint>"), Error(&["link 'l2' has two parent joints, 'j2' (line 13) and 'j3' (line 20)"])),
+        ("unknown parent link", arm("<parent link=\"base\"/>", "<parent link=\"bse\"/>"), Error(&["joint 'j1': the parent link 'bse' (line 8) is not defined (did you mean 'base'?)"])),
+        ("unknown child link", arm("<child link=\"l2\"/>", "<child link=\"link2\"/>"), Error(&["joint 'j2': the child link 'link2' (line 16) is not defined"])),
+        ("joint without parent", arm("<parent link=\"base\"/>", ""), Error(&["joint 'j1' (line 6) has no <parent> element"])),
+        ("joint without child", arm("<child link=\"l2\"/>", ""), Error(&["joint 'j2' (line 13) has no <child> element"])),
+        ("parent without link attribute", arm("<parent link=\"base\"/>", "<parent/>"), Error(&["joint 'j1'", "<parent> at line 8 has no link attribute"])),
+        ("link without name", arm("<link name=\"base\"/>", "<link/>"), Error(&["the <link> element at line 3 has no name attribute"])),
+        ("joint without name", arm("<joint name=\"j2\" type=\"revolute\">", "<joint type=\"revolute\">"), Error(&["the <joint> element at line 13 has no name attribute"])),
+        // Bad values.
+        ("negative mass", arm("<mass value=\"1\"/>", "<mass value=\"-1\"/>"), Error(&["link 'l1'", "<mass value=\"-1\"> at line 4 is negative"])),
+        ("NaN mass", arm("<mass value=\"1\"/>", "<mass value=\"nan\"/>"), Error(&["link 'l1'", "line 4", "is not a finite number"])),
+        ("non-numeric mass", arm("<mass value=\"1\"/>", "<mass value=\"abc\"/>"), Error(&["<mass value=\"abc\"> at line 4", "'abc' is not a number"])),
+        ("mass without value", arm("<mass value=\"0.5\"/>", "<mass/>"), Error(&["link 'l2'", "<mass> at line 5 has no value attribute"])),
+        ("negative inertia diagonal", arm("izz=\"0.01\"/></inertial></link>\n  <link name=\"l2\">", "izz=\"-0.01\"/></inertial></link>\n  <link name=\"l2\">"), Error(&["link 'l1'", "<inertia izz=\"-0.01\"> at line 4 is negative"])),
+        ("infinite inertia", arm("ixx=\"0.01\"", "ixx=\"inf\""), Error(&["link 'l1'", "<inertia ixx=\"inf\"> at line 4", "not a finite number"])),
+        ("inertial without inertia", arm("<mass value=\"0.5\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>", "<mass value=\"0.5\"/>"), Error(&["link 'l2' (line 5) has no <inertia> element"])),
+        ("negative velocity", arm("velocity=\"2\"", "velocity=\"-2\""), Error(&["joint 'j1'", "<limit velocity=\"-2\"> at line 11 is negative"])),
+        ("negative effort", arm("effort=\"5\"", "effort=\"-5\""), Error(&["joint 'j2'", "<limit effort=\"-5\"> at line 18 is negative"])),
+        ("lower above upper", arm("lower=\"-1\" upper=\"1\"", "lower=\"1\" upper=\"-1\""), Error(&["joint 'j1'", "<limit> at line 11 has lower = 1 above upper = -1"])),
+        ("NaN limit", arm("upper=\"2\"", "upper=\"NaN\""), Error(&["joint 'j2'", "<limit upper=\"NaN\"> at line 18", "not a finite number"])),
+        ("unknown joint type", arm("type=\"revolute\"", "type=\"revolut\""), Error(&["joint 'j1' (line 6) has the unknown type 'revolut' (did you mean 'revolute'?)"])),
+        ("joint without type", arm("name=\"j2\" type=\"revolute\"", "name=\"j2\""), Error(&["joint 'j2' (line 13) has no type attribute"])),
+        ("floating joint on the chain", arm("name=\"j2\" type=\"revolute\"", "name=\"j2\" type=\"floating\""), Error(&["joint 'j2' (line 13) is of type floating"])),
+        ("origin with 2 numbers", arm("xyz=\"0 0 0.1\" rpy", "xyz=\"1 2\" rpy"), Error(&["joint 'j1'", "<origin xyz=\"1 2\"> at line 7", "expected 3 numbers, found 2"])),
+        ("origin with a word", arm("xyz=\"0 0 0.3\"", "xyz=\"abc 0 0\""), Error(&["joint 'j2'", "<origin xyz=\"abc 0 0\"> at line 14", "'abc' is not a number"])),
+        ("origin 1e400", arm("xyz=\"0 0 0.3\"", "xyz=\"0 0 1e400\""), Error(&["<origin xyz=\"0 0 1e400\"> at line 14", "not a finite number"])),
+        ("origin nan", arm("rpy=\"0 0 0\"", "rpy=\"0 nan 0\""), Error(&["<origin rpy=\"0 nan 0\"> at line 7", "not a finite number"])),
+        ("zero axis", arm("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), Error(&["joint 'j1' (line 6) has a zero or non-finite axis"])),
+        ("two origins", arm("<parent link=\"l1\"/>", "<origin xyz=\"1 0 0\"/><parent link=\"l1\"/>"), Error(&["joint 'j2' has two <origin> elements (lines 14 and 15)"])),
+        ("geometry without a shape", arm("<link name=\"base\"/>", "<link name=\"base\"><collision><geometry/></collision></link>"), Error(&["link 'base'", "<geometry> at line 3 has no <box>"])),
+        ("very long attribute value", arm("xyz=\"0 0 0.3\"", &format!("xyz=\"{long_value}\"")), Error(&["joint 'j2'", "at line 14", "expected 3 numbers, found 500000"])),
+        // Mimic joints.
+        ("mimic on the chain", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\" multiplier=\"2\"/>"), Error(&["joint 'j2' (line 17) on the chain mimics 'j1'", "not supported yet", "independent joint"])),
+        ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' mimics 'j1' (line 22)", "not supported yet"])),
+        // Valid variants: the same arm.
+        ("robot without a name", arm("<robot name=\"arm\">", "<robot>"), Note(&["the <robot> element (line 2) has no name attribute"])),
+        ("CRLF line endings", ARM.replace('\n', "\r\n"), SameArm),
+        ("BOM", format!("\u{feff}{ARM}"), SameArm),
+        ("comments and CDATA in odd places", arm("<parent link=\"base\"/>", "<!-- <parent link=\"x\"/> --><parent link=\"base\"><![CDATA[ <child link=\"y\"/> ]]></parent>").replace("</robot>", "<!-- </robot> --></robot><!-- after -->"), SameArm),
+        ("unknown elements", arm_plus("  <gazebo reference=\"l1\"><material>Gazebo/Red</material></gazebo>\n  <transmission name=\"t\"><type>x</type></transmission>"), SameArm),
+        ("xacro elements in a declared namespace", arm("<robot name=\"arm\">", "<robot name=\"arm\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\"><xacro:property name=\"pi\" value=\"3.14\"/>"), SameArm),
+        ("a default namespace", arm("<robot name=\"arm\">", "<robot name=\"arm\" xmlns=\"http://example.com/urdf\">"), SameArm),
+        ("a very long link name", ARM.replace("\"l2\"", &format!("\"{long_name}\"")), SameArm),
+        ("URDF 1.2 with omitted velocity", arm("<robot name=\"arm\">", "<robot name=\"arm\" version=\"1.2\">").replace(" velocity=\"3\"", ""), SameArm),
+    ]
+}
+
+/// Rz(q1)·Ry(q2) at (0, 0, 0.4): the tool of `ARM`.
+fn arm_fk(q: [f64; 2]) -> Matrix4<f64> {
+    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), q[0]) * Rotation3::from_axis_angle(&Vector3::y_axis(), q[1]);
+    let mut t = r.to_homogeneous();
+    t[(2, 3)] = 0.4;
+    t
+}
+
+fn assert_same_arm(name: &str, l: &LoadedUrdf) {
+    assert_eq!(l.model.dof(), 2, "{name}");
+    for q in [[0.0, 0.0], [0.3, -0.7], [-1.0, 1.9]] {
+        let t = l.model.fk_body(&q).unwrap().to_homogeneous();
+        assert!((t - arm_fk(q)).abs().max() < 1e-12, "{name}: FK at {q:?}\n{t}");
+    }
+}
+
+#[test]
+fn each_hostile_text_ends_in_its_own_words() {
+    let cases = cases();
+    assert!(cases.len() >= 45, "{} cases", cases.len());
+    let mut failures = Vec::new();
+    for (name, text, expect) in &cases {
+        let start = std::time::Instant::now();
+        let r = load_str(text, None, None);
+        assert!(start.elapsed().as_secs_f64() < 2.0, "{name}: took {:?}", start.elapsed());
+        match (expect, r) {
+            (Error(words), Err(e)) => {
+                let m = e.to_string();
+                if !words.iter().all(|w| m.contains(w)) || m.contains('\n') || m.len() > 400 {
+                    failures.push(format!("{name}: expected {words:?}, got: {m}"));
+                }
+            }
+            (Note(words), Ok(l)) => {
+                if !l.notes.iter().any(|n| words.iter().all(|w| n.contains(w))) {
+                    failures.push(format!("{name}: expected a note with {words:?}, got {:?}", l.notes));
+                }
+            }
+            (SameArm, Ok(l)) => assert_same_arm(name, &l),
+            (Error(words), Ok(_)) => failures.push(format!("{name}: loaded, expected an error with {words:?}")),
+            (_, Err(e)) => failures.push(format!("{name}: expected it to load, got: {e}")),
+        }
+    }
+    assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), cases.len(), failures.join("\n"));
+}
+
+#[test]
+fn the_minimal_arm_loads_with_its_fk() {
+    let l = load_str(ARM, None, None).unwrap();
+    assert_eq!((l.base.as_str(), l.tip.as_str(), l.robot_name.as_str()), ("base", "l2", "arm"));
+    assert_eq!(l.joint_names, ["j1", "j2"]);
+    assert_same_arm("ARM", &l);
+    assert!(l.notes.is_empty(), "{:?}", l.notes);
+}
+
+#[test]
+fn the_sawyer_loads_with_the_fk_of_the_builtin_model() {
+    // The old loader (urdf-rs's parser) matched the built-in model to 1e-12 on this file
+    // (tests/urdf.rs); the new reader must too, at several configurations.
+    let l = load_file(ASSET, None, None).unwrap();
+    let builtin = robots::sawyer();
+    for q in [[0.0; 7], [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7], [-1.5, 1.0, -2.0, 2.5, -3.0, 1.5, -0.5]] {
+        let a = l.model.fk_body(&q).unwrap().to_homogeneous();
+        let b = builtin.fk_body(&q).unwrap().to_homogeneous();
+        assert!((a - b).abs().max() < 1e-12, "q = {q:?}");
+    }
+    // And the same file through a CRLF/BOM/comment disguise.
+    let text = std::fs::read_to_string(ASSET).unwrap();
+    let disguised = format!("\u{feff}{}", text.replace('\n', "\r\n").replace("<joint ", "<!-- - --><joint "));
+    let d = load_str(&disguised, None, None).unwrap();
+    let q = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, 0.7];
+    let a = l.model.fk_body(&q).unwrap().to_homogeneous();
+    assert!((a - d.model.fk_body(&q).unwrap().to_homogeneous()).abs().max() < 1e-15);
+}
+
+#[test]
+fn deep_nesting_is_refused_without_recursion() {
+    // A 256 KiB stack: a parser that recursed per element would overflow it long before 12 500
+    // levels (or 200 000).
+    let handle = std::thread::Builder::new()
+        .stack_size(256 << 10)
+        .spawn(|| {
+            let mut out = Vec::new();
+            for text in [nested(12_500), nested(200_000), "<robot>".repeat(12_500), nested(256), nested(255)] {
+                out.push(load_str(&text, None, None).map(|_| ()).map_err(|e| e.to_string()));
+            }
+            out
+        })
+        .unwrap();
+    let out = handle.join().unwrap();
+    assert!(nested(12_500).len() > 85_000);
+    for r in &out[..4] {
+        let e = r.as_ref().unwrap_err();
+        assert!(e.contains("elements nested deeper than 256 levels (line 1)"), "{e}");
+    }
+    // 255 levels below <robot> is 256 in all: accepted by the reader (and then has no links).
+    assert!(out[4].as_ref().unwrap_err().contains("defines no links"), "{:?}", out[4]);
+}
+
+#[test]
+fn a_long_chain_of_fixed_joints_is_walked_without_recursion() {
+    // 40 000 links welded in a line after one revolute joint: loads in a 1 MiB stack (a walk
+    // recursing per link would need more; the model itself takes ~200 KiB of it in a debug
+    // build), the frames beyond the model's limit are noted.
+    let mut s = String::from("<robot name=\"long\"><link name=\"l0\"/><link name=\"l1\"/>\n<joint name=\"j\" type=\"continuous\"><parent link=\"l0\"/><child link=\"l1\"/></joint>\n");
+    for i in 2..40_000 {
+        s.push_str(&format!("<link name=\"l{i}\"/><joint name=\"w{i}\" type=\"fixed\"><origin xyz=\"0 0 0.001\"/><parent link=\"l{}\"/><child link=\"l{i}\"/></joint>\n", i - 1));
+    }
+    s.push_str("</robot>");
+    let l = std::thread::Builder::new().stack_size(1 << 20).spawn(move || load_str(&s, None, None)).unwrap().join().unwrap().unwrap();
+    assert_eq!(l.model.dof(), 1);
+    assert!((l.model.tool_home().translation.z - 39_998.0 * 0.001).abs() < 1e-9);
+    assert!(l.notes.iter().any(|n| n.contains("link frames after")), "{:?}", l.notes);
+}
