@@ -294,7 +294,11 @@ fn bad_inputs_fail_with_exit_code_2_and_one_clear_message() {
         ("abc", &["fk", "--joints", "abc"], "not a number"),
         ("empty value", &["fk", "--joints", "0,,0,0,0,0,0"], "empty"),
         ("missing --urdf file", &["model", "--urdf", missing], "cannot read URDF file"),
-        ("malformed URDF", &["fk", "--joints", ZERO7, "--urdf", malformed.path()], "invalid URDF"),
+        (
+            "malformed URDF",
+            &["fk", "--joints", ZERO7, "--urdf", malformed.path()],
+            "ends before the <joint> element opened at line 1 is closed",
+        ),
         ("--tip that does not exist", &["fk", "--joints", ZERO7, "--urdf", SAWYER_URDF, "--tip", "nope"], "--tip"),
         ("--gravity with 2 values", &["dynamics", "--joints", ZERO7, "--gravity", "0,-9.81"], "expected 3 values"),
         ("--ftip with 5 values", &["dynamics", "--joints", ZERO7, "--ftip", "1,2,3,4,5"], "expected 6 values"),

@@ -215,12 +215,12 @@ fn shared_cases() -> Vec<Case> {
             c
         },
         // URDF files and links.
-        urdf("truncated.urdf", &["--urdf", "invalid URDF"]),
-        urdf("garbage.urdf", &["--urdf", "invalid URDF"]),
+        urdf("truncated.urdf", &["--urdf", "ends before the <"]),
+        urdf("garbage.urdf", &["--urdf", "is not XML: it starts with 't' at line 1, column 1"]),
         urdf("binary.urdf", &["URDF"]),
         urdf("no_joints.urdf", &["--urdf", "the chain has 0 movable joints"]),
-        urdf("unbound_prefix.urdf", &["--urdf", "invalid URDF: the XML parser failed (No namespace prefix bound)"]),
-        urdf("nan_origin.urdf", &["--urdf", "joint 'j' origin xyz is not a finite number"]),
+        urdf("unbound_prefix.urdf", &["--urdf", "is not well-formed XML", "line 1, column 13"]),
+        urdf("nan_origin.urdf", &["--urdf", "joint 'j': <origin xyz=\"nan 0 0\"> at line 1 is not a finite number"]),
         urdf("missing.urdf", &["cannot read URDF file", "No such file or directory"]),
         urdf("a_directory.toml", &["cannot read URDF file", "directory"]),
         {

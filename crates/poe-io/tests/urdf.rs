@@ -217,7 +217,10 @@ fn malformed_urdfs_are_specific_errors() {
     // iyy + izz) by the model's validation.
     let negative = ok.replace("ixx=\"0.01\"", "ixx=\"-0.01\"");
     let e = load_str(&negative, None, None).unwrap_err();
-    assert!(matches!(e, UrdfError::Parse { .. }) && e.to_string().contains("link 'b'") && e.to_string().contains("line 3"), "{e}");
+    assert!(
+        matches!(e, UrdfError::Parse { .. }) && e.to_string().contains("link 'b'") && e.to_string().contains("line 3"),
+        "{e}"
+    );
     let not_pd = ok.replace("ixx=\"0.01\"", "ixx=\"0.05\"");
     let e = load_str(&not_pd, None, None).unwrap_err();
     assert!(matches!(e, UrdfError::Model { .. }) && e.to_string().contains("link 'b'"), "{e}");

@@ -252,12 +252,20 @@ fn a_long_chain_of_fixed_joints_is_walked_without_recursion() {
     // 40 000 links welded in a line after one revolute joint: loads in a 1 MiB stack (a walk
     // recursing per link would need more; the model itself takes ~200 KiB of it in a debug
     // build), the frames beyond the model's limit are noted.
-    let mut s = String::from("<robot name=\"long\"><link name=\"l0\"/><link name=\"l1\"/>\n<joint name=\"j\" type=\"continuous\"><parent link=\"l0\"/><child link=\"l1\"/></joint>\n");
+    let mut s = String::from(
+        "<robot name=\"long\"><link name=\"l0\"/><link name=\"l1\"/>\n<joint name=\"j\" type=\"continuous\"><parent link=\"l0\"/><child link=\"l1\"/></joint>\n",
+    );
     for i in 2..40_000 {
         s.push_str(&format!("<link name=\"l{i}\"/><joint name=\"w{i}\" type=\"fixed\"><origin xyz=\"0 0 0.001\"/><parent link=\"l{}\"/><child link=\"l{i}\"/></joint>\n", i - 1));
     }
     s.push_str("</robot>");
-    let l = std::thread::Builder::new().stack_size(1 << 20).spawn(move || load_str(&s, None, None)).unwrap().join().unwrap().unwrap();
+    let l = std::thread::Builder::new()
+        .stack_size(1 << 20)
+        .spawn(move || load_str(&s, None, None))
+        .unwrap()
+        .join()
+        .unwrap()
+        .unwrap();
     assert_eq!(l.model.dof(), 1);
     assert!((l.model.tool_home().translation.z - 39_998.0 * 0.001).abs() < 1e-9);
     assert!(l.notes.iter().any(|n| n.contains("link frames after")), "{:?}", l.notes);

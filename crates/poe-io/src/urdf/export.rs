@@ -1,12 +1,12 @@
 //! Writing a PoE model as URDF ([`to_urdf`], [`to_urdf_with_geometry`]).
 
+#[cfg(doc)]
+use super::{load_str, robot_geometry};
 use nalgebra::Vector3;
 use poe_core::se3::Pose;
 use poe_core::so3::rotation_to_rpy;
 use poe_core::{JointKind, Model};
 use poe_ik::collision::{PartShape, RobotGeometry};
-#[cfg(doc)]
-use super::{load_str, robot_geometry};
 
 fn fmt_vec(v: &Vector3<f64>) -> String {
     format!("{} {} {}", v.x, v.y, v.z)

@@ -108,4 +108,3 @@ pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeome
     }
     (RobotGeometry { parts }, notes)
 }
-

@@ -56,14 +56,14 @@
 // `!(x > 0.0)` is deliberate: it is true for NaN, which must be rejected too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(doc)]
+use crate::input::MAX_XML_DEPTH;
 use nalgebra::{Matrix3, Vector3};
 use poe_core::Error;
 use poe_core::se3::{Pose, Twist, stack};
 use poe_core::so3::{hat, rpy_to_rotation};
-use std::collections::HashMap;
 use poe_core::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
-#[cfg(doc)]
-use crate::input::MAX_XML_DEPTH;
+use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
 
@@ -73,8 +73,8 @@ mod geometry;
 pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
-pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
 use geometry::collision_geometry;
+pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
 
 /// Inertials with a mass below this [kg] are ignored as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
@@ -136,7 +136,9 @@ impl fmt::Display for UrdfError {
             UrdfError::NoLinks { line, xacro } => {
                 write!(f, "defines no links (the <robot> element at line {line} has no <link>)")?;
                 if *xacro {
-                    f.write_str(" (it is a xacro file: expand it first, e.g. `xacro robot.urdf.xacro | poe … --urdf -`)")?;
+                    f.write_str(
+                        " (it is a xacro file: expand it first, e.g. `xacro robot.urdf.xacro | poe … --urdf -`)",
+                    )?;
                 }
                 Ok(())
             }
@@ -173,7 +175,9 @@ impl fmt::Display for UrdfError {
                 f,
                 "joint '{joint}' (line {line}) is of type {kind}, which a serial PoE chain cannot represent (supported: revolute, continuous, prismatic, fixed)"
             ),
-            UrdfError::BadAxis { joint, line } => write!(f, "joint '{joint}' (line {line}) has a zero or non-finite axis"),
+            UrdfError::BadAxis { joint, line } => {
+                write!(f, "joint '{joint}' (line {line}) has a zero or non-finite axis")
+            }
             UrdfError::NonFinite { what } => write!(f, "{what} is not a finite number"),
             UrdfError::Model { context, error } => write!(f, "{context}: {error}"),
         }
@@ -237,7 +241,6 @@ pub struct CollisionPrimitive {
     /// The shape in that frame.
     pub geometry: CollisionGeometry,
 }
-
 
 fn finite3(what: &str, v: &[f64; 3]) -> Result<(), UrdfError> {
     if poe_core::first_non_finite(v).is_none() { Ok(()) } else { Err(UrdfError::NonFinite { what: what.to_string() }) }
@@ -554,4 +557,3 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         collisions,
     })
 }
-

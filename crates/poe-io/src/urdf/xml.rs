@@ -70,7 +70,8 @@ pub(crate) fn outline(text: &str) -> Result<Vec<Open>, String> {
         counted = to;
         line
     };
-    let find = |from: usize, end: &[u8]| b[from..].windows(end.len()).position(|w| w == end).map(|p| from + p + end.len());
+    let find =
+        |from: usize, end: &[u8]| b[from..].windows(end.len()).position(|w| w == end).map(|p| from + p + end.len());
     while let Some(off) = b[i..].iter().position(|&c| c == b'<') {
         i += off;
         let rest = &b[i..];
@@ -207,17 +208,12 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
     where
         'a: 'n,
     {
-        self.child(n, tag, owner)?.ok_or_else(|| {
-            parse_error(format!("{owner} (line {}) has no <{tag}> element", self.line(n)))
-        })
+        self.child(n, tag, owner)?
+            .ok_or_else(|| parse_error(format!("{owner} (line {}) has no <{tag}> element", self.line(n))))
     }
     fn attr_str(&self, n: Node<'_, 'input>, name: &str, owner: &str) -> R<String> {
         n.attribute(name).map(str::to_string).ok_or_else(|| {
-            parse_error(format!(
-                "{owner}: <{}> at line {} has no {name} attribute",
-                n.tag_name().name(),
-                self.line(n)
-            ))
+            parse_error(format!("{owner}: <{}> at line {} has no {name} attribute", n.tag_name().name(), self.line(n)))
         })
     }
     /// `name="…"` of `n` as numbers (exactly `count` of them when given); `None` when absent.
@@ -415,9 +411,8 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
             ("planar", T::Planar),
             ("spherical", T::Spherical),
         ];
-        let type_name = j
-            .attribute("type")
-            .ok_or_else(|| parse_error(format!("{owner} (line {line}) has no type attribute")))?;
+        let type_name =
+            j.attribute("type").ok_or_else(|| parse_error(format!("{owner} (line {line}) has no type attribute")))?;
         let joint_type = kinds.iter().find(|(k, _)| *k == type_name).map(|(_, t)| t.clone()).ok_or_else(|| {
             let names: Vec<String> = kinds.iter().take(6).map(|(k, _)| k.to_string()).collect();
             let hint = super::closest(type_name, &names).map(|b| format!(" (did you mean '{b}'?)")).unwrap_or_default();
@@ -485,9 +480,10 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
             None => (None, None),
         };
         let calibration = match self.child(j, "calibration", &owner)? {
-            Some(c) => {
-                Some(urdf_rs::Calibration { rising: self.num(c, "rising", &owner)?, falling: self.num(c, "falling", &owner)? })
-            }
+            Some(c) => Some(urdf_rs::Calibration {
+                rising: self.num(c, "rising", &owner)?,
+                falling: self.num(c, "falling", &owner)?,
+            }),
             None => None,
         };
         let dynamics = match self.child(j, "dynamics", &owner)? {
@@ -565,15 +561,11 @@ fn xml_error(text: &str, e: &roxmltree::Error) -> UrdfError {
     let message = match e {
         _ if !first.starts_with('<') => {
             let start = lines.pos(text.len() - first.len());
-            let c: String = first.chars().take(1).collect();
-            format!(
-                "is not XML: it starts with {c:?} at line {}, column {}, not with '<'",
-                start.line, start.column
-            )
+            let c: String = first.chars().take(1).flat_map(char::escape_debug).collect();
+            format!("is not XML: it starts with '{c}' at line {}, column {}, not with '<'", start.line, start.column)
         }
         E::NoRootNode => "is not XML: it has no element".to_string(),
         _ if at_end => truncated(text),
-        E::NoRootNode => "is not XML: it has no element".to_string(),
         E::UnclosedRootNode | E::UnexpectedEndOfStream => truncated(text),
         E::NodesLimitReached => format!("has more than {MAX_XML_NODES} XML nodes"),
         E::DtdDetected => {
