@@ -270,3 +270,42 @@ fn a_long_chain_of_fixed_joints_is_walked_without_recursion() {
     assert!((l.model.tool_home().translation.z - 39_998.0 * 0.001).abs() < 1e-9);
     assert!(l.notes.iter().any(|n| n.contains("link frames after")), "{:?}", l.notes);
 }
+
+#[test]
+fn the_fuzzing_regressions_end_as_recorded_in_fuzz_readme() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz/regressions/urdf/");
+    let read = |name: &str| std::fs::read_to_string(format!("{dir}{name}")).unwrap();
+    // Finding 1: RustyXML panicked; the reader says where the XML is malformed.
+    let e = load_str(&read("unbound_namespace_prefix.urdf"), None, None).unwrap_err().to_string();
+    assert!(e.contains("is not well-formed XML") && e.contains("line 1, column 13"), "{e}");
+    // Finding 2: the export of a tip after a movable joint loads back.
+    let l = load_str(&read("tip_after_movable_joint.urdf"), None, None).unwrap();
+    let back = load_str(&poe_io::urdf::to_urdf(&l.model, &l.robot_name), None, None).unwrap();
+    assert_eq!(back.model.dof(), l.model.dof());
+    // Finding 3: a loop off the root is a cycle, named.
+    let e = load_str(&read("loop_off_the_root.urdf"), None, None).unwrap_err().to_string();
+    assert!(e.contains("the joints form a cycle: right_l4 → right_l5 → right_l6 → right_l4"), "{e}");
+}
+
+#[test]
+fn a_long_unknown_link_name_among_many_long_names_is_fast() {
+    // "Did you mean" compares names by edit distance: bounded, or this would take hours.
+    let long = |c: char, i: usize| format!("{}{i}", c.to_string().repeat(5_000));
+    let mut s = String::from("<robot name=\"r\">\n");
+    for i in 0..500 {
+        s.push_str(&format!("<link name=\"{}\"/>\n", long('a', i)));
+    }
+    s.push_str(&format!(
+        "<joint name=\"j\" type=\"fixed\"><parent link=\"{}\"/><child link=\"{}\"/></joint>\n</robot>",
+        long('b', 0),
+        long('a', 1)
+    ));
+    let start = std::time::Instant::now();
+    let e = load_str(&s, None, None).unwrap_err().to_string();
+    assert!(start.elapsed().as_secs_f64() < 2.0, "{:?}", start.elapsed());
+    assert!(
+        e.contains("joint 'j': the parent link 'bbbb") && e.contains("(line 502) is not defined"),
+        "{}",
+        &e[..200.min(e.len())]
+    );
+}

@@ -200,8 +200,15 @@ pub fn closest<'a>(name: &str, candidates: &'a [String]) -> Option<&'a str> {
         }
         prev[b.len()]
     }
+    // Bounded work for hostile input: no suggestion for a long name, and only candidates whose
+    // length is within the threshold are compared (the distance is at least the difference).
+    let n = name.chars().count();
+    if n > 256 {
+        return None;
+    }
     candidates
         .iter()
+        .filter(|c| c.chars().count().abs_diff(n) <= (c.len().max(name.len()) / 3).max(2))
         .map(|c| (dist(name, c), c))
         .filter(|(d, c)| *d <= (c.len().max(name.len()) / 3).max(2))
         .min_by_key(|(d, _)| *d)
