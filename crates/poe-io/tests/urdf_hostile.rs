@@ -92,7 +92,8 @@ fn cases() -> Vec<(&'static str, String, Expect)> {
         ("xacro prefix not declared", arm_plus("<xacro:property name=\"pi\" value=\"3.14\"/>"), Error(&["namespace prefix 'xacro:'", "line 20, column 2", "expanded with xacro"])),
         // XML that is not well-formed.
         ("mismatched close tag", arm("<child link=\"l1\"/>", "<child link=\"l1\"></parent>"), Error(&["is not well-formed XML", "</parent>", "line 9"])),
-        ("unbound prefix (RustyXML panicked)", "<i xmlns=\" \":=\"\"/>".into(), Error(&["is not well-formed XML", "line 1"])),
+        ("a tag broken by a newline (fuzzing)", arm("rpy=\"0 0 0\"/>", "rpy=\"0 0 0\"/\n>"), Error(&["is not well-formed XML", "'\\n' at line 7"])),
+                ("unbound prefix (RustyXML panicked)", "<i xmlns=\" \":=\"\"/>".into(), Error(&["is not well-formed XML", "line 1"])),
         ("billion laughs", laughs, Error(&["<!DOCTYPE> declaration at line 2", "expands no XML entities"])),
         ("undefined entity", arm("name=\"arm\"", "name=\"&arm;\""), Error(&["unknown entity reference '&arm;'", "line 2"])),
         ("deep nesting (12 500)", nested(12_500), Error(&["elements nested deeper than 256 levels (line 1)"])),

@@ -122,8 +122,27 @@ pub enum UrdfError {
 }
 
 impl fmt::Display for UrdfError {
+    /// One line: control characters from the file (a newline in a name or a value) are escaped.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
+        let text = Raw(self).to_string();
+        if text.contains(char::is_control) {
+            let escaped: String = text
+                .chars()
+                .flat_map(|c| if c.is_control() { c.escape_default().collect() } else { vec![c] })
+                .collect();
+            f.write_str(&escaped)
+        } else {
+            f.write_str(&text)
+        }
+    }
+}
+
+/// The message as composed, before control characters are escaped.
+struct Raw<'a>(&'a UrdfError);
+
+impl fmt::Display for Raw<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
             UrdfError::Io { path, message } => write!(f, "cannot read URDF file {path}: {message}"),
             UrdfError::Parse { message } => f.write_str(message),
             UrdfError::MissingLink { joint, role, link, line, known } => {
