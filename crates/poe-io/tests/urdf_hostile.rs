@@ -310,3 +310,33 @@ fn a_long_unknown_link_name_among_many_long_names_is_fast() {
         &e[..200.min(e.len())]
     );
 }
+
+#[test]
+fn exported_names_are_escaped_and_unique() {
+    // Fuzzing: a joint named "right_j&amp;3" (read as "right_j&3") was written back raw, and the
+    // export did not parse. Names with XML characters, names equal in their first 63 bytes (poe
+    // keeps 63), a chain link named "base" and a joint named like the tool's fixed joint.
+    let long = "x".repeat(70);
+    let text = ARM
+        .replacen("name=\"arm\"", "name=\"a&amp;b &lt;c&gt; &quot;q&quot;\"", 1)
+        .replacen("name=\"j1\"", "name=\"l2_fixed\"", 1)
+        .replace("\"base\"", "\"world\"")
+        .replace("\"l1\"", &format!("\"{long}1\""))
+        .replace("\"l2\"", &format!("\"{long}2\""))
+        .replacen("name=\"j2\"", "name=\"j&amp;2\"", 1);
+    let text = text.replace(&format!("\"{long}1\""), "\"base\"");
+    let l = load_str(&text, None, None).unwrap();
+    assert_eq!(l.robot_name, "a&b <c> \"q\"");
+    let out = poe_io::urdf::to_urdf(&l.model, &l.robot_name);
+    let back = load_str(&out, None, None).unwrap_or_else(|e| panic!("{e}\n{out}"));
+    assert_eq!(back.robot_name, l.robot_name);
+    assert_eq!(back.joint_names[1], "j&2");
+    let q = [0.3, -0.7];
+    let (a, b) = (l.model.fk_body(&q).unwrap(), back.model.fk_body(&q).unwrap());
+    assert!((a.to_homogeneous() - b.to_homogeneous()).abs().max() < 1e-12);
+    // Two links whose names agree in their first 63 bytes.
+    let twins = ARM.replace("\"l1\"", &format!("\"{long}1\"")).replace("\"l2\"", &format!("\"{long}2\""));
+    let l = load_str(&twins, None, None).unwrap();
+    let out = poe_io::urdf::to_urdf(&l.model, "twins");
+    assert_eq!(load_str(&out, None, None).unwrap_or_else(|e| panic!("{e}\n{out}")).model.dof(), 2);
+}

@@ -17,6 +17,21 @@ fn fmt_origin(t: &Pose) -> String {
     format!("<origin xyz=\"{}\" rpy=\"{} {} {}\"/>", fmt_vec(&t.translation), r, p, y)
 }
 
+/// `s` as XML attribute text.
+fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 /// Writes `model` as a URDF document named `robot_name`.
 ///
 /// Link k's frame is poe's internal joint frame k (z along the joint axis, `<axis xyz="0 0 1"/>`),
@@ -48,7 +63,7 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
             };
             out.push_str(&format!(
                 "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
-                p.name,
+                esc(&p.name),
                 fmt_origin(&frame.inv_mul(&p.home))
             ));
         }
@@ -59,14 +74,42 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
         "<?xml version=\"1.0\"?>\n<!-- Written by poe-core {} from its PoE model. Twist order (w, v); SI units. -->\n",
         env!("CARGO_PKG_VERSION")
     ));
-    s.push_str(&format!("<robot name=\"{robot_name}\">\n"));
+    s.push_str(&format!("<robot name=\"{}\">\n", esc(robot_name)));
+    // Every link and joint gets a name of its own: the chain's names first (two model names
+    // can be equal, as poe_core::Name keeps 63 bytes), then the base ("base") and the tool link
+    // (the tool frame's name, which is the last link's when the tip follows a movable joint).
+    let (link_names, base, tool) = {
+        let mut used = std::collections::HashSet::new();
+        let mut claim = |mut n: String, suffix: &str| {
+            while !used.insert(n.clone()) {
+                n.push_str(suffix);
+            }
+            n
+        };
+        let links: Vec<String> = model.links().iter().map(|l| claim(l.name.as_str().to_string(), "_1")).collect();
+        let base = claim("base".to_string(), "_0");
+        let tool = claim(model.tool_name().to_string(), "_tool");
+        (links, base, tool)
+    };
+    let (joint_names, fixed) = {
+        let mut used = std::collections::HashSet::new();
+        let mut claim = |mut n: String, suffix: &str| {
+            while !used.insert(n.clone()) {
+                n.push_str(suffix);
+            }
+            n
+        };
+        let joints: Vec<String> = model.joints().iter().map(|j| claim(j.name.as_str().to_string(), "_1")).collect();
+        let fixed = claim(format!("{tool}_fixed"), "_0");
+        (joints, fixed)
+    };
     match collisions(0).as_str() {
-        "" => s.push_str("  <link name=\"base\"/>\n"),
-        c => s.push_str(&format!("  <link name=\"base\">\n{c}  </link>\n")),
+        "" => s.push_str(&format!("  <link name=\"{}\"/>\n", esc(&base))),
+        c => s.push_str(&format!("  <link name=\"{}\">\n{c}  </link>\n", esc(&base))),
     }
-    let mut parent = "base".to_string();
+    let mut parent = esc(&base);
     for (i, (joint, link)) in model.joints().iter().zip(model.links()).enumerate() {
-        let lname = link.name.as_str().to_string();
+        let lname = esc(&link_names[i]);
         let cg = model.joint_home(i).inv_mul(&link.cg_home);
         s.push_str(&format!("  <link name=\"{lname}\">\n"));
         if link.mass > 0.0 {
@@ -109,21 +152,16 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
         };
         s.push_str(&format!(
             "  <joint name=\"{}\" type=\"{kind}\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{lname}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit {position}effort=\"{}\" velocity=\"{}\"/>\n  </joint>\n",
-            joint.name,
+            esc(&joint_names[i]),
             fmt_origin(model.joint_relative_home(i)),
             rate(l.effort),
             rate(l.velocity),
         ));
         parent = lname;
     }
-    // A tool frame loaded from a URDF tip that follows a movable joint carries that link's name:
-    // give the tool link its own name so the document has no duplicate link.
-    let mut tool = model.tool_name().to_string();
-    while tool == "base" || model.links().iter().any(|l| l.name.as_str() == tool) {
-        tool.push_str("_tool");
-    }
+    let (tool, fixed) = (esc(&tool), esc(&fixed));
     s.push_str(&format!(
-        "  <link name=\"{tool}\"/>\n  <joint name=\"{tool}_fixed\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",
+        "  <link name=\"{tool}\"/>\n  <joint name=\"{fixed}\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",
         fmt_origin(model.tool_in_joint())
     ));
     s
