@@ -3,16 +3,16 @@
 //!
 //! # How the XML is read
 //!
-//! The text goes through a position-aware reader of poe's own ([`xml`]): a non-recursive tag scan
+//! The text goes through a position-aware reader of poe's own (`urdf/xml.rs`): a non-recursive tag scan
 //! refuses a nesting deeper than [`MAX_XML_DEPTH`] (256) levels with its line, then roxmltree
 //! (non-recursive, DTDs refused, so no entity is expanded) parses it, and the reader builds
 //! urdf-rs's own types (`urdf_rs::Robot`, `Link`, `Joint`, …) from that tree, with a side table
-//! of the line and column of every link and joint ([`xml::Positions`]). urdf-rs stays the type
+//! of the line and column of every link and joint (`xml::Positions`). urdf-rs stays the type
 //! vocabulary, but its parser (RustyXML, which gives no positions, recurses per element and
 //! panicked on some inputs) no longer runs. Why not keep urdf-rs's parser behind a pre-pass:
 //! line numbers and lenient reading (the next issues) need the tree itself, and one reader that
 //! both checks and builds keeps every rule in one place. Defaults are those of the URDF
-//! specification (<https://wiki.ros.org/urdf/XML>): see [`xml`].
+//! specification (<https://wiki.ros.org/urdf/XML>): see `urdf/xml.rs`.
 //!
 //! Every message says what is wrong and where (the element, its line, the link or joint):
 //! an empty text, text that is not XML, a document that ends inside an element (naming it and
@@ -76,7 +76,7 @@ pub use export::{to_urdf, to_urdf_with_geometry};
 use geometry::collision_geometry;
 pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
 
-/// Inertials with a mass below this [kg] are ignored as placeholders.
+/// Inertials with a mass below this \[kg\] are ignored as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
 
 /// What went wrong while loading a URDF. Messages name the file, link or joint concerned.
