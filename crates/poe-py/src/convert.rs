@@ -1,15 +1,19 @@
 //! NumPy ⇄ Rust conversions, shape checks and the rayon batch driver. No math lives here.
 //!
 //! Inputs: any object that `numpy.asarray` turns into an array of real numbers (bool, int,
-//! unsigned or float dtype) is accepted and converted to a C-contiguous float64 array; a float64
-//! C-contiguous `ndarray` is used in place without a copy. Other dtypes (complex, object,
-//! strings) raise `TypeError`; wrong shapes raise `ValueError`. Outputs are fresh C-contiguous
-//! float64 arrays, row-major (a 4×4 pose is `[[R, p], [0, 0, 0, 1]]`).
+//! unsigned or float dtype) is accepted and converted to an aligned C-contiguous float64 array
+//! of the same shape (0-d stays 0-d); an aligned float64 C-contiguous `ndarray` is used in place
+//! without a copy. Other dtypes (complex, object, strings, structured, datetime) raise
+//! `TypeError`; wrong shapes raise `ValueError`. A masked array with a masked entry, and an
+//! array with more than [`MAX_BATCH_ROWS`] rows (checked on the shape, before any copy), raise
+//! `InvalidInputError`. Outputs are fresh C-contiguous float64 arrays, row-major (a 4×4 pose is
+//! `[[R, p], [0, 0, 0, 1]]`); [`check_output`] refuses a non-finite one (an input so large that
+//! float64 arithmetic overflowed) and [`check_batch_size`] one above [`MAX_BATCH_BYTES`].
 
 use crate::errors;
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector6};
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use poe_core::{Data, Model, Pose};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -19,6 +23,13 @@ use rayon::prelude::*;
 
 /// Rows per rayon task in batch calls: below this a row is too cheap to be worth a split.
 const MIN_ROWS_PER_TASK: usize = 64;
+
+/// Most rows an array argument may have (leading dimension of a 2-D or higher array, or the
+/// length of a time vector): 2²² = 4 194 304. Checked on the shape before the array is copied.
+pub const MAX_BATCH_ROWS: usize = 1 << 22;
+/// Largest result of one batch call [bytes]: 1 GiB (8 388 608 poses of 4×4 float64). Checked
+/// before anything is allocated.
+pub const MAX_BATCH_BYTES: usize = 1 << 30;
 
 static NUMPY: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
 
@@ -82,14 +93,19 @@ pub fn fmt_shape(s: &[usize]) -> String {
 
 /// Reads `obj` as a float64 array (see the module docs for what is accepted).
 pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        check_rows(a.shape(), name)?;
+    }
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
         && a.is_c_contiguous()
         && unsafe { a.as_slice() }.is_ok()
+        && a.get_type().is(a.py().get_type::<PyArrayDyn<f64>>())
     {
         return Ok(In { arr: a.clone(), name });
     }
     let py = obj.py();
     let np = numpy_module(py)?;
+    check_mask(np, obj, name)?;
     let a = np.call_method1("asarray", (obj,)).map_err(|e| {
         PyTypeError::new_err(format!(
             "{name}: expected an array of real numbers (float64), but it cannot be read as an array: {e}"
@@ -102,11 +118,82 @@ pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'p
             "{name}: expected an array of real numbers (float64), got dtype {dtype}"
         )));
     }
+    if let Ok(u) = a.cast::<PyUntypedArray>() {
+        check_rows(u.shape(), name)?;
+    }
     let kw = PyDict::new(py);
     kw.set_item("dtype", "float64")?;
-    let a = np.call_method("ascontiguousarray", (a,), Some(&kw))?;
+    kw.set_item("order", "C")?;
+    // asarray keeps the shape (ascontiguousarray would make a 0-d array 1-d) and copies only
+    // when it must; an unaligned view is copied by np.array, which always allocates aligned.
+    let mut a = np.call_method("asarray", (a,), Some(&kw))?;
+    let usable = |a: &Bound<'py, PyAny>| {
+        a.cast::<PyArrayDyn<f64>>().is_ok_and(|x| x.is_c_contiguous() && unsafe { x.as_slice() }.is_ok())
+    };
+    if !usable(&a) {
+        a = np.call_method("array", (a,), Some(&kw))?;
+    }
     let a = a.cast_into::<PyArrayDyn<f64>>().map_err(|e| PyTypeError::new_err(format!("{name}: {e}")))?;
     Ok(In { arr: a, name })
+}
+
+/// InvalidInputError when an array has more than [`MAX_BATCH_ROWS`] rows.
+fn check_rows(shape: &[usize], name: &str) -> PyResult<()> {
+    match shape.first() {
+        Some(&rows) if shape.len() >= 2 && rows > MAX_BATCH_ROWS => Err(errors::invalid_input(format!(
+            "{name}: a batch of {rows} rows is more than the cap of {MAX_BATCH_ROWS} rows (poe_py.MAX_BATCH_ROWS); \
+             split it into smaller batches"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// InvalidInputError naming the first masked entry of a NumPy masked array (a masked entry has
+/// no value to compute with; an unmasked masked array is read as its data).
+fn check_mask(np: &Bound<'_, PyModule>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<()> {
+    let ma = np.getattr("ma")?;
+    if !obj.is_instance(&ma.getattr("MaskedArray")?)? {
+        return Ok(());
+    }
+    let mask = ma.call_method1("getmaskarray", (obj,))?;
+    if !mask.call_method0("any")?.is_truthy()? {
+        return Ok(());
+    }
+    let flat: usize = np.call_method1("flatnonzero", (mask,))?.get_item(0)?.extract()?;
+    Err(errors::invalid_input(format!(
+        "{name}: entry {flat} (flat index) is masked; fill it (numpy.ma.filled) or drop it"
+    )))
+}
+
+/// InvalidInputError when a batch of `rows` results of `tail` float64 each would exceed
+/// [`MAX_BATCH_BYTES`]; called before anything is allocated.
+pub fn check_batch_size(rows: usize, tail: &[usize], name: &str) -> PyResult<()> {
+    let per_row: usize = tail.iter().product::<usize>().max(1) * std::mem::size_of::<f64>();
+    let bytes = rows.saturating_mul(per_row);
+    if rows > MAX_BATCH_ROWS || bytes > MAX_BATCH_BYTES {
+        return Err(errors::invalid_input(format!(
+            "{name}: a batch of {rows} rows would return {rows} × {} float64 ({:.2} GiB), more than the cap of \
+             {MAX_BATCH_ROWS} rows and 1 GiB (poe_py.MAX_BATCH_ROWS, poe_py.MAX_BATCH_BYTES); split it into smaller batches",
+            fmt_shape(tail),
+            bytes as f64 / (1u64 << 30) as f64
+        )));
+    }
+    Ok(())
+}
+
+/// InvalidInputError when a result has a NaN or infinite entry: the inputs were so large that
+/// float64 arithmetic overflowed (the library computes finite inputs without checking the
+/// magnitude of its results). `stride` is the size of one row of a batch (0: a single result);
+/// `what` names the quantity.
+pub fn check_output(out: &[f64], stride: usize, what: &str) -> PyResult<()> {
+    let Some(i) = poe_core::first_non_finite(out) else { return Ok(()) };
+    let at = if stride > 0 { format!("row {}: ", i / stride) } else { String::new() };
+    let entry = if stride > 0 { i % stride } else { i };
+    Err(errors::invalid_input(format!(
+        "{at}the result {what} is not finite (entry {entry}, flat index, is {}): an input is too large for float64 \
+         arithmetic (overflow); scale the inputs down",
+        out[i]
+    )))
 }
 
 /// An optional array argument.
@@ -127,6 +214,16 @@ pub fn new_array<'py>(py: Python<'py>, shape: &[usize], fill: impl FnOnce(&mut [
         fill(s);
     }
     arr.into_any()
+}
+
+/// `a` (a float64 array this module made) if every entry is finite, else [`check_output`]'s
+/// error naming `what`.
+pub fn checked<'py>(a: Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyAny>> {
+    {
+        let arr = a.cast::<PyArrayDyn<f64>>()?.readonly();
+        check_output(arr.as_slice().map_err(|e| errors::internal(e.to_string()))?, 0, what)?;
+    }
+    Ok(a)
 }
 
 /// Wraps a Vec (C order) as an array of `shape` without copying.

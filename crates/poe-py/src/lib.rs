@@ -34,6 +34,8 @@ fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     lie::register(m)?;
     trajectory::register(m)?;
     m.add("MAX_DOF", poe_core::MAX_DOF)?;
+    m.add("MAX_BATCH_ROWS", convert::MAX_BATCH_ROWS)?;
+    m.add("MAX_BATCH_BYTES", convert::MAX_BATCH_BYTES)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

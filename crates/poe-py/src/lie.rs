@@ -2,7 +2,7 @@
 //!
 //! Twists V = (ω, v) and screw axes are (6,) arrays, angular part first; poses (4, 4).
 
-use crate::convert::{array, matrix3, matrix4, new_array, pose_arg, vec1, write_pose};
+use crate::convert::{array, checked, matrix3, matrix4, new_array, pose_arg, vec1, write_pose};
 use crate::errors::{self, guard};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use poe_core::se3::{self, Pose};
@@ -81,14 +81,14 @@ pub fn vee<'py>(py: Python<'py>, m: &Bound<'py, PyAny>) -> PyResult<Bound<'py, P
 /// series below θ = 1.2e-4).
 #[pyfunction]
 pub fn exp3<'py>(py: Python<'py>, omega: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(m3_out(py, &so3::exp3(&v3(omega, "omega")?))))
+    guard(|| checked(m3_out(py, &so3::exp3(&v3(omega, "omega")?)), "exp3(omega)"))
 }
 
 /// log(R) as exponential coordinates ω̂θ (3,), θ ∈ [0, π], accurate near 0 and π (never NaN
 /// for a rotation). R must be in SO(3) to 1e-6 (InvalidInputError otherwise).
 #[pyfunction]
 pub fn log3<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(vec1(py, so3::log3(&rotation(r, "R")?).as_slice())))
+    guard(|| checked(vec1(py, so3::log3(&rotation(r, "R")?).as_slice()), "log3(R)"))
 }
 
 /// The rotation angle θ ∈ [0, π] of R (atan2 of the skew and trace parts).
@@ -100,7 +100,14 @@ pub fn rotation_angle(r: &Bound<'_, PyAny>) -> PyResult<f64> {
 /// R = Rz(yaw)·Ry(pitch)·Rx(roll) (URDF's fixed-axis roll-pitch-yaw), (3, 3).
 #[pyfunction]
 pub fn rpy_to_rotation<'py>(py: Python<'py>, roll: f64, pitch: f64, yaw: f64) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(m3_out(py, &so3::rpy_to_rotation(roll, pitch, yaw))))
+    guard(|| {
+        for (x, name) in [(roll, "roll"), (pitch, "pitch"), (yaw, "yaw")] {
+            if !x.is_finite() {
+                return Err(errors::invalid_input(format!("{name} is not a finite number, got {x}")));
+            }
+        }
+        Ok(m3_out(py, &so3::rpy_to_rotation(roll, pitch, yaw)))
+    })
 }
 
 /// (roll, pitch, yaw) of a rotation, URDF convention (roll = 0 at pitch = ±π/2).
@@ -141,7 +148,7 @@ pub fn exp6<'py>(py: Python<'py>, s: &Bound<'py, PyAny>, theta: f64) -> PyResult
             return Err(errors::invalid_input("exp6: S and theta must be finite".into()));
         }
         let t = se3::exp6(&s, theta);
-        Ok(new_array(py, &[4, 4], |o| write_pose(o, &t)))
+        checked(new_array(py, &[4, 4], |o| write_pose(o, &t)), "exp6(S, theta)")
     })
 }
 
@@ -149,13 +156,13 @@ pub fn exp6<'py>(py: Python<'py>, s: &Bound<'py, PyAny>, theta: f64) -> PyResult
 /// in SE(3) to 1e-6 (InvalidInputError otherwise).
 #[pyfunction]
 pub fn log6<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(vec1(py, se3::log6(&pose_arg(t, "T")?).as_slice())))
+    guard(|| checked(vec1(py, se3::log6(&pose_arg(t, "T")?).as_slice()), "log6(T)"))
 }
 
 /// Ad_T (6, 6) = [[R, 0], [[p]R, R]] of T (4, 4), acting on (ω, v) twists.
 #[pyfunction]
 pub fn adjoint<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    guard(|| Ok(m6_out(py, &pose_arg(t, "T")?.adjoint())))
+    guard(|| checked(m6_out(py, &pose_arg(t, "T")?.adjoint()), "Ad_T"))
 }
 
 /// ad_V (6, 6) = [[[ω], 0], [[v], [ω]]] of a twist V = (ω, v) (6,) (the Lie bracket matrix).
@@ -169,7 +176,7 @@ pub fn ad<'py>(py: Python<'py>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, Py
 pub fn pose_inverse<'py>(py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
     guard(|| {
         let t: Pose = pose_arg(t, "T")?;
-        Ok(new_array(py, &[4, 4], |o| write_pose(o, &t.inverse())))
+        checked(new_array(py, &[4, 4], |o| write_pose(o, &t.inverse())), "T^-1")
     })
 }
 
@@ -179,7 +186,7 @@ pub fn project_to_so3<'py>(py: Python<'py>, m: &Bound<'py, PyAny>) -> PyResult<B
     guard(|| {
         let m = m3(m, "m")?;
         match so3::project_to_so3(&m) {
-            Some(r) => Ok(m3_out(py, &r)),
+            Some(r) => checked(m3_out(py, &r), "project_to_so3(m)"),
             None => Err(errors::invalid_input("project_to_so3: the matrix is singular".into())),
         }
     })

@@ -1,7 +1,7 @@
 //! Time scalings, sample times and point-to-point trajectories (poe_ik::path::time_scaling,
 //! poe_ik::path::cartesian).
 
-use crate::convert::{array, from_vec, pose_arg, vec1, write_pose};
+use crate::convert::{MAX_BATCH_ROWS, array, check_output, from_vec, pose_arg, vec1, write_pose};
 use crate::errors::{self, guard};
 use poe_ik::path::cartesian::CartesianTrajectory;
 use poe_ik::path::cartesian::OrientationLaw;
@@ -32,6 +32,12 @@ fn times_arg(t: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, bool)> {
     let a = array(t, "t")?;
     if a.ndim() > 1 {
         return Err(a.shape_error("() or (N,)"));
+    }
+    if a.slice().len() > MAX_BATCH_ROWS {
+        return Err(errors::invalid_input(format!(
+            "t: {} times are more than the cap of {MAX_BATCH_ROWS} (poe_py.MAX_BATCH_ROWS); split them",
+            a.slice().len()
+        )));
     }
     Ok((a.slice().to_vec(), a.ndim() == 0))
 }
@@ -109,6 +115,9 @@ pub fn joint_line<'py>(
             joint_line_into(start.slice(), end.slice(), &x, &mut q[r.clone()], &mut qd[r.clone()], &mut qdd[r])
                 .map_err(timing)?;
         }
+        for (v, what) in [(&q, "q"), (&qd, "qd"), (&qdd, "qdd")] {
+            check_output(v, n, what)?;
+        }
         let shape: Vec<usize> = if scalar { vec![n] } else { vec![ts.len(), n] };
         Ok((from_vec(py, q, &shape)?, from_vec(py, qd, &shape)?, from_vec(py, qdd, &shape)?)
             .into_pyobject(py)?
@@ -160,6 +169,9 @@ pub fn cartesian_trajectory<'py>(
             tw[6 * i..6 * i + 6].copy_from_slice(s.twist.as_slice());
             acc[6 * i..6 * i + 6].copy_from_slice(s.accel.as_slice());
         }
+        check_output(&poses, 16, "pose")?;
+        check_output(&tw, 6, "twist")?;
+        check_output(&acc, 6, "acceleration")?;
         Ok((from_vec(py, poses, &[n, 4, 4])?, from_vec(py, tw, &[n, 6])?, from_vec(py, acc, &[n, 6])?)
             .into_pyobject(py)?
             .into_any())

@@ -22,6 +22,8 @@ Errors: ``PoeError`` → ``InvalidModelError``, ``NotConvergedError``, ``Infeasi
 """
 
 from ._poe import (
+    MAX_BATCH_BYTES,
+    MAX_BATCH_ROWS,
     MAX_DOF,
     IkBatchResult,
     IkResult,
@@ -61,6 +63,8 @@ from ._poe import (
 )
 
 __all__ = [
+    "MAX_BATCH_BYTES",
+    "MAX_BATCH_ROWS",
     "MAX_DOF",
     "IkBatchResult",
     "IkResult",

@@ -15,6 +15,8 @@ _F64 = NDArray[np.float64]
 _Path = Union[str, "os.PathLike[str]"]
 
 __all__ = [
+    "MAX_BATCH_BYTES",
+    "MAX_BATCH_ROWS",
     "MAX_DOF",
     "IkBatchResult",
     "IkResult",
@@ -54,6 +56,8 @@ __all__ = [
 ]
 
 MAX_DOF: int
+MAX_BATCH_ROWS: int
+MAX_BATCH_BYTES: int
 __version__: str
 
 class PoeError(Exception): ...

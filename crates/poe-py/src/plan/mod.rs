@@ -3,6 +3,7 @@
 //! and the result a `Plan`.
 
 mod failures;
+mod keywords;
 mod object;
 mod options;
 mod task;
@@ -126,7 +127,7 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, bezier_order=None, solver=None, faithful=false, options=None,
-    gravity=None, friction=0.0))]
+    gravity=None, friction=0.0, **unknown))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -145,8 +146,10 @@ pub fn plan(
     options: Option<&Bound<'_, PyAny>>,
     gravity: Option<&Bound<'_, PyAny>>,
     friction: f64,
+    unknown: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
+        keywords::reject(py, "plan", unknown, keywords::PLAN)?;
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
         let method = method_from(method, faithful, solver, options)?;
         let r = robot.get();
@@ -226,7 +229,7 @@ pub fn plan(
 #[allow(clippy::too_many_arguments)] // the Python keyword signature
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
-    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2))]
+    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, **unknown))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -242,8 +245,10 @@ pub fn simulate(
     seed: u64,
     friction: Option<f64>,
     substeps: usize,
+    unknown: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
+        keywords::reject(py, "simulate", unknown, keywords::SIMULATE)?;
         let controller = match controller {
             "ctc" => planner::Controller::Ctc,
             "none" => planner::Controller::None,

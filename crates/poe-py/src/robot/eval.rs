@@ -20,12 +20,15 @@ pub(super) fn default_gravity() -> Vector3<f64> {
 
 impl Robot {
     /// Evaluates `f` on inputs of widths `w_i`, each of shape (w_i,) or (N, w_i), as one call or
-    /// a batch (see the class docs); the output of one row has shape `out_tail`.
+    /// a batch (see the class docs); the output of one row has shape `out_tail` and is named
+    /// `what` in errors. A batch whose output would exceed the cap is refused before anything is
+    /// allocated, and a non-finite result (overflow) is an InvalidInputError naming the row.
     pub(super) fn eval<'py, F>(
         &self,
         py: Python<'py>,
         inputs: &[(&In<'py>, usize)],
         out_tail: &[usize],
+        what: &str,
         f: F,
     ) -> PyResult<Bound<'py, PyAny>>
     where
@@ -57,17 +60,19 @@ impl Robot {
                 let mut err = None;
                 let out = self.with_data(|d| {
                     new_array(py, out_tail, |o| {
-                        if let Err(e) = f(&self.robot.model, d, &sl[..inputs.len()], o) {
-                            err = Some(e);
+                        err = match f(&self.robot.model, d, &sl[..inputs.len()], o) {
+                            Err(e) => Some(core(&e)),
+                            Ok(()) => check_output(o, 0, what).err(),
                         }
                     })
                 });
                 match err {
-                    Some(e) => Err(core(&e)),
+                    Some(e) => Err(e),
                     None => Ok(out),
                 }
             }
-            Some((rows, _)) => {
+            Some((rows, name)) => {
+                check_batch_size(rows, out_tail, name)?;
                 let owned: Vec<(Vec<f64>, usize, bool)> =
                     inputs.iter().map(|(a, w)| (a.slice().to_vec(), *w, a.ndim() == 2)).collect();
                 let out = batch(py, &self.robot.model, rows, stride, |m, d, k, o| {
@@ -78,10 +83,29 @@ impl Robot {
                     f(m, d, &sl[..owned.len()], o)
                 })
                 .map_err(batch_error)?;
+                check_output(&out, stride, what)?;
                 let mut shape = vec![rows];
                 shape.extend_from_slice(out_tail);
                 from_vec(py, out, &shape)
             }
+        }
+    }
+
+    /// The error of a failed RK4 step. poe-core reports a mass matrix it could not factor at an
+    /// intermediate stage as a singular (degenerate) model; when M(q) at the start is fine, the
+    /// stage state overflowed float64 (qd, tau or dt too large), a bad input, not a bad model.
+    pub(super) fn rk4_error(&self, e: &poe_core::Error, start: [&[f64]; 3], env: &Environment) -> PyErr {
+        let start_ok = matches!(e, poe_core::Error::SingularMassMatrix)
+            && self.with_data(|d| {
+                self.robot.model.forward_dynamics(d, start[0], start[1], start[2], env).is_ok_and(|a| a.iter().all(|x| x.is_finite()))
+            });
+        if start_ok {
+            errors::invalid_input(format!(
+                "rk4_step: the state is not finite within the step ({e} at an intermediate stage, while M(q) at the \
+                 start is positive definite): qd, tau or dt is too large for float64 arithmetic (overflow)"
+            ))
+        } else {
+            core(e)
         }
     }
 

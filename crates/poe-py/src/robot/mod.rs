@@ -2,8 +2,8 @@
 //! dynamics and IK calls in single and batch form. Every method converts its arguments, calls
 //! the library, and converts the result back.
 
-use crate::convert::{array, new_array, opt_array, pose_arg, pose_from_slice, pose_to_py, vec1, vec3_arg, write_pose};
-use crate::errors::{self, core, guard};
+use crate::convert::{array, check_output, new_array, opt_array, pose_arg, pose_from_slice, pose_to_py, vec1, vec3_arg, write_pose};
+use crate::errors::{self, guard};
 use crate::ik::{self, IkBatchResult, IkResult};
 
 mod eval;
@@ -316,7 +316,7 @@ impl Robot {
     fn fk_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], |m, d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], "T_sb (the tool pose)", |m, d, x, o| {
                 write_pose(o, &m.fk_space(d, x[0])?);
                 Ok(())
             })
@@ -328,7 +328,7 @@ impl Robot {
     fn fk_body<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], |m, _d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], "T_sb (the tool pose)", |m, _d, x, o| {
                 write_pose(o, &m.fk_body(x[0])?);
                 Ok(())
             })
@@ -341,7 +341,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let f = self.robot.model.frames().len();
-            self.eval(py, &[(&q, self.robot.model.dof())], &[f, 4, 4], |m, d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[f, 4, 4], "T (the frame poses)", |m, d, x, o| {
                 m.fk_all(d, x[0])?;
                 for (k, t) in d.frame_poses().iter().enumerate() {
                     write_pose(&mut o[16 * k..16 * k + 16], t);
@@ -356,7 +356,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
+            self.eval(py, &[(&q, n)], &[6, n], "J_s", |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_space(d, x[0])?, n);
                 Ok(())
             })
@@ -369,7 +369,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n)], &[6, n], |m, d, x, o| {
+            self.eval(py, &[(&q, n)], &[6, n], "J_b", |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_body(d, x[0])?, n);
                 Ok(())
             })
@@ -386,7 +386,7 @@ impl Robot {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], "dJ_s/dt", |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_dot_space(d, x[0], x[1])?, n);
                 Ok(())
             })
@@ -403,7 +403,7 @@ impl Robot {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n)], &[6, n], "dJ_b/dt", |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_dot_body(d, x[0], x[1])?, n);
                 Ok(())
             })
@@ -435,7 +435,7 @@ impl Robot {
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], "tau", |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
                 copy_into(o, m.rnea(d, x[0], x[1], x[2], &env)?);
                 Ok(())
@@ -448,7 +448,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n)], &[n, n], |m, d, x, o| {
+            self.eval(py, &[(&q, n)], &[n, n], "M (the mass matrix)", |m, d, x, o| {
                 let mm = m.mass_matrix(d, x[0])?;
                 for i in 0..n {
                     for j in 0..n {
@@ -477,7 +477,7 @@ impl Robot {
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n), (&ft, 6)], &[n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n), (&ft, 6)], &[n], "h (the bias torques)", |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[2]), ..env };
                 copy_into(o, m.bias(d, x[0], x[1], &env)?);
                 Ok(())
@@ -497,7 +497,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let g = vec3_arg(gravity, "gravity", default_gravity())?;
-            self.eval(py, &[(&q, self.robot.model.dof())], &[self.robot.model.dof()], |m, d, x, o| {
+            self.eval(py, &[(&q, self.robot.model.dof())], &[self.robot.model.dof()], "g (the gravity torques)", |m, d, x, o| {
                 copy_into(o, m.gravity_torques(d, x[0], &g)?);
                 Ok(())
             })
@@ -515,7 +515,7 @@ impl Robot {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n)], &[n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n)], &[n], "c (the velocity torques)", |m, d, x, o| {
                 copy_into(o, m.velocity_torques(d, x[0], x[1])?);
                 Ok(())
             })
@@ -533,7 +533,7 @@ impl Robot {
         guard(|| {
             let (q, ft) = (array(q, "q")?, array(f_tip, "f_tip")?);
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&ft, 6)], &[n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&ft, 6)], &[n], "J_b^T F_tip (the tip torques)", |m, d, x, o| {
                 copy_into(o, m.tip_torques(d, x[0], &Vector6::from_row_slice(x[1]))?);
                 Ok(())
             })
@@ -560,7 +560,7 @@ impl Robot {
             let ft = f_tip_input(py, f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n), (&tau, n), (&ft, 6)], &[n], |m, d, x, o| {
+            self.eval(py, &[(&q, n), (&qd, n), (&tau, n), (&ft, 6)], &[n], "qdd", |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
                 copy_into(o, m.forward_dynamics(d, x[0], x[1], x[2], &env)?);
                 Ok(())
@@ -591,7 +591,9 @@ impl Robot {
             env.f_tip = crate::convert::vec6_arg(f_tip, "f_tip", Vector6::zeros())?;
             let (mut qv, mut qdv) = (q.slice().to_vec(), qd.slice().to_vec());
             self.with_data(|d| self.robot.model.rk4_step(d, &mut qv, &mut qdv, tau.slice(), &env, dt))
-                .map_err(|e| core(&e))?;
+                .map_err(|e| self.rk4_error(&e, [q.slice(), qd.slice(), tau.slice()], &env))?;
+            check_output(&qv, 0, "q (after the step)")?;
+            check_output(&qdv, 0, "qd (after the step)")?;
             Ok((vec1(py, &qv), vec1(py, &qdv)))
         })
     }
