@@ -161,10 +161,12 @@ impl Plan {
     /// x, y, z the tool position reached, in {s}), as `poe plan --csv`.
     fn to_csv(&self, path: PathBuf) -> PyResult<()> {
         guard(|| {
-            let f = std::fs::File::create(&path)?;
+            // The io error's kind picks the OSError subclass; the message names the file.
+            let named = |e: std::io::Error| std::io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()));
+            let f = std::fs::File::create(&path).map_err(named)?;
             let mut w = std::io::BufWriter::new(f);
-            poe_io::csv::write_plan(&self.plan, &mut w)?;
-            std::io::Write::flush(&mut w)?;
+            poe_io::csv::write_plan(&self.plan, &mut w).map_err(named)?;
+            std::io::Write::flush(&mut w).map_err(named)?;
             Ok(())
         })
     }

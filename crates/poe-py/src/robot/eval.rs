@@ -97,7 +97,7 @@ impl Robot {
     pub(super) fn rk4_error(&self, e: &poe_core::Error, start: [&[f64]; 3], env: &Environment) -> PyErr {
         let start_ok = matches!(e, poe_core::Error::SingularMassMatrix)
             && self.with_data(|d| {
-                self.robot.model.forward_dynamics(d, start[0], start[1], start[2], env).is_ok_and(|a| a.iter().all(|x| x.is_finite()))
+                self.robot.model.forward_dynamics(d, start[0], start[1], start[2], env).is_ok()
             });
         if start_ok {
             errors::invalid_input(format!(
