@@ -164,8 +164,9 @@ pub fn internal(msg: String) -> PyErr {
     new(Kind::Poe, format!("internal error in poe (a bug; please report it): {msg}"))
 }
 
-/// poe-core errors: a size mismatch is a shape error (ValueError), NaN/∞ a bad value
-/// (InvalidInputError), everything else comes from model validation (InvalidModelError).
+/// poe-core errors: a size mismatch is a shape error (ValueError), NaN/∞ in or out a bad value
+/// (InvalidInputError: a result that overflows float64 comes from too large inputs),
+/// everything else comes from model validation (InvalidModelError).
 pub fn core(e: &poe_core::Error) -> PyErr {
     core_with_context(e, "")
 }
@@ -174,7 +175,7 @@ pub fn core_with_context(e: &poe_core::Error, context: &str) -> PyErr {
     let msg = if context.is_empty() { e.to_string() } else { format!("{context}: {e}") };
     match e {
         poe_core::Error::SizeMismatch { .. } => PyValueError::new_err(msg),
-        poe_core::Error::NonFinite { .. } => invalid_input(msg),
+        poe_core::Error::NonFinite { .. } | poe_core::Error::NonFiniteResult { .. } => invalid_input(msg),
         _ => invalid_model(msg),
     }
 }

@@ -22,6 +22,8 @@ Errors: ``PoeError`` → ``InvalidModelError``, ``NotConvergedError``, ``Infeasi
 """
 
 from ._poe import (
+    MAX_BATCH_BYTES,
+    MAX_BATCH_ROWS,
     MAX_DOF,
     IkBatchResult,
     IkResult,
@@ -62,6 +64,8 @@ from ._poe import (
 )
 
 __all__ = [
+    "MAX_BATCH_BYTES",
+    "MAX_BATCH_ROWS",
     "MAX_DOF",
     "IkBatchResult",
     "IkResult",

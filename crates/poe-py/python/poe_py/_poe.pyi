@@ -15,6 +15,8 @@ _F64 = NDArray[np.float64]
 _Path = Union[str, "os.PathLike[str]"]
 
 __all__ = [
+    "MAX_BATCH_BYTES",
+    "MAX_BATCH_ROWS",
     "MAX_DOF",
     "IkBatchResult",
     "IkResult",
@@ -47,6 +49,7 @@ __all__ = [
     "rotation_to_rpy",
     "rpy_to_rotation",
     "sample_times",
+    "set_max_input_mib",
     "simulate",
     "time_scaling",
     "vee",
@@ -54,6 +57,8 @@ __all__ = [
 ]
 
 MAX_DOF: int
+MAX_BATCH_ROWS: int
+MAX_BATCH_BYTES: int
 __version__: str
 
 class PoeError(Exception): ...

@@ -3,6 +3,7 @@
 //! and the result a `Plan`.
 
 mod failures;
+mod keywords;
 mod object;
 mod options;
 mod task;
@@ -69,11 +70,13 @@ fn method_from(
     })
 }
 
-/// The obstacle file, read.
-fn read_scene(obstacles: &Option<PathBuf>) -> PyResult<Option<Scene>> {
+/// The obstacle file, read with the GIL released (a FIFO's writer may be a Python thread).
+fn read_scene(py: Python<'_>, obstacles: &Option<PathBuf>) -> PyResult<Option<Scene>> {
     match obstacles {
         None => Ok(None),
-        Some(p) => Ok(Some(poe_io::obstacles::read(p).map_err(|e| errors::invalid_input(e.to_string()))?)),
+        Some(p) => {
+            Ok(Some(py.detach(|| poe_io::obstacles::read(p)).map_err(|e| errors::invalid_input(e.to_string()))?))
+        }
     }
 }
 
@@ -132,7 +135,7 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, bezier_order=None, solver=None, faithful=false, options=None,
-    gravity=None, friction=0.0, max_samples=None, max_obstacles=None, max_control_points=None))]
+    gravity=None, friction=0.0, max_samples=None, max_obstacles=None, max_control_points=None, **unknown))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -154,16 +157,18 @@ pub fn plan(
     max_samples: Option<usize>,
     max_obstacles: Option<usize>,
     max_control_points: Option<usize>,
+    unknown: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
+        keywords::reject(py, "plan", unknown, keywords::PLAN)?;
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
         let method = method_from(method, faithful, solver, options)?;
         let r = robot.get();
         let args = TaskArgs { path: &path, to: &to, duration, dt, start_joints };
         let task = args
-            .task(&r.robot.model)?
+            .task(py, &r.robot.model)?
             .ok_or_else(|| PyValueError::new_err("no task: give to=(x, y, z[, roll, pitch, yaw]) or path=FILE"))?;
-        let scene = read_scene(&obstacles)?;
+        let scene = read_scene(py, &obstacles)?;
         if scene.is_some() && !method.avoids_obstacles() {
             let msg = std::ffi::CString::new(format!(
                 "plan(method='{}') does not avoid obstacles: the scene is kept with the plan and its clearance \
@@ -240,7 +245,7 @@ pub fn plan(
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
     derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, max_samples=None,
-    max_control_points=None))]
+    max_control_points=None, **unknown))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -258,8 +263,10 @@ pub fn simulate(
     substeps: usize,
     max_samples: Option<usize>,
     max_control_points: Option<usize>,
+    unknown: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
+        keywords::reject(py, "simulate", unknown, keywords::SIMULATE)?;
         let controller = match controller {
             "ctc" => planner::Controller::Ctc,
             "none" => planner::Controller::None,
@@ -268,7 +275,7 @@ pub fn simulate(
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
         let r = robot.get();
         let args = TaskArgs { path: &path, to: &to, duration, dt, start_joints };
-        let reference = match (args.task(&r.robot.model)?, controller) {
+        let reference = match (args.task(py, &r.robot.model)?, controller) {
             (Some(task), _) => SimReference::Task { task },
             (None, planner::Controller::Ctc) => {
                 return Err(PyValueError::new_err("controller 'ctc' tracks a task: give to= or path="));

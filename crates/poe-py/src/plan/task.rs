@@ -37,7 +37,8 @@ impl TaskArgs<'_, '_> {
     ///
     /// # Errors
     /// ValueError for inconsistent keywords; InvalidInputError for a bad file or timing.
-    pub fn task(&self, model: &Model) -> PyResult<Option<Task>> {
+    /// The file is read with the GIL released (a FIFO's writer may be a Python thread).
+    pub fn task(&self, py: Python<'_>, model: &Model) -> PyResult<Option<Task>> {
         match (self.path, self.to) {
             (Some(_), Some(_)) => Err(PyValueError::new_err("give either path or to, not both")),
             (None, None) => Ok(None),
@@ -47,7 +48,7 @@ impl TaskArgs<'_, '_> {
                         "with path=, the path file gives duration, dt and start_joints: do not pass them",
                     ));
                 }
-                Ok(Some(poe_io::task::read(p, model).map_err(|e| errors::invalid_input(e.to_string()))?))
+                Ok(Some(py.detach(|| poe_io::task::read(p, model)).map_err(|e| errors::invalid_input(e.to_string()))?))
             }
             (None, Some(to)) => {
                 let q0 = self.start_joints(model.dof())?;
