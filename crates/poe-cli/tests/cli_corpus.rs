@@ -258,6 +258,7 @@ fn run_all(name: &str, cases: Vec<Case>) -> usize {
     }
     let _ = fs::remove_dir_all(&root);
     assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    println!("corpus {name}: {ran} of {} cases ran and passed", cases.len());
     ran
 }
 

@@ -20,45 +20,9 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-fn le64(b: &[u8], at: usize) -> u64 {
-    u64::from_le_bytes(b[at..at + 8].try_into().unwrap())
-}
-
-/// The first top-level record with opcode `op` at or after `from`: (offset, body length).
-fn first(b: &[u8], op: u8, from: usize) -> (usize, usize) {
-    let mut p = 8;
-    while p + 9 <= b.len() - 8 {
-        let n = le64(b, p + 1) as usize;
-        if b[p] == op && p >= from {
-            return (p, n);
-        }
-        p += 9 + n;
-    }
-    panic!("no record 0x{op:02x}")
-}
-
-fn flip(b: &[u8], at: usize) -> Vec<u8> {
-    let mut v = b.to_vec();
-    v[at] ^= 0x20;
-    v
-}
-
-/// The file with its first chunk replaced by a zstd chunk of `z` declaring `declared` bytes.
-fn splice_chunk(b: &[u8], z: &[u8], declared: u64) -> (Vec<u8>, usize) {
-    let (at, n) = first(b, 0x06, 0);
-    let mut body = [0u64.to_le_bytes(), 0u64.to_le_bytes(), declared.to_le_bytes()].concat();
-    body.extend_from_slice(&1u32.to_le_bytes());
-    body.extend_from_slice(&4u32.to_le_bytes());
-    body.extend_from_slice(b"zstd");
-    body.extend_from_slice(&(z.len() as u64).to_le_bytes());
-    body.extend_from_slice(z);
-    let mut out = b[..at].to_vec();
-    out.push(0x06);
-    out.extend_from_slice(&(body.len() as u64).to_le_bytes());
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&b[at + 9 + n..]);
-    (out, at)
-}
+#[path = "../../../tests/support/mcap_bytes.rs"]
+mod mcap_bytes;
+use mcap_bytes::{first, flip, le64, splice_chunk};
 
 /// What a directory holds: per entry, its type, size, mtime (not for a FIFO: writing into it
 /// moves it), block count and (for regular files up to 64 MiB) its bytes.
@@ -215,8 +179,8 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
     let footer = len - 8 - 29;
     let mut bomb = Vec::new();
     zstd::stream::copy_encode(std::io::repeat(0).take(64 << 20), &mut bomb, 3).unwrap();
-    let (bombed, bomb_at) = splice_chunk(&b, &bomb, 1024);
-    let (absurd, absurd_at) = splice_chunk(&b, &zstd::encode_all(&b"0123"[..], 3).unwrap(), u64::MAX);
+    let (bombed, bomb_at) = splice_chunk(&b, &bomb, 1024, 1);
+    let (absurd, absurd_at) = splice_chunk(&b, &zstd::encode_all(&b"0123"[..], 3).unwrap(), u64::MAX, 1);
     // Summary CRC 0 ("not computed") and a MetadataIndex whose offset + length wraps around: mcap
     // 0.26 panicked on it (exit 101) before poe checked indexes itself.
     let mut wrapped = b.clone();
@@ -350,6 +314,7 @@ fn inspect_of_hostile_files_exits_2_with_a_first_line_that_says_what_and_where()
             run_case(&dir, c, json);
         }
     }
+    println!("corpus mcap: {} cases passed, each as text and --json", cases.len());
     let _ = fs::remove_dir_all(&dir);
 }
 

@@ -5,45 +5,17 @@
 
 use std::collections::BTreeMap;
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 use std::time::{Duration, Instant};
 
-const POE: &str = env!("CARGO_BIN_EXE_poe");
+mod common;
 const SAWYER_URDF: &str = include_str!("../../../assets/sawyer.urdf");
 
 /// A minimal 2-link arm (line numbers as in poe-io's tests/urdf_hostile.rs).
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
-  <link name="l2"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
-  <joint name="j1" type="revolute">
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <parent link="base"/>
-    <child link="l1"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="10" velocity="2"/>
-  </joint>
-  <joint name="j2" type="revolute">
-    <origin xyz="0 0 0.3"/>
-    <parent link="l1"/>
-    <child link="l2"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="5" velocity="3"/>
-  </joint>
-</robot>
-"#;
-
-fn arm(from: &str, to: &str) -> String {
-    assert!(ARM.contains(from), "{from}");
-    ARM.replacen(from, to, 1)
-}
-
-fn arm_plus(extra: &str) -> String {
-    ARM.replace("</robot>", &format!("{extra}\n</robot>"))
-}
+#[path = "../../../tests/support/urdf_arm.rs"]
+mod urdf_arm;
+use urdf_arm::{ARM, arm, arm_plus};
 
 /// Which command a case runs on its input `in.urdf` (or `-`).
 #[derive(Clone, Copy)]
@@ -243,19 +215,7 @@ fn args(cmd: Cmd, urdf: &str, dof: usize) -> Vec<String> {
 }
 
 fn run(dir: &Path, args: &[String], stdin: Option<&str>) -> Output {
-    let mut child = Command::new(POE)
-        .args(args)
-        .current_dir(dir)
-        .stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() })
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cannot start the poe binary");
-    if let Some(text) = stdin {
-        // The binary may refuse the text before reading it all: a broken pipe is fine.
-        let _ = child.stdin.take().unwrap().write_all(text.as_bytes());
-    }
-    child.wait_with_output().unwrap()
+    common::poe_in(dir, args, stdin)
 }
 
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -332,4 +292,5 @@ fn hostile_urdfs_end_in_one_clear_line_and_leave_the_files_alone() {
     }
     fs::remove_dir_all(&root).unwrap();
     assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    println!("corpus urdf: {} cases passed", cases.len());
 }

@@ -3,12 +3,11 @@
 //! standard input.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-const POE: &str = env!("CARGO_BIN_EXE_poe");
+mod common;
 const BEZIER: &str = include_str!("../../../assets/paths/bezier_demo.toml");
 const SAWYER_URDF: &str = include_str!("../../../assets/sawyer.urdf");
 
@@ -20,18 +19,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn poe(dir: &Path, args: &[&str], stdin: Option<&str>) -> Output {
-    let mut child = Command::new(POE)
-        .args(args)
-        .current_dir(dir)
-        .stdin(if stdin.is_some() { Stdio::piped() } else { Stdio::null() })
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    if let Some(text) = stdin {
-        child.stdin.take().unwrap().write_all(text.as_bytes()).unwrap();
-    }
-    child.wait_with_output().unwrap()
+    common::poe_in(dir, args, stdin)
 }
 
 #[test]

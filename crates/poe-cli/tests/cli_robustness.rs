@@ -408,6 +408,7 @@ fn check(command: &[&str], cases: Vec<Case>, input: &Path, out: &Path) -> usize 
         }
     }
     assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    println!("robustness table: {} cases passed", cases.len());
     cases.len()
 }
 

@@ -45,56 +45,9 @@ fn plan_bytes(dir: &Path) -> Vec<u8> {
     std::fs::read(&path).unwrap()
 }
 
-fn le64(b: &[u8], at: usize) -> u64 {
-    u64::from_le_bytes(b[at..at + 8].try_into().unwrap())
-}
-
-/// Top-level records: (opcode, offset, body length).
-fn records(b: &[u8]) -> Vec<(u8, usize, usize)> {
-    let mut v = Vec::new();
-    let mut p = 8;
-    while p + 9 <= b.len() - 8 {
-        let n = le64(b, p + 1) as usize;
-        v.push((b[p], p, n));
-        p += 9 + n;
-    }
-    v
-}
-
-fn first(b: &[u8], op: u8, from: usize) -> (usize, usize) {
-    records(b).into_iter().find(|r| r.0 == op && r.1 >= from).map(|r| (r.1, r.2)).expect("record")
-}
-
-fn summary_start(b: &[u8]) -> usize {
-    le64(b, b.len() - 8 - 20) as usize
-}
-
-/// The file with its first chunk replaced by one holding `records` (zstd) and declaring
-/// `declared` uncompressed bytes.
-fn splice_chunk(b: &[u8], records_z: &[u8], declared: u64) -> (Vec<u8>, usize) {
-    let (at, n) = first(b, 0x06, 0);
-    let mut body = Vec::new();
-    body.extend_from_slice(&0u64.to_le_bytes());
-    body.extend_from_slice(&0u64.to_le_bytes());
-    body.extend_from_slice(&declared.to_le_bytes());
-    body.extend_from_slice(&0x1234_5678u32.to_le_bytes());
-    body.extend_from_slice(&4u32.to_le_bytes());
-    body.extend_from_slice(b"zstd");
-    body.extend_from_slice(&(records_z.len() as u64).to_le_bytes());
-    body.extend_from_slice(records_z);
-    let mut out = b[..at].to_vec();
-    out.push(0x06);
-    out.extend_from_slice(&(body.len() as u64).to_le_bytes());
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&b[at + 9 + n..]);
-    (out, at)
-}
-
-fn flip(b: &[u8], at: usize) -> Vec<u8> {
-    let mut v = b.to_vec();
-    v[at] ^= 0x20;
-    v
-}
+#[path = "../../../tests/support/mcap_bytes.rs"]
+mod mcap_bytes;
+use mcap_bytes::{first, flip, le64, splice_chunk, summary_start};
 
 struct Case {
     name: &'static str,
@@ -238,7 +191,7 @@ fn every_corruption_of_a_plan_file_is_an_error_that_says_where() {
     let mut bomb = Vec::new();
     zstd::stream::copy_encode(std::io::repeat(0).take(64 << 20), &mut bomb, 3).unwrap();
     assert!(bomb.len() < 64 << 10, "{}", bomb.len());
-    let (bombed, at) = splice_chunk(&b, &bomb, 1024);
+    let (bombed, at) = splice_chunk(&b, &bomb, 1024, 0x1234_5678);
     let bomb_case = case(
         "zstd bomb",
         bombed,
@@ -246,7 +199,7 @@ fn every_corruption_of_a_plan_file_is_an_error_that_says_where() {
     );
     let small = zstd::encode_all(&b"0123456789"[..], 3).unwrap();
     for declared in [u64::MAX, 5 << 30] {
-        let (absurd, at) = splice_chunk(&b, &small, declared);
+        let (absurd, at) = splice_chunk(&b, &small, declared, 0x1234_5678);
         cases.push(case(
             "absurd declared size",
             absurd,
@@ -255,7 +208,7 @@ fn every_corruption_of_a_plan_file_is_an_error_that_says_where() {
             )],
         ));
     }
-    let (short, at) = splice_chunk(&b, &small, 11);
+    let (short, at) = splice_chunk(&b, &small, 11, 0x1234_5678);
     cases.push(case(
         "inflates short",
         short,

@@ -7,39 +7,10 @@ use poe_io::urdf::{LoadedUrdf, load_file, load_str};
 
 const ASSET: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/sawyer.urdf");
 
-/// A minimal 2-link arm; the line numbers below are those of this text.
-const ARM: &str = r#"<?xml version="1.0"?>
-<robot name="arm">
-  <link name="base"/>
-  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
-  <link name="l2"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
-  <joint name="j1" type="revolute">
-    <origin xyz="0 0 0.1" rpy="0 0 0"/>
-    <parent link="base"/>
-    <child link="l1"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="10" velocity="2"/>
-  </joint>
-  <joint name="j2" type="revolute">
-    <origin xyz="0 0 0.3"/>
-    <parent link="l1"/>
-    <child link="l2"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="5" velocity="3"/>
-  </joint>
-</robot>
-"#;
-
-/// `ARM` with `from` replaced by `to` (which must occur).
-fn arm(from: &str, to: &str) -> String {
-    assert!(ARM.contains(from), "{from}");
-    ARM.replacen(from, to, 1)
-}
-
-/// `ARM` with `extra` inserted before `</robot>` (so it starts at line 20).
-fn arm_plus(extra: &str) -> String {
-    ARM.replace("</robot>", &format!("{extra}\n</robot>"))
-}
+/// A minimal 2-link arm; the line numbers below are those of its file.
+#[path = "../../../tests/support/urdf_arm.rs"]
+mod urdf_arm;
+use urdf_arm::{ARM, arm, arm_plus};
 
 /// `depth` nested elements (each opened and closed), on one line.
 fn nested(depth: usize) -> String {
