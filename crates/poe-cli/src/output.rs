@@ -25,10 +25,17 @@ pub struct Report {
 }
 
 impl Report {
-    /// Text or JSON, as chosen by `json`.
+    /// Text or JSON, as chosen by `json`. In JSON the notes (the robot's, then the command's) are
+    /// the object's `"notes"` array (always present, maybe empty) instead of lines on stderr.
     pub fn new(json: bool, text: impl FnOnce() -> String, value: impl FnOnce() -> Value, notes: Vec<String>) -> Report {
-        let stdout = if json { to_json(&value()) } else { text() };
-        Report { stdout, notes, warnings: Vec::new(), stdout_taken: false }
+        if !json {
+            return Report { stdout: text(), notes, warnings: Vec::new(), stdout_taken: false };
+        }
+        let mut value = value();
+        if let Value::Object(m) = &mut value {
+            m.entry("notes").or_insert_with(|| Value::from(notes));
+        }
+        Report { stdout: to_json(&value), notes: Vec::new(), warnings: Vec::new(), stdout_taken: false }
     }
 
     /// The same report, printed on stderr when `taken` (the MCAP went to stdout, `-o -`).

@@ -22,8 +22,10 @@ pub struct RobotArgs {
     #[arg(long, value_enum, default_value_t = BuiltIn::Sawyer, conflicts_with = "urdf")]
     pub robot: BuiltIn,
 
-    /// Load the serial chain from this URDF file instead. Revolute, continuous and prismatic
-    /// joints become PoE joints; fixed joints are folded into their links.
+    /// Load the serial chain from this URDF file instead (`-`: read it from stdin, e.g.
+    /// `xacro robot.urdf.xacro | poe fk --urdf - …`). Revolute, continuous and prismatic joints
+    /// become PoE joints; fixed joints are folded into their links; movable joints off the chain
+    /// are locked (see --lock) and their links' mass merged onto the chain.
     #[arg(long, value_name = "FILE")]
     pub urdf: Option<PathBuf>,
 
@@ -34,6 +36,26 @@ pub struct RobotArgs {
     /// URDF link that is the tool frame {b} [default: the end of the longest chain].
     #[arg(long, value_name = "LINK", requires = "urdf")]
     pub tip: Option<String>,
+
+    /// Lock the URDF joint JOINT (off the chain) at VALUE [rad or m] instead of 0; repeatable,
+    /// or a comma list: --lock finger_1=0.02,head_pan=0.3. The locked subtree's mass is merged
+    /// onto the chain link it hangs from; the notes say how much.
+    #[arg(long, value_name = "JOINT=VALUE", requires = "urdf", value_delimiter = ',', value_parser = parse_lock)]
+    pub lock: Vec<(String, f64)>,
+}
+
+/// `JOINT=VALUE` of `--lock`.
+fn parse_lock(s: &str) -> std::result::Result<(String, f64), String> {
+    let (joint, value) = s.split_once('=').ok_or_else(|| format!("'{s}' is not JOINT=VALUE"))?;
+    let joint = joint.trim();
+    if joint.is_empty() {
+        return Err(format!("'{s}' names no joint (expected JOINT=VALUE)"));
+    }
+    let v: f64 = value.trim().parse().map_err(|_| format!("'{}' in '{s}' is not a number", value.trim()))?;
+    if !v.is_finite() {
+        return Err(format!("'{}' in '{s}' is not a finite number", value.trim()));
+    }
+    Ok((joint.to_string(), v))
 }
 
 /// The one robot type of the library (model, names, origin, collision geometry).
@@ -57,6 +79,11 @@ impl RobotArgs {
                 if let Some(tip) = &self.tip {
                     options.insert("tip".into(), tip.clone().into());
                 }
+                if !self.lock.is_empty() {
+                    let lock: Map<String, Value> =
+                        self.lock.iter().map(|(j, v)| (j.clone(), Value::from(*v))).collect();
+                    options.insert("lock".into(), Value::Object(lock));
+                }
             }
         }
     }
@@ -72,8 +99,9 @@ impl RobotArgs {
                 BuiltIn::Sawyer => Robot::sawyer(),
             });
         };
-        poe_io::robot::load_urdf_file(path, self.base.as_deref(), self.tip.as_deref()).map_err(|e| {
+        poe_io::robot::load_urdf_file_with(path, self.base.as_deref(), self.tip.as_deref(), &self.lock).map_err(|e| {
             let flag = match &e {
+                UrdfError::UnknownJoint { .. } | UrdfError::BadLock { .. } => "--",
                 UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
                 UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
                 UrdfError::Io { .. } => "",
@@ -88,7 +116,8 @@ impl RobotArgs {
 pub trait RobotUx {
     /// Units of joint i's position, velocity and effort.
     fn joint_units(&self, i: usize) -> JointUnits;
-    /// Notes to print on stderr: only in text mode, JSON output carries them itself if at all.
+    /// The robot's notes: on stderr in text mode, the `"notes"` array of JSON output
+    /// ([`crate::output::Report::new`]).
     fn notes_for(&self, json: bool) -> Vec<String>;
 }
 
@@ -100,8 +129,8 @@ impl RobotUx for Robot {
         }
     }
 
-    fn notes_for(&self, json: bool) -> Vec<String> {
-        if json { Vec::new() } else { self.notes.clone() }
+    fn notes_for(&self, _json: bool) -> Vec<String> {
+        self.notes.clone()
     }
 }
 

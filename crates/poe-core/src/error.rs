@@ -30,6 +30,9 @@ pub enum Error {
     InertiaNotPositiveDefinite { link: usize, min_eigenvalue: f64 },
     /// Link `link`'s principal moments violate the triangle inequality I₁ + I₂ ≥ I₃.
     InertiaTriangle { link: usize },
+    /// The model has a link whose inertial data is unusable ([`crate::Link::kinematics_only`]):
+    /// kinematics work, dynamics are refused. `link` is its index, `name` its name.
+    KinematicsOnly { link: usize, name: crate::Name },
     /// Joint `joint`'s limits are inconsistent (lower > upper, or a negative velocity/effort).
     BadLimits { joint: usize },
     /// A frame was attached to link `link`, which does not exist.
@@ -80,6 +83,10 @@ impl fmt::Display for Error {
             Error::InertiaTriangle { link } => {
                 write!(f, "link {link}: principal moments of inertia violate the triangle inequality")
             }
+            Error::KinematicsOnly { link, name } => write!(
+                f,
+                "link '{name}' (link {link}) has unusable inertial data: the model is loaded for kinematics only, and dynamics are refused"
+            ),
             Error::BadLimits { joint } => {
                 write!(f, "joint {joint}: limits are inconsistent (lower > upper, NaN, or negative velocity/effort)")
             }

@@ -77,6 +77,7 @@ impl Model {
         tau: &[f64],
         env: &Environment,
     ) -> Result<&'d [f64]> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         check_vec("joint torques", tau, self.n)?;

@@ -19,6 +19,7 @@ impl Model {
         env: &Environment,
         dt: f64,
     ) -> Result<()> {
+        self.check_dynamics()?;
         let n = self.n;
         check_vec("joint positions", q, n)?;
         check_vec("joint velocities", qd, n)?;
@@ -61,6 +62,7 @@ impl Model {
         env: &Environment,
         dt: f64,
     ) -> Result<()> {
+        self.check_dynamics()?;
         let n = self.n;
         check_vec("joint positions", q, n)?;
         check_vec("joint velocities", qd, n)?;
@@ -78,6 +80,7 @@ impl Model {
     /// Mechanical energy (kinetic ½θ̇ᵀM(θ)θ̇, potential −Σ m_i gᵀ p_cg,i) [J] at (θ, θ̇) under
     /// gravity `g`. Uses `data` for M and FK; never allocates.
     pub fn energy(&self, data: &mut Data, q: &[f64], qd: &[f64], g: &nalgebra::Vector3<f64>) -> Result<(f64, f64)> {
+        self.check_dynamics()?;
         let n = self.n;
         check_vec("joint positions", q, n)?;
         check_vec("joint velocities", qd, n)?;

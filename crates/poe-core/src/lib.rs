@@ -67,7 +67,9 @@ pub mod tolerance;
 pub use data::{Data, JacobianView, MassMatrixView};
 pub use error::{Error, Result, first_non_finite};
 pub use inertia::SpatialInertia;
-pub use model::{Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
+pub use model::{
+    Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model, check_inertia, triangle_excess,
+};
 pub use name::Name;
 pub use rnea::Environment;
 pub use se3::{Pose, Twist, Wrench};

@@ -47,6 +47,7 @@ impl Model {
     /// # Errors
     /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
     pub fn mass_matrix<'d>(&self, data: &'d mut Data, q: &[f64]) -> Result<MassMatrixView<'d>> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         self.crba_unchecked(data, q);
         Ok(data.mass_matrix())

@@ -118,15 +118,26 @@ pub struct Link {
     /// Rotational inertia about the CG in the CG frame's axes [kg·m²] (Table 1.2).
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_rows"))]
     pub inertia: Matrix3<f64>,
+    /// The link's inertial data is unusable (e.g. a URDF tensor that is not positive
+    /// semidefinite): it is stored massless, kinematics work, and every dynamics entry point
+    /// refuses the model with [`Error::KinematicsOnly`] naming this link ([`Model::check_dynamics`]).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "core::ops::Not::not"))]
+    pub kinematics_only: bool,
 }
 
 impl Link {
     pub fn new(name: &str, mass: f64, cg_home: Pose, inertia: Matrix3<f64>) -> Link {
-        Link { name: Name::new(name), mass, cg_home, inertia }
+        Link { name: Name::new(name), mass, cg_home, inertia, kinematics_only: false }
     }
     /// A link without mass (e.g. a URDF link with no `<inertial>`), its frame at `home`.
     pub fn massless(name: &str, home: Pose) -> Link {
-        Link { name: Name::new(name), mass: 0.0, cg_home: home, inertia: Matrix3::zeros() }
+        Link { name: Name::new(name), mass: 0.0, cg_home: home, inertia: Matrix3::zeros(), kinematics_only: false }
+    }
+    /// A link whose inertial data is unusable: massless for every computation, and marked so that
+    /// the dynamics refuse the model ([`Model::check_dynamics`]); its frame at `home`. The loader
+    /// says why in its notes.
+    pub fn kinematics_only(name: &str, home: Pose) -> Link {
+        Link { kinematics_only: true, ..Link::massless(name, home) }
     }
 }
 
@@ -175,6 +186,7 @@ const NO_LINK: Link = Link {
     mass: 0.0,
     cg_home: Pose::IDENTITY,
     inertia: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    kinematics_only: false,
 };
 const NO_FRAME: Frame = Frame { name: Name::EMPTY, link: 0, home: Pose::IDENTITY };
 
@@ -201,7 +213,18 @@ fn check_pose(which: &'static str, index: usize, t: &Pose) -> Result<()> {
     Ok(())
 }
 
-fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
+/// Checks a link's mass and rotational inertia about its CG: mass finite and ≥ 0 (0 only with a
+/// zero tensor); the tensor symmetric (to 1e-9 of its largest entry) and positive semidefinite
+/// (smallest eigenvalue ≥ −([`tolerance::TRIANGLE`] × trace + [`tolerance::INERTIA_ABS`])), so a
+/// point mass (zero tensor, or one of rounding noise) or a
+/// thin rod is accepted; and its principal moments within the triangle inequality
+/// I₁ + I₂ ≥ I₃ to [`tolerance::TRIANGLE`] × trace (Featherstone 2008, §2.14; urdfdom checks
+/// nothing, Pinocchio accepts any tensor).
+///
+/// # Errors
+/// [`Error::BadMass`], [`Error::InertiaNotPositiveDefinite`], [`Error::InertiaTriangle`] (with
+/// link index `link`).
+pub fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
     if !mass.is_finite() || mass < 0.0 || !i.iter().all(|x| x.is_finite()) {
         return Err(Error::BadMass { link, mass });
     }
@@ -217,16 +240,33 @@ fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
         return Err(Error::InertiaNotPositiveDefinite { link, min_eigenvalue: f64::NAN });
     }
     let eig = i.symmetric_eigenvalues();
+    let (a, b, c) = (eig[0], eig[1], eig[2]);
+    let tol = tolerance::TRIANGLE * (a.abs() + b.abs() + c.abs()) + tolerance::INERTIA_ABS;
     let min = eig.min();
-    if !(min > 0.0) {
+    if !(min >= -tol) {
         return Err(Error::InertiaNotPositiveDefinite { link, min_eigenvalue: min });
     }
-    let (a, b, c) = (eig[0], eig[1], eig[2]);
-    let tol = tolerance::TRIANGLE * (a + b + c);
-    if a + b < c - tol || a + c < b - tol || b + c < a - tol {
+    if triangle_excess(i) > tolerance::TRIANGLE {
         return Err(Error::InertiaTriangle { link });
     }
     Ok(())
+}
+
+/// How far the principal moments of the symmetric tensor `i` break the triangle inequality,
+/// relative to the trace: (I₃ − I₁ − I₂) / (I₁ + I₂ + I₃) for the largest moment I₃, or 0 when
+/// I₃ − I₁ − I₂ ≤ [`tolerance::INERTIA_ABS`] (a valid tensor, or one of rounding noise).
+pub fn triangle_excess(i: &Matrix3<f64>) -> f64 {
+    let eig = i.symmetric_eigenvalues();
+    let (a, b, c) = (eig[0], eig[1], eig[2]);
+    let trace = a.abs() + b.abs() + c.abs();
+    if !(trace > 0.0) {
+        return 0.0;
+    }
+    let excess = (c - a - b).max(a - b - c).max(b - a - c);
+    if excess <= tolerance::INERTIA_ABS {
+        return 0.0;
+    }
+    excess / trace
 }
 
 impl Model {
@@ -352,6 +392,19 @@ impl Model {
     /// with home pose `home` in {s}; returns its index in [`Model::frames`].
     pub fn add_frame(&mut self, name: &str, link: usize, home: Pose) -> Result<usize> {
         self.push_frame(Name::new(name), link, home)
+    }
+
+    /// `Ok` when every link's inertial data is usable; called first by each dynamics entry point
+    /// (RNEA and its torque functions, mass matrix, forward dynamics, integrators, energy).
+    ///
+    /// # Errors
+    /// [`Error::KinematicsOnly`] naming the first link built with [`Link::kinematics_only`].
+    #[inline]
+    pub fn check_dynamics(&self) -> Result<()> {
+        match self.links[..self.n].iter().position(|l| l.kinematics_only) {
+            Some(link) => Err(Error::KinematicsOnly { link, name: self.links[link].name }),
+            None => Ok(()),
+        }
     }
 
     /// Renames the tool frame (default "tool").

@@ -136,6 +136,7 @@ impl Model {
         qdd: &[f64],
         env: &Environment,
     ) -> Result<&'d [f64]> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         check_vec("joint accelerations", qdd, self.n)?;
@@ -147,6 +148,7 @@ impl Model {
     /// h(θ, θ̇) = RNEA(θ, θ̇, 0) (Eq. 3.2): Coriolis, centripetal, gravity and friction torques,
     /// plus J_bᵀF_tip when `env` has a tip wrench.
     pub fn bias<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64], env: &Environment) -> Result<&'d [f64]> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         env.check()?;
@@ -156,6 +158,7 @@ impl Model {
 
     /// Gravity torques g(θ) = RNEA(θ, 0, 0) with gravity `g` only (MR `GravityForces`).
     pub fn gravity_torques<'d>(&self, data: &'d mut Data, q: &[f64], g: &Vector3<f64>) -> Result<&'d [f64]> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         check_finite("gravity", g.as_slice())?;
         let zero = [0.0; crate::MAX_DOF];
@@ -177,6 +180,7 @@ impl Model {
     /// c(θ, θ̇) = RNEA(θ, θ̇, 0) without gravity, tip wrench or friction: the Coriolis and
     /// centripetal torques (MR `VelQuadraticForces`).
     pub fn velocity_torques<'d>(&self, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<&'d [f64]> {
+        self.check_dynamics()?;
         check_vec("joint positions", q, self.n)?;
         check_vec("joint velocities", qd, self.n)?;
         self.rnea_unchecked(data, q, qd, None, &Environment::NONE);

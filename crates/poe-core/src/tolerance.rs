@@ -25,5 +25,13 @@ pub const ZERO_PITCH: f64 = 1.0e-6;
 /// Accepted ‖RᵀR − 1‖_max and |det R − 1| of a rotation matrix given to the model.
 pub const ROTATION: f64 = 1.0e-6;
 
-/// Accepted relative violation of the triangle inequality of principal moments of inertia.
-pub const TRIANGLE: f64 = 1.0e-9;
+/// Accepted violation of the triangle inequality of principal moments of inertia (and of positive
+/// semidefiniteness), relative to the trace: 1e-4. Published models round their tensors (romeo's
+/// URDF breaks the inequality by 6.6e-6 kg·m², a relative 3e-5); a larger violation is not
+/// rounding, and the URDF loader then loads the link for kinematics only.
+pub const TRIANGLE: f64 = 1.0e-4;
+
+/// Absolute floor [kg·m²] under which a principal moment (or a violation of the triangle
+/// inequality) counts as zero: URDF exporters write point masses as tensors of rounding noise
+/// (icub: −5.4e-20); a 1 g, 1 mm body has 1e-9.
+pub const INERTIA_ABS: f64 = 1.0e-12;

@@ -66,6 +66,16 @@ pub enum GeometrySource {
     Capsules { radius_m: f64 },
 }
 
+/// A URDF joint off the chain, locked at `value` (rad or m) when the robot was loaded: its
+/// subtree's mass is merged onto the chain (`poe_io::urdf`), and `/joint_states` reports it at
+/// this value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LockedJoint {
+    pub name: String,
+    pub value: f64,
+}
+
 /// A serial robot: its model, names, origin and collision geometry.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(try_from = "RobotDocument", into = "RobotDocument")]
@@ -87,6 +97,9 @@ pub struct Robot {
     pub geometry_source: GeometrySource,
     /// What the loader decided that the user may want to know (e.g. a capsule fallback).
     pub notes: Vec<String>,
+    /// The URDF's movable joints off the chain and the values they are locked at (empty for
+    /// other robots).
+    pub locked: Vec<LockedJoint>,
 }
 
 impl Robot {
@@ -105,6 +118,7 @@ impl Robot {
             geometry,
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
+            locked: Vec::new(),
         }
     }
 
@@ -126,6 +140,7 @@ impl Robot {
             source: RobotSource::Model,
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
+            locked: Vec::new(),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
         robot
@@ -198,6 +213,8 @@ struct RobotDocument {
     geometry: RobotGeometry,
     #[serde(default)]
     notes: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    locked: Vec<LockedJoint>,
 }
 
 impl From<Robot> for RobotDocument {
@@ -213,6 +230,7 @@ impl From<Robot> for RobotDocument {
             geometry_source: r.geometry_source,
             geometry: r.geometry,
             notes: r.notes,
+            locked: r.locked,
         }
     }
 }
@@ -244,6 +262,7 @@ impl TryFrom<RobotDocument> for Robot {
             geometry: d.geometry,
             geometry_source: d.geometry_source,
             notes: d.notes,
+            locked: d.locked,
         })
     }
 }

@@ -14,8 +14,22 @@ use std::path::Path;
 /// # Errors
 /// As [`urdf::load_file`].
 pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
+    load_urdf_file_with(path, base, tip, &[])
+}
+
+/// [`load_urdf_file`] with joints off the chain locked at given values ([`urdf::load_file_with`];
+/// `-` is standard input, recorded as the path "-").
+///
+/// # Errors
+/// As [`urdf::load_file_with`].
+pub fn load_urdf_file_with(
+    path: impl AsRef<Path>,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<Robot, UrdfError> {
     let path = path.as_ref();
-    let loaded = urdf::load_file(path, base, tip)?;
+    let loaded = urdf::load_file_with(path, base, tip, lock)?;
     Ok(from_loaded(loaded, Some(path.display().to_string())))
 }
 
@@ -24,7 +38,20 @@ pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&s
 /// # Errors
 /// As [`urdf::load_str`].
 pub fn load_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
-    let loaded = urdf::load_str(text, base, tip)?;
+    load_urdf_str_with(text, base, tip, &[])
+}
+
+/// [`load_urdf_str`] with joints off the chain locked at given values.
+///
+/// # Errors
+/// As [`urdf::load_str_with`].
+pub fn load_urdf_str_with(
+    text: &str,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<Robot, UrdfError> {
+    let loaded = urdf::load_str_with(text, base, tip, lock)?;
     Ok(from_loaded(loaded, None))
 }
 
@@ -42,6 +69,7 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>) -> Robot {
         geometry,
         geometry_source: GeometrySource::UrdfCollision,
         notes: l.notes,
+        locked: l.locked,
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {

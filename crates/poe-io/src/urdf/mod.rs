@@ -63,6 +63,7 @@ use poe_core::Error;
 use poe_core::se3::{Pose, Twist, stack};
 use poe_core::so3::{hat, rpy_to_rotation};
 use poe_core::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
+pub use poe_ik::robot::LockedJoint;
 use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
@@ -70,6 +71,7 @@ use std::path::Path;
 mod checks;
 mod export;
 mod geometry;
+mod lock;
 pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
@@ -114,6 +116,11 @@ pub enum UrdfError {
     UnsupportedJoint { joint: String, kind: String, line: usize },
     /// A joint's axis is zero or not finite.
     BadAxis { joint: String, line: usize },
+    /// A joint named in a lock list does not exist.
+    UnknownJoint { joint: String, known: Vec<String> },
+    /// A lock cannot be applied: the joint (its line) is on the chain, fixed, multi-DoF, given
+    /// twice, or the value is outside its limits (`reason` says which).
+    BadLock { joint: String, line: usize, reason: String },
     /// A value is NaN or infinite where a number is required.
     NonFinite { what: String },
     /// The chain failed model validation (e.g. a non-positive-definite inertia); `context` names
@@ -198,6 +205,10 @@ impl fmt::Display for Raw<'_> {
                 write!(f, "joint '{joint}' (line {line}) has a zero or non-finite axis")
             }
             UrdfError::NonFinite { what } => write!(f, "{what} is not a finite number"),
+            UrdfError::UnknownJoint { joint, known } => {
+                write!(f, "lock: no joint named '{joint}' in the URDF{}", lock::suggestion(joint, known))
+            }
+            UrdfError::BadLock { joint, line, reason } => write!(f, "lock: joint '{joint}' (line {line}) {reason}"),
             UrdfError::Model { context, error } => write!(f, "{context}: {error}"),
         }
     }
@@ -247,8 +258,12 @@ pub struct LoadedUrdf {
     pub tip: String,
     /// Names of the movable joints, in chain order.
     pub joint_names: Vec<String>,
-    /// Things the loader decided that a user may want to know (skipped branches, placeholders).
+    /// Things the loader decided that a user may want to know (locked branches and the mass they
+    /// merged, placeholders, ignored cosmetic elements, links loaded for kinematics only).
     pub notes: Vec<String>,
+    /// Every movable (one-coordinate) joint of the URDF that is not on the chain, in file order,
+    /// at the value it is locked at (for `/joint_states`).
+    pub locked: Vec<LockedJoint>,
     /// The collision primitives of every link on the chain and of its fixed children, in file
     /// order within each link (links in the loader's walk order).
     pub collisions: Vec<CollisionPrimitive>,
@@ -282,10 +297,21 @@ fn urdf_pose(what: &str, p: &urdf_rs::Pose) -> Result<Pose, UrdfError> {
 /// Loads the chain from `base` (default: the root link) to `tip` (default: the end of the
 /// longest chain) of the URDF file at `path`.
 pub fn load_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
+    load_file_with(path, base, tip, &[])
+}
+
+/// [`load_file`] with joints off the chain locked at given values (`(joint, value)`, rad or m;
+/// the others at 0). The path `-` reads standard input (bounded like every input).
+pub fn load_file_with(
+    path: impl AsRef<Path>,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<LoadedUrdf, UrdfError> {
     let path = path.as_ref();
-    let text =
-        crate::input::read_text(path).map_err(|message| UrdfError::Io { path: path.display().to_string(), message })?;
-    load_str(&text, base, tip)
+    let io = |message| UrdfError::Io { path: path.display().to_string(), message };
+    let text = crate::input::read_text(path).map_err(io)?;
+    load_str_with(&text, base, tip, lock)
 }
 
 struct Body {
@@ -300,6 +326,16 @@ struct Body {
 
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
+    load_str_with(text, base, tip, &[])
+}
+
+/// [`load_str`] with joints off the chain locked at given values; see [`load_file_with`].
+pub fn load_str_with(
+    text: &str,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<LoadedUrdf, UrdfError> {
     let (robot, pos, mut notes) = xml::read(text)?;
     let checks::Tree { parent, children, ends } = checks::tree(&robot, &pos)?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
@@ -374,6 +410,9 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         }
         v
     };
+    let locks = lock::resolve(&robot, &pos, &on_path, lock)?;
+    // The locked branch (its top joint) each link belongs to, if any.
+    let mut branch_of: Vec<Option<usize>> = vec![None; names.len()];
     // Body index of each link: 0 for the base body, k for the body after the k-th movable joint.
     let mut body_of: Vec<Option<usize>> = vec![None; names.len()];
     body_of[base_idx] = Some(0);
@@ -385,6 +424,11 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         for &j in &children[l] {
             let joint = &robot.joints[j];
             let c = ends[j].1;
+            // The home pose with locked joints at their values (chain joints at 0, as before).
+            let origin = urdf_pose(&format!("joint '{}'", joint.name), &joint.origin)?;
+            home[c] =
+                Some(home[l].unwrap_or_default().mul(&origin).mul(&lock::motion(joint, locks.value[j].unwrap_or(0.0))));
+            branch_of[c] = branch_of[l].or((movable(j) && !on_path[j]).then_some(j));
             if let (Some(m), true) = (&joint.mimic, on_path[j] && movable(j)) {
                 let line = pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line);
                 return Err(UrdfError::Mimic { joint: joint.name.clone(), mimics: m.joint.clone(), line });
@@ -432,21 +476,10 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                 joint_names.push(joint.name.clone());
                 body_names.push(names[c].clone());
                 body_of[c] = Some(joints.len());
-            } else if !movable(j) {
-                body_of[c] = Some(b);
             } else {
-                notes.push(format!(
-                    "skipped the branch at joint '{}' ({:?}) off the chain",
-                    joint.name, joint.joint_type
-                ));
-                if let Some(m) = &joint.mimic {
-                    notes.push(format!(
-                        "joint '{}' mimics '{}' (line {}): mimic joints are not supported yet; it is off the chain and ignored",
-                        joint.name,
-                        m.joint,
-                        pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line)
-                    ));
-                }
+                // A fixed joint, or a movable joint off the chain, locked (`urdf/lock.rs`): the
+                // child is rigid with this body.
+                body_of[c] = Some(b);
             }
         }
     }
@@ -468,12 +501,24 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
     for (k, name) in body_names.iter().enumerate() {
         bodies[k].frame = home[lookup(name)?].unwrap_or_default();
     }
+    // Why a body's inertial data is unusable (the dynamics then refuse it), per body.
+    let mut unusable: Vec<Vec<String>> = vec![Vec::new(); n + 1];
+    let mut branch_mass: Vec<f64> = vec![0.0; robot.joints.len()];
+    let mut branch_links: Vec<Vec<usize>> = vec![Vec::new(); robot.joints.len()];
     for &l in &order {
         let Some(b) = body_of[l] else { continue };
+        if let Some(r) = branch_of[l] {
+            branch_links[r].push(l);
+        }
         let inertial = &robot.links[l].inertial;
         let m = inertial.mass.value;
         if !m.is_finite() {
             return Err(UrdfError::NonFinite { what: format!("mass of link '{}'", names[l]) });
+        }
+        let at = pos.inertials.get(l).copied().flatten().map_or(pos.links.get(l).map_or(0, |p| p.line), |p| p.line);
+        if m < 0.0 {
+            unusable[b].push(format!("link '{}' (<inertial> at line {at}) has the negative mass {m} kg", names[l]));
+            continue;
         }
         if m < PLACEHOLDER_MASS {
             if m > 0.0 {
@@ -486,6 +531,25 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         if !tensor.iter().all(|x| x.is_finite()) {
             return Err(UrdfError::NonFinite { what: format!("inertia of link '{}'", names[l]) });
         }
+        if let Err(e) = poe_core::check_inertia(0, m, &tensor) {
+            unusable[b].push(format!(
+                "link '{}' (<inertial> at line {at}): {}",
+                names[l],
+                inertia_problem(&e, &tensor)
+            ));
+            continue;
+        }
+        let excess = poe_core::triangle_excess(&tensor);
+        if excess > 1e-9 {
+            notes.push(format!(
+                "link '{}' (<inertial> at line {at}): the principal moments break the triangle inequality by {excess:.1e} of the trace, within the tolerance {:.0e}: accepted",
+                names[l],
+                poe_core::tolerance::TRIANGLE
+            ));
+        }
+        if let Some(r) = branch_of[l] {
+            branch_mass[r] += m;
+        }
         let cg =
             home[l].unwrap_or_default().mul(&urdf_pose(&format!("link '{}' inertial", names[l]), &inertial.origin)?);
         let body = &mut bodies[b];
@@ -496,17 +560,42 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         body.contributors += 1;
         body.single = Some((m, cg, tensor));
     }
+    branch_notes(
+        &robot,
+        &locks,
+        &on_path,
+        &BranchInfo {
+            names: &names,
+            body_of: &body_of,
+            body_names: &body_names,
+            ends: &ends,
+            mass: &branch_mass,
+            links: &branch_links,
+            base: base_idx,
+        },
+        &mut notes,
+    );
     if bodies[0].mass > 0.0 {
         notes.push(format!(
-            "{:.4} kg fixed to the base link '{}' does not affect the joint dynamics",
+            "{:.4} kg fixed to the base link '{}' (including branches off the fixed base) does not affect the joint dynamics",
             bodies[0].mass, names[base_idx]
         ));
+    }
+    for why in &unusable[0] {
+        notes.push(format!("{why}: ignored (rides on the fixed base)"));
     }
     let mut links = Vec::with_capacity(n);
     for k in 1..=n {
         let b = &bodies[k];
         let lname = &body_names[k];
         let link = match (b.contributors, b.single) {
+            _ if !unusable[k].is_empty() => {
+                notes.push(format!(
+                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): {}",
+                    unusable[k].join("; ")
+                ));
+                Link::kinematics_only(lname, b.frame)
+            }
             (0, _) => Link::massless(lname, b.frame),
             (1, Some((m, cg, tensor))) => Link::new(lname, m, cg, tensor),
             _ => {
@@ -518,6 +607,17 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                 let i_c = (i_c + i_c.transpose()) * 0.5;
                 Link::new(lname, b.mass, Pose::new(r, c), i_c)
             }
+        };
+        // A merged tensor within tolerance can still round outside it: kinematics only then too.
+        let link = match poe_core::check_inertia(k - 1, link.mass, &link.inertia) {
+            Err(e) => {
+                notes.push(format!(
+                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): its merged inertia: {}",
+                    inertia_problem(&e, &link.inertia)
+                ));
+                Link::kinematics_only(lname, b.frame)
+            }
+            Ok(()) => link,
         };
         links.push(link);
     }
@@ -573,7 +673,15 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
             });
         }
     }
+    let locked = (0..robot.joints.len())
+        .filter_map(|j| {
+            let joint = &robot.joints[j];
+            (!on_path[j] && lock::one_dof(&joint.joint_type))
+                .then(|| LockedJoint { name: joint.name.clone(), value: locks.value[j].unwrap_or(0.0) })
+        })
+        .collect();
     Ok(LoadedUrdf {
+        locked,
         model,
         robot_name: robot.name,
         base: names[base_idx].clone(),
@@ -582,4 +690,116 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         notes,
         collisions,
     })
+}
+
+/// What is wrong with an inertial, in words (for notes).
+fn inertia_problem(e: &Error, tensor: &Matrix3<f64>) -> String {
+    match e {
+        Error::InertiaTriangle { .. } => format!(
+            "the principal moments break the triangle inequality by {:.1e} of the trace (tolerance {:.0e})",
+            poe_core::triangle_excess(tensor),
+            poe_core::tolerance::TRIANGLE
+        ),
+        Error::InertiaNotPositiveDefinite { min_eigenvalue, .. } if min_eigenvalue.is_nan() => {
+            "the inertia tensor is not symmetric".to_string()
+        }
+        Error::InertiaNotPositiveDefinite { min_eigenvalue, .. } => {
+            format!(
+                "the inertia tensor is not positive semidefinite (smallest principal moment {min_eigenvalue:e} kg·m²)"
+            )
+        }
+        Error::BadMass { mass, .. } => format!("mass {mass} kg with a non-zero tensor"),
+        other => other.to_string(),
+    }
+}
+
+/// The loader's tables a branch note needs.
+struct BranchInfo<'a> {
+    names: &'a [String],
+    body_of: &'a [Option<usize>],
+    body_names: &'a [String],
+    ends: &'a [(usize, usize)],
+    mass: &'a [f64],
+    links: &'a [Vec<usize>],
+    base: usize,
+}
+
+/// One note per locked branch (its top joint, its value, the links and kg it merged and onto
+/// which link), branches off the fixed base listed apart, then the nested locked joints; and one
+/// for each joint not below the base.
+fn branch_notes(
+    robot: &urdf_rs::Robot,
+    locks: &lock::Locks,
+    on_path: &[bool],
+    t: &BranchInfo,
+    notes: &mut Vec<String>,
+) {
+    let describe = |j: usize| {
+        let joint = &robot.joints[j];
+        let v = locks.value[j].unwrap_or(0.0);
+        let how = if locks.given[j] {
+            "given"
+        } else if matches!(locks.role[j], Some(lock::Role::MimicOfChain { .. })) {
+            "its value with the chain at 0"
+        } else if joint.mimic.is_some() {
+            "its <mimic> of the locked joint"
+        } else {
+            "default"
+        };
+        let mut s = if lock::one_dof(&joint.joint_type) {
+            format!(
+                "joint '{}' ({}) locked at {v} {} ({how})",
+                joint.name,
+                format!("{:?}", joint.joint_type).to_lowercase(),
+                lock::unit(&joint.joint_type)
+            )
+        } else {
+            format!(
+                "joint '{}' ({}) locked at its neutral pose",
+                joint.name,
+                format!("{:?}", joint.joint_type).to_lowercase()
+            )
+        };
+        if let Some(lock::Role::MimicOfChain { master }) = locks.role[j] {
+            s.push_str(&format!(" (mimic of '{}' on the chain; mimic support pending)", robot.joints[master].name));
+        }
+        s
+    };
+    let mut off_base = Vec::new();
+    let mut nested = Vec::new();
+    for j in 0..robot.joints.len() {
+        if locks.value[j].is_none() && !(robot.joints[j].joint_type != urdf_rs::JointType::Fixed && !on_path[j]) {
+            continue;
+        }
+        let (p, _) = t.ends[j];
+        let Some(b) = t.body_of[p] else {
+            if robot.joints[j].joint_type != urdf_rs::JointType::Fixed {
+                notes.push(format!(
+                    "joint '{}' is not below the base link '{}': not part of the model (reported at {} in /joint_states)",
+                    robot.joints[j].name,
+                    t.names[t.base],
+                    locks.value[j].unwrap_or(0.0)
+                ));
+            }
+            continue;
+        };
+        if t.links[j].is_empty() {
+            // Not a branch top: a locked joint inside another locked branch.
+            nested.push(describe(j));
+            continue;
+        }
+        let count = t.links[j].len();
+        let what = format!("{count} link{}, {:.4} kg", if count == 1 { "" } else { "s" }, t.mass[j]);
+        if b == 0 {
+            off_base.push(format!("{} (branch at link '{}': {what})", describe(j), t.names[p]));
+        } else {
+            notes.push(format!("{}: its branch ({what}) is merged onto link '{}'", describe(j), t.body_names[b]));
+        }
+    }
+    if !nested.is_empty() {
+        notes.push(format!("inside locked branches: {}", nested.join("; ")));
+    }
+    if !off_base.is_empty() {
+        notes.push(format!("off the fixed base, no effect on the chain's dynamics: {}", off_base.join("; ")));
+    }
 }

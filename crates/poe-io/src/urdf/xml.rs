@@ -39,6 +39,8 @@ pub struct Positions {
     pub robot: Pos,
     /// Each `<link>` element.
     pub links: Vec<Pos>,
+    /// Each link's `<inertial>` element, if it has one (same indices as `links`).
+    pub inertials: Vec<Option<Pos>>,
     /// Each `<joint>` element and its parts.
     pub joints: Vec<JointPos>,
     /// Some element of the document is in the xacro namespace (an unexpanded xacro file).
@@ -161,6 +163,10 @@ struct Reader<'a, 'input> {
     lines: Lines<'a>,
     ns: Option<&'a str>,
     version: (u32, u32),
+    /// What the lenient reading decided (a cosmetic element ignored, with its line).
+    notes: std::cell::RefCell<Vec<String>>,
+    /// Lines of the `<texture>` elements without `filename` (one note lists them all).
+    textures: std::cell::RefCell<Vec<usize>>,
     _doc: std::marker::PhantomData<&'input ()>,
 }
 
@@ -316,19 +322,53 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
         parse_error(format!("{owner}: <{}> at line {} has no {name} attribute", n.tag_name().name(), self.line(n)))
     }
 
-    fn material(&self, m: Node<'_, 'input>, owner: &str) -> R<urdf_rs::Material> {
-        let color = match self.child(m, "color", owner)? {
-            Some(c) => {
-                let v = self.numbers(c, "rgba", 4, owner, true)?.ok_or_else(|| self.missing(c, "rgba", owner))?;
-                Some(urdf_rs::Color { rgba: urdf_rs::Vec4([v[0], v[1], v[2], v[3]]) })
+    /// Notes that a cosmetic element was ignored, and why.
+    fn ignored(&self, what: &str, e: UrdfError) {
+        self.notes.borrow_mut().push(format!("{what} ignored (cosmetic, as urdfdom does): {e}"));
+    }
+
+    /// A `<material>`: cosmetic, so never an error (urdfdom is as lenient): a malformed
+    /// `<color>` or a `<texture>` without `filename` is left out, with a note naming its line.
+    fn material(&self, m: Node<'_, 'input>, owner: &str) -> urdf_rs::Material {
+        let color = self.children(m, "color").next().and_then(|c| {
+            let read =
+                self.numbers(c, "rgba", 4, owner, true).and_then(|v| v.ok_or_else(|| self.missing(c, "rgba", owner)));
+            match read {
+                Ok(v) => Some(urdf_rs::Color { rgba: urdf_rs::Vec4([v[0], v[1], v[2], v[3]]) }),
+                Err(e) => {
+                    self.ignored(&format!("{owner}: <color> at line {}", self.line(c)), e);
+                    None
+                }
             }
-            None => None,
+        });
+        let texture = self.children(m, "texture").next().and_then(|t| match t.attribute("filename") {
+            Some(f) => Some(urdf_rs::Texture { filename: f.to_string() }),
+            None => {
+                self.textures.borrow_mut().push(self.line(t));
+                None
+            }
+        });
+        urdf_rs::Material { name: m.attribute("name").unwrap_or_default().to_string(), color, texture }
+    }
+
+    /// A `<visual>`: cosmetic, so a malformed one is left out with a note instead of failing the
+    /// model.
+    fn visual(&self, v: Node<'_, 'input>, owner: &str) -> Option<urdf_rs::Visual> {
+        let read = || -> R<urdf_rs::Visual> {
+            Ok(urdf_rs::Visual {
+                name: v.attribute("name").map(str::to_string),
+                origin: self.origin(v, owner)?,
+                geometry: self.geometry(v, owner)?,
+                material: self.children(v, "material").next().map(|m| self.material(m, owner)),
+            })
         };
-        let texture = match self.child(m, "texture", owner)? {
-            Some(t) => Some(urdf_rs::Texture { filename: self.attr_str(t, "filename", owner)? }),
-            None => None,
-        };
-        Ok(urdf_rs::Material { name: m.attribute("name").unwrap_or_default().to_string(), color, texture })
+        match read() {
+            Ok(visual) => Some(visual),
+            Err(e) => {
+                self.ignored(&format!("{owner}: <visual> at line {}", self.line(v)), e);
+                None
+            }
+        }
     }
 
     fn link(&self, l: Node<'_, 'input>) -> R<urdf_rs::Link> {
@@ -342,26 +382,13 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
             Some(i) => {
                 let origin = self.origin(i, &owner)?;
                 let m = self.required(i, "mass", &owner)?;
+                // A negative mass or moment is read as written: the loader loads such a link
+                // for kinematics only and the dynamics refuse it, naming the link and line.
                 let value = self.num_req(m, "value", &owner)?;
-                if value < 0.0 {
-                    return Err(parse_error(format!(
-                        "{owner}: <mass value=\"{value}\"> at line {} is negative",
-                        self.line(m)
-                    )));
-                }
                 let t = self.required(i, "inertia", &owner)?;
                 let mut v = [0.0; 6];
                 for (k, a) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"].iter().enumerate() {
                     v[k] = self.num_req(t, a, &owner)?;
-                }
-                for (k, a) in [(0, "ixx"), (3, "iyy"), (5, "izz")] {
-                    if v[k] < 0.0 {
-                        return Err(parse_error(format!(
-                            "{owner}: <inertia {a}=\"{}\"> at line {} is negative (a moment of inertia is ≥ 0)",
-                            v[k],
-                            self.line(t)
-                        )));
-                    }
                 }
                 let [ixx, ixy, ixz, iyy, iyz, izz] = v;
                 urdf_rs::Inertial {
@@ -371,18 +398,7 @@ impl<'a, 'input: 'a> Reader<'a, 'input> {
                 }
             }
         };
-        let mut visual = Vec::new();
-        for v in self.children(l, "visual") {
-            visual.push(urdf_rs::Visual {
-                name: v.attribute("name").map(str::to_string),
-                origin: self.origin(v, &owner)?,
-                geometry: self.geometry(v, &owner)?,
-                material: match self.child(v, "material", &owner)? {
-                    Some(m) => Some(self.material(m, &owner)?),
-                    None => None,
-                },
-            });
-        }
+        let visual = self.children(l, "visual").filter_map(|v| self.visual(v, &owner)).collect();
         let mut collision = Vec::new();
         for c in self.children(l, "collision") {
             collision.push(urdf_rs::Collision {
@@ -626,7 +642,14 @@ pub(crate) fn read(text: &str) -> Result<(urdf_rs::Robot, Positions, Vec<String>
             Some((major.parse().ok()?, minor.parse().ok()?))
         })
         .unwrap_or((1, 0));
-    let reader = Reader { lines, ns: root.tag_name().namespace(), version, _doc: std::marker::PhantomData };
+    let reader = Reader {
+        lines,
+        ns: root.tag_name().namespace(),
+        version,
+        notes: std::cell::RefCell::new(Vec::new()),
+        textures: std::cell::RefCell::new(Vec::new()),
+        _doc: std::marker::PhantomData,
+    };
     let mut robot = urdf_rs::Robot {
         name: root.attribute("name").unwrap_or_default().to_string(),
         version: root.attribute("version").map(str::to_string),
@@ -646,13 +669,25 @@ pub(crate) fn read(text: &str) -> Result<(urdf_rs::Robot, Positions, Vec<String>
         if reader.is(&n, "link") {
             robot.links.push(reader.link(n)?);
             pos.links.push(reader.at(n));
+            pos.inertials.push(reader.children(n, "inertial").next().map(|i| reader.at(i)));
         } else if reader.is(&n, "joint") {
             let (j, p) = reader.joint(n)?;
             robot.joints.push(j);
             pos.joints.push(p);
         } else if reader.is(&n, "material") {
-            robot.materials.push(reader.material(n, "the robot")?);
+            robot.materials.push(reader.material(n, "the robot"));
         }
+    }
+    notes.extend(reader.notes.into_inner());
+    let textures = reader.textures.into_inner();
+    if !textures.is_empty() {
+        let shown: Vec<String> = textures.iter().take(8).map(usize::to_string).collect();
+        let more = if textures.len() > 8 { format!(", … ({} in all)", textures.len()) } else { String::new() };
+        notes.push(format!(
+            "<texture> without filename ignored (cosmetic, as urdfdom does) at line{} {}{more}",
+            if textures.len() == 1 { "" } else { "s" },
+            shown.join(", ")
+        ));
     }
     Ok((robot, pos, notes))
 }

@@ -69,24 +69,44 @@ impl Robot {
     /// end of the longest chain) of a URDF file (poe_io::urdf::load_file). Fixed joints are
     /// folded into their links; the tool frame is the tip link.
     ///
-    /// Raises InvalidInputError for an unreadable or invalid file or an unknown link, and
+    /// Movable joints off the chain are locked (at 0, or at `lock={"joint": value}` [rad or m],
+    /// the CLI's `--lock`) and the mass of their subtrees merged onto the chain link they hang
+    /// from; `notes` says which and how many kg, `locked` lists every joint off the chain.
+    ///
+    /// Raises InvalidInputError for an unreadable or invalid file, an unknown link, or a bad
+    /// lock (unknown joint, a joint on the chain, a value outside the limits), and
     /// InvalidModelError for a chain poe cannot represent. The file is read with the GIL
     /// released (a FIFO's writer may be a Python thread).
     #[staticmethod]
-    #[pyo3(signature = (path, base=None, tip=None))]
-    fn from_urdf(py: Python<'_>, path: std::path::PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+    #[pyo3(signature = (path, base=None, tip=None, lock=None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        base: Option<&str>,
+        tip: Option<&str>,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Robot> {
         guard(|| {
-            let r = py.detach(|| poe_io::robot::load_urdf_file(&path, base, tip)).map_err(|e| errors::urdf(&e))?;
+            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
+            let r = py
+                .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &lock))
+                .map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
     }
 
     /// As `from_urdf`, from the URDF text itself.
     #[staticmethod]
-    #[pyo3(signature = (text, base=None, tip=None))]
-    fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+    #[pyo3(signature = (text, base=None, tip=None, lock=None))]
+    fn from_urdf_str(
+        text: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Robot> {
         guard(|| {
-            let r = poe_io::robot::load_urdf_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
+            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
+            let r = poe_io::robot::load_urdf_str_with(text, base, tip, &lock).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
     }
@@ -175,6 +195,12 @@ impl Robot {
     #[getter]
     fn notes(&self) -> Vec<String> {
         self.robot.notes.clone()
+    }
+    /// The URDF's movable joints off the chain and the values they are locked at, as
+    /// (name, value) pairs in file order ([] for other models).
+    #[getter]
+    fn locked(&self) -> Vec<(String, f64)> {
+        self.robot.locked.iter().map(|l| (l.name.clone(), l.value)).collect()
     }
     /// Space screw axes S_i, shape (n, 6), rows (ω, v) in {s} at θ = 0 (MR's Slist is its
     /// transpose).
