@@ -213,17 +213,14 @@ fn malformed_urdfs_are_specific_errors() {
     assert!(load_str(&planar, None, None).unwrap_err().to_string().contains("planar"));
     let zero_axis = ok.replace("axis xyz=\"1 0 0\"", "axis xyz=\"0 0 0\"");
     assert!(matches!(load_str(&zero_axis, None, None), Err(UrdfError::BadAxis { .. })));
-    // A negative moment is refused where it is read; a tensor that is not physical (ixx above
-    // iyy + izz) by the model's validation.
-    let negative = ok.replace("ixx=\"0.01\"", "ixx=\"-0.01\"");
-    let e = load_str(&negative, None, None).unwrap_err();
-    assert!(
-        matches!(e, UrdfError::Parse { .. }) && e.to_string().contains("link 'b'") && e.to_string().contains("line 3"),
-        "{e}"
-    );
-    let not_pd = ok.replace("ixx=\"0.01\"", "ixx=\"0.05\"");
-    let e = load_str(&not_pd, None, None).unwrap_err();
-    assert!(matches!(e, UrdfError::Model { .. }) && e.to_string().contains("link 'b'"), "{e}");
+    // A negative moment, or a tensor that is not physical (ixx above iyy + izz), loads the link
+    // for kinematics only, with a note naming the link and line (tests/urdf_lenient.rs).
+    for bad in ["ixx=\"-0.01\"", "ixx=\"0.05\""] {
+        let l = load_str(&ok.replace("ixx=\"0.01\"", bad), None, None).unwrap();
+        assert!(l.model.links()[0].kinematics_only, "{bad}");
+        let note = l.notes.iter().find(|n| n.contains("kinematics only")).unwrap();
+        assert!(note.contains("link 'b'") && note.contains("line 3"), "{note}");
+    }
     let nan = ok.replace("xyz=\"0 0 0.3\"", "xyz=\"0 NaN 0.3\"");
     assert!(load_str(&nan, None, None).is_err());
     let two_roots = ok.replace("<link name=\"a\"/>", "<link name=\"a\"/><link name=\"z\"/>");
@@ -239,7 +236,7 @@ fn malformed_urdfs_are_specific_errors() {
 fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
     use poe_io::urdf::CollisionGeometry;
     // a (base) —j1 at 0→ b —j2 at z 0.3→ c —weld at z 0.2→ d; e hangs off b through a movable
-    // joint (a skipped branch, so its collision is not listed).
+    // joint (a branch, locked at 0: it moves with b, and so does its collision).
     let text = two_link(
         r#"<link name="d"><collision><origin xyz="0 0 0.05"/><geometry><cylinder radius="0.02" length="0.1"/></geometry></collision>
     <collision><geometry><mesh filename="package://x/d.stl" scale="2 2 2"/></geometry></collision></link>
@@ -256,7 +253,7 @@ fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
     let mut got: Vec<_> =
         loaded.collisions.iter().map(|c| (c.name.as_str(), c.link, c.home, c.geometry.clone())).collect();
     got.sort_by(|x, y| x.0.cmp(y.0));
-    assert_eq!(got.len(), 4, "{got:?}");
+    assert_eq!(got.len(), 5, "{got:?}");
     let close = |p: &Pose, t: [f64; 3]| (p.translation - Vector3::from(t)).norm() < 1e-12;
     // Base link: body 0, the box's half extents.
     assert_eq!((got[0].0, got[0].1), ("a", 0));
@@ -277,6 +274,9 @@ fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
     assert!(d.iter().any(
         |c| close(&c.2, [0.0, 0.0, 0.5]) && c.3 == CollisionGeometry::Mesh { filename: "package://x/d.stl".into() }
     ));
+    // e: locked at 0 on b (body 1), at b's origin.
+    assert_eq!((got[4].0, got[4].1), ("e", 1));
+    assert!(close(&got[4].2, [0.0, 0.0, 0.0]));
     // A NaN size is an error naming the link.
     let nan = text.replace("radius=\"0.05\"", "radius=\"NaN\"");
     let e = load_str(&nan, Some("a"), Some("c")).unwrap_err();

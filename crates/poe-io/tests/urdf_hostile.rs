@@ -83,11 +83,11 @@ fn cases() -> Vec<(&'static str, String, Expect)> {
         ("link without name", arm("<link name=\"base\"/>", "<link/>"), Error(&["the <link> element at line 3 has no name attribute"])),
         ("joint without name", arm("<joint name=\"j2\" type=\"revolute\">", "<joint type=\"revolute\">"), Error(&["the <joint> element at line 13 has no name attribute"])),
         // Bad values.
-        ("negative mass", arm("<mass value=\"1\"/>", "<mass value=\"-1\"/>"), Error(&["link 'l1'", "<mass value=\"-1\"> at line 4 is negative"])),
+        ("negative mass", arm("<mass value=\"1\"/>", "<mass value=\"-1\"/>"), Note(&["link 'l1' is loaded for kinematics only", "line 4", "negative mass -1 kg"])),
         ("NaN mass", arm("<mass value=\"1\"/>", "<mass value=\"nan\"/>"), Error(&["link 'l1'", "line 4", "is not a finite number"])),
         ("non-numeric mass", arm("<mass value=\"1\"/>", "<mass value=\"abc\"/>"), Error(&["<mass value=\"abc\"> at line 4", "'abc' is not a number"])),
         ("mass without value", arm("<mass value=\"0.5\"/>", "<mass/>"), Error(&["link 'l2'", "<mass> at line 5 has no value attribute"])),
-        ("negative inertia diagonal", arm("izz=\"0.01\"/></inertial></link>\n  <link name=\"l2\">", "izz=\"-0.01\"/></inertial></link>\n  <link name=\"l2\">"), Error(&["link 'l1'", "<inertia izz=\"-0.01\"> at line 4 is negative"])),
+        ("negative inertia diagonal", arm("izz=\"0.01\"/></inertial></link>\n  <link name=\"l2\">", "izz=\"-0.01\"/></inertial></link>\n  <link name=\"l2\">"), Note(&["link 'l1' is loaded for kinematics only", "line 4", "not positive semidefinite"])),
         ("infinite inertia", arm("ixx=\"0.01\"", "ixx=\"inf\""), Error(&["link 'l1'", "<inertia ixx=\"inf\"> at line 4", "not a finite number"])),
         ("inertial without inertia", arm("<mass value=\"0.5\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>", "<mass value=\"0.5\"/>"), Error(&["link 'l2' (line 5) has no <inertia> element"])),
         ("negative velocity", arm("velocity=\"2\"", "velocity=\"-2\""), Error(&["joint 'j1'", "<limit velocity=\"-2\"> at line 11 is negative"])),
@@ -107,7 +107,7 @@ fn cases() -> Vec<(&'static str, String, Expect)> {
         ("very long attribute value", arm("xyz=\"0 0 0.3\"", &format!("xyz=\"{long_value}\"")), Error(&["joint 'j2'", "at line 14", "expected 3 numbers, found 500000"])),
         // Mimic joints.
         ("mimic on the chain", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\" multiplier=\"2\"/>"), Error(&["joint 'j2' (line 17) on the chain mimics 'j1'", "not supported yet", "independent joint"])),
-        ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' mimics 'j1' (line 22)", "not supported yet"])),
+        ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' (prismatic) locked at 0 m", "mimic of 'j1' on the chain; mimic support pending"])),
         // Valid variants: the same arm.
         ("robot without a name", arm("<robot name=\"arm\">", "<robot>"), Note(&["the <robot> element (line 2) has no name attribute"])),
         ("CRLF line endings", ARM.replace('\n', "\r\n"), SameArm),

@@ -166,7 +166,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     if cmd.seed.is_some() && !request.method.is_stochastic() {
         notes.push(format!("--seed is ignored: --method {} is deterministic", choice.as_str()));
     }
-    let mut meta = McapMeta::new(&robot.name, LIBRARY);
+    let mut meta = McapMeta::for_robot(&robot, LIBRARY);
     meta.seed = request.method.is_stochastic().then_some(request.seed);
     meta.options = Value::Object(options(cmd, choice));
     meta.request = serde_json::to_value(&request).unwrap_or(Value::Null);

@@ -193,7 +193,7 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
             file.display()
         ));
     }
-    let mut meta = McapMeta::new(&robot.name, LIBRARY);
+    let mut meta = McapMeta::for_robot(&robot, LIBRARY);
     meta.seed = (cmd.controller == Controller::Ctc && request.uncertainty > 0.0).then_some(cmd.seed);
     meta.options = Value::Object(options(cmd));
     meta.request = serde_json::to_value(&request).unwrap_or(Value::Null);

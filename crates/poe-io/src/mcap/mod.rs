@@ -138,6 +138,10 @@ pub struct McapMeta {
     /// Metrics computed outside [`poe_ik::plan::Plan::evaluate`] (e.g. `min_clearance_m`), merged into the
     /// `metrics` metadata; a key that repeats a [`poe_ik::plan::PlanMetrics`] field replaces it.
     pub extra_metrics: Map<String, Value>,
+    /// URDF joints the plan does not move, at constant positions: the locked joints off the
+    /// chain ([`poe_ik::Robot::locked`]). `/joint_states` lists them after the chain's joints
+    /// (velocity and effort 0), so a viewer places every link of the URDF.
+    pub fixed_joints: Vec<(String, f64)>,
 }
 
 impl McapMeta {
@@ -150,7 +154,16 @@ impl McapMeta {
             request: Value::Null,
             library: library.to_string(),
             extra_metrics: Map::new(),
+            fixed_joints: Vec::new(),
         }
+    }
+
+    /// [`McapMeta::new`] for `robot`: its name, and its locked joints as
+    /// [`McapMeta::fixed_joints`].
+    pub fn for_robot(robot: &poe_ik::Robot, library: &str) -> McapMeta {
+        let mut meta = McapMeta::new(&robot.name, library);
+        meta.fixed_joints = robot.locked.iter().map(|l| (l.name.clone(), l.value)).collect();
+        meta
     }
 }
 

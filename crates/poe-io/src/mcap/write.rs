@@ -168,6 +168,27 @@ pub(super) fn add_channel<W: Write + Seek>(
     }
 }
 
+/// The `/joint_states` message of sample `k` (at `ns`): every joint of the robot description,
+/// the chain's from the plan, then the ones it does not move ([`McapMeta::fixed_joints`]) at
+/// their constant positions. The one place the list is built.
+fn joint_state(plan: &Plan, meta: &McapMeta, k: usize, ns: u64) -> JointStateMsg {
+    let tr = &plan.trajectory;
+    let mut state = JointStateMsg {
+        header: RosHeader { stamp: ros_time(ns), frame_id: String::new() },
+        name: plan.joint_names.clone(),
+        position: tr.q(k).to_vec(),
+        velocity: tr.qd(k).to_vec(),
+        effort: plan.tau(k).to_vec(),
+    };
+    for (name, value) in &meta.fixed_joints {
+        state.name.push(name.clone());
+        state.position.push(*value);
+        state.velocity.push(0.0);
+        state.effort.push(0.0);
+    }
+    state
+}
+
 /// Writes the whole file into `w`; returns the inner writer and the message count.
 pub(super) fn write_contents<W: Write + Seek>(
     w: W,
@@ -235,14 +256,7 @@ pub(super) fn write_contents<W: Write + Seek>(
     for k in 0..samples {
         let ns = times[k];
         let q = tr.q(k);
-        let state = JointStateMsg {
-            header: RosHeader { stamp: ros_time(ns), frame_id: String::new() },
-            name: plan.joint_names.clone(),
-            position: q.to_vec(),
-            velocity: tr.qd(k).to_vec(),
-            effort: plan.tau(k).to_vec(),
-        };
-        out.send(channels.joint_states, ns, &cdr(&state))?;
+        out.send(channels.joint_states, ns, &cdr(&joint_state(plan, meta, k, ns)))?;
 
         model.fk_all(&mut data, q).map_err(|e| WriteFailure::Plan(format!("FK at sample {k}: {e}")))?;
         let mut transforms = vec![transform_json(ns, WORLD_FRAME, BASE_FRAME, &Pose::IDENTITY)];

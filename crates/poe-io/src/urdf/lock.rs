@@ -106,14 +106,14 @@ pub(crate) fn resolve(
         if given[j].is_some() {
             return Err(bad("is given twice".to_string()));
         }
-        if on_path[j] {
-            return Err(bad("is on the chain (only joints off the chain are locked)".to_string()));
-        }
         if !one_dof(&joint.joint_type) {
             let kind = format!("{:?}", joint.joint_type).to_lowercase();
             return Err(bad(format!(
                 "is a {kind} joint: only revolute, continuous and prismatic joints are locked at a value"
             )));
+        }
+        if on_path[j] {
+            return Err(bad("is on the chain (only joints off the chain are locked)".to_string()));
         }
         if !value.is_finite() {
             return Err(bad(format!("has the non-finite value {value}")));

@@ -181,7 +181,7 @@ impl Plan {
     fn to_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<(u64, u64)> {
         guard(|| {
             let robot = self.robot.bind(py).get();
-            let mut meta = McapMeta::new(&robot.robot.name, LIBRARY);
+            let mut meta = McapMeta::for_robot(&robot.robot, LIBRARY);
             meta.seed = self.seed;
             meta.options = self.options.clone();
             meta.request = self.request.clone();
