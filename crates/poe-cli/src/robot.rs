@@ -88,6 +88,20 @@ impl RobotArgs {
         }
     }
 
+    /// [`RobotArgs::load`] for a command that needs the dynamics (`dynamics`, `simulate`,
+    /// `plan`'s torques): a URDF link loaded for kinematics only is refused at once, naming it.
+    ///
+    /// # Errors
+    /// As [`RobotArgs::load`], or a link whose inertial data is unusable.
+    pub fn load_for_dynamics(&self) -> Result<Robot> {
+        let robot = self.load()?;
+        robot.model.check_dynamics().map_err(|e| match &self.urdf {
+            Some(path) => anyhow!("--urdf {}: {e}", path.display()),
+            None => anyhow!("{e}"),
+        })?;
+        Ok(robot)
+    }
+
     /// Builds or loads the selected robot.
     ///
     /// # Errors

@@ -117,14 +117,9 @@ fn cases() -> Vec<Case> {
             "negative mass",
             arm("<mass value=\"1\"/>", "<mass value=\"-1\"/>"),
             Plan,
-            &["link 'l1': <mass value=\"-1\"> at line 4 is negative"],
+            &["link 'l1' (link 0) has unusable inertial data", "kinematics only"],
         ),
-        err(
-            "negative inertia",
-            arm("ixx=\"0.01\"", "ixx=\"-0.01\""),
-            Model,
-            &["<inertia ixx=\"-0.01\"> at line 4 is negative"],
-        ),
+        ok("negative inertia", arm("ixx=\"0.01\"", "ixx=\"-0.01\""), Model, &["l1"]),
         err(
             "negative velocity",
             arm("velocity=\"2\"", "velocity=\"-2\""),

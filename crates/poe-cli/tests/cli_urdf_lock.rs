@@ -68,7 +68,7 @@ fn lock_changes_gravity_like_pinocchios_reduced_model_and_notes_are_in_json() {
 #[test]
 fn a_bad_lock_exits_2_naming_the_joint() {
     for (lock, want) in [
-        ("head_1_joit=0.1", "--lock: lock: no joint named 'head_1_joit' in the URDF (did you mean 'head_1_joint'?)"),
+        ("head_1_joit=0.1", "--lock: no joint named 'head_1_joit' in the URDF (did you mean 'head_1_joint'?)"),
         ("arm_2_joint=0.1", "joint 'arm_2_joint' (line 63) is on the chain"),
         ("head_2_joint=3", "value 3 rad is outside its limits [-1, 0.8] rad"),
         ("head_2_joint", "'head_2_joint' is not JOINT=VALUE"),

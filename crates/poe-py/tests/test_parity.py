@@ -224,3 +224,33 @@ def test_refusals_say_the_same(sawyer, flag, kwargs, words):
     with pytest.raises(ValueError) as e:
         poe_py.plan(sawyer, to=(0.85, 0.25, 0.45), duration=3, dt=0.01, **kwargs)
     assert words in line and words in str(e.value), (line, str(e.value))
+
+
+LOCK_URDF = ROOT / "crates" / "poe-io" / "tests" / "data" / "lock_branches.urdf"
+
+
+def test_lock_gives_the_same_robot_in_both_faces():
+    # --lock (repeatable, comma lists) = lock={...}: same dynamics, same notes.
+    q = "0.1,0.4,-0.7"
+    proc = subprocess.run(
+        [poe_bin(), "dynamics", "--urdf", str(LOCK_URDF), "--tip", "tool", "--joints", q, "--json",
+         "--lock", "head_1_joint=0.5,head_2_joint=-0.4", "--lock", "finger_joint=0.7"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    robot = poe_py.Robot.from_urdf(
+        LOCK_URDF, tip="tool", lock={"head_1_joint": 0.5, "head_2_joint": -0.4, "finger_joint": 0.7}
+    )
+    qv = [0.1, 0.4, -0.7]
+    same(doc["gravity"], robot.gravity_torques(qv), "gravity")
+    same(doc["mass_matrix"], robot.mass_matrix(qv), "mass_matrix")
+    assert doc["notes"] == robot.notes
+
+
+def test_a_bad_lock_says_the_same():
+    line = cli_error(["fk", "--urdf", str(LOCK_URDF), "--tip", "tool", "--joints", "0,0,0", "--lock", "head_2_joint=3"])
+    with pytest.raises(poe_py.InvalidInputError) as e:
+        poe_py.Robot.from_urdf(LOCK_URDF, tip="tool", lock={"head_2_joint": 3.0})
+    words = "joint 'head_2_joint' (line 53) value 3 rad is outside its limits [-1, 0.8] rad"
+    assert words in line and words in str(e.value), (line, str(e.value))

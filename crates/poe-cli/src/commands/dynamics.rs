@@ -81,7 +81,7 @@ fn joint_vector(flag: &str, values: Option<&Values>, robot: &Robot) -> Result<Ve
 }
 
 pub fn dispatch(ctx: &Context, cmd: &DynamicsCommand) -> Result<Report> {
-    let robot = cmd.robot.load()?;
+    let robot = cmd.robot.load_for_dynamics()?;
     expect_len("--joints", &cmd.joints.0, robot.dof(), &robot.name)?;
     let q = cmd.joints.0.clone();
     let qd = joint_vector("--velocities", cmd.velocities.as_ref(), &robot)?;

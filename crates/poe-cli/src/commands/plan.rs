@@ -127,7 +127,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         ("--obstacles", cmd.obstacles.as_deref()),
         ("--urdf", cmd.robot.urdf.as_deref()),
     ])?;
-    let robot = cmd.robot.load()?;
+    let robot = cmd.robot.load_for_dynamics()?;
     let rates = cmd.task.rates()?;
     let mut scene = load_obstacles(cmd.obstacles.as_deref())?;
     let given = cmd.task.load(&robot)?;

@@ -136,7 +136,7 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
         ("--obstacles", cmd.obstacles.as_deref()),
         ("--urdf", cmd.robot.urdf.as_deref()),
     ])?;
-    let robot = cmd.robot.load()?;
+    let robot = cmd.robot.load_for_dynamics()?;
     let scene = load_obstacles(cmd.obstacles.as_deref())?;
     let rates = cmd.task.rates()?;
     let given = cmd.task.load(&robot)?;
