@@ -339,6 +339,8 @@ fn inspect_prints_the_summary_as_text_and_json() {
     assert_eq!(v["file"], s(&mcap));
     let mut expected = serde_json::to_value(read_summary(&mcap).unwrap()).unwrap();
     expected.as_object_mut().unwrap().insert("file".into(), s(&mcap).into());
+    // Every JSON output carries its notes (none here).
+    expected.as_object_mut().unwrap().insert("notes".into(), Value::Array(Vec::new()));
     assert_eq!(v, expected);
     assert_eq!(v["samples"], 1001);
     assert_eq!(v["has_urdf"], true);
@@ -545,9 +547,12 @@ fn json_stays_clean_and_quiet_silences_notes() {
     let args = ["plan", "--to", "0.6,0.3,0.6", "--seed", "7", "-o", s(&mcap), "--json"];
     let out = run(&args);
     assert!(out.status.success(), "{}", stderr(&out));
-    serde_json::from_slice::<Value>(&out.stdout).expect("stdout is one JSON document");
+    let doc: Value = serde_json::from_slice(&out.stdout).expect("stdout is one JSON document");
+    // In JSON the notes are the document's "notes", not stderr lines.
+    let notes = doc["notes"].as_array().unwrap();
+    assert!(notes.iter().any(|n| n.as_str().unwrap().starts_with("--seed is ignored")), "{notes:?}");
     let e = stderr(&out);
-    assert!(e.contains("note: --seed is ignored"), "{e}");
+    assert!(!e.contains("note:"), "{e}");
     assert!(!e.contains('\r') && !e.contains('\u{1b}'), "progress drawn on a non-terminal stderr: {e:?}");
     let out = run(&[&args[..], &["-q"]].concat());
     assert!(out.status.success(), "{}", stderr(&out));

@@ -576,3 +576,28 @@ fn readers_reject_files_that_are_not_plans() {
     assert!(err.to_string().contains("no /joint_states messages"), "{err}");
     assert_eq!(mcap_io::read_urdf(&bare).unwrap(), None);
 }
+
+#[test]
+fn joint_states_carry_the_locked_joints_at_their_values() {
+    // A robot whose URDF had joints off the chain (#15): /joint_states lists them after the
+    // chain's joints, at their lock values, so a viewer places every link.
+    let mut robot = poe_ik::Robot::sawyer();
+    robot.locked = vec![
+        poe_ik::robot::LockedJoint { name: "head_pan".into(), value: 0.3 },
+        poe_ik::robot::LockedJoint { name: "finger".into(), value: -0.02 },
+    ];
+    let plan = demo_plan(&robot.model, 11);
+    let dir = tmp_dir("locked");
+    let path = dir.join("l.mcap");
+    mcap_io::write_plan(&path, &robot.model, &plan, None, &McapMeta::for_robot(&robot, "poe-test/0")).unwrap();
+    let s = mcap_io::read_joint_states(&path).unwrap();
+    let mut names = plan.joint_names.clone();
+    names.extend(["head_pan".to_string(), "finger".to_string()]);
+    assert_eq!(s.names, names);
+    for k in 0..s.t.len() {
+        assert_eq!(&s.position[k][..7], plan.trajectory.q(k));
+        assert_eq!(&s.position[k][7..], [0.3, -0.02]);
+        assert_eq!(&s.velocity[k][7..], [0.0, 0.0]);
+        assert_eq!(s.effort[k].len(), 9);
+    }
+}

@@ -63,7 +63,7 @@ pub(crate) fn tree(robot: &urdf_rs::Robot, pos: &Positions) -> Result<Tree, Urdf
         let p = find("parent", &joint.parent.link, jp.parent.line)?;
         let c = find("child", &joint.child.link, jp.child.line)?;
         if p == c {
-            return Err(UrdfError::Cycle { links: vec![names[p].clone(), names[p].clone()] });
+            return Err(UrdfError::Cycle { links: vec![names[p].clone(), names[p].clone()], line: jp.at.line });
         }
         if let Some(other) = parent[c] {
             return Err(UrdfError::TwoParents {
@@ -104,7 +104,8 @@ pub(crate) fn tree(robot: &urdf_rs::Robot, pos: &Positions) -> Result<Tree, Urdf
             cycle.rotate_left(first);
             let mut links: Vec<String> = cycle.iter().map(|&k| names[k].clone()).collect();
             links.push(links[0].clone());
-            return Err(UrdfError::Cycle { links });
+            let line = parent[cycle[0]].and_then(|j| pos.joints.get(j)).map_or(0, |p| p.at.line);
+            return Err(UrdfError::Cycle { links, line });
         }
         for &k in &walk {
             state[k] = 2;

@@ -100,11 +100,12 @@ pub enum UrdfError {
     Duplicate { kind: &'static str, name: String, lines: (usize, usize) },
     /// A link is the child of two joints (names and lines).
     TwoParents { link: String, joints: [(String, usize); 2] },
-    /// The joints form a cycle through these links (the first repeated at the end).
-    Cycle { links: Vec<String> },
+    /// The joints form a cycle through these links (the first repeated at the end); `line` is
+    /// that of the joint into the first link.
+    Cycle { links: Vec<String>, line: usize },
     /// A joint on the chain mimics another joint (not supported yet).
     Mimic { joint: String, mimics: String, line: usize },
-    /// Several links have no parent: the base must be chosen.
+    /// Several links have no parent: the base must be chosen (each as "name (line N)").
     AmbiguousRoot { roots: Vec<String> },
     /// A link has two parent joints, or the joints form a loop.
     NotATree { link: String },
@@ -175,7 +176,14 @@ impl fmt::Display for Raw<'_> {
                 f,
                 "link '{link}' has two parent joints, '{j1}' (line {l1}) and '{j2}' (line {l2}); the joints must form a tree"
             ),
-            UrdfError::Cycle { links } => write!(f, "the joints form a cycle: {}", links.join(" → ")),
+            UrdfError::Cycle { links, line } => {
+                write!(
+                    f,
+                    "the joints form a cycle: {} (the joint into '{}' is at line {line})",
+                    links.join(" → "),
+                    links.first().map_or("", String::as_str)
+                )
+            }
             UrdfError::Mimic { joint, mimics, line } => write!(
                 f,
                 "joint '{joint}' (line {line}) on the chain mimics '{mimics}': mimic joints are not supported yet (poe would treat '{joint}' as an independent joint); choose a --tip before it"
@@ -351,7 +359,11 @@ pub fn load_str_with(
             match roots.as_slice() {
                 [r] => *r,
                 [] => return Err(UrdfError::NotATree { link: names.first().cloned().unwrap_or_default() }),
-                _ => return Err(UrdfError::AmbiguousRoot { roots: roots.iter().map(|&i| names[i].clone()).collect() }),
+                _ => {
+                    let line = |i: usize| pos.links.get(i).map_or(0, |p| p.line);
+                    let roots = roots.iter().map(|&i| format!("{} (line {})", names[i], line(i))).collect();
+                    return Err(UrdfError::AmbiguousRoot { roots });
+                }
             }
         }
     };
