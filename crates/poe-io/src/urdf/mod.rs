@@ -19,14 +19,20 @@
 //! the line where it opened), a root other than `<robot>`, no `<link>` (an unexpanded xacro
 //! file says so), a link or joint name defined twice, a joint whose parent or child link does
 //! not exist (with "did you mean"), a link with two parent joints, a cycle of joints
-//! (`a → b → c → a`), a negative mass, a negative or non-finite inertia diagonal, a negative
+//! (`a → b → c → a`), a non-finite mass or inertia, a negative
 //! `<limit velocity>` or `effort`, `lower > upper`, an unknown joint type, and a number that is
 //! not one (or not finite, or the wrong count of them).
 //!
-//! `<mimic>`: not supported yet. A mimic joint on the chain is an **error**: treating it as an
-//! independent joint would give plans the robot cannot follow (its controller moves it with the
-//! joint it mimics) — a silent wrong answer, since notes do not reach `--json` output. A mimic
-//! joint off the chain (a gripper finger, typically) is skipped like every branch, with a note.
+//! Lenient where urdfdom is: a malformed cosmetic element (`<material>`, `<color>`, `<texture>`
+//! without `filename`, `<visual>`) is ignored with a note naming its line. Inertials: a point mass
+//! is valid, a triangle inequality broken by ≤ 1e-4 of the trace is a note, and an unusable one
+//! (negative mass, not positive semidefinite, a larger violation) loads its body with
+//! [`poe_core::Link::kinematics_only`] and a note naming the link and line: the dynamics refuse it.
+//!
+//! `<mimic>`: not supported on the chain yet. A mimic joint on the chain is an **error**: treating
+//! it as an independent joint would give plans the robot cannot follow. A mimic joint off the
+//! chain is locked like every branch (`urdf/lock.rs`: it follows a locked master; one whose master
+//! is on the chain is locked at its offset until mimic support lands, with a note).
 //!
 //! # How the chain is built
 //!
@@ -35,14 +41,16 @@
 //! frame at θ = 0 in the base frame, T_si, and its axis a (in that frame) to form the space screw
 //! S_i = (R a, −R a × p) for revolute and continuous joints, (0, R a) for prismatic ones (MR
 //! §4.1.3). Fixed joints are folded in: the inertials of every link rigidly attached to the body
-//! after joint i (on the chain or hanging off it through fixed joints) are merged into one link
-//! with the combined mass, CG and inertia about the combined CG. The tool frame is the tip link.
+//! after joint i (on the chain or hanging off it through fixed joints, or through movable joints
+//! locked at their reference values, as `pinocchio.buildReducedModel` does: `urdf/lock.rs`) are
+//! merged into one link with the combined mass, CG and inertia about the combined CG, at the
+//! locked configuration. The tool frame is the tip link.
 //! Loading allocates; computing on the loaded model does not.
 //!
 //! Rules a user should know:
 //! - `continuous` joints are revolute without position limits; `floating`, `planar` and
 //!   `spherical` joints on the chain are an error; branches off the chain through movable joints
-//!   are skipped (listed in [`LoadedUrdf::notes`]).
+//!   are locked and merged (listed in [`LoadedUrdf::notes`] and [`LoadedUrdf::locked`]).
 //! - Inertials lighter than [`PLACEHOLDER_MASS`] are treated as massless placeholders (the
 //!   official Sawyer URDF gives `right_hand` 1e-8 kg with a singular tensor).
 //! - Omitted or zero velocity/effort limits mean "unlimited"; a revolute joint with
@@ -72,11 +80,13 @@ mod checks;
 mod export;
 mod geometry;
 mod lock;
+mod notes;
 pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
 use geometry::collision_geometry;
 pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
+use notes::{BranchInfo, branch_notes, inertia_problem};
 
 /// Inertials with a mass below this \[kg\] are ignored as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
@@ -702,116 +712,4 @@ pub fn load_str_with(
         notes,
         collisions,
     })
-}
-
-/// What is wrong with an inertial, in words (for notes).
-fn inertia_problem(e: &Error, tensor: &Matrix3<f64>) -> String {
-    match e {
-        Error::InertiaTriangle { .. } => format!(
-            "the principal moments break the triangle inequality by {:.1e} of the trace (tolerance {:.0e})",
-            poe_core::triangle_excess(tensor),
-            poe_core::tolerance::TRIANGLE
-        ),
-        Error::InertiaNotPositiveDefinite { min_eigenvalue, .. } if min_eigenvalue.is_nan() => {
-            "the inertia tensor is not symmetric".to_string()
-        }
-        Error::InertiaNotPositiveDefinite { min_eigenvalue, .. } => {
-            format!(
-                "the inertia tensor is not positive semidefinite (smallest principal moment {min_eigenvalue:e} kg·m²)"
-            )
-        }
-        Error::BadMass { mass, .. } => format!("mass {mass} kg with a non-zero tensor"),
-        other => other.to_string(),
-    }
-}
-
-/// The loader's tables a branch note needs.
-struct BranchInfo<'a> {
-    names: &'a [String],
-    body_of: &'a [Option<usize>],
-    body_names: &'a [String],
-    ends: &'a [(usize, usize)],
-    mass: &'a [f64],
-    links: &'a [Vec<usize>],
-    base: usize,
-}
-
-/// One note per locked branch (its top joint, its value, the links and kg it merged and onto
-/// which link), branches off the fixed base listed apart, then the nested locked joints; and one
-/// for each joint not below the base.
-fn branch_notes(
-    robot: &urdf_rs::Robot,
-    locks: &lock::Locks,
-    on_path: &[bool],
-    t: &BranchInfo,
-    notes: &mut Vec<String>,
-) {
-    let describe = |j: usize| {
-        let joint = &robot.joints[j];
-        let v = locks.value[j].unwrap_or(0.0);
-        let how = if locks.given[j] {
-            "given"
-        } else if matches!(locks.role[j], Some(lock::Role::MimicOfChain { .. })) {
-            "its value with the chain at 0"
-        } else if joint.mimic.is_some() {
-            "its <mimic> of the locked joint"
-        } else {
-            "default"
-        };
-        let mut s = if lock::one_dof(&joint.joint_type) {
-            format!(
-                "joint '{}' ({}) locked at {v} {} ({how})",
-                joint.name,
-                format!("{:?}", joint.joint_type).to_lowercase(),
-                lock::unit(&joint.joint_type)
-            )
-        } else {
-            format!(
-                "joint '{}' ({}) locked at its neutral pose",
-                joint.name,
-                format!("{:?}", joint.joint_type).to_lowercase()
-            )
-        };
-        if let Some(lock::Role::MimicOfChain { master }) = locks.role[j] {
-            s.push_str(&format!(" (mimic of '{}' on the chain; mimic support pending)", robot.joints[master].name));
-        }
-        s
-    };
-    let mut off_base = Vec::new();
-    let mut nested = Vec::new();
-    for j in 0..robot.joints.len() {
-        if locks.value[j].is_none() && !(robot.joints[j].joint_type != urdf_rs::JointType::Fixed && !on_path[j]) {
-            continue;
-        }
-        let (p, _) = t.ends[j];
-        let Some(b) = t.body_of[p] else {
-            if robot.joints[j].joint_type != urdf_rs::JointType::Fixed {
-                notes.push(format!(
-                    "joint '{}' is not below the base link '{}': not part of the model (reported at {} in /joint_states)",
-                    robot.joints[j].name,
-                    t.names[t.base],
-                    locks.value[j].unwrap_or(0.0)
-                ));
-            }
-            continue;
-        };
-        if t.links[j].is_empty() {
-            // Not a branch top: a locked joint inside another locked branch.
-            nested.push(describe(j));
-            continue;
-        }
-        let count = t.links[j].len();
-        let what = format!("{count} link{}, {:.4} kg", if count == 1 { "" } else { "s" }, t.mass[j]);
-        if b == 0 {
-            off_base.push(format!("{} (branch at link '{}': {what})", describe(j), t.names[p]));
-        } else {
-            notes.push(format!("{}: its branch ({what}) is merged onto link '{}'", describe(j), t.body_names[b]));
-        }
-    }
-    if !nested.is_empty() {
-        notes.push(format!("inside locked branches: {}", nested.join("; ")));
-    }
-    if !off_base.is_empty() {
-        notes.push(format!("off the fixed base, no effect on the chain's dynamics: {}", off_base.join("; ")));
-    }
 }
