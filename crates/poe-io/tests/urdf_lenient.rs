@@ -148,3 +148,26 @@ fn an_empty_xacro_stub_says_so() {
     let text = e.to_string();
     assert!(text.contains("defines no links") && text.contains("xacro") && text.contains("--urdf -"), "{text}");
 }
+
+#[test]
+fn a_body_is_judged_by_its_merged_inertia() {
+    // PR2's kind: a light sensor mount with moments (1, 1, 10)e-3 (not physical) welded to a
+    // heavy link. The body the dynamics see is physical, so it is used, with a note.
+    let inertial = r#"<inertial><origin xyz="0.5 0 0"/><mass value="30"/><inertia ixx="0.5" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial>"#;
+    let mount = r#"</link>
+  <link name="mount"><inertial><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="weld" type="fixed"><parent link="l1"/><child link="mount"/><origin xyz="0.2 0 0"/></joint>
+  <link name="unused">"#;
+    let l = load_str(&arm(inertial, mount), Some("base"), Some("l1")).unwrap();
+    let note = l.notes.iter().find(|n| n.contains("'mount'")).expect("a note on the mount");
+    assert!(
+        note.contains("line 7") && note.contains("triangle") && note.contains("as a whole is physical: accepted"),
+        "{note}"
+    );
+    let link = &l.model.links()[0];
+    assert!(!link.kinematics_only && (link.mass - 30.05).abs() < 1e-12);
+    // CG by hand: (30 · 0.5 + 0.05 · 0.2) / 30.05 along x.
+    assert!((link.cg_home.translation.x - (15.0 + 0.01) / 30.05).abs() < 1e-15);
+    let mut d = Data::new(&l.model);
+    assert!(l.model.mass_matrix(&mut d, &[0.0]).is_ok());
+}

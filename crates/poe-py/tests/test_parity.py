@@ -92,6 +92,10 @@ def check(cli_args, wheel, tmp_path):
     assert doc.pop("schema_version") == wheel.metrics["schema_version"] == 1
     for k in CLI_ONLY:
         doc.pop(k)
+    # The CLI's JSON carries the notes (the robot's, then the command's); the wheel has them as
+    # Robot.notes, compared in test_lock_gives_the_same_robot_in_both_faces.
+    notes = doc.pop("notes")
+    assert isinstance(notes, list) and all(isinstance(n, str) for n in notes), notes
     metrics = as_json(wheel.metrics)
     metrics.pop("schema_version")
     same(doc, metrics, "metrics")

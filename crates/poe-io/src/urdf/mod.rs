@@ -525,6 +525,10 @@ pub fn load_str_with(
     }
     // Why a body's inertial data is unusable (the dynamics then refuse it), per body.
     let mut unusable: Vec<Vec<String>> = vec![Vec::new(); n + 1];
+    // URDF links whose own tensor is not physical, per body: merged all the same, and the body
+    // is judged by its merged tensor, which is what the dynamics use (PR2's sensor_mount_link,
+    // 0.05 kg with moments (1, 1, 10)e-3, rides on the 36 kg torso).
+    let mut suspect: Vec<Vec<String>> = vec![Vec::new(); n + 1];
     let mut branch_mass: Vec<f64> = vec![0.0; robot.joints.len()];
     let mut branch_links: Vec<Vec<usize>> = vec![Vec::new(); robot.joints.len()];
     for &l in &order {
@@ -553,16 +557,10 @@ pub fn load_str_with(
         if !tensor.iter().all(|x| x.is_finite()) {
             return Err(UrdfError::NonFinite { what: format!("inertia of link '{}'", names[l]) });
         }
-        if let Err(e) = poe_core::check_inertia(0, m, &tensor) {
-            unusable[b].push(format!(
-                "link '{}' (<inertial> at line {at}): {}",
-                names[l],
-                inertia_problem(&e, &tensor)
-            ));
-            continue;
-        }
         let excess = poe_core::triangle_excess(&tensor);
-        if excess > 1e-9 {
+        if let Err(e) = poe_core::check_inertia(0, m, &tensor) {
+            suspect[b].push(format!("link '{}' (<inertial> at line {at}): {}", names[l], inertia_problem(&e, &tensor)));
+        } else if excess > 1e-9 {
             notes.push(format!(
                 "link '{}' (<inertial> at line {at}): the principal moments break the triangle inequality by {excess:.1e} of the trace, within the tolerance {:.0e}: accepted",
                 names[l],
@@ -603,7 +601,7 @@ pub fn load_str_with(
             bodies[0].mass, names[base_idx]
         ));
     }
-    for why in &unusable[0] {
+    for why in unusable[0].iter().chain(&suspect[0]) {
         notes.push(format!("{why}: ignored (rides on the fixed base)"));
     }
     let mut links = Vec::with_capacity(n);
@@ -630,16 +628,27 @@ pub fn load_str_with(
                 Link::new(lname, b.mass, Pose::new(r, c), i_c)
             }
         };
-        // A merged tensor within tolerance can still round outside it: kinematics only then too.
+        // The body as the dynamics see it (its merged tensor) decides.
         let link = match poe_core::check_inertia(k - 1, link.mass, &link.inertia) {
-            Err(e) => {
+            Err(e) if !link.kinematics_only => {
+                let mut why = suspect[k].clone();
+                if b.contributors > 1 {
+                    why.push(format!("the merged inertia: {}", inertia_problem(&e, &link.inertia)));
+                }
                 notes.push(format!(
-                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): its merged inertia: {}",
-                    inertia_problem(&e, &link.inertia)
+                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): {}",
+                    why.join("; ")
                 ));
                 Link::kinematics_only(lname, b.frame)
             }
-            Ok(()) => link,
+            _ => {
+                for why in &suspect[k] {
+                    notes.push(format!(
+                        "{why}; merged into link '{lname}', whose inertia as a whole is physical: accepted"
+                    ));
+                }
+                link
+            }
         };
         links.push(link);
     }
