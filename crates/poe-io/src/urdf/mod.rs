@@ -583,7 +583,6 @@ pub fn load_str_with(
     branch_notes(
         &robot,
         &locks,
-        &on_path,
         &BranchInfo {
             names: &names,
             body_of: &body_of,

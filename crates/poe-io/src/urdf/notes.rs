@@ -40,13 +40,7 @@ pub(crate) struct BranchInfo<'a> {
 /// One note per locked branch (its top joint, its value, the links and kg it merged and onto
 /// which link), branches off the fixed base listed apart, then the nested locked joints; and one
 /// for each joint not below the base.
-pub(crate) fn branch_notes(
-    robot: &urdf_rs::Robot,
-    locks: &lock::Locks,
-    on_path: &[bool],
-    t: &BranchInfo,
-    notes: &mut Vec<String>,
-) {
+pub(crate) fn branch_notes(robot: &urdf_rs::Robot, locks: &lock::Locks, t: &BranchInfo, notes: &mut Vec<String>) {
     let describe = |j: usize| {
         let joint = &robot.joints[j];
         let v = locks.value[j].unwrap_or(0.0);
@@ -81,7 +75,8 @@ pub(crate) fn branch_notes(
     let mut off_base = Vec::new();
     let mut nested = Vec::new();
     for j in 0..robot.joints.len() {
-        if locks.value[j].is_none() && !(robot.joints[j].joint_type != urdf_rs::JointType::Fixed && !on_path[j]) {
+        // Only the movable joints off the chain have a lock value.
+        if locks.value[j].is_none() {
             continue;
         }
         let (p, _) = t.ends[j];
