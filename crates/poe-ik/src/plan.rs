@@ -85,6 +85,18 @@ impl Plan {
         env: &Environment,
         orientation_tracked: bool,
     ) -> Result<Plan, poe_core::Error> {
+        Plan::evaluate_at(model, label, trajectory, task, env, orientation_tracked).map_err(|f| f.error)
+    }
+
+    /// [`Plan::evaluate`], giving back the trajectory and the sample at which it failed.
+    fn evaluate_at(
+        model: &Model,
+        label: Label<'_>,
+        trajectory: JointTrajectory,
+        task: &[TaskSample],
+        env: &Environment,
+        orientation_tracked: bool,
+    ) -> Result<Plan, EvaluateFailure> {
         let Label { method, joint_names, compute_time_s } = label;
         let n = model.dof();
         let mut data = Data::new(model);
@@ -97,8 +109,15 @@ impl Plan {
         let mut margin: Option<f64> = None;
         for k in 0..samples {
             let (q, qd, qdd) = (trajectory.q(k), trajectory.qd(k), trajectory.qdd(k));
-            tau.extend_from_slice(model.rnea(&mut data, q, qd, qdd, env)?);
-            let t = model.fk_space(&mut data, q)?;
+            let torques = match model.rnea(&mut data, q, qd, qdd, env) {
+                Ok(torques) => torques,
+                Err(error) => return Err(EvaluateFailure { sample: k, error, trajectory }),
+            };
+            tau.extend_from_slice(torques);
+            let t = match model.fk_space(&mut data, q) {
+                Ok(t) => t,
+                Err(error) => return Err(EvaluateFailure { sample: k, error, trajectory }),
+            };
             let d = &task[k].pose;
             let ep = (t.translation - d.translation).norm();
             max_p = max_p.max(ep);
@@ -261,15 +280,23 @@ impl Solved {
                 partial: Box::new(prefix(&trajectory, sample)),
             });
         }
-        let plan = Plan::evaluate(
+        // RNEA refuses a non-finite result (velocity products overflowing to ±∞): that is the
+        // non-finite torque of its sample, with the samples before it.
+        let plan = match Plan::evaluate_at(
             model,
             Label { method, joint_names, compute_time_s },
             trajectory,
             &self.samples,
             env,
             self.orientation_tracked,
-        )
-        .map_err(FinishError::Evaluate)?;
+        ) {
+            Ok(plan) => plan,
+            Err(EvaluateFailure { sample, error: poe_core::Error::NonFiniteResult { .. }, trajectory }) => {
+                let t = trajectory.t[sample];
+                return Err(FinishError::NonFiniteTorque { sample, t, partial: Box::new(prefix(&trajectory, sample)) });
+            }
+            Err(f) => return Err(FinishError::Evaluate(f.error)),
+        };
         if let Some((sample, _)) = first_non_finite(&plan.trajectory, Some(&plan.tau)) {
             let t = plan.trajectory.t[sample];
             return Err(FinishError::NonFiniteTorque {
@@ -331,6 +358,13 @@ pub fn first_non_finite(traj: &JointTrajectory, tau: Option<&[f64]>) -> Option<(
 }
 
 /// The first `k` samples of `traj`.
+/// Why [`Plan::evaluate_at`] stopped: the sample, the error, and the trajectory it was given.
+struct EvaluateFailure {
+    sample: usize,
+    error: poe_core::Error,
+    trajectory: JointTrajectory,
+}
+
 fn prefix(traj: &JointTrajectory, k: usize) -> JointTrajectory {
     let mut out = JointTrajectory::new(traj.dof);
     for i in 0..k {
