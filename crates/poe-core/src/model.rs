@@ -215,7 +215,7 @@ fn check_pose(which: &'static str, index: usize, t: &Pose) -> Result<()> {
 
 /// Checks a link's mass and rotational inertia about its CG: mass finite and ≥ 0 (0 only with a
 /// zero tensor); the tensor symmetric (to 1e-9 of its largest entry) and positive semidefinite
-/// (smallest eigenvalue ≥ −([`tolerance::TRIANGLE`] × trace + [`tolerance::INERTIA_ABS`])), so a
+/// (smallest eigenvalue ≥ −([`tolerance::SEMIDEFINITE`] × trace + [`tolerance::INERTIA_ABS`])), so a
 /// point mass (zero tensor, or one of rounding noise) or a
 /// thin rod is accepted; and its principal moments within the triangle inequality
 /// I₁ + I₂ ≥ I₃ to [`tolerance::TRIANGLE`] × trace (Featherstone 2008, §2.14; urdfdom checks
@@ -241,7 +241,7 @@ pub fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
     }
     let eig = i.symmetric_eigenvalues();
     let (a, b, c) = (eig[0], eig[1], eig[2]);
-    let tol = tolerance::TRIANGLE * (a.abs() + b.abs() + c.abs()) + tolerance::INERTIA_ABS;
+    let tol = tolerance::SEMIDEFINITE * (a.abs() + b.abs() + c.abs()) + tolerance::INERTIA_ABS;
     let min = eig.min();
     if !(min >= -tol) {
         return Err(Error::InertiaNotPositiveDefinite { link, min_eigenvalue: min });

@@ -25,11 +25,17 @@ pub const ZERO_PITCH: f64 = 1.0e-6;
 /// Accepted ‖RᵀR − 1‖_max and |det R − 1| of a rotation matrix given to the model.
 pub const ROTATION: f64 = 1.0e-6;
 
-/// Accepted violation of the triangle inequality of principal moments of inertia (and of positive
-/// semidefiniteness), relative to the trace: 1e-4. Published models round their tensors (romeo's
-/// URDF breaks the inequality by 6.6e-6 kg·m², a relative 3e-5); a larger violation is not
-/// rounding, and the URDF loader then loads the link for kinematics only.
-pub const TRIANGLE: f64 = 1.0e-4;
+/// Accepted violation of the triangle inequality of principal moments of inertia, relative to the
+/// trace: 1e-3. Published models write their tensors to three or four significant digits and so
+/// round them by up to ~1e-3 of the trace: romeo's URDF breaks the inequality at
+/// `LShoulderYaw_link` by 6.6e-6 kg·m², 9.2e-4 of its trace (example-robot-data 6.0.0). A larger
+/// violation is not rounding (romeo_small's right arm: 0.66 of the trace), and the URDF loader
+/// then loads the link for kinematics only.
+pub const TRIANGLE: f64 = 1.0e-3;
+
+/// Accepted negative principal moment of a rotational inertia, relative to the trace (rounding of
+/// a positive semidefinite tensor, e.g. a thin rod's zero moment written as −1e-7): 1e-4.
+pub const SEMIDEFINITE: f64 = 1.0e-4;
 
 /// Absolute floor [kg·m²] under which a principal moment (or a violation of the triangle
 /// inequality) counts as zero: URDF exporters write point masses as tensors of rounding noise

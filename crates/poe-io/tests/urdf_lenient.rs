@@ -1,6 +1,6 @@
 //! Lenient where urdfdom is lenient, strict where it matters: cosmetic elements never fail a
 //! model (a note names the line), a point mass is a valid inertial, a triangle inequality broken
-//! by rounding (≤ 1e-4 of the trace) is a note, and an unusable inertia loads the model for
+//! by rounding (≤ 1e-3 of the trace) is a note, and an unusable inertia loads the model for
 //! kinematics only: FK works, every dynamics entry point refuses it naming the link.
 
 use nalgebra::Vector3;
@@ -87,7 +87,7 @@ fn a_point_mass_is_accepted_and_its_dynamics_are_exact() {
 
 #[test]
 fn a_triangle_inequality_broken_by_rounding_is_a_note() {
-    // I₃ − I₁ − I₂ = 4e-8 of a trace of 4e-3 + ... : relative 2e-5 ≤ 1e-4.
+    // I₃ − I₁ − I₂ = 4e-8 of a trace of 4e-3 + ... : relative 2e-5 ≤ 1e-3.
     let inertial = r#"<inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="2.00008e-3"/></inertial>"#;
     let l = load_str(&arm(inertial, ""), None, None).unwrap();
     let note = l.notes.iter().find(|n| n.contains("triangle")).expect("a triangle note");
@@ -97,6 +97,31 @@ fn a_triangle_inequality_broken_by_rounding_is_a_note() {
     );
     let mut d = Data::new(&l.model);
     assert!(l.model.mass_matrix(&mut d, &[0.0]).is_ok());
+}
+
+/// The tolerance is 1e-3 of the trace: romeo's `LShoulderYaw_link` (9.2e-4, a tensor written to
+/// a few digits) is a note, twice the tolerance is not rounding.
+#[test]
+fn the_triangle_tolerance_is_a_thousandth_of_the_trace() {
+    let tensor = |izz: &str| {
+        format!(
+            r#"<inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="{izz}"/></inertial>"#
+        )
+    };
+    // I₃ − I₁ − I₂ = 3.6e-6 of a trace of 4.0036e-3: 9.0e-4.
+    let l = load_str(&arm(&tensor("2.0036e-3"), ""), None, None).unwrap();
+    assert!(
+        l.notes.iter().any(|n| n.contains("triangle") && n.contains("9.0e-4") && n.contains("accepted")),
+        "{:?}",
+        l.notes
+    );
+    assert!(!l.model.links()[0].kinematics_only);
+    let mut d = Data::new(&l.model);
+    assert!(l.model.rnea(&mut d, &[0.1], &[0.2], &[0.3], &Environment::default()).is_ok());
+    // 8e-6 of 4.008e-3: 2.0e-3, beyond the tolerance.
+    let l = load_str(&arm(&tensor("2.008e-3"), ""), None, None).unwrap();
+    assert!(l.model.links()[0].kinematics_only, "{:?}", l.notes);
+    assert!(l.model.rnea(&mut d, &[0.1], &[0.2], &[0.3], &Environment::default()).is_err());
 }
 
 #[test]
@@ -170,4 +195,24 @@ fn a_body_is_judged_by_its_merged_inertia() {
     assert!((link.cg_home.translation.x - (15.0 + 0.01) / 30.05).abs() < 1e-15);
     let mut d = Data::new(&l.model);
     assert!(l.model.mass_matrix(&mut d, &[0.0]).is_ok());
+}
+
+/// A light inertial counts as given (so101's 1e-9 kg `gripper_frame_link` point mass, kept by
+/// Pinocchio); only a light one with an unusable tensor is an exporter's placeholder, dropped with
+/// a note (the official Sawyer URDF's `right_hand`: 1e-8 kg, singular tensor).
+#[test]
+fn a_light_inertial_counts_unless_it_is_a_placeholder() {
+    let point = r#"<inertial><origin xyz="0.5 0 0"/><mass value="1e-9"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>"#;
+    let l = load_str(&arm(point, ""), None, None).unwrap();
+    assert_eq!(l.model.links()[0].mass, 1e-9);
+    let mut d = Data::new(&l.model);
+    let g = l.model.rnea(&mut d, &[0.0], &[0.0], &[0.0], &Environment::default()).unwrap()[0];
+    // The gravity torque about y of m at x = 0.5: |τ| = m g r.
+    assert!((g.abs() - 1e-9 * 9.81 * 0.5).abs() < 1e-20, "{g}");
+    let placeholder =
+        r#"<inertial><mass value="1e-8"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="-1e-3" iyz="0" izz="0"/></inertial>"#;
+    let l = load_str(&arm(placeholder, ""), None, None).unwrap();
+    assert_eq!(l.model.links()[0].mass, 0.0);
+    assert!(!l.model.links()[0].kinematics_only);
+    assert!(l.notes.iter().any(|n| n.contains("link 'l1'") && n.contains("massless placeholder")), "{:?}", l.notes);
 }

@@ -25,7 +25,7 @@
 //!
 //! Lenient where urdfdom is: a malformed cosmetic element (`<material>`, `<color>`, `<texture>`
 //! without `filename`, `<visual>`) is ignored with a note naming its line. Inertials: a point mass
-//! is valid, a triangle inequality broken by ≤ 1e-4 of the trace is a note, and an unusable one
+//! is valid, a triangle inequality broken by ≤ 1e-3 of the trace (rounding) is a note, and an unusable one
 //! (negative mass, not positive semidefinite, a larger violation) loads its body with
 //! [`poe_core::Link::kinematics_only`] and a note naming the link and line: the dynamics refuse it.
 //!
@@ -51,8 +51,9 @@
 //! - `continuous` joints are revolute without position limits; `floating`, `planar` and
 //!   `spherical` joints on the chain are an error; branches off the chain through movable joints
 //!   are locked and merged (listed in [`LoadedUrdf::notes`] and [`LoadedUrdf::locked`]).
-//! - Inertials lighter than [`PLACEHOLDER_MASS`] are treated as massless placeholders (the
-//!   official Sawyer URDF gives `right_hand` 1e-8 kg with a singular tensor).
+//! - Every inertial counts as given, however light (as in Pinocchio), except one lighter than
+//!   [`PLACEHOLDER_MASS`] whose tensor is unusable: that is an exporter's placeholder (the official
+//!   Sawyer URDF gives `right_hand` 1e-8 kg with a singular tensor) and is dropped, with a note.
 //! - Omitted or zero velocity/effort limits mean "unlimited"; a revolute joint with
 //!   lower = upper = 0 (URDF < 1.2 omitted limits) is treated as unlimited too (and noted).
 //! - Every link on the chain and every fixed child of it becomes a named frame of the model
@@ -88,7 +89,7 @@ use geometry::collision_geometry;
 pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
 use notes::{BranchInfo, branch_notes, inertia_problem};
 
-/// Inertials with a mass below this \[kg\] are ignored as placeholders.
+/// Inertials with a mass below this \[kg\] and an unusable tensor are dropped as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
 
 /// What went wrong while loading a URDF. Messages name the file, link or joint concerned.
@@ -546,16 +547,23 @@ pub fn load_str_with(
             unusable[b].push(format!("link '{}' (<inertial> at line {at}) has the negative mass {m} kg", names[l]));
             continue;
         }
-        if m < PLACEHOLDER_MASS {
-            if m > 0.0 {
-                notes.push(format!("link '{}': mass {m} kg treated as a massless placeholder", names[l]));
-            }
+        if m == 0.0 {
             continue;
         }
         let i = &inertial.inertia;
         let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
         if !tensor.iter().all(|x| x.is_finite()) {
             return Err(UrdfError::NonFinite { what: format!("inertia of link '{}'", names[l]) });
+        }
+        // A tiny inertial counts as it is (as in Pinocchio) unless its tensor is unusable: then it
+        // is an exporter's placeholder (the official Sawyer URDF's `right_hand`, 1e-8 kg with a
+        // singular tensor) and is dropped rather than making the body kinematics-only.
+        if m < PLACEHOLDER_MASS && poe_core::check_inertia(0, m, &tensor).is_err() {
+            notes.push(format!(
+                "link '{}': mass {m} kg with an unusable tensor treated as a massless placeholder",
+                names[l]
+            ));
+            continue;
         }
         let excess = poe_core::triangle_excess(&tensor);
         if let Err(e) = poe_core::check_inertia(0, m, &tensor) {
