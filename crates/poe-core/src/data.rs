@@ -5,11 +5,11 @@
 //! `Data` per thread with [`Data::new`] and pass it as `&mut` to every call: nothing allocates.
 
 use crate::inertia::SpatialInertia;
-use crate::model::{MAX_DOF, MAX_FRAMES, Model};
+use crate::model::{MAX_DOF, MAX_FRAMES, MAX_JOINTS, Model};
 use crate::se3::{Pose, Twist, Wrench};
 use nalgebra::{Const, Dyn, MatrixView, SMatrix, U1, U6, Vector3};
 
-/// A 6 × n Jacobian view: rows (ω, v), one column per joint.
+/// A 6 × n Jacobian view: rows (ω, v), one column per degree of freedom.
 pub type JacobianView<'a> = MatrixView<'a, f64, U6, Dyn, U1, U6>;
 /// An n × n view of the mass matrix.
 pub type MassMatrixView<'a> = MatrixView<'a, f64, Dyn, Dyn, U1, Const<MAX_DOF>>;
@@ -17,24 +17,33 @@ pub type MassMatrixView<'a> = MatrixView<'a, f64, Dyn, Dyn, U1, Const<MAX_DOF>>;
 /// Scratch and results for one model. See the module docs.
 #[derive(Clone, Debug)]
 pub struct Data {
+    /// Degrees of freedom.
     pub(crate) n: usize,
-    /// T_{i−1,i}(θ): joint frame i seen from joint frame i−1 ({s} for i = 0).
-    pub(crate) t_rel: [Pose; MAX_DOF],
+    /// Joints in the tree.
+    pub(crate) nj: usize,
+    /// T_{p,i}(θ): joint frame i seen from the joint frame of its parent link ({s} for the base).
+    pub(crate) t_rel: [Pose; MAX_JOINTS],
     /// T_{s,j_i}(θ): joint frame i in {s}.
-    pub(crate) t_sj: [Pose; MAX_DOF],
+    pub(crate) t_sj: [Pose; MAX_JOINTS],
+    /// Space Jacobian column of every tree joint (its current screw axis) from the last Jacobian.
+    pub(crate) jcol: [Twist; MAX_JOINTS],
+    /// Space twist of every tree link (scratch of J̇).
+    pub(crate) vs: [Twist; MAX_JOINTS],
     pub(crate) tool: Pose,
     pub(crate) frames: [Pose; MAX_FRAMES],
     pub(crate) n_frames: usize,
     pub(crate) jac: SMatrix<f64, 6, MAX_DOF>,
     pub(crate) jac_dot: SMatrix<f64, 6, MAX_DOF>,
-    pub(crate) vel: [Twist; MAX_DOF],
-    pub(crate) acc: [Twist; MAX_DOF],
-    pub(crate) force: [Wrench; MAX_DOF],
+    pub(crate) vel: [Twist; MAX_JOINTS],
+    pub(crate) acc: [Twist; MAX_JOINTS],
+    pub(crate) force: [Wrench; MAX_JOINTS],
+    /// Wrenches the children of each link (and the tool) exert on it, accumulated by RNEA.
+    pub(crate) f_child: [Wrench; MAX_JOINTS],
     pub(crate) tau: [f64; MAX_DOF],
     pub(crate) qdd: [f64; MAX_DOF],
     pub(crate) mass: SMatrix<f64, MAX_DOF, MAX_DOF>,
     pub(crate) chol: SMatrix<f64, MAX_DOF, MAX_DOF>,
-    pub(crate) ic: [SpatialInertia; MAX_DOF],
+    pub(crate) ic: [SpatialInertia; MAX_JOINTS],
 }
 
 impl Data {
@@ -42,27 +51,35 @@ impl Data {
     pub fn new(model: &Model) -> Data {
         Data {
             n: model.dof(),
-            t_rel: [Pose::IDENTITY; MAX_DOF],
-            t_sj: [Pose::IDENTITY; MAX_DOF],
+            nj: model.joint_count(),
+            t_rel: [Pose::IDENTITY; MAX_JOINTS],
+            t_sj: [Pose::IDENTITY; MAX_JOINTS],
+            jcol: [Twist::zeros(); MAX_JOINTS],
+            vs: [Twist::zeros(); MAX_JOINTS],
             tool: *model.tool_home(),
             frames: [Pose::IDENTITY; MAX_FRAMES],
             n_frames: model.frames().len(),
             jac: SMatrix::zeros(),
             jac_dot: SMatrix::zeros(),
-            vel: [Twist::zeros(); MAX_DOF],
-            acc: [Twist::zeros(); MAX_DOF],
-            force: [Wrench::zeros(); MAX_DOF],
+            vel: [Twist::zeros(); MAX_JOINTS],
+            acc: [Twist::zeros(); MAX_JOINTS],
+            force: [Wrench::zeros(); MAX_JOINTS],
+            f_child: [Wrench::zeros(); MAX_JOINTS],
             tau: [0.0; MAX_DOF],
             qdd: [0.0; MAX_DOF],
             mass: SMatrix::zeros(),
             chol: SMatrix::zeros(),
-            ic: [SpatialInertia::ZERO; MAX_DOF],
+            ic: [SpatialInertia::ZERO; MAX_JOINTS],
         }
     }
 
-    /// Number of joints this buffer was made for.
+    /// Number of degrees of freedom this buffer was made for.
     pub fn dof(&self) -> usize {
         self.n
+    }
+    /// Number of tree joints this buffer was made for (mimic joints included).
+    pub fn joint_count(&self) -> usize {
+        self.nj
     }
     /// The tool pose T_sb from the last FK call.
     pub fn tool_pose(&self) -> &Pose {
@@ -72,7 +89,8 @@ impl Data {
     pub fn frame_poses(&self) -> &[Pose] {
         &self.frames[..self.n_frames]
     }
-    /// Pose in {s} of the internal frame of joint i (z along the joint axis) from the last FK.
+    /// Pose in {s} of the internal frame of tree joint i (z along the joint axis) from the last
+    /// FK, i in 0..joint_count.
     pub fn joint_frame_pose(&self, i: usize) -> &Pose {
         &self.t_sj[i]
     }
@@ -82,8 +100,8 @@ impl Data {
     }
     /// Column k of the point Jacobian of p (in {s}), v_k + ω_k × p ([`crate::se3::point_velocity`]),
     /// from the last [`Model::jacobian_space`]: ṗ = Σ_k (v_k + ω_k × p) θ̇_k for a point p
-    /// rigidly attached to the last link (e.g. the tool origin); for a point on link L only the
-    /// columns k ≤ L move it.
+    /// rigidly attached to the tool's link (e.g. the tool origin). For a point on another link
+    /// use [`Model::point_jacobian_column`], which works for trees and mimic joints.
     #[inline]
     pub fn point_jacobian_column(&self, k: usize, p: &Vector3<f64>) -> Vector3<f64> {
         let c = self.jac.column(k);
@@ -105,7 +123,7 @@ impl Data {
     pub fn qdd(&self) -> &[f64] {
         &self.qdd[..self.n]
     }
-    /// Body twist of joint frame i (ω, v in that frame) from the last RNEA.
+    /// Body twist of joint frame i (ω, v in that frame) from the last RNEA, i a tree joint.
     pub fn link_twist(&self, i: usize) -> &Twist {
         &self.vel[i]
     }

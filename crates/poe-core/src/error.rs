@@ -14,6 +14,13 @@ pub enum Error {
     NonFinite { what: &'static str, index: usize },
     /// The model has no joints, or more than [`crate::MAX_DOF`].
     DofOutOfRange { dof: usize, max: usize },
+    /// The model's tree has more than [`crate::MAX_JOINTS`] joints (mimic joints included).
+    TooManyJoints { joints: usize, max: usize },
+    /// Joint `joint` hangs from link `parent`, which is not the base or an earlier joint's link
+    /// (a tree's joints must be in topological order: parent ∈ 0..=joint).
+    BadParent { joint: usize, parent: usize },
+    /// Joint `joint` mimics joint `master`, which is not allowed: `why` says what is wrong.
+    BadMimic { joint: usize, master: usize, why: &'static str },
     /// Too many extra frames (link CGs plus virtual points exceed [`crate::MAX_FRAMES`]).
     TooManyFrames { max: usize },
     /// Joint `joint`'s screw axis is not a unit axis (‖ω‖ = 1 for revolute, ω = 0 and ‖v‖ = 1 for
@@ -54,6 +61,16 @@ impl fmt::Display for Error {
             }
             Error::DofOutOfRange { dof, max } => {
                 write!(f, "a chain must have 1 to {max} joints, this one has {dof}")
+            }
+            Error::TooManyJoints { joints, max } => {
+                write!(f, "a model may have at most {max} joints in all (mimic joints included), this one has {joints}")
+            }
+            Error::BadParent { joint, parent } => write!(
+                f,
+                "joint {joint} hangs from link {parent}, which comes after it: a tree's joints must be in topological order (parent 0 = base, p = the link of joint p − 1, p ≤ {joint})"
+            ),
+            Error::BadMimic { joint, master, why } => {
+                write!(f, "joint {joint} cannot mimic joint {master}: {why}")
             }
             Error::TooManyFrames { max } => {
                 write!(f, "too many frames: at most {max} are supported")

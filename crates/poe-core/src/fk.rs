@@ -1,5 +1,7 @@
 //! Forward kinematics by the product of exponentials, space form (Eq. 1.7) and body form
-//! (Eq. 1.8), for the tool and for every frame in one pass.
+//! (Eq. 1.8), for the tool and for every frame in one pass. On a tree the product runs over the
+//! joints on the path from the base to the frame's link, at the expanded θ_full (mimic joints
+//! at multiplier·θ_master + offset; see [`crate::model`]).
 
 use crate::data::Data;
 use crate::error::{Result, check_vec};
@@ -38,25 +40,34 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64) -> Pose {
 }
 
 impl Model {
-    /// Fills the relative joint-frame transforms T_{i−1,i}(θ) (no input checks).
+    /// Fills the relative joint-frame transforms T_{p,i}(θ_full) from the expanded positions
+    /// `qf` (no input checks).
     #[inline]
-    pub(crate) fn relative_transforms(&self, data: &mut Data, q: &[f64]) {
-        for i in 0..self.n {
-            data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, q[i]);
+    pub(crate) fn relative_transforms(&self, data: &mut Data, qf: &[f64]) {
+        for i in 0..self.nj {
+            data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i]);
         }
     }
 
-    /// Fills T_{i−1,i}(θ), the joint frames in {s} and the tool pose (no input checks).
+    /// Fills T_{p,i}(θ_full), the joint frames in {s} and the tool pose from the expanded
+    /// positions `qf` (no input checks).
     #[inline]
-    pub(crate) fn forward_pass(&self, data: &mut Data, q: &[f64]) {
-        let mut t = Pose::IDENTITY;
-        for i in 0..self.n {
-            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, q[i]);
+    pub(crate) fn forward_pass(&self, data: &mut Data, qf: &[f64]) {
+        for i in 0..self.nj {
+            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i]);
             data.t_rel[i] = rel;
-            t = if i == 0 { rel } else { t.mul(&rel) };
-            data.t_sj[i] = t;
+            let p = self.parents[i];
+            data.t_sj[i] = if p == 0 { rel } else { data.t_sj[p - 1].mul(&rel) };
         }
-        data.tool = t.mul(&self.tool_in_joint);
+        let l = self.tool_link;
+        data.tool = if l == 0 { self.tool_in_joint } else { data.t_sj[l - 1].mul(&self.tool_in_joint) };
+    }
+
+    /// [`Model::forward_pass`] from DoF positions `q`.
+    #[inline]
+    pub(crate) fn forward_pass_dof(&self, data: &mut Data, q: &[f64]) {
+        let qf = self.expand(q, true);
+        self.forward_pass(data, &qf[..self.nj]);
     }
 
     /// Tool pose T_sb(θ) = e^{[S_1]θ_1} ⋯ e^{[S_n]θ_n} M (Eq. 1.7), in {s}.
@@ -77,18 +88,23 @@ impl Model {
     /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
     pub fn fk_space(&self, data: &mut Data, q: &[f64]) -> Result<Pose> {
         check_vec("joint positions", q, self.n)?;
-        self.forward_pass(data, q);
+        self.forward_pass_dof(data, q);
         Ok(data.tool)
     }
 
     /// Tool pose T_sb(θ) = M e^{[B_1]θ_1} ⋯ e^{[B_n]θ_n} (Eq. 1.8), with the body screws B_i of
     /// Eq. 1.9 and a general matrix exponential per joint. Same result as [`Model::fk_space`]
-    /// by a different algorithm (tests compare the two).
+    /// by a different algorithm (tests compare the two). On a tree the product runs over the
+    /// joints on the tool's path, in order, at θ_full.
     pub fn fk_body(&self, q: &[f64]) -> Result<Pose> {
         check_vec("joint positions", q, self.n)?;
+        let qf = self.expand(q, true);
+        let path = if self.tool_link == 0 { 0 } else { self.support[self.tool_link - 1] };
         let mut t = self.tool_home;
-        for (b, &qi) in self.body_screws[..self.n].iter().zip(q) {
-            t = t.mul(&exp6(b, qi));
+        for i in 0..self.nj {
+            if path & (1 << i) != 0 {
+                t = t.mul(&exp6(&self.body_screws[i], qf[i]));
+            }
         }
         Ok(t)
     }
@@ -98,7 +114,7 @@ impl Model {
     /// with [`Data::tool_pose`] and [`Data::frame_poses`]. Never allocates.
     pub fn fk_all(&self, data: &mut Data, q: &[f64]) -> Result<()> {
         check_vec("joint positions", q, self.n)?;
-        self.forward_pass(data, q);
+        self.forward_pass_dof(data, q);
         for k in 0..self.n_frames {
             let link = self.frames[k].link;
             data.frames[k] =
@@ -114,7 +130,7 @@ impl Model {
         if k >= self.n_frames {
             return Err(crate::Error::NoSuchLink { link: k });
         }
-        self.forward_pass(data, q);
+        self.forward_pass_dof(data, q);
         let link = self.frames[k].link;
         Ok(if link == 0 { self.frame_in_joint[k] } else { data.t_sj[link - 1].mul(&self.frame_in_joint[k]) })
     }

@@ -1,5 +1,6 @@
 //! Forward dynamics θ̈ = M⁻¹(θ)(τ − h(θ, θ̇) − J_bᵀ F_tip) (Eq. 1.2–1.3), by RNEA for h, CRBA for
-//! M and an in-place Cholesky solve.
+//! M and an in-place Cholesky solve. For a mimic model both are the coupled ones (τ = Gᵀτ_full,
+//! M = GᵀM_full G), so θ̈ is the DoF acceleration of the coupled system.
 
 use crate::data::Data;
 use crate::error::{Error, Result, check_vec, finite_result};

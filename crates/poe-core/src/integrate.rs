@@ -75,8 +75,8 @@ impl Model {
         Ok(())
     }
 
-    /// Mechanical energy (kinetic ½θ̇ᵀM(θ)θ̇, potential −Σ m_i gᵀ p_cg,i) [J] at (θ, θ̇) under
-    /// gravity `g`. Uses `data` for M and FK; never allocates.
+    /// Mechanical energy (kinetic ½θ̇ᵀM(θ)θ̇, potential −Σ m_i gᵀ p_cg,i over every link of the
+    /// tree) [J] at (θ, θ̇) under gravity `g`. Uses `data` for M and FK; never allocates.
     pub fn energy(&self, data: &mut Data, q: &[f64], qd: &[f64], g: &nalgebra::Vector3<f64>) -> Result<(f64, f64)> {
         let n = self.n;
         check_vec("joint positions", q, n)?;
@@ -88,9 +88,9 @@ impl Model {
                 kinetic += 0.5 * qd[i] * data.mass[(i, j)] * qd[j];
             }
         }
-        self.forward_pass(data, q);
+        self.forward_pass_dof(data, q);
         let mut potential = 0.0;
-        for i in 0..n {
+        for i in 0..self.nj {
             // Centre of gravity of link i in {s}: T_{s,j_i} applied to c = h/m.
             let gi = &self.inertia_j[i];
             if gi.mass > 0.0 {

@@ -67,7 +67,7 @@ pub mod tolerance;
 pub use data::{Data, JacobianView, MassMatrixView};
 pub use error::{Error, Result, first_non_finite};
 pub use inertia::SpatialInertia;
-pub use model::{Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
+pub use model::{Frame, Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, MAX_JOINTS, Mimic, Model};
 pub use name::Name;
 pub use rnea::Environment;
 pub use se3::{Pose, Twist, Wrench};

@@ -1,6 +1,10 @@
 //! The joint-space mass matrix M(θ) by the composite-rigid-body algorithm (Featherstone 2008,
 //! §6.2). The dissertation builds M(θ) column by column from n RNEA calls (Eq. 3.1); tests check
 //! CRBA against exactly that.
+//!
+//! On a tree the composite inertias are accumulated onto each joint's parent link, and M_full's
+//! off-diagonal entries walk up each joint's ancestors (Featherstone Table 6.2); other pairs are
+//! zero. Mimic joints: M = GᵀM_full G, accumulated entry by entry, M_kl += G_ik M_full,ij G_jl.
 
 use crate::data::{Data, MassMatrixView};
 use crate::error::{Result, check_vec};
@@ -11,38 +15,66 @@ use nalgebra::Vector3;
 impl Model {
     #[inline]
     pub(crate) fn crba_unchecked(&self, data: &mut Data, q: &[f64]) {
-        self.relative_transforms(data, q);
+        let qf = self.expand(q, true);
+        self.relative_transforms(data, &qf[..self.nj]);
         self.crba_from_transforms(data);
     }
 
     /// CRBA on the relative transforms already in `data.t_rel`.
     #[inline]
     pub(crate) fn crba_from_transforms(&self, data: &mut Data) {
-        let n = self.n;
-        // Composite inertias I^c_i = G_i + Ad_{T_{i+1,i}}ᵀ I^c_{i+1} Ad_{T_{i+1,i}}.
-        data.ic[n - 1] = self.inertia_j[n - 1];
-        for i in (0..n - 1).rev() {
-            data.ic[i] = self.inertia_j[i].add(&data.ic[i + 1].transformed(&data.t_rel[i + 1]));
+        let (n, nj) = (self.n, self.nj);
+        if self.serial {
+            // Composite inertias I^c_i = G_i + Ad_{T_{i+1,i}}ᵀ I^c_{i+1} Ad_{T_{i+1,i}}.
+            data.ic[n - 1] = self.inertia_j[n - 1];
+            for i in (0..n - 1).rev() {
+                data.ic[i] = self.inertia_j[i].add(&data.ic[i + 1].transformed(&data.t_rel[i + 1]));
+            }
+            for i in 0..n {
+                let ic = &data.ic[i];
+                let mut f = composite_times_axis(self.joints[i].kind, ic);
+                data.mass[(i, i)] = select(self.joints[i].kind, &f);
+                for j in (0..i).rev() {
+                    f = data.t_rel[j + 1].act_wrench(&f);
+                    let mij = select(self.joints[j].kind, &f);
+                    data.mass[(i, j)] = mij;
+                    data.mass[(j, i)] = mij;
+                }
+            }
+            return;
         }
-        for i in 0..n {
-            let ic = &data.ic[i];
-            // F = I^c_i A_i.
-            let mut f: Wrench = match self.joints[i].kind {
-                JointKind::Revolute => stack(&ic.i_o.column(2).into_owned(), &Vector3::new(-ic.h.y, ic.h.x, 0.0)),
-                JointKind::Prismatic => stack(&Vector3::new(ic.h.y, -ic.h.x, 0.0), &Vector3::new(0.0, 0.0, ic.mass)),
-            };
-            data.mass[(i, i)] = select(self.joints[i].kind, &f);
-            for j in (0..i).rev() {
-                f = data.t_rel[j + 1].act_wrench(&f);
-                let mij = select(self.joints[j].kind, &f);
-                data.mass[(i, j)] = mij;
-                data.mass[(j, i)] = mij;
+        data.ic[..nj].copy_from_slice(&self.inertia_j[..nj]);
+        for i in (0..nj).rev() {
+            let p = self.parents[i];
+            if p > 0 {
+                let up = data.ic[i].transformed(&data.t_rel[i]);
+                data.ic[p - 1] = data.ic[p - 1].add(&up);
+            }
+        }
+        for r in 0..n {
+            for c in 0..n {
+                data.mass[(r, c)] = 0.0;
+            }
+        }
+        for i in 0..nj {
+            let (ki, gi) = (self.dof_of[i], self.mult[i]);
+            let mut f = composite_times_axis(self.joints[i].kind, &data.ic[i]);
+            data.mass[(ki, ki)] += gi * gi * select(self.joints[i].kind, &f);
+            // Walk up the ancestors j of i: M_full,ij = A_jᵀ X_{j..i}ᵀ I^c_i A_i.
+            let mut cur = i;
+            while self.parents[cur] > 0 {
+                f = data.t_rel[cur].act_wrench(&f);
+                cur = self.parents[cur] - 1;
+                let (kj, gj) = (self.dof_of[cur], self.mult[cur]);
+                let mij = gi * gj * select(self.joints[cur].kind, &f);
+                data.mass[(ki, kj)] += mij;
+                data.mass[(kj, ki)] += mij;
             }
         }
     }
 
-    /// The mass matrix M(θ) ∈ ℝ^{n×n} of Eq. 1.1, symmetric positive definite, by CRBA.
-    /// Stored in `data`; never allocates.
+    /// The mass matrix M(θ) ∈ ℝ^{n×n} of Eq. 1.1, symmetric positive definite, by CRBA; for a
+    /// mimic model the coupled M = GᵀM_full G (module docs). Stored in `data`; never allocates.
     ///
     /// # Errors
     /// [`crate::Error::SizeMismatch`] or [`crate::Error::NonFinite`] for a bad `q`.
@@ -50,6 +82,15 @@ impl Model {
         check_vec("joint positions", q, self.n)?;
         self.crba_unchecked(data, q);
         Ok(data.mass_matrix())
+    }
+}
+
+/// F = I^c A for the joint axis A (revolute e_z rotation, prismatic e_z translation).
+#[inline(always)]
+fn composite_times_axis(kind: JointKind, ic: &crate::inertia::SpatialInertia) -> Wrench {
+    match kind {
+        JointKind::Revolute => stack(&ic.i_o.column(2).into_owned(), &Vector3::new(-ic.h.y, ic.h.x, 0.0)),
+        JointKind::Prismatic => stack(&Vector3::new(ic.h.y, -ic.h.x, 0.0), &Vector3::new(0.0, 0.0, ic.mass)),
     }
 }
 

@@ -8,11 +8,38 @@
 //! - position, velocity and effort limits per joint.
 //!
 //! # Capacity
-//! A model has 1 to [`MAX_DOF`] = 16 joints and up to [`MAX_FRAMES`] frames, stored in fixed-size
-//! arrays. We chose a fixed capacity over const generics because the joint count of a URDF is
-//! only known at run time and the CLI, the Python wheel and the planners must all handle any
-//! chain through one type; loops run to the real `dof()`, so a 7-DoF arm pays for 7 joints, and
-//! nothing is ever allocated on the heap.
+//! A model has 1 to [`MAX_DOF`] = 16 independent joints (degrees of freedom), up to
+//! [`MAX_JOINTS`] = 32 joints in all (mimic joints included) and up to [`MAX_FRAMES`] frames,
+//! stored in fixed-size arrays. We chose a fixed capacity over const generics because the joint
+//! count of a URDF is only known at run time and the CLI, the Python wheel and the planners must
+//! all handle any chain through one type; loops run to the real counts, so a 7-DoF arm pays for 7
+//! joints, and nothing is ever allocated on the heap.
+//!
+//! # Trees and mimic joints
+//! [`Model::new`] builds a serial chain: joint i moves link i, which carries joint i + 1, and the
+//! tool rides on the last link. [`Model::new_tree`] builds a *kinematic tree* of 1-DoF joints in
+//! topological order: joint i hangs from link `parents[i]` ∈ 0..=i (0 the fixed base, p ≥ 1 the
+//! link after joint p − 1), and the tool is rigidly attached to link `tool_link`. This is how a
+//! URDF with a branch that moves with the chain (a gripper's second finger) is represented.
+//!
+//! A joint with [`Joint::mimic`] = `Some(Mimic { master, multiplier, offset })` is not a degree of
+//! freedom: θ_i = multiplier·θ_master + offset, so θ̇_i, θ̈_i are multiplier × the master's
+//! (URDF `<mimic>`, Pinocchio's `buildModelFromUrdf(.., mimic=True)`). [`Model::dof`] counts the
+//! independent joints only: every θ, θ̇, θ̈, τ, each Jacobian's columns and the mass matrix have
+//! `dof()` entries; [`Model::joint_count`] is the number of joints in the tree and
+//! [`Model::expand_positions`] gives every joint's value (for `/joint_states`).
+//!
+//! **Where the coupling lives.** With G the joint_count × dof coupling matrix (G_ik = 1 if joint
+//! i is DoF k, the multiplier if joint i mimics DoF k, 0 otherwise), every algorithm runs on the
+//! full tree at the expanded θ_full = Gθ + offsets, θ̇_full = Gθ̇, θ̈_full = Gθ̈ and is projected
+//! back: J = J_full G (jacobian.rs; off-support joints contribute nothing), J̇ = J̇_full G,
+//! τ = Gᵀτ_full (rnea.rs, the generalized force of the coupled system by virtual work),
+//! M = GᵀM_full G (mass_matrix.rs); forward dynamics solve θ̈ = M⁻¹(τ − b) with this coupled M.
+//! G is never formed: the model stores, per joint, the DoF it follows and the multiplier
+//! (`dof_of`, `mult`, `offset`), and each recursion accumulates into the DoF-sized result as it
+//! goes. The expanded vectors live in fixed arrays on the stack or in [`crate::Data`], so the
+//! no-allocation guarantee holds for trees and mimic models too (tests/alloc.rs runs one).
+//! Viscous friction acts on each degree of freedom (the actuator), τ_k += η θ̇_k.
 //!
 //! # Internal joint frames
 //! On construction each joint i gets a frame {j_i} whose z axis is the joint axis and whose
@@ -30,8 +57,10 @@ use crate::so3::so3_deviation;
 use crate::tolerance;
 use nalgebra::{Matrix3, Vector3};
 
-/// Most joints a chain may have.
+/// Most independent joints (degrees of freedom) a model may have.
 pub const MAX_DOF: usize = 16;
+/// Most joints a model's tree may have, mimic joints included.
+pub const MAX_JOINTS: usize = 32;
 /// Most frames (link CG frames plus virtual points) a model may carry.
 pub const MAX_FRAMES: usize = 64;
 
@@ -78,7 +107,22 @@ impl Default for JointLimits {
     }
 }
 
-/// A joint: its kind, its screw axis S_i in the space frame at the home configuration, limits.
+/// A mimic coupling (URDF `<mimic>`): θ = multiplier·θ_master + offset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct Mimic {
+    /// Index of the master in the model's full joint list ([`Model::all_joints`]); it must be an
+    /// independent joint (not itself a mimic). Kinds may differ (URDF allows it).
+    pub master: usize,
+    /// θ_mimic / θ_master [rad/rad, m/m, rad/m or m/rad].
+    pub multiplier: f64,
+    /// θ_mimic at θ_master = 0 [rad or m].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub offset: f64,
+}
+
+/// A joint: its kind, its screw axis S_i in the space frame at the home configuration, limits,
+/// and whether it mimics another joint (then it is not a degree of freedom).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Joint {
@@ -88,20 +132,28 @@ pub struct Joint {
     pub screw: Twist,
     #[cfg_attr(feature = "serde", serde(default))]
     pub limits: JointLimits,
+    /// `Some` for a mimic joint (see the module docs, "Trees and mimic joints").
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub mimic: Option<Mimic>,
 }
 
 impl Joint {
     /// A revolute joint with space screw axis `screw`.
     pub fn revolute(name: &str, screw: Twist) -> Joint {
-        Joint { name: Name::new(name), kind: JointKind::Revolute, screw, limits: JointLimits::NONE }
+        Joint { name: Name::new(name), kind: JointKind::Revolute, screw, limits: JointLimits::NONE, mimic: None }
     }
     /// A prismatic joint with space screw axis `screw` = (0, v̂).
     pub fn prismatic(name: &str, screw: Twist) -> Joint {
-        Joint { name: Name::new(name), kind: JointKind::Prismatic, screw, limits: JointLimits::NONE }
+        Joint { name: Name::new(name), kind: JointKind::Prismatic, screw, limits: JointLimits::NONE, mimic: None }
     }
     /// The same joint with limits.
     pub fn with_limits(mut self, limits: JointLimits) -> Joint {
         self.limits = limits;
+        self
+    }
+    /// The same joint mimicking joint `master`: θ = multiplier·θ_master + offset.
+    pub fn with_mimic(mut self, master: usize, multiplier: f64, offset: f64) -> Joint {
+        self.mimic = Some(Mimic { master, multiplier, offset });
         self
     }
 }
@@ -135,32 +187,54 @@ impl Link {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct Frame {
     pub name: Name,
-    /// The link it moves with: 0 is the fixed base, i ∈ 1..=dof the link after joint i.
+    /// The link it moves with: 0 is the fixed base, i ∈ 1..=joint_count the link after joint i.
     pub link: usize,
     /// Its pose in {s} at θ = 0 (M_sj of Eq. 5.9).
     pub home: Pose,
 }
 
-/// A validated serial chain. Immutable; all computation goes through a [`crate::Data`].
+/// A validated serial chain or kinematic tree (see the module docs). Immutable; all computation
+/// goes through a [`crate::Data`].
 ///
-/// With feature `serde` a model is written as its spec (joints, links, tool home pose, tool name
-/// and the frames added with [`Model::add_frame`]) and read back through [`Model::new`], so an
-/// invalid document is a deserialization error, never an invalid model.
+/// With feature `serde` a model is written as its spec (joints, links, tool home pose, tool name,
+/// the frames added with [`Model::add_frame`], and for a tree its parents and tool link) and read
+/// back through [`Model::new_tree`], so an invalid document is a deserialization error, never an
+/// invalid model.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// Degrees of freedom (independent joints).
     pub(crate) n: usize,
-    pub(crate) joints: [Joint; MAX_DOF],
-    pub(crate) links: [Link; MAX_DOF],
+    /// Joints in the tree.
+    pub(crate) nj: usize,
+    pub(crate) joints: [Joint; MAX_JOINTS],
+    pub(crate) links: [Link; MAX_JOINTS],
+    /// Joint i hangs from link parents[i] ∈ 0..=i.
+    pub(crate) parents: [usize; MAX_JOINTS],
+    pub(crate) tool_link: usize,
     pub(crate) tool_home: Pose,
     pub(crate) tool_name: Name,
     pub(crate) frames: [Frame; MAX_FRAMES],
     pub(crate) n_frames: usize,
     // Derived once, used by every algorithm.
-    pub(crate) body_screws: [Twist; MAX_DOF],
-    pub(crate) joint_home: [Pose; MAX_DOF],
-    pub(crate) x_rel: [Pose; MAX_DOF],
+    /// The independent joints, contiguous (what [`Model::joints`] returns).
+    pub(crate) dof_joints: [Joint; MAX_DOF],
+    /// The tree index of DoF k.
+    pub(crate) dof_joint: [usize; MAX_DOF],
+    /// The DoF joint i follows (its own for an independent joint), its multiplier and offset.
+    pub(crate) dof_of: [usize; MAX_JOINTS],
+    pub(crate) mult: [f64; MAX_JOINTS],
+    pub(crate) offset: [f64; MAX_JOINTS],
+    /// Bit j of support[i]: joint j lies on the path from the base to link i + 1 (j = i too).
+    pub(crate) support: [u32; MAX_JOINTS],
+    /// Bit j of dof_mask[k]: joint j follows DoF k.
+    pub(crate) dof_mask: [u32; MAX_DOF],
+    /// A plain serial chain without mimic joints (what [`Model::new`] builds).
+    pub(crate) serial: bool,
+    pub(crate) body_screws: [Twist; MAX_JOINTS],
+    pub(crate) joint_home: [Pose; MAX_JOINTS],
+    pub(crate) x_rel: [Pose; MAX_JOINTS],
     pub(crate) tool_in_joint: Pose,
-    pub(crate) inertia_j: [SpatialInertia; MAX_DOF],
+    pub(crate) inertia_j: [SpatialInertia; MAX_JOINTS],
     pub(crate) frame_in_joint: [Pose; MAX_FRAMES],
 }
 
@@ -169,6 +243,7 @@ const NO_JOINT: Joint = Joint {
     kind: JointKind::Revolute,
     screw: Twist::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
     limits: JointLimits::NONE,
+    mimic: None,
 };
 const NO_LINK: Link = Link {
     name: Name::EMPTY,
@@ -230,23 +305,82 @@ fn check_inertia(link: usize, mass: f64, i: &Matrix3<f64>) -> Result<()> {
 }
 
 impl Model {
-    /// Builds and validates a model from its joints (space screws at home), one link per joint
-    /// (link i moves with joint i) and the tool home pose M. Link CG frames become frames
-    /// `0..dof` of the model, named after the links.
+    /// Builds and validates a serial chain from its joints (space screws at home), one link per
+    /// joint (link i moves with joint i) and the tool home pose M, the tool riding on the last
+    /// link. Link CG frames become frames `0..joint_count` of the model, named after the links.
+    /// Same as [`Model::new_tree`] with parents `[0, 1, …, n − 1]` and tool link n; a joint may
+    /// still mimic an earlier one.
     ///
     /// # Errors
-    /// [`Error::DofOutOfRange`], [`Error::SizeMismatch`] (links ≠ joints), [`Error::NotUnitAxis`],
-    /// [`Error::NonZeroPitch`], [`Error::NotSe3`], [`Error::BadMass`],
-    /// [`Error::InertiaNotPositiveDefinite`], [`Error::InertiaTriangle`], [`Error::BadLimits`].
+    /// [`Error::DofOutOfRange`], [`Error::TooManyJoints`], [`Error::SizeMismatch`] (links ≠
+    /// joints), [`Error::BadMimic`], [`Error::NotUnitAxis`], [`Error::NonZeroPitch`],
+    /// [`Error::NotSe3`], [`Error::BadMass`], [`Error::InertiaNotPositiveDefinite`],
+    /// [`Error::InertiaTriangle`], [`Error::BadLimits`].
     pub fn new(joints: &[Joint], links: &[Link], tool_home: Pose) -> Result<Model> {
-        let n = joints.len();
+        let mut parents = [0; MAX_JOINTS];
+        let n = joints.len().min(MAX_JOINTS);
+        for (i, p) in parents[..n].iter_mut().enumerate() {
+            *p = i;
+        }
+        Model::new_tree(joints, &parents[..n], links, tool_home, joints.len())
+    }
+
+    /// Builds and validates a kinematic tree (module docs, "Trees and mimic joints"): joint i
+    /// hangs from link `parents[i]` ∈ 0..=i (0 = fixed base, p ≥ 1 = the link after joint p − 1),
+    /// link i + 1 moves with joint i, and the tool, with home pose `tool_home` in {s}, rides on
+    /// link `tool_link` ∈ 0..=joints.len(). Joints with [`Joint::mimic`] are not degrees of freedom.
+    ///
+    /// # Errors
+    /// As [`Model::new`], plus [`Error::BadParent`] and [`Error::NoSuchLink`] (tool link).
+    pub fn new_tree(
+        joints: &[Joint],
+        parents: &[usize],
+        links: &[Link],
+        tool_home: Pose,
+        tool_link: usize,
+    ) -> Result<Model> {
+        let nj = joints.len();
+        if nj == 0 {
+            return Err(Error::DofOutOfRange { dof: 0, max: MAX_DOF });
+        }
+        if nj > MAX_JOINTS {
+            return Err(Error::TooManyJoints { joints: nj, max: MAX_JOINTS });
+        }
+        let n = joints.iter().filter(|j| j.mimic.is_none()).count();
         if n == 0 || n > MAX_DOF {
             return Err(Error::DofOutOfRange { dof: n, max: MAX_DOF });
         }
-        if links.len() != n {
-            return Err(Error::SizeMismatch { what: "links", expected: n, got: links.len() });
+        if links.len() != nj {
+            return Err(Error::SizeMismatch { what: "links", expected: nj, got: links.len() });
+        }
+        if parents.len() != nj {
+            return Err(Error::SizeMismatch { what: "parents", expected: nj, got: parents.len() });
+        }
+        for (i, &p) in parents.iter().enumerate() {
+            if p > i {
+                return Err(Error::BadParent { joint: i, parent: p });
+            }
+        }
+        if tool_link > nj {
+            return Err(Error::NoSuchLink { link: tool_link });
         }
         for (i, j) in joints.iter().enumerate() {
+            if let Some(mm) = j.mimic {
+                let why = if mm.master >= nj {
+                    Some("the master does not exist")
+                } else if mm.master == i {
+                    Some("a joint cannot mimic itself")
+                } else if joints[mm.master].mimic.is_some() {
+                    Some("the master is itself a mimic joint; give its own master and compose the multipliers")
+                } else if !mm.multiplier.is_finite() || !mm.offset.is_finite() {
+                    Some("the multiplier and offset must be finite numbers")
+                } else {
+                    None
+                };
+                if let Some(why) = why {
+                    return Err(Error::BadMimic { joint: i, master: mm.master, why });
+                }
+            }
             let w = angular(&j.screw);
             let v = linear(&j.screw);
             if !j.screw.iter().all(|x| x.is_finite()) {
@@ -283,23 +417,35 @@ impl Model {
 
         let mut m = Model {
             n,
-            joints: [NO_JOINT; MAX_DOF],
-            links: [NO_LINK; MAX_DOF],
+            nj,
+            joints: [NO_JOINT; MAX_JOINTS],
+            links: [NO_LINK; MAX_JOINTS],
+            parents: [0; MAX_JOINTS],
+            tool_link,
             tool_home,
             tool_name: Name::new("tool"),
             frames: [NO_FRAME; MAX_FRAMES],
             n_frames: 0,
-            body_screws: [Twist::zeros(); MAX_DOF],
-            joint_home: [Pose::IDENTITY; MAX_DOF],
-            x_rel: [Pose::IDENTITY; MAX_DOF],
+            dof_joints: [NO_JOINT; MAX_DOF],
+            dof_joint: [0; MAX_DOF],
+            dof_of: [0; MAX_JOINTS],
+            mult: [1.0; MAX_JOINTS],
+            offset: [0.0; MAX_JOINTS],
+            support: [0; MAX_JOINTS],
+            dof_mask: [0; MAX_DOF],
+            serial: tool_link == nj,
+            body_screws: [Twist::zeros(); MAX_JOINTS],
+            joint_home: [Pose::IDENTITY; MAX_JOINTS],
+            x_rel: [Pose::IDENTITY; MAX_JOINTS],
             tool_in_joint: Pose::IDENTITY,
-            inertia_j: [SpatialInertia::ZERO; MAX_DOF],
+            inertia_j: [SpatialInertia::ZERO; MAX_JOINTS],
             frame_in_joint: [Pose::IDENTITY; MAX_FRAMES],
         };
-        m.joints[..n].copy_from_slice(joints);
-        m.links[..n].copy_from_slice(links);
+        m.joints[..nj].copy_from_slice(joints);
+        m.links[..nj].copy_from_slice(links);
+        m.parents[..nj].copy_from_slice(parents);
         // Re-normalise the axes (validated to 1e-6 above) so that the algorithms see exact units.
-        for j in &mut m.joints[..n] {
+        for j in &mut m.joints[..nj] {
             let (w, v) = (angular(&j.screw), linear(&j.screw));
             j.screw = match j.kind {
                 JointKind::Revolute => {
@@ -309,24 +455,45 @@ impl Model {
                 JointKind::Prismatic => stack(&Vector3::zeros(), &(v / v.norm())),
             };
         }
+        // The coupling: DoF k is the k-th independent joint; a mimic follows its master's DoF.
+        let mut k = 0;
+        for i in 0..nj {
+            if m.joints[i].mimic.is_none() {
+                m.dof_joints[k] = m.joints[i];
+                m.dof_joint[k] = i;
+                m.dof_of[i] = k;
+                k += 1;
+            }
+            m.serial &= parents[i] == i && m.joints[i].mimic.is_none();
+        }
+        for i in 0..nj {
+            if let Some(mm) = m.joints[i].mimic {
+                m.dof_of[i] = m.dof_of[mm.master];
+                m.mult[i] = mm.multiplier;
+                m.offset[i] = mm.offset;
+            }
+            m.dof_mask[m.dof_of[i]] |= 1 << i;
+            let p = parents[i];
+            m.support[i] = (1 << i) | if p == 0 { 0 } else { m.support[p - 1] };
+        }
         let m_inv = tool_home.inverse();
-        let mut prev_origin = Vector3::zeros();
-        for i in 0..n {
+        for i in 0..nj {
             let s = m.joints[i].screw;
             m.body_screws[i] = m_inv.act_twist(&s);
             let (w, v) = (angular(&s), linear(&s));
+            let p = parents[i];
+            let parent_origin = if p == 0 { Vector3::zeros() } else { m.joint_home[p - 1].translation };
             m.joint_home[i] = match m.joints[i].kind {
                 // The point of the axis closest to {s}'s origin: q = ω × v (v = −ω × q).
                 JointKind::Revolute => frame_from_axis(&w, w.cross(&v)),
-                JointKind::Prismatic => frame_from_axis(&v, prev_origin),
+                JointKind::Prismatic => frame_from_axis(&v, parent_origin),
             };
-            prev_origin = m.joint_home[i].translation;
-            m.x_rel[i] = if i == 0 { m.joint_home[0] } else { m.joint_home[i - 1].inv_mul(&m.joint_home[i]) };
+            m.x_rel[i] = if p == 0 { m.joint_home[i] } else { m.joint_home[p - 1].inv_mul(&m.joint_home[i]) };
             let cg_in_joint = m.joint_home[i].inv_mul(&m.links[i].cg_home);
             m.inertia_j[i] = SpatialInertia::from_cg(m.links[i].mass, &m.links[i].inertia, &cg_in_joint);
         }
-        m.tool_in_joint = m.joint_home[n - 1].inv_mul(&tool_home);
-        for i in 0..n {
+        m.tool_in_joint = if tool_link == 0 { tool_home } else { m.joint_home[tool_link - 1].inv_mul(&tool_home) };
+        for i in 0..nj {
             let (name, home) = (m.links[i].name.with_suffix("_cg"), m.links[i].cg_home);
             m.push_frame(name, i + 1, home)?;
         }
@@ -334,7 +501,7 @@ impl Model {
     }
 
     fn push_frame(&mut self, name: Name, link: usize, home: Pose) -> Result<usize> {
-        if link > self.n {
+        if link > self.nj {
             return Err(Error::NoSuchLink { link });
         }
         if self.n_frames == MAX_FRAMES {
@@ -348,8 +515,8 @@ impl Model {
         Ok(k)
     }
 
-    /// Attaches a frame ("virtual point", Eq. 5.9) to link `link` (0 = base, i = after joint i)
-    /// with home pose `home` in {s}; returns its index in [`Model::frames`].
+    /// Attaches a frame ("virtual point", Eq. 5.9) to link `link` (0 = base, i = after joint i of
+    /// the tree) with home pose `home` in {s}; returns its index in [`Model::frames`].
     pub fn add_frame(&mut self, name: &str, link: usize, home: Pose) -> Result<usize> {
         self.push_frame(Name::new(name), link, home)
     }
@@ -359,26 +526,103 @@ impl Model {
         self.tool_name = Name::new(name);
     }
 
-    /// Number of joints n.
+    /// Number of degrees of freedom n: the independent joints, the length of every θ, θ̇, θ̈, τ,
+    /// the Jacobians' column count and the mass matrix's size.
     #[inline]
     pub fn dof(&self) -> usize {
         self.n
     }
-    /// The joints, in chain order.
+    /// Number of joints in the tree, mimic joints included (≥ [`Model::dof`]).
+    #[inline]
+    pub fn joint_count(&self) -> usize {
+        self.nj
+    }
+    /// Whether this is a plain serial chain without mimic joints (as [`Model::new`] builds from
+    /// joints without mimic couplings): joint i + 1 hangs from link i + 1, the tool on the last.
+    #[inline]
+    pub fn is_serial(&self) -> bool {
+        self.serial
+    }
+    /// The independent joints (degrees of freedom), in order: entry k is DoF k.
     pub fn joints(&self) -> &[Joint] {
-        &self.joints[..self.n]
+        &self.dof_joints[..self.n]
     }
-    /// The links, link i moved by joint i.
-    pub fn links(&self) -> &[Link] {
-        &self.links[..self.n]
+    /// Every joint of the tree, in topological order (mimic joints included).
+    pub fn all_joints(&self) -> &[Joint] {
+        &self.joints[..self.nj]
     }
-    /// Space screw axis S_i (Eq. 1.13–1.14), i in 0..dof.
-    pub fn space_screw(&self, i: usize) -> Twist {
-        self.joints[i].screw
+    /// The link joint i hangs from: 0 = the fixed base, p ≥ 1 = the link after joint p − 1.
+    pub fn parent(&self, i: usize) -> usize {
+        self.parents[i]
     }
-    /// Body screw axis B_i = Ad_{M⁻¹} S_i (Eq. 1.9).
-    pub fn body_screw(&self, i: usize) -> Twist {
-        self.body_screws[i]
+    /// The parents of all joints (see [`Model::parent`]).
+    pub fn parents(&self) -> &[usize] {
+        &self.parents[..self.nj]
+    }
+    /// The link the tool rides on (0 = base, i = the link after joint i − 1 of the tree).
+    pub fn tool_link(&self) -> usize {
+        self.tool_link
+    }
+    /// The DoF index of tree joint `joint`, `None` for a mimic joint (or no such joint).
+    pub fn dof_index(&self, joint: usize) -> Option<usize> {
+        (joint < self.nj && self.joints[joint].mimic.is_none()).then(|| self.dof_of[joint])
+    }
+    /// The tree index of DoF `k` (k < dof).
+    pub fn dof_joint(&self, k: usize) -> usize {
+        self.dof_joint[k]
+    }
+    /// The DoF tree joint `joint` follows and its coupling (multiplier, offset): (k, 1, 0) for an
+    /// independent joint that is DoF k.
+    pub fn coupling(&self, joint: usize) -> (usize, f64, f64) {
+        (self.dof_of[joint], self.mult[joint], self.offset[joint])
+    }
+    /// Whether DoF `k` moves link `link` (0 = base): some joint following DoF k lies on the path
+    /// from the base to that link. For a serial chain, k < link.
+    #[inline]
+    pub fn moves(&self, k: usize, link: usize) -> bool {
+        link > 0 && link <= self.nj && k < self.n && self.support[link - 1] & self.dof_mask[k] != 0
+    }
+    /// Every joint's value θ_full = Gθ + offsets from the DoF values `q` into `out`
+    /// (`joint_count()` entries; mimic joints get multiplier·θ_master + offset). Never allocates.
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] / [`Error::NonFinite`] for a bad `q` or an `out` of the wrong size.
+    pub fn expand_positions(&self, q: &[f64], out: &mut [f64]) -> Result<()> {
+        crate::error::check_vec("joint positions", q, self.n)?;
+        if out.len() != self.nj {
+            return Err(Error::SizeMismatch { what: "all joint positions", expected: self.nj, got: out.len() });
+        }
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.expand_one(q, i, true);
+        }
+        Ok(())
+    }
+    /// θ_full[i] from DoF values (with the offset for positions, without for rates).
+    #[inline(always)]
+    pub(crate) fn expand_one(&self, q: &[f64], i: usize, positions: bool) -> f64 {
+        match self.joints[i].mimic {
+            None => q[self.dof_of[i]],
+            Some(_) => self.mult[i] * q[self.dof_of[i]] + if positions { self.offset[i] } else { 0.0 },
+        }
+    }
+    /// θ_full (positions) or Gθ̇ (rates) on the stack.
+    #[inline]
+    pub(crate) fn expand(&self, q: &[f64], positions: bool) -> [f64; MAX_JOINTS] {
+        let mut out = [0.0; MAX_JOINTS];
+        for (i, o) in out[..self.nj].iter_mut().enumerate() {
+            *o = self.expand_one(q, i, positions);
+        }
+        out
+    }
+    /// Space screw axis S of DoF k (Eq. 1.13–1.14), k in 0..dof: the screw of its own joint (for
+    /// a mimic model the Jacobian column also has the mimic joints' screws; see
+    /// [`Model::all_joints`]).
+    pub fn space_screw(&self, k: usize) -> Twist {
+        self.dof_joints[k].screw
+    }
+    /// Body screw axis B = Ad_{M⁻¹} S (Eq. 1.9) of DoF k's own joint.
+    pub fn body_screw(&self, k: usize) -> Twist {
+        self.body_screws[self.dof_joint[k]]
     }
     /// The tool home pose M (Eq. 1.15).
     pub fn tool_home(&self) -> &Pose {
@@ -388,7 +632,7 @@ impl Model {
     pub fn tool_name(&self) -> &str {
         self.tool_name.as_str()
     }
-    /// All frames: the link CG frames first (indices 0..dof), then added virtual points.
+    /// All frames: the link CG frames first (indices 0..joint_count), then added virtual points.
     pub fn frames(&self) -> &[Frame] {
         &self.frames[..self.n_frames]
     }
@@ -396,35 +640,42 @@ impl Model {
     pub fn frame_index(&self, name: &str) -> Option<usize> {
         self.frames().iter().position(|f| f.name.as_str() == name)
     }
+    /// The links, one per tree joint: link i + 1 (entry i) moves with joint i.
+    pub fn links(&self) -> &[Link] {
+        &self.links[..self.nj]
+    }
     /// The spatial inertia G_i of link i in its CG frame: diag(I_b, m·1) (Eq. 3.3).
     pub fn spatial_inertia_cg(&self, i: usize) -> SpatialInertia {
         SpatialInertia { mass: self.links[i].mass, h: Vector3::zeros(), i_o: self.links[i].inertia }
     }
-    /// M_{i−1,i}: the home pose of CG frame i seen from CG frame i−1 ({s} for i = 0), and for
-    /// i = dof the tool seen from the last CG frame, as in MR's `Mlist` (n + 1 entries).
+    /// M_{p,i}: the home pose of CG frame i seen from the CG frame of the link joint i hangs from
+    /// ({s} for the base), and for i = joint_count the tool seen from its link's CG frame: for a
+    /// serial chain MR's `Mlist` (n + 1 entries).
     pub fn relative_cg_home(&self, i: usize) -> Pose {
-        let prev = if i == 0 { Pose::IDENTITY } else { self.links[i - 1].cg_home };
-        let next = if i == self.n { self.tool_home } else { self.links[i].cg_home };
+        let link = if i == self.nj { self.tool_link } else { self.parents[i] };
+        let prev = if link == 0 { Pose::IDENTITY } else { self.links[link - 1].cg_home };
+        let next = if i == self.nj { self.tool_home } else { self.links[i].cg_home };
         prev.inv_mul(&next)
     }
     /// Whether `q` has `dof()` entries, each within its joint's position limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.len() == self.n && q.iter().zip(self.joints()).all(|(x, j)| *x >= j.limits.lower && *x <= j.limits.upper)
     }
-    /// The total mass of the chain [kg].
+    /// The total mass of all links [kg].
     pub fn total_mass(&self) -> f64 {
         self.links().iter().map(|l| l.mass).sum()
     }
-    /// The joint frames at θ = 0 in {s}: frame i has its origin on joint i's axis (the foot of the
-    /// previous origin) and z along the axis (what URDF export writes as joint origins).
+    /// The joint frames at θ = 0 in {s}, one per tree joint: frame i has its origin on joint i's
+    /// axis (the foot of the parent's origin) and z along the axis (what URDF export writes as
+    /// joint origins).
     pub fn joint_home(&self, i: usize) -> &Pose {
         &self.joint_home[i]
     }
-    /// Joint frame i seen from joint frame i − 1 ({s} for i = 0) at θ = 0.
+    /// Joint frame i seen from the joint frame of its parent link ({s} for the base) at θ = 0.
     pub fn joint_relative_home(&self, i: usize) -> &Pose {
         &self.x_rel[i]
     }
-    /// The tool frame seen from the last joint frame at θ = 0.
+    /// The tool frame seen from the joint frame of the tool's link at θ = 0.
     pub fn tool_in_joint(&self) -> &Pose {
         &self.tool_in_joint
     }

@@ -1,4 +1,10 @@
 //! Recursive Newton–Euler inverse dynamics (Eq. 1.1, §3.1.1; MR §8.3.2, Featherstone 2008 ch. 5).
+//!
+//! On a tree (MR §8.4; Featherstone 2008 §5.3, parent indices λ(i)) the forward pass starts each
+//! joint from its parent link's twist and acceleration, and the backward pass adds each link's
+//! wrench to its parent's. Mimic joints: the recursion runs at the expanded θ_full = Gθ + offset,
+//! θ̇_full = Gθ̇, θ̈_full = Gθ̈, and the result is τ = Gᵀτ_full — the generalized force of the
+//! coupled system (virtual work: δW = τ_fullᵀ G δθ), what Pinocchio's mimic model returns.
 
 use crate::data::Data;
 use crate::error::{Result, check_finite, check_vec, finite_result};
@@ -55,17 +61,24 @@ impl Model {
         qdd: Option<&[f64]>,
         env: &Environment,
     ) {
-        let n = self.n;
-        self.relative_transforms(data, q);
-        // Forward: V_i = Ad_{T_{i,i−1}} V_{i−1} + A_i θ̇_i,
-        //          V̇_i = Ad_{T_{i,i−1}} V̇_{i−1} + ad_{V_i} A_i θ̇_i + A_i θ̈_i, with V̇_0 = (0, −g).
-        let mut v_prev = Twist::zeros();
-        let mut a_prev = stack(&Vector3::zeros(), &(-env.gravity));
-        for i in 0..n {
+        let nj = self.nj;
+        let qf = self.expand(q, true);
+        let qdf = self.expand(qd, false);
+        let qddf = match qdd {
+            Some(x) => self.expand(x, false),
+            None => [0.0; crate::MAX_JOINTS],
+        };
+        self.relative_transforms(data, &qf[..nj]);
+        // Forward: V_i = Ad_{T_{i,p}} V_p + A_i θ̇_i,
+        //          V̇_i = Ad_{T_{i,p}} V̇_p + ad_{V_i} A_i θ̇_i + A_i θ̈_i, with V̇_0 = (0, −g).
+        let a0 = stack(&Vector3::zeros(), &(-env.gravity));
+        for i in 0..nj {
             let t = &data.t_rel[i];
+            let p = self.parents[i];
+            let (v_prev, a_prev) = if p == 0 { (Twist::zeros(), a0) } else { (data.vel[p - 1], data.acc[p - 1]) };
             let mut v = t.inv_act_twist(&v_prev);
             let mut a = t.inv_act_twist(&a_prev);
-            let (qdi, qddi) = (qd[i], qdd.map_or(0.0, |x| x[i]));
+            let (qdi, qddi) = (qdf[i], qddf[i]);
             match self.joints[i].kind {
                 JointKind::Revolute => {
                     // ad_V (e_z θ̇, 0) = θ̇ (ω_y, −ω_x, 0; v_y, −v_x, 0), V before adding θ̇.
@@ -86,12 +99,16 @@ impl Model {
             }
             data.vel[i] = v;
             data.acc[i] = a;
-            v_prev = v;
-            a_prev = a;
+            data.f_child[i] = Wrench::zeros();
         }
-        // Backward: F_i = G_i V̇_i − ad_{V_i}ᵀ G_i V_i + Ad_{T_{i+1,i}}ᵀ F_{i+1}, τ_i = A_iᵀ F_i.
-        let mut f_child = self.tool_in_joint.act_wrench(&env.f_tip);
-        for i in (0..n).rev() {
+        // The tool's wrench acts on the tool's link (nothing when the tool is on the base).
+        if self.tool_link > 0 {
+            data.f_child[self.tool_link - 1] = self.tool_in_joint.act_wrench(&env.f_tip);
+        }
+        // Backward: F_i = G_i V̇_i − ad_{V_i}ᵀ G_i V_i + Σ_children Ad_{T_{c,i}}ᵀ F_c,
+        // τ_full,i = A_iᵀ F_i, τ_k = Σ_{i follows k} mult_i τ_full,i (+ η θ̇_k).
+        data.tau[..self.n].fill(0.0);
+        for i in (0..nj).rev() {
             let g = &self.inertia_j[i];
             let v = &data.vel[i];
             let p = g.mul_twist(v);
@@ -99,13 +116,22 @@ impl Model {
             let (pm, pf) = (angular(&p), linear(&p));
             let mut f = g.mul_twist(&data.acc[i]);
             let bias = stack(&(w.cross(&pm) + l.cross(&pf)), &w.cross(&pf));
-            f += bias + f_child;
+            f += bias + data.f_child[i];
             data.force[i] = f;
-            data.tau[i] = match self.joints[i].kind {
+            let ti = match self.joints[i].kind {
                 JointKind::Revolute => f[2],
                 JointKind::Prismatic => f[5],
-            } + env.friction * qd[i];
-            f_child = data.t_rel[i].act_wrench(&f);
+            };
+            let k = self.dof_of[i];
+            data.tau[k] += if self.joints[i].mimic.is_some() { self.mult[i] * ti } else { ti };
+            let parent = self.parents[i];
+            if parent > 0 {
+                let up = data.t_rel[i].act_wrench(&f);
+                data.f_child[parent - 1] += up;
+            }
+        }
+        for k in 0..self.n {
+            data.tau[k] += env.friction * qd[k];
         }
     }
 
@@ -113,7 +139,8 @@ impl Model {
     ///
     /// h holds the Coriolis, centripetal and gravity terms and the viscous friction η θ̇ the
     /// actuators must overcome (§3.1.2). Inputs `q`, `qd`, `qdd` have `dof()` entries [rad, rad/s,
-    /// rad/s²]; returns τ [N·m] (stored in `data`). Never allocates.
+    /// rad/s²]; returns τ [N·m] (stored in `data`), for a mimic model τ = Gᵀτ_full (module docs).
+    /// Never allocates.
     ///
     /// ```
     /// use poe_core::{Data, Environment, robots};

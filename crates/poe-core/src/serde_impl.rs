@@ -3,11 +3,14 @@
 //! - a [`Pose`] is `{"rotation": [[r11, r12, r13], [r21, …], […]], "translation": [x, y, z]}`,
 //!   rotation rows first (either key may be left out: identity, zero);
 //! - a link's 3×3 inertia is written as rows too; twists and vectors are flat arrays (ω, v);
-//! - a [`Model`] is its spec: `joints`, `links`, `tool_home`, `tool_name` and the extra `frames`
-//!   added with [`Model::add_frame`] (the link CG frames are derived from the links, so they are
-//!   not written). Reading rebuilds it through [`Model::new`], [`Model::set_tool_name`] and
-//!   [`Model::add_frame`], so every check of construction applies and a bad document is a serde
-//!   error carrying the model error's message, never an invalid model.
+//! - a [`Model`] is its spec: `joints` (all of the tree, a mimic joint with its `mimic`), `links`,
+//!   `tool_home`, `tool_name`, the extra `frames` added with [`Model::add_frame`] (the link CG
+//!   frames are derived from the links, so they are not written) and, for a tree only, `parents`
+//!   and `tool_link` (left out, they default to the serial chain: parents `[0, 1, …]`, the tool
+//!   on the last link, so older documents read as before). Reading rebuilds it through
+//!   [`Model::new_tree`], [`Model::set_tool_name`] and [`Model::add_frame`], so every check of
+//!   construction applies and a bad document is a serde error carrying the model error's
+//!   message, never an invalid model.
 
 use crate::model::{Frame, Joint, Link, Model};
 use crate::name::Name;
@@ -88,17 +91,25 @@ struct ModelSpecRef<'a> {
     tool_home: &'a Pose,
     tool_name: &'a str,
     frames: &'a [Frame],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    parents: Option<&'a [usize]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tool_link: Option<usize>,
 }
 
 impl Serialize for Model {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let nj = self.joint_count();
+        let chain = self.parents().iter().enumerate().all(|(i, &p)| p == i) && self.tool_link() == nj;
         ModelSpecRef {
-            joints: self.joints(),
+            joints: self.all_joints(),
             links: self.links(),
             tool_home: self.tool_home(),
             tool_name: self.tool_name(),
-            // Frames 0..dof are the link CG frames that `Model::new` derives from the links.
-            frames: &self.frames()[self.dof()..],
+            // Frames 0..joint_count are the link CG frames that construction derives from the links.
+            frames: &self.frames()[nj..],
+            parents: (!chain).then(|| self.parents()),
+            tool_link: (!chain).then(|| self.tool_link()),
         }
         .serialize(s)
     }
@@ -120,12 +131,19 @@ struct ModelSpec {
     tool_name: Name,
     #[serde(default)]
     frames: Vec<Frame>,
+    #[serde(default)]
+    parents: Option<Vec<usize>>,
+    #[serde(default)]
+    tool_link: Option<usize>,
 }
 
 impl<'de> Deserialize<'de> for Model {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let spec = ModelSpec::deserialize(d)?;
-        let mut model = Model::new(&spec.joints, &spec.links, spec.tool_home)
+        let n = spec.joints.len();
+        let parents: Vec<usize> = spec.parents.unwrap_or_else(|| (0..n).collect());
+        let tool_link = spec.tool_link.unwrap_or(n);
+        let mut model = Model::new_tree(&spec.joints, &parents, &spec.links, spec.tool_home, tool_link)
             .map_err(|e| de::Error::custom(format_args!("invalid model: {e}")))?;
         model.set_tool_name(spec.tool_name.as_str());
         for f in &spec.frames {

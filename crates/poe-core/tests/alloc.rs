@@ -1,7 +1,7 @@
 //! The hot paths never touch the heap: run them under a counting global allocator.
 
 mod common;
-use common::{Rng, random_chain};
+use common::{Rng, random_chain, random_tree};
 use poe_core::{Data, Environment, Model, robots};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -65,6 +65,11 @@ fn exercise(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) 
     model.rk4_step(data, &mut qs[..n], &mut vs[..n], qdd, &env, 0.01).unwrap();
     model.semi_implicit_euler_step(data, &mut qs[..n], &mut vs[..n], qdd, &env, 0.01).unwrap();
     acc += model.energy(data, q, qd, &env.gravity).unwrap().0;
+    let mut all = [0.0; poe_core::MAX_JOINTS];
+    model.expand_positions(q, &mut all[..model.joint_count()]).unwrap();
+    model.jacobian_space(data, q).unwrap();
+    acc += model.point_jacobian_column(data, 0, model.joint_count(), &nalgebra::Vector3::new(0.1, 0.2, 0.3)).x;
+    acc += all[0];
     // Error paths do not allocate either.
     assert!(model.rnea(data, &q[..n - 1], qd, qdd, &env).is_err());
     acc + qs[0]
@@ -73,7 +78,15 @@ fn exercise(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) 
 #[test]
 fn hot_paths_do_not_allocate() {
     let mut rng = Rng(1);
-    let models = [robots::sawyer(), random_chain(&mut rng, 16, |i| i % 5 == 2), random_chain(&mut rng, 1, |_| false)];
+    // A tree with mimic joints on and off the tool's path, and the largest tree: 32 joints, 16 DoF.
+    let (tree, _) =
+        random_tree(&mut rng, &[0, 1, 2, 2, 3, 5, 1, 7], |i| i == 4, &[(3, 2, -1.0, 0.05), (7, 1, 0.6, 0.0)], 6);
+    let parents: Vec<usize> = (0..poe_core::MAX_JOINTS).map(|i| if i % 2 == 1 { i } else { i / 2 }).collect();
+    let mimics: Vec<(usize, usize, f64, f64)> = (16..poe_core::MAX_JOINTS).map(|i| (i, i - 16, 0.5, 0.1)).collect();
+    let (big, _) = random_tree(&mut rng, &parents, |i| i % 7 == 3, &mimics, poe_core::MAX_JOINTS);
+    assert_eq!((big.dof(), big.joint_count()), (poe_core::MAX_DOF, poe_core::MAX_JOINTS));
+    let models =
+        [robots::sawyer(), random_chain(&mut rng, 16, |i| i % 5 == 2), random_chain(&mut rng, 1, |_| false), tree, big];
     for model in &models {
         let n = model.dof();
         let (q, qd, qdd) = (rng.vec(n, -2.0, 2.0), rng.vec(n, -1.0, 1.0), rng.vec(n, -1.0, 1.0));

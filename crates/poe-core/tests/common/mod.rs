@@ -113,3 +113,65 @@ pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     let scale = 1.0 + b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     max_abs(a, b) / scale
 }
+
+/// A random kinematic tree with `parents` (joint i hangs from link parents[i] ∈ 0..=i), revolute
+/// joints (prismatic where `prismatic(i)`), joints `(i, master, multiplier, offset)` of `mimics`
+/// made mimic joints, the tool on link `tool_link`. Returns (the mimic model, the same tree with
+/// every joint independent, `None` when that has more than MAX_DOF degrees of freedom).
+pub fn random_tree(
+    rng: &mut Rng,
+    parents: &[usize],
+    prismatic: impl Fn(usize) -> bool,
+    mimics: &[(usize, usize, f64, f64)],
+    tool_link: usize,
+) -> (Model, Option<Model>) {
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut links = Vec::new();
+    let mut points: Vec<Vector3<f64>> = Vec::new();
+    for (i, &p) in parents.iter().enumerate() {
+        let base = if p == 0 { Vector3::zeros() } else { points[p - 1] };
+        let point = base + Vector3::new(rng.uniform(-0.1, 0.3), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.3));
+        points.push(point);
+        let w = rng.unit_vector();
+        let lim = JointLimits { lower: -3.0, upper: 3.0, velocity: 2.0, effort: 100.0 };
+        let j = if prismatic(i) {
+            Joint::prismatic(&format!("j{i}"), Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z))
+        } else {
+            let v = -w.cross(&point);
+            Joint::revolute(&format!("j{i}"), Twist::new(w.x, w.y, w.z, v.x, v.y, v.z))
+        };
+        joints.push(j.with_limits(lim));
+        let cg = Pose::new(
+            rng.rotation(),
+            point + Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)),
+        );
+        links.push(Link::new(&format!("l{i}"), rng.uniform(0.5, 5.0), cg, rng.inertia()));
+    }
+    let at = if tool_link == 0 { Vector3::zeros() } else { points[tool_link - 1] };
+    let tool = Pose::new(rng.rotation(), at + Vector3::new(0.1, 0.0, 0.05));
+    let full = Model::new_tree(&joints, parents, &links, tool, tool_link).ok();
+    for &(i, master, mult, off) in mimics {
+        joints[i] = joints[i].with_mimic(master, mult, off);
+    }
+    let mimic = Model::new_tree(&joints, parents, &links, tool, tool_link).expect("random mimic tree is valid");
+    (mimic, full)
+}
+
+/// The coupling matrix G (joint_count × dof) of `model` and the offsets, θ_full = Gθ + offsets,
+/// written down from the joints' `mimic` specs alone (DoF k = the k-th joint without one).
+pub fn coupling_matrix(model: &Model) -> (nalgebra::DMatrix<f64>, Vec<f64>) {
+    let joints = model.all_joints();
+    let independent: Vec<usize> = (0..joints.len()).filter(|&i| joints[i].mimic.is_none()).collect();
+    let mut g = nalgebra::DMatrix::zeros(joints.len(), independent.len());
+    let mut off = vec![0.0; joints.len()];
+    for (i, j) in joints.iter().enumerate() {
+        match j.mimic {
+            None => g[(i, independent.iter().position(|&x| x == i).unwrap())] = 1.0,
+            Some(m) => {
+                g[(i, independent.iter().position(|&x| x == m.master).unwrap())] = m.multiplier;
+                off[i] = m.offset;
+            }
+        }
+    }
+    (g, off)
+}

@@ -426,7 +426,7 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                 };
                 let limits =
                     JointLimits { lower, upper, velocity: inf_if_zero(lim.velocity), effort: inf_if_zero(lim.effort) };
-                let mut pj = Joint { name: poe_core::Name::new(&joint.name), kind, screw, limits };
+                let mut pj = Joint { name: poe_core::Name::new(&joint.name), kind, screw, limits, mimic: None };
                 pj.limits = limits;
                 joints.push(pj);
                 joint_names.push(joint.name.clone());
