@@ -231,8 +231,9 @@ impl TryFrom<RobotDocument> for Robot {
         if d.joint_names.len() != n {
             return Err(format!("robot has {} joint names for {n} joints", d.joint_names.len()));
         }
-        if let Some(p) = d.geometry.parts.iter().find(|p| p.link > n || !p.shape.is_valid()) {
-            return Err(format!("robot geometry part '{}' is invalid or on link {} of {n}", p.name, p.link));
+        let links = d.model.joint_count();
+        if let Some(p) = d.geometry.parts.iter().find(|p| p.link > links || !p.shape.is_valid()) {
+            return Err(format!("robot geometry part '{}' is invalid or on link {} of {links}", p.name, p.link));
         }
         Ok(Robot {
             name: d.name,

@@ -37,26 +37,27 @@ pub fn perturbed_model(
     fraction: f64,
     seed: u64,
 ) -> Result<(Model, Vector3<f64>), poe_core::Error> {
-    let n = model.dof();
+    let nj = model.joint_count();
     let mut rng = SplitMix64::new(seed);
     let mut links: Vec<Link> = model.links().to_vec();
-    let mut prev = Pose::IDENTITY;
-    for (i, link) in links.iter_mut().enumerate() {
+    // On a tree each CG frame is perturbed relative to its parent link's (perturbed) CG frame;
+    // for a chain the parent is the previous link, as in the thesis.
+    let cg_of = |links: &[Link], link: usize| if link == 0 { Pose::IDENTITY } else { links[link - 1].cg_home };
+    for i in 0..nj {
         let mut rel = model.relative_cg_home(i);
         for c in 0..3 {
             rel.translation[c] *= 1.0 + rng.sym(fraction);
         }
-        link.cg_home = prev.mul(&rel);
-        prev = link.cg_home;
+        links[i].cg_home = cg_of(&links, model.parent(i)).mul(&rel);
     }
-    let mut rel_tool = model.relative_cg_home(n);
+    let mut rel_tool = model.relative_cg_home(nj);
     for c in 0..3 {
         rel_tool.translation[c] *= 1.0 + rng.sym(fraction);
     }
-    let tool = prev.mul(&rel_tool);
+    let tool = cg_of(&links, model.tool_link()).mul(&rel_tool);
     let g = gravity.map(|x| x * (1.0 + rng.sym(fraction)));
-    let joints = model.joints().to_vec();
-    Ok((Model::new(&joints, &links, tool)?, g))
+    let joints = model.all_joints().to_vec();
+    Ok((Model::new_tree(&joints, model.parents(), &links, tool, model.tool_link())?, g))
 }
 
 /// A simulation that could not continue: the inputs were invalid or the state became non-finite

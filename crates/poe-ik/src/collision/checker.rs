@@ -8,7 +8,7 @@ use crate::collision::Shape;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::glamx::{DMat3, DPose3, DQuat, DVec3};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};
-use poe_core::{Data, JointKind, MAX_DOF, Model, Pose};
+use poe_core::{Data, JointKind, MAX_DOF, MAX_JOINTS, Model, Pose};
 
 /// The most sub-steps [`CollisionChecker::swept_clearance`] takes on one segment.
 pub const MAX_SWEEP_STEPS: usize = 100_000;
@@ -131,28 +131,37 @@ pub struct CollisionChecker {
     parts: Vec<CheckPart>,
     obstacles: Vec<CheckObstacle>,
     margin: f64,
-    /// |o_{k+1} − o_k| at θ = 0 between consecutive joint-frame origins (k = 0..n−1).
-    joint_gaps: [f64; MAX_DOF],
-    /// Largest |part point − o_m| over the parts on link m (−∞ if none), m = 1..=n at index m−1.
-    link_reach: [f64; MAX_DOF],
+    /// |o_{k+1} − o_k| at θ = 0 between consecutive joint-frame origins (k = 0..n−1); on a tree
+    /// |o_k − o_{parent joint of k}| (0 for a joint on the base).
+    joint_gaps: [f64; MAX_JOINTS],
+    /// Largest |part point − o_m| over the parts on link m (−∞ if none), m = 1..=joint_count at
+    /// index m−1.
+    link_reach: [f64; MAX_JOINTS],
 }
 
 impl CollisionChecker {
     /// Precomputes each part's pose relative to its link's joint frame and the parry shapes.
     ///
-    /// `geometry` parts on a link beyond `model.dof()` are ignored (their pose is their home);
+    /// `geometry` parts on a link beyond `model.joint_count()` are ignored (their pose is their
+    /// home);
     /// [`Clearance::part`] indexes `geometry.parts`. The scene's margin is kept
     /// for [`CollisionChecker::margin`] but not subtracted from any distance.
     pub fn new(model: &Model, geometry: &RobotGeometry, scene: &Scene) -> CollisionChecker {
-        let n = model.dof();
+        let (n, nj) = (model.dof(), model.joint_count());
         let mut data = Data::new(model);
         let zeros = [0.0; MAX_DOF];
         let _ = model.fk_space(&mut data, &zeros[..n]);
-        let joint_home: Vec<Pose> = (0..n).map(|i| *data.joint_frame_pose(i)).collect();
+        // Parts are placed at home, every joint at 0; with mimic joints q = 0 puts them at their
+        // offsets, so a tree takes the home joint frames (a chain keeps FK at 0, the same frames).
+        let joint_home: Vec<Pose> = if model.is_serial() {
+            (0..nj).map(|i| *data.joint_frame_pose(i)).collect()
+        } else {
+            (0..nj).map(|i| *model.joint_home(i)).collect()
+        };
         let mut parts = Vec::with_capacity(geometry.parts.len());
         for (index, p) in geometry.parts.iter().enumerate() {
             let (solid, fix) = solid_of_part(&p.shape);
-            let active = p.link <= n;
+            let active = p.link <= nj;
             let x_jp = if p.link == 0 || !active { p.home } else { joint_home[p.link - 1].inv_mul(&p.home) };
             let x_jp_parry = Pose::new(x_jp.rotation * fix, x_jp.translation);
             let rotates = !matches!(p.shape, PartShape::Sphere { .. });
@@ -187,11 +196,20 @@ impl CollisionChecker {
                 }
             })
             .collect();
-        let mut joint_gaps = [0.0; MAX_DOF];
-        for k in 0..n.saturating_sub(1) {
-            joint_gaps[k] = (joint_home[k + 1].translation - joint_home[k].translation).norm();
+        let mut joint_gaps = [0.0; MAX_JOINTS];
+        if model.is_serial() {
+            for k in 0..n.saturating_sub(1) {
+                joint_gaps[k] = (joint_home[k + 1].translation - joint_home[k].translation).norm();
+            }
+        } else {
+            for k in 0..nj {
+                let p = model.parent(k);
+                if p > 0 {
+                    joint_gaps[k] = (joint_home[k].translation - joint_home[p - 1].translation).norm();
+                }
+            }
         }
-        let mut link_reach = [f64::NEG_INFINITY; MAX_DOF];
+        let mut link_reach = [f64::NEG_INFINITY; MAX_JOINTS];
         for p in parts.iter().filter(|p| p.link > 0 && p.active) {
             let r = p.x_jp.translation.norm() + p.bound;
             link_reach[p.link - 1] = link_reach[p.link - 1].max(r);
@@ -354,8 +372,13 @@ impl CollisionChecker {
     /// distances between consecutive joint-frame origins up to the part's link, plus the part's
     /// reach from its link's joint origin; prismatic extensions along the way are added at their
     /// largest |θ| on the segment), and L_k = 1 for a prismatic joint. Conservative for every
-    /// posture on the segment, not only at its ends.
+    /// posture on the segment, not only at its ends. On a tree or with mimic joints the bound is
+    /// the largest, over the links with parts, of the same sum along that link's path, with
+    /// |Δθ| of a mimic joint = |multiplier|·|Δθ_master| ([`CollisionChecker::tree_travel_bound`]).
     pub fn travel_bound(&self, q0: &[f64], q1: &[f64]) -> f64 {
+        if !self.model.is_serial() {
+            return self.tree_travel_bound(q0, q1);
+        }
         let n = self.model.dof();
         let joints = self.model.joints();
         // reach[k]: largest distance from o_k to a part point on links k+1..n (0-based joint k).
@@ -380,6 +403,48 @@ impl CollisionChecker {
             total += (q1[k] - q0[k]).abs() * w;
         }
         total
+    }
+
+    /// [`CollisionChecker::travel_bound`] of a tree / mimic model: max over links m with parts of
+    /// Σ_{j on m's path} |Δθ_j| L_{j,m}, L_{j,m} = reach of m's parts from o_m plus the gaps
+    /// between the joint origins from j to m (each prismatic joint after j on the path adding its
+    /// largest |θ| on the segment), or 1 for a prismatic j. Never allocates.
+    fn tree_travel_bound(&self, q0: &[f64], q1: &[f64]) -> f64 {
+        let m = &self.model;
+        let mut all0 = [0.0; MAX_JOINTS];
+        let mut all1 = [0.0; MAX_JOINTS];
+        let nj = m.joint_count();
+        if m.expand_positions(q0, &mut all0[..nj]).is_err() || m.expand_positions(q1, &mut all1[..nj]).is_err() {
+            return f64::NAN;
+        }
+        let joints = m.all_joints();
+        let mut best: f64 = 0.0;
+        for link in 1..=nj {
+            let mut reach = self.link_reach[link - 1];
+            if reach == f64::NEG_INFINITY {
+                continue;
+            }
+            let mut total = 0.0;
+            let mut j = link - 1;
+            loop {
+                let w = match joints[j].kind {
+                    JointKind::Revolute => reach,
+                    JointKind::Prismatic => 1.0,
+                };
+                total += (all1[j] - all0[j]).abs() * w;
+                let p = m.parent(j);
+                if p == 0 {
+                    break;
+                }
+                reach += self.joint_gaps[j];
+                if joints[j].kind == JointKind::Prismatic {
+                    reach += all0[j].abs().max(all1[j].abs());
+                }
+                j = p - 1;
+            }
+            best = best.max(total);
+        }
+        best
     }
 
     /// Minimum clearance over the straight joint-space segment q0 → q1, and the interpolation

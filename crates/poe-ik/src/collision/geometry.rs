@@ -182,22 +182,55 @@ pub fn segment_part(name: String, link: usize, a: Vector3<f64>, b: Vector3<f64>,
 
 /// The chain's skeleton at θ = 0: anchor points p_1..p_n on the joint axes (p_1 = the foot of
 /// {s}'s origin on axis 1, p_{k+1} = the foot of p_k on axis k + 1) and the tool origin, so
-/// link k runs from p_k to p_{k+1} (p_{n+1} = tool).
+/// link k runs from p_k to p_{k+1} (p_{n+1} = tool). On a tree (or with mimic joints) there is
+/// one anchor per tree joint, the foot of its parent link's anchor on its axis (every joint at
+/// 0), then the tool origin.
 pub fn chain_anchors(model: &Model) -> Vec<Vector3<f64>> {
-    let n = model.dof();
+    let (n, nj) = (model.dof(), model.joint_count());
     let mut data = Data::new(model);
     let zeros = [0.0; poe_core::MAX_DOF];
     // θ = 0 has the right size, so FK cannot fail.
     let _ = model.fk_space(&mut data, &zeros[..n]);
-    let mut anchors = Vec::with_capacity(n + 1);
+    let mut anchors: Vec<Vector3<f64>> = Vec::with_capacity(nj + 1);
     let mut p = Vector3::zeros();
-    for k in 0..n {
-        let j = data.joint_frame_pose(k);
+    for k in 0..nj {
+        let j = if model.is_serial() {
+            data.joint_frame_pose(k)
+        } else {
+            let parent = model.parent(k);
+            p = if parent == 0 { Vector3::zeros() } else { anchors[parent - 1] };
+            model.joint_home(k)
+        };
         p = project_on_line(&p, &j.translation, &j.rotation.column(2).into_owned());
         anchors.push(p);
     }
     anchors.push(model.tool_home().translation);
     anchors
+}
+
+/// Where the capsule of link k + 1 (after tree joint k) ends on a tree: the tool origin if the
+/// tool rides on it, else the anchor of its first child joint on the tool's path (or of its
+/// first child at all), else its own anchor (a sphere).
+fn link_end(model: &Model, anchors: &[Vector3<f64>], k: usize) -> Vector3<f64> {
+    let nj = model.joint_count();
+    if model.tool_link() == k + 1 {
+        return anchors[nj];
+    }
+    let children: Vec<usize> = (k + 1..nj).filter(|&c| model.parent(c) == k + 1).collect();
+    let tool_path = |c: usize| {
+        let mut l = model.tool_link();
+        while l > 0 {
+            if l == c + 1 {
+                return true;
+            }
+            l = model.parent(l - 1);
+        }
+        false
+    };
+    match children.iter().find(|&&c| tool_path(c)).or(children.first()) {
+        Some(&c) => anchors[c],
+        None => anchors[k],
+    }
 }
 
 impl RobotGeometry {
@@ -252,11 +285,13 @@ impl RobotGeometry {
     /// becomes a sphere of `radius`. Parts are named after the model's links.
     pub fn capsules_along_chain(model: &Model, radius: f64) -> RobotGeometry {
         let anchors = chain_anchors(model);
-        let parts = (0..model.dof())
+        let serial = model.is_serial();
+        let parts = (0..model.joint_count())
             .map(|k| {
                 let name = model.links()[k].name.as_str().to_string();
                 let name = if name.is_empty() { format!("link {}", k + 1) } else { name };
-                segment_part(name, k + 1, anchors[k], anchors[k + 1], radius)
+                let end = if serial { anchors[k + 1] } else { link_end(model, &anchors, k) };
+                segment_part(name, k + 1, anchors[k], end, radius)
             })
             .collect();
         RobotGeometry { parts }

@@ -40,7 +40,7 @@ pub(super) fn frame_names(model: &Model) -> FrameNames {
         .frames()
         .iter()
         .enumerate()
-        .skip(model.dof())
+        .skip(model.joint_count())
         .map(|(k, f)| (k, pick(f.name.as_str(), format!("frame{k}")), f.link))
         .collect();
     FrameNames { links, tool, extra }
@@ -249,12 +249,15 @@ pub(super) fn write_contents<W: Write + Seek>(
         let frame_pose =
             |data: &Data, link: usize| if link == 0 { Pose::IDENTITY } else { *data.joint_frame_pose(link - 1) };
         let parent_name = |link: usize| if link == 0 { BASE_FRAME } else { names.links[link - 1].as_str() };
-        for i in 0..n {
-            let rel = frame_pose(&data, i).inv_mul(data.joint_frame_pose(i));
-            transforms.push(transform_json(ns, parent_name(i), &names.links[i], &rel));
+        // Each link under the link its joint hangs from (the previous one on a chain).
+        for i in 0..model.joint_count() {
+            let p = model.parent(i);
+            let rel = frame_pose(&data, p).inv_mul(data.joint_frame_pose(i));
+            transforms.push(transform_json(ns, parent_name(p), &names.links[i], &rel));
         }
-        let tool = frame_pose(&data, n).inv_mul(data.tool_pose());
-        transforms.push(transform_json(ns, parent_name(n), &names.tool, &tool));
+        let tool_link = model.tool_link();
+        let tool = frame_pose(&data, tool_link).inv_mul(data.tool_pose());
+        transforms.push(transform_json(ns, parent_name(tool_link), &names.tool, &tool));
         for (f, name, link) in &names.extra {
             let rel = frame_pose(&data, *link).inv_mul(&data.frame_poses()[*f]);
             transforms.push(transform_json(ns, parent_name(*link), name, &rel));

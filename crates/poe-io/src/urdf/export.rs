@@ -35,9 +35,10 @@ fn esc(s: &str) -> String {
 /// Writes `model` as a URDF document named `robot_name`.
 ///
 /// Link k's frame is poe's internal joint frame k (z along the joint axis, `<axis xyz="0 0 1"/>`),
-/// each joint's origin is the home transform between consecutive joint frames, the inertial of
-/// link k is its CG frame seen from joint frame k, and the tool is a fixed child link named after
-/// [`Model::tool_name`]. Numbers are written in Rust's shortest round-trip form, so loading the
+/// each joint's origin is the home transform from its parent link's joint frame (the previous
+/// one on a chain), the inertial of link k is its CG frame seen from joint frame k, and the tool
+/// is a fixed child link of the tool's link named after [`Model::tool_name`]. Every joint of a
+/// tree is written, a mimic joint with `<mimic joint=… multiplier=… offset=…/>`. Numbers are written in Rust's shortest round-trip form, so loading the
 /// result with [`load_str`] reproduces the model to rounding (≈1e-15).
 pub fn to_urdf(model: &Model, robot_name: &str) -> String {
     to_urdf_with_geometry(model, robot_name, &RobotGeometry::default())
@@ -99,7 +100,7 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
             }
             n
         };
-        let joints: Vec<String> = model.joints().iter().map(|j| claim(j.name.as_str().to_string(), "_1")).collect();
+        let joints: Vec<String> = model.all_joints().iter().map(|j| claim(j.name.as_str().to_string(), "_1")).collect();
         let fixed = claim(format!("{tool}_fixed"), "_0");
         (joints, fixed)
     };
@@ -107,8 +108,9 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
         "" => s.push_str(&format!("  <link name=\"{}\"/>\n", esc(&base))),
         c => s.push_str(&format!("  <link name=\"{}\">\n{c}  </link>\n", esc(&base))),
     }
-    let mut parent = esc(&base);
-    for (i, (joint, link)) in model.joints().iter().zip(model.links()).enumerate() {
+    let link_name = |link: usize| if link == 0 { esc(&base) } else { esc(&link_names[link - 1]) };
+    for (i, (joint, link)) in model.all_joints().iter().zip(model.links()).enumerate() {
+        let parent = link_name(model.parent(i));
         let lname = esc(&link_names[i]);
         let cg = model.joint_home(i).inv_mul(&link.cg_home);
         s.push_str(&format!("  <link name=\"{lname}\">\n"));
@@ -150,15 +152,24 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
         } else {
             format!("lower=\"{}\" upper=\"{}\" ", num(l.lower), num(l.upper))
         };
+        let mimic = match joint.mimic {
+            Some(m) => format!(
+                "    <mimic joint=\"{}\" multiplier=\"{}\" offset=\"{}\"/>\n",
+                esc(&joint_names[m.master]),
+                m.multiplier,
+                m.offset
+            ),
+            None => String::new(),
+        };
         s.push_str(&format!(
-            "  <joint name=\"{}\" type=\"{kind}\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{lname}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit {position}effort=\"{}\" velocity=\"{}\"/>\n  </joint>\n",
+            "  <joint name=\"{}\" type=\"{kind}\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{lname}\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit {position}effort=\"{}\" velocity=\"{}\"/>\n{mimic}  </joint>\n",
             esc(&joint_names[i]),
             fmt_origin(model.joint_relative_home(i)),
             rate(l.effort),
             rate(l.velocity),
         ));
-        parent = lname;
     }
+    let parent = link_name(model.tool_link());
     let (tool, fixed) = (esc(&tool), esc(&fixed));
     s.push_str(&format!(
         "  <link name=\"{tool}\"/>\n  <joint name=\"{fixed}\" type=\"fixed\">\n    {}\n    <parent link=\"{parent}\"/>\n    <child link=\"{tool}\"/>\n  </joint>\n</robot>\n",

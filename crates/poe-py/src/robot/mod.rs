@@ -214,15 +214,16 @@ impl Robot {
         d.set_item("effort", vec1(py, &j.iter().map(|j| j.limits.effort).collect::<Vec<_>>()))?;
         Ok(d)
     }
-    /// Link masses m_i [kg], shape (n,).
+    /// Link masses m_i [kg], shape (links,).
     #[getter]
     fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         vec1(py, &self.robot.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
     }
-    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (n, 3, 3).
+    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (links, 3, 3):
+    /// one per link, links = n for a chain, the joint count for a tree or with mimic joints.
     #[getter]
     fn inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 3, 3], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 for r in 0..3 {
@@ -233,20 +234,20 @@ impl Robot {
             }
         })
     }
-    /// Home poses M_si of the link CG frames in {s}, (n, 4, 4).
+    /// Home poses M_si of the link CG frames in {s}, (links, 4, 4).
     #[getter]
     fn cg_home_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 4, 4], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 write_pose(&mut o[16 * i..16 * i + 16], &l.cg_home);
             }
         })
     }
-    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (n, 6, 6), rows (ω, v).
+    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (links, 6, 6), rows (ω, v).
     #[getter]
     fn spatial_inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 6, 6], |o| {
             for i in 0..n {
                 let g = self.robot.model.spatial_inertia_cg(i).to_matrix();
@@ -269,6 +270,13 @@ impl Robot {
     /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
     #[allow(non_snake_case)]
     fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        if !self.robot.model.is_serial() {
+            return Err(errors::invalid_model(format!(
+                "to_mr: Modern Robotics' form describes a serial chain of independent joints; this model has {} joints for {} DoF (a branch or mimic joints)",
+                self.robot.model.joint_count(),
+                self.robot.model.dof()
+            )));
+        }
         let n = self.robot.model.dof();
         let mlist = new_array(py, &[n + 1, 4, 4], |o| {
             for i in 0..=n {

@@ -177,8 +177,12 @@ impl Planner<'_> {
             s.grads.clear();
             for c in s.pairs.iter() {
                 let mut g = [0.0; MAX_DOF];
-                for kk in 0..c.link.min(n) {
-                    g[kk] = c.normal.dot(&data.point_jacobian_column(kk, &c.point_on_link));
+                // Only the DoFs that move the pair's link (on a tree or with mimic joints not
+                // simply those before it) move its witness point.
+                for kk in 0..n {
+                    if self.model.moves(kk, c.link) {
+                        g[kk] = c.normal.dot(&self.model.point_jacobian_column(data, kk, c.link, &c.point_on_link));
+                    }
                 }
                 let g2: f64 = g[..n].iter().map(|x| x * x).sum();
                 if g2 < MIN_GRADIENT2 {
