@@ -164,6 +164,30 @@ impl Robot {
         self.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
     }
 
+    /// The name of every joint of the model's tree, mimic joints included, in the model's joint
+    /// order ([`Model::all_joints`]): a degree of freedom's name from `joint_names`, a mimic
+    /// joint's from the model. For a chain without mimic joints, `joint_names` itself.
+    pub fn all_joint_names(&self) -> Vec<String> {
+        (0..self.model.joint_count())
+            .map(|i| match self.model.dof_index(i) {
+                Some(k) => self.joint_names.get(k).cloned().unwrap_or_default(),
+                None => self.model.all_joints()[i].name.as_str().to_string(),
+            })
+            .collect()
+    }
+
+    /// The mimic joints: (name, master's name, multiplier, offset), θ = multiplier·θ_master +
+    /// offset, in the model's joint order (empty without mimic joints).
+    pub fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        let names = self.all_joint_names();
+        self.model
+            .all_joints()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.mimic.map(|m| (names[i].clone(), names[m.master].clone(), m.multiplier, m.offset)))
+            .collect()
+    }
+
     /// Whether every joint is revolute (so one unit fits the whole joint vector).
     pub fn all_revolute(&self) -> bool {
         self.model.joints().iter().all(|j| j.kind == JointKind::Revolute)

@@ -18,7 +18,10 @@ use std::fmt::Write as _;
 /// different algorithms. --all-frames adds the pose in {s} of every named frame (link CG frames,
 /// virtual points, URDF link frames; see `poe model`).
 ///
-/// JSON: {"T": 4×4 rows} plus, with --all-frames, "frames": [{"name", "link", "T"}, ...].
+/// JSON: {"T": 4×4 rows} plus, with --all-frames, "frames": [{"name", "link", "T"}, ...], and
+/// for a model with mimic joints "all_joints": {"name": [...], "position": [...]}, every joint's
+/// position (θ = multiplier·θ_master + offset for a mimic joint; the wheel's
+/// Robot.expand_positions).
 #[derive(Args, Debug)]
 #[command(
     after_help = "Examples:\n  poe fk --joints 0,0,0,0,0,0,0\n  poe fk --joints -0.1,0.2,0,0.5,0,0,0 --frame body --json\n  \
@@ -72,11 +75,21 @@ pub fn dispatch(ctx: &Context, cmd: &FkCommand) -> Result<Report> {
     } else {
         Vec::new()
     };
-    Ok(Report::new(ctx.json, || text(&robot, cmd, &t, &frames), || json(cmd, &t, &frames), robot.notes_for(ctx.json)))
+    let mut all = vec![0.0; model.joint_count()];
+    model.expand_positions(q, &mut all).map_err(|e| core_error("--joints", e))?;
+    Ok(Report::new(
+        ctx.json,
+        || text(&robot, cmd, &t, &frames, &all),
+        || json(&robot, cmd, &t, &frames, &all),
+        robot.notes_for(ctx.json),
+    ))
 }
 
-fn json(cmd: &FkCommand, t: &Pose, frames: &[NamedPose]) -> Value {
+fn json(robot: &Robot, cmd: &FkCommand, t: &Pose, frames: &[NamedPose], all: &[f64]) -> Value {
     let mut v = json!({ "T": json_pose(t) });
+    if all.len() > robot.dof() {
+        v["all_joints"] = json!({ "name": robot.all_joint_names(), "position": all });
+    }
     if cmd.all_frames {
         v["frames"] =
             frames.iter().map(|f| json!({"name": f.name, "link": f.link, "T": json_pose(&f.t)})).collect::<Value>();
@@ -84,7 +97,7 @@ fn json(cmd: &FkCommand, t: &Pose, frames: &[NamedPose]) -> Value {
     v
 }
 
-fn text(robot: &Robot, cmd: &FkCommand, t: &Pose, frames: &[NamedPose]) -> String {
+fn text(robot: &Robot, cmd: &FkCommand, t: &Pose, frames: &[NamedPose], all: &[f64]) -> String {
     let model = &robot.model;
     let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
     let (form, eq) = match cmd.frame {
@@ -102,6 +115,15 @@ fn text(robot: &Robot, cmd: &FkCommand, t: &Pose, frames: &[NamedPose]) -> Strin
     out.push_str(&pose_text(t, "  "));
     let p = t.translation;
     let _ = writeln!(out, "  position: {} m", tuple(&[p.x, p.y, p.z]));
+    let mimics = robot.mimic_joints();
+    if !mimics.is_empty() {
+        let _ = writeln!(out, "\nMimic joints (θ = multiplier·θ_master + offset; not degrees of freedom):");
+        let names = robot.all_joint_names();
+        for (name, master, a, b) in &mimics {
+            let value = names.iter().position(|n| n == name).map_or(f64::NAN, |i| all[i]);
+            let _ = writeln!(out, "  {name} = {a}·{master} + {b} = {value}");
+        }
+    }
     if cmd.all_frames {
         let _ = writeln!(out, "\nFrame poses T_sj in {{s}} ({} frames; position in m):", frames.len());
         for f in frames {

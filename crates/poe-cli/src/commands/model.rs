@@ -70,7 +70,7 @@ fn json(robot: &Robot) -> Value {
             })
         })
         .collect();
-    json!({
+    let mut v = json!({
         "robot": robot.name,
         "source": robot.source.describe(),
         "base": robot.base,
@@ -84,7 +84,31 @@ fn json(robot: &Robot) -> Value {
         "links": links,
         "frames": m.frames().iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
         "notes": robot.notes,
-    })
+    });
+    // A tree or mimic model: every joint, its parent link and its coupling (the wheel's
+    // Robot.all_joint_names and Robot.mimic_joints).
+    if !m.is_serial() {
+        let names = robot.all_joint_names();
+        v["all_joints"] = m
+            .all_joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                json!({
+                    "name": names[i],
+                    "kind": kind_name(j.kind),
+                    "parent_link": m.parent(i),
+                    "mimic": j.mimic.map(|c| json!({
+                        "master": names[c.master],
+                        "multiplier": c.multiplier,
+                        "offset": c.offset,
+                    })),
+                })
+            })
+            .collect::<Value>();
+        v["tool_link"] = json!(m.tool_link());
+    }
+    v
 }
 
 fn limit(x: f64, unit: &str) -> String {
@@ -125,6 +149,14 @@ fn text(robot: &Robot) -> String {
     let _ = writeln!(out, "\nBody screw axes B_i = Ad_{{M⁻¹}} S_i = (ω, v) in the tool frame at θ = 0:");
     for (i, name) in robot.joint_names.iter().enumerate() {
         let _ = writeln!(out, "  B{:<2} {name:<w$}  {}", i + 1, row(m.body_screw(i).iter().copied()));
+    }
+
+    let mimics = robot.mimic_joints();
+    if !mimics.is_empty() {
+        let _ = writeln!(out, "\nMimic joints (θ = multiplier·θ_master + offset; not degrees of freedom):");
+        for (name, master, a, b) in &mimics {
+            let _ = writeln!(out, "  {name} = {a}·{master} + {b}");
+        }
     }
 
     let _ = writeln!(out, "\nTool home pose M (frame \"{}\" in {{s}} at θ = 0; position in m):", m.tool_name());

@@ -305,6 +305,31 @@ impl Robot {
         })
     }
 
+    /// Every joint of the model's tree, mimic joints included, in model order (= joint_names
+    /// for a chain without mimic joints); expand_positions gives their values.
+    #[getter]
+    fn all_joint_names(&self) -> Vec<String> {
+        self.robot.all_joint_names()
+    }
+    /// The mimic joints as (name, master, multiplier, offset): θ = multiplier·θ_master + offset
+    /// (URDF <mimic>); they are not degrees of freedom. [] without mimic joints.
+    #[getter]
+    fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        self.robot.mimic_joints()
+    }
+    /// Every joint's position, mimic joints included (θ = multiplier·θ_master + offset), in the
+    /// order of all_joint_names: q (n,) → (J,), (N, n) → (N, J).
+    fn expand_positions<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let j = self.robot.model.joint_count();
+            self.eval(py, &[(&q, self.robot.model.dof())], &[j], "the joint positions", |m, _d, x, o| {
+                m.expand_positions(x[0], o)?;
+                Ok(())
+            })
+        })
+    }
+
     /// Whether q (n,) lies within the position limits.
     fn within_limits(&self, q: &Bound<'_, PyAny>) -> PyResult<bool> {
         let q = array(q, "q")?.expect(&[self.robot.model.dof()])?;
