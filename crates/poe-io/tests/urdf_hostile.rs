@@ -106,8 +106,9 @@ fn cases() -> Vec<(&'static str, String, Expect)> {
         ("geometry without a shape", arm("<link name=\"base\"/>", "<link name=\"base\"><collision><geometry/></collision></link>"), Error(&["link 'base'", "<geometry> at line 3 has no <box>"])),
         ("very long attribute value", arm("xyz=\"0 0 0.3\"", &format!("xyz=\"{long_value}\"")), Error(&["joint 'j2'", "at line 14", "expected 3 numbers, found 500000"])),
         // Mimic joints.
-        ("mimic on the chain", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\" multiplier=\"2\"/>"), Error(&["joint 'j2' (line 17) on the chain mimics 'j1'", "not supported yet", "independent joint"])),
-        ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' (prismatic) locked at 0 m", "mimic of 'j1' on the chain; mimic support pending"])),
+        ("mimic on the chain", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\" multiplier=\"2\"/>"), Note(&["joint 'j2' on the chain mimics 'j1' (θ = 2·θ_j1 + 0)", "not a degree of freedom"])),
+        ("mimic of an unknown joint", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j9\"/>"), Error(&["joint 'j2': the <mimic> at line 17", "mimics 'j9', which is not a joint of this URDF"])),
+        ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' mimics 'j1' on the chain", "a branch that moves with it"])),
         // Valid variants: the same arm.
         ("robot without a name", arm("<robot name=\"arm\">", "<robot>"), Note(&["the <robot> element (line 2) has no name attribute"])),
         ("CRLF line endings", ARM.replace('\n', "\r\n"), SameArm),
@@ -197,10 +198,11 @@ fn the_sawyer_loads_with_the_fk_of_the_builtin_model() {
 
 #[test]
 fn deep_nesting_is_refused_without_recursion() {
-    // A 256 KiB stack: a parser that recursed per element would overflow it long before 12 500
-    // levels (or 200 000).
+    // A 512 KiB stack: a parser that recursed per element would overflow it long before 200 000
+    // levels (and near 12 500). (256 KiB no longer holds the loader's frames since a model has
+    // room for 32 tree joints: 46 KB a model instead of 29 KB.)
     let handle = std::thread::Builder::new()
-        .stack_size(256 << 10)
+        .stack_size(512 << 10)
         .spawn(|| {
             let mut out = Vec::new();
             for text in [nested(12_500), nested(200_000), "<robot>".repeat(12_500), nested(256), nested(255)] {

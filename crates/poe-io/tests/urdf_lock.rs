@@ -185,23 +185,25 @@ const MIMIC: &str = r#"<robot name="m">
 </robot>"#;
 
 #[test]
-fn mimic_joints_off_the_chain_follow_their_master_or_wait_for_mimic_support() {
+fn mimic_joints_off_the_chain_follow_their_master_or_ride_on_the_chain() {
     let lock = vec![("fj1".to_string(), 0.03)];
     let l = load_str_with(MIMIC, None, Some("arm"), &lock).unwrap();
     let value = |n: &str| l.locked.iter().find(|j| j.name == n).unwrap().value;
     assert_eq!(value("fj1"), 0.03);
     assert!((value("fj2") - (-2.0 * 0.03 + 0.01)).abs() < 1e-15);
-    // The mimic of the chain joint: locked at its value with the chain at 0 (the offset), noted.
-    assert_eq!(value("twin"), 0.25);
-    assert!(
-        l.notes.iter().any(|n| n.contains("'twin'") && n.contains("mimic of 'j' on the chain; mimic support pending"))
-    );
-    // Merged at those values: the CG of arm + fingers + twin along x, by hand.
-    let x = (1.0 * 0.3 + 0.1 * (0.5 + 0.03) + 0.1 * (0.5 - 0.05) + 0.2 * 0.1) / 1.4;
+    // The mimic of the chain joint is a moving branch (urdf_mimic.rs), not locked.
+    assert!(l.locked.iter().all(|j| j.name != "twin"), "{:?}", l.locked);
+    assert_eq!((l.model.dof(), l.model.joint_count()), (1, 2));
+    assert!(l.notes.iter().any(|n| n.contains("'twin' mimics 'j' on the chain")), "{:?}", l.notes);
+    // Merged at those values: the CG of arm + fingers along x, by hand; twin's link rides alone.
+    let x = (1.0 * 0.3 + 0.1 * (0.5 + 0.03) + 0.1 * (0.5 - 0.05)) / 1.2;
     let link = &l.model.links()[0];
-    assert!((link.mass - 1.4).abs() < 1e-15 && (link.cg_home.translation.x - x).abs() < 1e-15);
-    // A mimic joint on the chain is still an error (mimic support comes with its own change).
-    assert!(matches!(load_str(MIMIC, None, Some("f2")), Err(UrdfError::Mimic { .. })));
+    assert!((link.mass - 1.2).abs() < 1e-15 && (link.cg_home.translation.x - x).abs() < 1e-15);
+    assert!((l.model.links()[1].mass - 0.2).abs() < 1e-15);
+    // A chain through fj2, which mimics the locked fj1: fj2 is locked at −2·0 + 0.01 on the chain.
+    let f2 = load_str(MIMIC, None, Some("f2")).unwrap();
+    assert_eq!(f2.model.dof(), 1);
+    assert_eq!(f2.locked.iter().find(|j| j.name == "fj2").unwrap().value, 0.01);
 }
 
 #[test]

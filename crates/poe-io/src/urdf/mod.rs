@@ -80,6 +80,7 @@ mod checks;
 mod export;
 mod geometry;
 mod lock;
+mod mimic;
 mod notes;
 pub(crate) mod xml;
 
@@ -113,8 +114,8 @@ pub enum UrdfError {
     /// The joints form a cycle through these links (the first repeated at the end); `line` is
     /// that of the joint into the first link.
     Cycle { links: Vec<String>, line: usize },
-    /// A joint on the chain mimics another joint (not supported yet).
-    Mimic { joint: String, mimics: String, line: usize },
+    /// A `<mimic>` (of `joint`, at `line`) that cannot be followed: `reason` says why.
+    BadMimic { joint: String, line: usize, reason: String },
     /// Several links have no parent: the base must be chosen (each as "name (line N)").
     AmbiguousRoot { roots: Vec<String> },
     /// A link has two parent joints, or the joints form a loop.
@@ -194,10 +195,9 @@ impl fmt::Display for Raw<'_> {
                     links.first().map_or("", String::as_str)
                 )
             }
-            UrdfError::Mimic { joint, mimics, line } => write!(
-                f,
-                "joint '{joint}' (line {line}) on the chain mimics '{mimics}': mimic joints are not supported yet (poe would treat '{joint}' as an independent joint); choose a --tip before it"
-            ),
+            UrdfError::BadMimic { joint, line, reason } => {
+                write!(f, "joint '{joint}': the <mimic> at line {line} {reason}")
+            }
             UrdfError::UnknownLink { link, known } => {
                 write!(f, "no link named '{link}' in the URDF")?;
                 if let Some(best) = closest(link, known) {
@@ -395,7 +395,7 @@ pub fn load_str_with(
             let c = ends[j].1;
             let t = home[l].unwrap_or_default().mul(&urdf_pose(&format!("joint '{}'", joint.name), &joint.origin)?);
             home[c] = Some(t);
-            depth[c] = depth[l] + usize::from(movable(j));
+            depth[c] = depth[l] + usize::from(movable(j) && joint.mimic.is_none());
             total_depth[c] = total_depth[l] + 1;
             stack_.push(c);
         }
@@ -408,8 +408,8 @@ pub fn load_str_with(
             }
             t
         }
-        // Longest chain in movable joints, then in all joints (so a fixed flange at the end is the
-        // tip); remaining ties go to the earliest link in the file.
+        // Longest chain in movable joints that are not mimics, then in all joints (so a fixed
+        // flange at the end is the tip); remaining ties go to the earliest link in the file.
         None => (0..names.len())
             .filter(|&l| home[l].is_some())
             .max_by_key(|&l| (depth[l], total_depth[l], std::cmp::Reverse(l)))
@@ -432,30 +432,29 @@ pub fn load_str_with(
         }
         v
     };
-    let locks = lock::resolve(&robot, &pos, &on_path, lock)?;
+    let mut locks = lock::resolve(&robot, &pos, &on_path, lock)?;
+    // What the <mimic> joints become (`urdf/mimic.rs`): joints of the model's tree, or locked.
+    let mp = mimic::plan(&robot, &pos, &on_path, &mut locks)?;
     // The locked branch (its top joint) each link belongs to, if any.
     let mut branch_of: Vec<Option<usize>> = vec![None; names.len()];
     // Body index of each link: 0 for the base body, k for the body after the k-th movable joint.
     let mut body_of: Vec<Option<usize>> = vec![None; names.len()];
     body_of[base_idx] = Some(0);
     let mut joints = Vec::new();
-    let mut joint_names = Vec::new();
+    // Per joint of the model's tree: its URDF index and the body it hangs from.
+    let (mut tree_urdf, mut parents) = (Vec::new(), Vec::new());
     let mut body_names = vec![names[base_idx].clone()];
     for &l in &order {
         let Some(b) = body_of[l] else { continue };
         for &j in &children[l] {
             let joint = &robot.joints[j];
             let c = ends[j].1;
-            // The home pose with locked joints at their values (chain joints at 0, as before).
+            // The home pose with locked joints at their values (the tree's joints at 0).
             let origin = urdf_pose(&format!("joint '{}'", joint.name), &joint.origin)?;
-            home[c] =
-                Some(home[l].unwrap_or_default().mul(&origin).mul(&lock::motion(joint, locks.value[j].unwrap_or(0.0))));
-            branch_of[c] = branch_of[l].or((movable(j) && !on_path[j]).then_some(j));
-            if let (Some(m), true) = (&joint.mimic, on_path[j] && movable(j)) {
-                let line = pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line);
-                return Err(UrdfError::Mimic { joint: joint.name.clone(), mimics: m.joint.clone(), line });
-            }
-            if on_path[j] && movable(j) {
+            let value = if mp.in_tree[j] { 0.0 } else { mp.chain_locked[j].or(locks.value[j]).unwrap_or(0.0) };
+            home[c] = Some(home[l].unwrap_or_default().mul(&origin).mul(&lock::motion(joint, value)));
+            branch_of[c] = branch_of[l].or((movable(j) && !on_path[j] && !mp.in_tree[j]).then_some(j));
+            if mp.in_tree[j] {
                 let kind = match joint.joint_type {
                     urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
                     urdf_rs::JointType::Prismatic => JointKind::Prismatic,
@@ -495,19 +494,24 @@ pub fn load_str_with(
                 let mut pj = Joint { name: poe_core::Name::new(&joint.name), kind, screw, limits, mimic: None };
                 pj.limits = limits;
                 joints.push(pj);
-                joint_names.push(joint.name.clone());
+                tree_urdf.push(j);
+                parents.push(b);
                 body_names.push(names[c].clone());
                 body_of[c] = Some(joints.len());
             } else {
-                // A fixed joint, or a movable joint off the chain, locked (`urdf/lock.rs`): the
-                // child is rigid with this body.
+                // A fixed joint, or a movable joint locked (`urdf/lock.rs`; a mimic of a locked
+                // joint, `urdf/mimic.rs`): the child is rigid with this body.
                 body_of[c] = Some(b);
             }
         }
     }
+    let tree_names: Vec<String> = tree_urdf.iter().map(|&j| robot.joints[j].name.clone()).collect();
+    mimic::couple(&robot, &mp, &on_path, &tree_urdf, &mut joints, &mut notes);
+    let joint_names: Vec<String> =
+        tree_names.iter().zip(&joints).filter(|(_, j)| j.mimic.is_none()).map(|(n, _)| n.clone()).collect();
     let n = joints.len();
-    if n == 0 || n > MAX_DOF {
-        return Err(UrdfError::DofOutOfRange { dof: n });
+    if joint_names.is_empty() || joint_names.len() > MAX_DOF {
+        return Err(UrdfError::DofOutOfRange { dof: joint_names.len() });
     }
     // Merge inertials per body.
     let mut bodies: Vec<Body> = (0..=n)
@@ -652,10 +656,14 @@ pub fn load_str_with(
         links.push(link);
     }
     let tool = home[tip_idx].unwrap_or_default();
-    let mut model = Model::new(&joints, &links, tool).map_err(|error| {
+    let tool_link = body_of[tip_idx].unwrap_or(n);
+    let mut model = Model::new_tree(&joints, &parents, &links, tool, tool_link).map_err(|error| {
         let context = match error {
-            Error::NotUnitAxis { joint, .. } | Error::NonZeroPitch { joint, .. } | Error::BadLimits { joint } => {
-                format!("joint '{}'", joint_names.get(joint).cloned().unwrap_or_default())
+            Error::NotUnitAxis { joint, .. }
+            | Error::NonZeroPitch { joint, .. }
+            | Error::BadLimits { joint }
+            | Error::BadMimic { joint, .. } => {
+                format!("joint '{}'", tree_names.get(joint).cloned().unwrap_or_default())
             }
             Error::BadMass { link, .. }
             | Error::InertiaNotPositiveDefinite { link, .. }
@@ -706,8 +714,9 @@ pub fn load_str_with(
     let locked = (0..robot.joints.len())
         .filter_map(|j| {
             let joint = &robot.joints[j];
-            (!on_path[j] && lock::one_dof(&joint.joint_type))
-                .then(|| LockedJoint { name: joint.name.clone(), value: locks.value[j].unwrap_or(0.0) })
+            let value = mp.chain_locked[j].or(locks.value[j]).unwrap_or(0.0);
+            ((!on_path[j] || mp.chain_locked[j].is_some()) && !mp.in_tree[j] && lock::one_dof(&joint.joint_type))
+                .then(|| LockedJoint { name: joint.name.clone(), value })
         })
         .collect();
     Ok(LoadedUrdf {

@@ -68,7 +68,7 @@ pub(crate) fn branch_notes(robot: &urdf_rs::Robot, locks: &lock::Locks, t: &Bran
             )
         };
         if let Some(lock::Role::MimicOfChain { master }) = locks.role[j] {
-            s.push_str(&format!(" (mimic of '{}' on the chain; mimic support pending)", robot.joints[master].name));
+            s.push_str(&format!(" (a mimic of '{}' on the chain, held still as asked)", robot.joints[master].name));
         }
         s
     };
