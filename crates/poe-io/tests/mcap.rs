@@ -601,3 +601,46 @@ fn joint_states_carry_the_locked_joints_at_their_values() {
         assert_eq!(s.effort[k].len(), 9);
     }
 }
+
+#[test]
+fn joint_states_carry_the_mimic_joints_at_their_coupled_values() {
+    // poe-core's mimic_arm.urdf (#15 item 2): 4 DoF, j3 mimics j2 (×0.5 + 0.1), finger2 mimics
+    // finger1 (×−1.5 + 0.01). /joint_states lists the mimic joints after the chain's, at their
+    // coupled positions and rates, so a viewer places both fingers.
+    let text = include_str!("../../poe-core/tests/golden/mimic_arm.urdf");
+    let robot = poe_io::robot::load_urdf_str(text, None, None).unwrap();
+    assert_eq!((robot.model.dof(), robot.model.joint_count()), (4, 6));
+    // A straight joint-space motion, its task poses from FK.
+    let model = &robot.model;
+    let mut jt = poe_ik::path::joint::JointTrajectory::new(4);
+    let mut task = Vec::new();
+    let mut data = Data::new(model);
+    for k in 0..11 {
+        let t = k as f64 * 0.1;
+        let (q, qd) = ([0.3 - 0.2 * t, -0.4 + 0.5 * t, 0.05 - 0.1 * t, 0.01 + 0.02 * t], [-0.2, 0.5, -0.1, 0.02]);
+        jt.push(t, &q, &qd, &[0.0; 4]);
+        let pose = model.fk_space(&mut data, &q).unwrap();
+        let scaling = poe_ik::path::time_scaling::ScalingSample { s: t, sd: 1.0, sdd: 0.0, sddd: 0.0 };
+        let (z, z3) = (poe_core::Twist::zeros(), Vector3::zeros());
+        task.push(poe_ik::path::cartesian::TaskSample { t, scaling, pose, twist: z, accel: z, p_dot: z3, p_ddot: z3 });
+    }
+    let label = poe_ik::plan::Label { method: "nr", joint_names: robot.joint_names.clone(), compute_time_s: 0.1 };
+    let plan = Plan::evaluate(model, label, jt, &task, &Environment::default(), true).unwrap();
+    let dir = tmp_dir("mimic");
+    let path = dir.join("m.mcap");
+    mcap_io::write_plan(&path, &robot.model, &plan, None, &McapMeta::for_robot(&robot, "poe-test/0")).unwrap();
+    let s = mcap_io::read_joint_states(&path).unwrap();
+    let mut names = plan.joint_names.clone();
+    names.extend(["j3".to_string(), "finger2_joint".to_string()]);
+    assert_eq!(s.names, names);
+    let mut all = [0.0; 6];
+    for k in 0..s.t.len() {
+        let (q, qd) = (plan.trajectory.q(k), plan.trajectory.qd(k));
+        assert_eq!(&s.position[k][..4], q);
+        robot.model.expand_positions(q, &mut all).unwrap();
+        assert!((s.position[k][4] - all[2]).abs() < 1e-15 && (s.position[k][5] - all[5]).abs() < 1e-15);
+        assert!((s.position[k][4] - (0.5 * q[1] + 0.1)).abs() < 1e-15);
+        assert!((s.velocity[k][5] - (-1.5 * qd[3])).abs() < 1e-15);
+        assert_eq!(s.effort[k].len(), 6);
+    }
+}

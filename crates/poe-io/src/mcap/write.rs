@@ -169,9 +169,11 @@ pub(super) fn add_channel<W: Write + Seek>(
 }
 
 /// The `/joint_states` message of sample `k` (at `ns`): every joint of the robot description,
-/// the chain's from the plan, then the ones it does not move ([`McapMeta::fixed_joints`]) at
-/// their constant positions. The one place the list is built.
-fn joint_state(plan: &Plan, meta: &McapMeta, k: usize, ns: u64) -> JointStateMsg {
+/// the chain's from the plan, then the model's mimic joints (θ = multiplier·θ_master + offset,
+/// θ̇ = multiplier·θ̇_master; no effort of their own: the coupled torque is the master's), then
+/// the ones it does not move ([`McapMeta::fixed_joints`]) at their constant positions. The one
+/// place the list is built.
+fn joint_state(model: &Model, plan: &Plan, meta: &McapMeta, k: usize, ns: u64) -> JointStateMsg {
     let tr = &plan.trajectory;
     let mut state = JointStateMsg {
         header: RosHeader { stamp: ros_time(ns), frame_id: String::new() },
@@ -180,6 +182,15 @@ fn joint_state(plan: &Plan, meta: &McapMeta, k: usize, ns: u64) -> JointStateMsg
         velocity: tr.qd(k).to_vec(),
         effort: plan.tau(k).to_vec(),
     };
+    for (i, j) in model.all_joints().iter().enumerate() {
+        if j.mimic.is_some() {
+            let (dof, a, b) = model.coupling(i);
+            state.name.push(j.name.as_str().to_string());
+            state.position.push(a * tr.q(k)[dof] + b);
+            state.velocity.push(a * tr.qd(k)[dof]);
+            state.effort.push(0.0);
+        }
+    }
     for (name, value) in &meta.fixed_joints {
         state.name.push(name.clone());
         state.position.push(*value);
@@ -256,7 +267,7 @@ pub(super) fn write_contents<W: Write + Seek>(
     for k in 0..samples {
         let ns = times[k];
         let q = tr.q(k);
-        out.send(channels.joint_states, ns, &cdr(&joint_state(plan, meta, k, ns)))?;
+        out.send(channels.joint_states, ns, &cdr(&joint_state(model, plan, meta, k, ns)))?;
 
         model.fk_all(&mut data, q).map_err(|e| WriteFailure::Plan(format!("FK at sample {k}: {e}")))?;
         let mut transforms = vec![transform_json(ns, WORLD_FRAME, BASE_FRAME, &Pose::IDENTITY)];

@@ -7,9 +7,8 @@
 //!
 //! Mimic joints off the chain: a joint that mimics a locked joint takes
 //! θ = multiplier·θ_master + offset (URDF `<mimic>`), unless a value is given for it. A joint
-//! that mimics a joint **on** the chain ([`Role::MimicOfChain`]) will become a moving branch
-//! (mimic support); until then it is locked at its value with the chain at θ = 0
-//! (θ = offset), in its own code path ([`mimic_of_chain_value`]), with a note saying so.
+//! that mimics a joint **on** the chain ([`Role::MimicOfChain`]) is a moving branch of the
+//! model's tree (`urdf/mimic.rs` takes it out of the locks) unless the caller gives it a value.
 
 use super::xml::Positions;
 use super::{UrdfError, closest};
