@@ -258,3 +258,35 @@ def test_a_bad_lock_says_the_same():
         poe_py.Robot.from_urdf(LOCK_URDF, tip="tool", lock={"head_2_joint": 3.0})
     words = "joint 'head_2_joint' (line 53) value 3 rad is outside its limits [-1, 0.8] rad"
     assert words in line and words in str(e.value), (line, str(e.value))
+
+
+MIMIC_URDF = ROOT / "crates" / "poe-core" / "tests" / "golden" / "mimic_arm.urdf"
+
+
+def test_mimic_joints_are_the_same_in_both_faces():
+    # #15 item 2: j3 mimics j2 on the chain, finger2_joint mimics finger1_joint on a branch; 4 DoF
+    # of 6 joints. fk --json "all_joints" = Robot.all_joint_names / expand_positions, model --json
+    # "all_joints" mimics = Robot.mimic_joints, and the coupled dynamics agree.
+    q = "0.3,-0.4,0.05,0.02"
+    qv = [0.3, -0.4, 0.05, 0.02]
+    robot = poe_py.Robot.from_urdf(MIMIC_URDF)
+    assert robot.dof == 4 and robot.joint_names == ["j1", "j2", "j4", "finger1_joint"]
+    assert robot.all_joint_names == ["j1", "j2", "j3", "j4", "finger1_joint", "finger2_joint"]
+    fk = subprocess.run([poe_bin(), "fk", "--urdf", str(MIMIC_URDF), "--joints", q, "--json"], capture_output=True, text=True)
+    assert fk.returncode == 0, fk.stderr
+    doc = json.loads(fk.stdout)
+    assert doc["all_joints"]["name"] == robot.all_joint_names
+    same(doc["all_joints"]["position"], robot.expand_positions(qv), "all_joints")
+    assert abs(robot.expand_positions(qv)[2] - (0.5 * -0.4 + 0.1)) < 1e-15
+    same(doc["T"], robot.fk_space(qv), "T")
+    assert doc["notes"] == robot.notes
+    model = subprocess.run([poe_bin(), "model", "--urdf", str(MIMIC_URDF), "--json"], capture_output=True, text=True)
+    assert model.returncode == 0, model.stderr
+    mimics = [(j["name"], j["mimic"]["master"], j["mimic"]["multiplier"], j["mimic"]["offset"])
+              for j in json.loads(model.stdout)["all_joints"] if j["mimic"]]  # fmt: skip
+    assert mimics == robot.mimic_joints == [("j3", "j2", 0.5, 0.1), ("finger2_joint", "finger1_joint", -1.5, 0.01)]
+    dyn = subprocess.run([poe_bin(), "dynamics", "--urdf", str(MIMIC_URDF), "--joints", q, "--json"], capture_output=True, text=True)
+    assert dyn.returncode == 0, dyn.stderr
+    d = json.loads(dyn.stdout)
+    same(d["gravity"], robot.gravity_torques(qv), "gravity")
+    same(d["mass_matrix"], robot.mass_matrix(qv), "mass_matrix")
