@@ -164,10 +164,10 @@ fn cases() -> Vec<Case> {
             &["<mass value=\"nan\"> at line 4 is not a finite number"],
         ),
         err(
-            "mimic on the chain",
-            arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\"/>"),
+            "mimic of an unknown joint",
+            arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"nope\"/>"),
             Fk,
-            &["joint 'j2' (line 17) on the chain mimics 'j1'"],
+            &["joint 'j2': the <mimic> at line 17 mimics 'nope', which is not a joint of this URDF"],
         ),
         err("billion laughs", laughs, Model, &["<!DOCTYPE> declaration at line 2"]),
         err("12 500-deep nesting", deep, Plan, &["elements nested deeper than 256 levels (line 1)"]),
