@@ -9,6 +9,7 @@ use crate::errors::{self, guard};
 use crate::ik::{self, IkBatchResult, IkResult};
 
 mod eval;
+mod mr;
 mod screws;
 
 use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
@@ -296,29 +297,7 @@ impl Robot {
     /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
     #[allow(non_snake_case)]
     fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        if !self.robot.model.is_serial() {
-            return Err(errors::invalid_model(format!(
-                "to_mr: Modern Robotics' form describes a serial chain of independent joints; this model has {} joints for {} DoF (a branch or mimic joints)",
-                self.robot.model.joint_count(),
-                self.robot.model.dof()
-            )));
-        }
-        let n = self.robot.model.dof();
-        let mlist = new_array(py, &[n + 1, 4, 4], |o| {
-            for i in 0..=n {
-                write_pose(&mut o[16 * i..16 * i + 16], &self.robot.model.relative_cg_home(i));
-            }
-        });
-        let glist = self.spatial_inertias(py);
-        let slist = new_array(py, &[6, n], |o| {
-            for i in 0..n {
-                let s = self.robot.model.space_screw(i);
-                for r in 0..6 {
-                    o[r * n + i] = s[r];
-                }
-            }
-        });
-        Ok((mlist, glist, slist))
+        mr::to_mr(py, &self.robot.model, self.spatial_inertias(py))
     }
 
     /// The model as URDF text, with the robot's collision geometry as <collision> elements
