@@ -9,6 +9,7 @@ use crate::errors::{self, guard};
 use crate::ik::{self, IkBatchResult, IkResult};
 
 mod eval;
+mod mr;
 mod screws;
 
 use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
@@ -240,15 +241,16 @@ impl Robot {
         d.set_item("effort", vec1(py, &j.iter().map(|j| j.limits.effort).collect::<Vec<_>>()))?;
         Ok(d)
     }
-    /// Link masses m_i [kg], shape (n,).
+    /// Link masses m_i [kg], shape (links,).
     #[getter]
     fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         vec1(py, &self.robot.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
     }
-    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (n, 3, 3).
+    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (links, 3, 3):
+    /// one per link, links = n for a chain, the joint count for a tree or with mimic joints.
     #[getter]
     fn inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 3, 3], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 for r in 0..3 {
@@ -259,20 +261,20 @@ impl Robot {
             }
         })
     }
-    /// Home poses M_si of the link CG frames in {s}, (n, 4, 4).
+    /// Home poses M_si of the link CG frames in {s}, (links, 4, 4).
     #[getter]
     fn cg_home_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 4, 4], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 write_pose(&mut o[16 * i..16 * i + 16], &l.cg_home);
             }
         })
     }
-    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (n, 6, 6), rows (ω, v).
+    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (links, 6, 6), rows (ω, v).
     #[getter]
     fn spatial_inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 6, 6], |o| {
             for i in 0..n {
                 let g = self.robot.model.spatial_inertia_cg(i).to_matrix();
@@ -295,22 +297,7 @@ impl Robot {
     /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
     #[allow(non_snake_case)]
     fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let n = self.robot.model.dof();
-        let mlist = new_array(py, &[n + 1, 4, 4], |o| {
-            for i in 0..=n {
-                write_pose(&mut o[16 * i..16 * i + 16], &self.robot.model.relative_cg_home(i));
-            }
-        });
-        let glist = self.spatial_inertias(py);
-        let slist = new_array(py, &[6, n], |o| {
-            for i in 0..n {
-                let s = self.robot.model.space_screw(i);
-                for r in 0..6 {
-                    o[r * n + i] = s[r];
-                }
-            }
-        });
-        Ok((mlist, glist, slist))
+        mr::to_mr(py, &self.robot.model, self.spatial_inertias(py))
     }
 
     /// The model as URDF text, with the robot's collision geometry as <collision> elements
@@ -320,6 +307,31 @@ impl Robot {
         guard(|| {
             let r = &self.robot;
             Ok(poe_io::urdf::to_urdf_with_geometry(&r.model, robot_name.unwrap_or(&r.name), &r.geometry))
+        })
+    }
+
+    /// Every joint of the model's tree, mimic joints included, in model order (= joint_names
+    /// for a chain without mimic joints); expand_positions gives their values.
+    #[getter]
+    fn all_joint_names(&self) -> Vec<String> {
+        self.robot.all_joint_names()
+    }
+    /// The mimic joints as (name, master, multiplier, offset): θ = multiplier·θ_master + offset
+    /// (URDF <mimic>); they are not degrees of freedom. [] without mimic joints.
+    #[getter]
+    fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        self.robot.mimic_joints()
+    }
+    /// Every joint's position, mimic joints included (θ = multiplier·θ_master + offset), in the
+    /// order of all_joint_names: q (n,) → (J,), (N, n) → (N, J).
+    fn expand_positions<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let j = self.robot.model.joint_count();
+            self.eval(py, &[(&q, self.robot.model.dof())], &[j], "the joint positions", |m, _d, x, o| {
+                m.expand_positions(x[0], o)?;
+                Ok(())
+            })
         })
     }
 
