@@ -61,3 +61,13 @@ POE_BIN="$poe_bin" python3 -m pytest -q tests/python
 
 echo "== Python wheel poe_py (built from source, stubtest, pytest) =="
 bash crates/poe-py/run_tests.sh
+
+echo "== the example-robot-data zoo against Pinocchio (tests/zoo, wheel venv) =="
+# Every fixed-base chain of tests/zoo/zoo.toml loaded by poe_py and compared with Pinocchio 4's
+# reduced model at seeded configurations (FK, J_s, J_b, RNEA, CRBA, forward dynamics, 1e-9
+# relative); a robot poe refuses fails. The venv is run_tests.sh's (POE_PY_VENV, default .venv),
+# where the wheel just built is installed; POE_BIN is the CLI for the CLI check.
+zoo_py="${POE_PY_VENV:-$PWD/.venv}/bin/python"
+"$zoo_py" -m pip install --quiet --disable-pip-version-check "pin==4.1.0" "example-robot-data==6.0.0" \
+    "tomli>=2; python_version < '3.11'"
+POE_BIN="$poe_bin" "$zoo_py" -m pytest -q -p no:cacheprovider tests/zoo
