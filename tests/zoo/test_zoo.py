@@ -181,4 +181,5 @@ def test_cli_dynamics_agrees_with_pinocchio(name):
         "mass_matrix": zo.rel_err(out["mass_matrix"], ref["crba"]),
         "gravity": zo.rel_err(out["gravity"], ref_g),
     }
-    assert all(e <= TOL for e in errs.values()), errs
+    bad = {k: e for k, e in errs.items() if not e <= TOL}
+    assert not bad, f"poe dynamics and Pinocchio disagree beyond {TOL:g} relative: {bad}"
