@@ -45,7 +45,7 @@ HERE = Path(__file__).resolve().parent
 MANIFEST = HERE / "zoo.toml"
 G_WORLD = np.array([0.0, 0.0, -9.81])
 # Seeded configurations per entry (θ within limits, θ̇ and θ̈ in [-1, 1]).
-N_CONFIGS = 4
+N_CONFIGS = 8
 
 
 @dataclasses.dataclass(frozen=True)
