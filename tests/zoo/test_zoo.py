@@ -62,6 +62,24 @@ def test_coupled_oracle_is_pinocchios_mimic_model():
     assert checked >= 3
 
 
+@pytest.mark.parametrize("entry", ENTRIES, ids=[e.name for e in ENTRIES])
+def test_oracle_mass_matrix_is_its_own_rnea(entry: zo.Entry):
+    """The oracle's CRBA column i equals its RNEA with θ̇ = 0, θ̈ = e_i, no gravity (a guard
+    against Pinocchio 4.1.0's stale-entry CRBA on reused Data of mimic models), and its forward
+    dynamics inverts its RNEA."""
+    oracle = zo.Oracle(entry, zo.robots_dir() / entry.urdf)
+    oracle.set_poe_order(oracle.dof_names)
+    theta, thetad, thetadd = oracle.sample(1)
+    zero, eye = np.zeros(entry.dof), np.eye(entry.dof)
+    mass = oracle.evaluate(theta, zero, zero, zero)["crba"]
+    g0 = oracle.evaluate(theta, zero, zero, zero)["rnea"]
+    cols = np.column_stack([oracle.evaluate(theta, zero, eye[i], zero)["rnea"] - g0 for i in range(entry.dof)])
+    assert zo.rel_err(cols, mass) <= 1e-12
+    tau = oracle.evaluate(theta, thetad, thetadd, zero)["rnea"]
+    acc = oracle.evaluate(theta, thetad, zero, tau)["aba"]
+    assert zo.rel_err(acc, thetadd) <= 1e-9
+
+
 def _load_poe(entry: zo.Entry, path):
     kwargs = {}
     if not entry.default_chain:

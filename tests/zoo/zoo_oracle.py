@@ -185,7 +185,6 @@ class Oracle:
             if full.existJointName(name):
                 _put(full, q_ref, name, value)
         self.model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
-        self.data = self.model.createData()
         m = self.model
         # Mimic joints present in the reduced model {name: (master, multiplier, offset)}.
         self.followers = {n: mimics[n] for n in followers if m.existJointName(n)}
@@ -246,7 +245,10 @@ class Oracle:
 
     # ---- results in poe's conventions ---------------------------------------------------------
     def evaluate(self, theta, thetad, thetadd, tau) -> dict[str, Any]:
-        m, d, G = self.model, self.data, self.G
+        # A fresh Data each time: Pinocchio 4.1.0's crba on a reused Data of a mimic model keeps
+        # stale entries (found by the mimic-core work, crates/poe-core/tests/golden).
+        m, G = self.model, self.G
+        d = m.createData()
         q, v, a = self._q(theta), G @ thetad, G @ thetadd
         pin.framesForwardKinematics(m, d, q)
         pin.computeJointJacobians(m, d, q)
