@@ -120,7 +120,19 @@ def test_zoo_entry_agrees_with_pinocchio(entry: zo.Entry):
     assert sorted(names) == sorted(oracle.dof_names), f"poe {names} vs Pinocchio {oracle.dof_names}"
     oracle.set_poe_order(names)
 
-    worst = dict.fromkeys(QUANTITIES, 0.0)
+    if entry.dynamics_refused:
+        # A physically impossible inertia: kinematics must agree, dynamics must be refused
+        # naming the link (issue #15: "dynamics refuse it naming the link").
+        theta, thetad, thetadd = oracle.sample(1)
+        for call in (
+            lambda: robot.rnea(theta, thetad, thetadd),
+            lambda: robot.mass_matrix(theta),
+            lambda: robot.forward_dynamics(theta, thetad, np.zeros(entry.dof)),
+        ):
+            with pytest.raises(poe_py.InvalidModelError, match=entry.dynamics_refused):
+                call()
+    quantities = QUANTITIES[:3] if entry.dynamics_refused else QUANTITIES
+    worst = dict.fromkeys(quantities, 0.0)
     for k in range(zo.N_CONFIGS):
         theta, thetad, thetadd = oracle.sample(k)
         tau = np.random.default_rng(k).uniform(-10.0, 10.0, entry.dof)
@@ -130,15 +142,22 @@ def test_zoo_entry_agrees_with_pinocchio(entry: zo.Entry):
             "fk": robot.fk_space(theta),
             "J_s": robot.jacobian_space(theta),
             "J_b": robot.jacobian_body(theta),
-            "rnea": robot.rnea(theta, thetad, thetadd, gravity=g),
-            "crba": robot.mass_matrix(theta),
-            "aba": robot.forward_dynamics(theta, thetad, tau, gravity=g),
         }
-        for qn in QUANTITIES:
+        if not entry.dynamics_refused:
+            try:
+                ours["rnea"] = robot.rnea(theta, thetad, thetadd, gravity=g)
+                ours["crba"] = robot.mass_matrix(theta)
+                ours["aba"] = robot.forward_dynamics(theta, thetad, tau, gravity=g)
+            except poe_py.PoeError as e:  # a refusal of the dynamics is a failure too
+                row["status"] = f"dynamics refused: {type(e).__name__}"
+                pytest.fail(f"poe refused the dynamics of {entry.name}: {type(e).__name__}: {e}")
+        for qn in quantities:
             worst[qn] = max(worst[qn], zo.rel_err(ours[qn], pin_r[qn]))
     row.update(worst)
     bad = {q: e for q, e in worst.items() if not e <= TOL}
-    row["status"] = "ok" if not bad else "FAIL " + ",".join(bad)
+    row["status"] = ("ok" if not bad else "FAIL " + ",".join(bad)) + (
+        f" (kinematics; dynamics refused: {entry.dynamics_refused})" if entry.dynamics_refused else ""
+    )
     assert not bad, (
         f"{entry.name}: poe and Pinocchio disagree beyond {TOL:g} relative: "
         + ", ".join(f"{q} {e:.2e}" for q, e in bad.items())

@@ -58,6 +58,7 @@ class Entry:
     mimic: bool
     lock: dict[str, float]
     default_chain: bool
+    dynamics_refused: str
     comment: str
 
 
@@ -80,6 +81,7 @@ def load_manifest(path: Path = MANIFEST) -> list[Entry]:
                 mimic=bool(raw["mimic"]),
                 lock={k: float(v) for k, v in raw.get("lock", {}).items()},
                 default_chain=bool(raw.get("default_chain", False)),
+                dynamics_refused=str(raw.get("dynamics_refused", "")),
                 comment=raw.get("comment", ""),
             )
         )
