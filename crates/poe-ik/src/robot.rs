@@ -66,6 +66,16 @@ pub enum GeometrySource {
     Capsules { radius_m: f64 },
 }
 
+/// A URDF joint off the chain, locked at `value` (rad or m) when the robot was loaded: its
+/// subtree's mass is merged onto the chain (`poe_io::urdf`), and `/joint_states` reports it at
+/// this value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LockedJoint {
+    pub name: String,
+    pub value: f64,
+}
+
 /// A serial robot: its model, names, origin and collision geometry.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(try_from = "RobotDocument", into = "RobotDocument")]
@@ -87,6 +97,9 @@ pub struct Robot {
     pub geometry_source: GeometrySource,
     /// What the loader decided that the user may want to know (e.g. a capsule fallback).
     pub notes: Vec<String>,
+    /// The URDF's movable joints off the chain and the values they are locked at (empty for
+    /// other robots).
+    pub locked: Vec<LockedJoint>,
 }
 
 impl Robot {
@@ -105,6 +118,7 @@ impl Robot {
             geometry,
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
+            locked: Vec::new(),
         }
     }
 
@@ -126,6 +140,7 @@ impl Robot {
             source: RobotSource::Model,
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
+            locked: Vec::new(),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
         robot
@@ -164,6 +179,30 @@ impl Robot {
         self.model.frames().iter().map(|f| f.name.as_str().to_string()).collect()
     }
 
+    /// The name of every joint of the model's tree, mimic joints included, in the model's joint
+    /// order ([`Model::all_joints`]): a degree of freedom's name from `joint_names`, a mimic
+    /// joint's from the model. For a chain without mimic joints, `joint_names` itself.
+    pub fn all_joint_names(&self) -> Vec<String> {
+        (0..self.model.joint_count())
+            .map(|i| match self.model.dof_index(i) {
+                Some(k) => self.joint_names.get(k).cloned().unwrap_or_default(),
+                None => self.model.all_joints()[i].name.as_str().to_string(),
+            })
+            .collect()
+    }
+
+    /// The mimic joints: (name, master's name, multiplier, offset), θ = multiplier·θ_master +
+    /// offset, in the model's joint order (empty without mimic joints).
+    pub fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        let names = self.all_joint_names();
+        self.model
+            .all_joints()
+            .iter()
+            .enumerate()
+            .filter_map(|(i, j)| j.mimic.map(|m| (names[i].clone(), names[m.master].clone(), m.multiplier, m.offset)))
+            .collect()
+    }
+
     /// Whether every joint is revolute (so one unit fits the whole joint vector).
     pub fn all_revolute(&self) -> bool {
         self.model.joints().iter().all(|j| j.kind == JointKind::Revolute)
@@ -198,6 +237,8 @@ struct RobotDocument {
     geometry: RobotGeometry,
     #[serde(default)]
     notes: Vec<String>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    locked: Vec<LockedJoint>,
 }
 
 impl From<Robot> for RobotDocument {
@@ -213,6 +254,7 @@ impl From<Robot> for RobotDocument {
             geometry_source: r.geometry_source,
             geometry: r.geometry,
             notes: r.notes,
+            locked: r.locked,
         }
     }
 }
@@ -231,8 +273,9 @@ impl TryFrom<RobotDocument> for Robot {
         if d.joint_names.len() != n {
             return Err(format!("robot has {} joint names for {n} joints", d.joint_names.len()));
         }
-        if let Some(p) = d.geometry.parts.iter().find(|p| p.link > n || !p.shape.is_valid()) {
-            return Err(format!("robot geometry part '{}' is invalid or on link {} of {n}", p.name, p.link));
+        let links = d.model.joint_count();
+        if let Some(p) = d.geometry.parts.iter().find(|p| p.link > links || !p.shape.is_valid()) {
+            return Err(format!("robot geometry part '{}' is invalid or on link {} of {links}", p.name, p.link));
         }
         Ok(Robot {
             name: d.name,
@@ -244,6 +287,7 @@ impl TryFrom<RobotDocument> for Robot {
             geometry: d.geometry,
             geometry_source: d.geometry_source,
             notes: d.notes,
+            locked: d.locked,
         })
     }
 }

@@ -127,7 +127,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         ("--obstacles", cmd.obstacles.as_deref()),
         ("--urdf", cmd.robot.urdf.as_deref()),
     ])?;
-    let robot = cmd.robot.load()?;
+    let robot = cmd.robot.load_for_dynamics()?;
     let rates = cmd.task.rates()?;
     let mut scene = load_obstacles(cmd.obstacles.as_deref())?;
     let given = cmd.task.load(&robot)?;
@@ -166,7 +166,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     if cmd.seed.is_some() && !request.method.is_stochastic() {
         notes.push(format!("--seed is ignored: --method {} is deterministic", choice.as_str()));
     }
-    let mut meta = McapMeta::new(&robot.name, LIBRARY);
+    let mut meta = McapMeta::for_robot(&robot, LIBRARY);
     meta.seed = request.method.is_stochastic().then_some(request.seed);
     meta.options = Value::Object(options(cmd, choice));
     meta.request = serde_json::to_value(&request).unwrap_or(Value::Null);

@@ -40,7 +40,7 @@ pub(super) fn frame_names(model: &Model) -> FrameNames {
         .frames()
         .iter()
         .enumerate()
-        .skip(model.dof())
+        .skip(model.joint_count())
         .map(|(k, f)| (k, pick(f.name.as_str(), format!("frame{k}")), f.link))
         .collect();
     FrameNames { links, tool, extra }
@@ -168,6 +168,27 @@ pub(super) fn add_channel<W: Write + Seek>(
     }
 }
 
+/// The `/joint_states` message of sample `k` (at `ns`): every joint of the robot description,
+/// the chain's from the plan, then the ones it does not move ([`McapMeta::fixed_joints`]) at
+/// their constant positions. The one place the list is built.
+fn joint_state(plan: &Plan, meta: &McapMeta, k: usize, ns: u64) -> JointStateMsg {
+    let tr = &plan.trajectory;
+    let mut state = JointStateMsg {
+        header: RosHeader { stamp: ros_time(ns), frame_id: String::new() },
+        name: plan.joint_names.clone(),
+        position: tr.q(k).to_vec(),
+        velocity: tr.qd(k).to_vec(),
+        effort: plan.tau(k).to_vec(),
+    };
+    for (name, value) in &meta.fixed_joints {
+        state.name.push(name.clone());
+        state.position.push(*value);
+        state.velocity.push(0.0);
+        state.effort.push(0.0);
+    }
+    state
+}
+
 /// Writes the whole file into `w`; returns the inner writer and the message count.
 pub(super) fn write_contents<W: Write + Seek>(
     w: W,
@@ -235,26 +256,22 @@ pub(super) fn write_contents<W: Write + Seek>(
     for k in 0..samples {
         let ns = times[k];
         let q = tr.q(k);
-        let state = JointStateMsg {
-            header: RosHeader { stamp: ros_time(ns), frame_id: String::new() },
-            name: plan.joint_names.clone(),
-            position: q.to_vec(),
-            velocity: tr.qd(k).to_vec(),
-            effort: plan.tau(k).to_vec(),
-        };
-        out.send(channels.joint_states, ns, &cdr(&state))?;
+        out.send(channels.joint_states, ns, &cdr(&joint_state(plan, meta, k, ns)))?;
 
         model.fk_all(&mut data, q).map_err(|e| WriteFailure::Plan(format!("FK at sample {k}: {e}")))?;
         let mut transforms = vec![transform_json(ns, WORLD_FRAME, BASE_FRAME, &Pose::IDENTITY)];
         let frame_pose =
             |data: &Data, link: usize| if link == 0 { Pose::IDENTITY } else { *data.joint_frame_pose(link - 1) };
         let parent_name = |link: usize| if link == 0 { BASE_FRAME } else { names.links[link - 1].as_str() };
-        for i in 0..n {
-            let rel = frame_pose(&data, i).inv_mul(data.joint_frame_pose(i));
-            transforms.push(transform_json(ns, parent_name(i), &names.links[i], &rel));
+        // Each link under the link its joint hangs from (the previous one on a chain).
+        for i in 0..model.joint_count() {
+            let p = model.parent(i);
+            let rel = frame_pose(&data, p).inv_mul(data.joint_frame_pose(i));
+            transforms.push(transform_json(ns, parent_name(p), &names.links[i], &rel));
         }
-        let tool = frame_pose(&data, n).inv_mul(data.tool_pose());
-        transforms.push(transform_json(ns, parent_name(n), &names.tool, &tool));
+        let tool_link = model.tool_link();
+        let tool = frame_pose(&data, tool_link).inv_mul(data.tool_pose());
+        transforms.push(transform_json(ns, parent_name(tool_link), &names.tool, &tool));
         for (f, name, link) in &names.extra {
             let rel = frame_pose(&data, *link).inv_mul(&data.frame_poses()[*f]);
             transforms.push(transform_json(ns, parent_name(*link), name, &rel));

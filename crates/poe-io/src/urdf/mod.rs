@@ -19,14 +19,20 @@
 //! the line where it opened), a root other than `<robot>`, no `<link>` (an unexpanded xacro
 //! file says so), a link or joint name defined twice, a joint whose parent or child link does
 //! not exist (with "did you mean"), a link with two parent joints, a cycle of joints
-//! (`a → b → c → a`), a negative mass, a negative or non-finite inertia diagonal, a negative
+//! (`a → b → c → a`), a non-finite mass or inertia, a negative
 //! `<limit velocity>` or `effort`, `lower > upper`, an unknown joint type, and a number that is
 //! not one (or not finite, or the wrong count of them).
 //!
-//! `<mimic>`: not supported yet. A mimic joint on the chain is an **error**: treating it as an
-//! independent joint would give plans the robot cannot follow (its controller moves it with the
-//! joint it mimics) — a silent wrong answer, since notes do not reach `--json` output. A mimic
-//! joint off the chain (a gripper finger, typically) is skipped like every branch, with a note.
+//! Lenient where urdfdom is: a malformed cosmetic element (`<material>`, `<color>`, `<texture>`
+//! without `filename`, `<visual>`) is ignored with a note naming its line. Inertials: a point mass
+//! is valid, a triangle inequality broken by ≤ 1e-4 of the trace is a note, and an unusable one
+//! (negative mass, not positive semidefinite, a larger violation) loads its body with
+//! [`poe_core::Link::kinematics_only`] and a note naming the link and line: the dynamics refuse it.
+//!
+//! `<mimic>`: not supported on the chain yet. A mimic joint on the chain is an **error**: treating
+//! it as an independent joint would give plans the robot cannot follow. A mimic joint off the
+//! chain is locked like every branch (`urdf/lock.rs`: it follows a locked master; one whose master
+//! is on the chain is locked at its offset until mimic support lands, with a note).
 //!
 //! # How the chain is built
 //!
@@ -35,14 +41,16 @@
 //! frame at θ = 0 in the base frame, T_si, and its axis a (in that frame) to form the space screw
 //! S_i = (R a, −R a × p) for revolute and continuous joints, (0, R a) for prismatic ones (MR
 //! §4.1.3). Fixed joints are folded in: the inertials of every link rigidly attached to the body
-//! after joint i (on the chain or hanging off it through fixed joints) are merged into one link
-//! with the combined mass, CG and inertia about the combined CG. The tool frame is the tip link.
+//! after joint i (on the chain or hanging off it through fixed joints, or through movable joints
+//! locked at their reference values, as `pinocchio.buildReducedModel` does: `urdf/lock.rs`) are
+//! merged into one link with the combined mass, CG and inertia about the combined CG, at the
+//! locked configuration. The tool frame is the tip link.
 //! Loading allocates; computing on the loaded model does not.
 //!
 //! Rules a user should know:
 //! - `continuous` joints are revolute without position limits; `floating`, `planar` and
 //!   `spherical` joints on the chain are an error; branches off the chain through movable joints
-//!   are skipped (listed in [`LoadedUrdf::notes`]).
+//!   are locked and merged (listed in [`LoadedUrdf::notes`] and [`LoadedUrdf::locked`]).
 //! - Inertials lighter than [`PLACEHOLDER_MASS`] are treated as massless placeholders (the
 //!   official Sawyer URDF gives `right_hand` 1e-8 kg with a singular tensor).
 //! - Omitted or zero velocity/effort limits mean "unlimited"; a revolute joint with
@@ -63,6 +71,7 @@ use poe_core::Error;
 use poe_core::se3::{Pose, Twist, stack};
 use poe_core::so3::{hat, rpy_to_rotation};
 use poe_core::{Joint, JointKind, JointLimits, Link, MAX_DOF, MAX_FRAMES, Model};
+pub use poe_ik::robot::LockedJoint;
 use std::collections::HashMap;
 use std::fmt;
 use std::path::Path;
@@ -70,11 +79,14 @@ use std::path::Path;
 mod checks;
 mod export;
 mod geometry;
+mod lock;
+mod notes;
 pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
 use geometry::collision_geometry;
 pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
+use notes::{BranchInfo, branch_notes, inertia_problem};
 
 /// Inertials with a mass below this \[kg\] are ignored as placeholders.
 pub const PLACEHOLDER_MASS: f64 = 1e-6;
@@ -98,11 +110,12 @@ pub enum UrdfError {
     Duplicate { kind: &'static str, name: String, lines: (usize, usize) },
     /// A link is the child of two joints (names and lines).
     TwoParents { link: String, joints: [(String, usize); 2] },
-    /// The joints form a cycle through these links (the first repeated at the end).
-    Cycle { links: Vec<String> },
+    /// The joints form a cycle through these links (the first repeated at the end); `line` is
+    /// that of the joint into the first link.
+    Cycle { links: Vec<String>, line: usize },
     /// A joint on the chain mimics another joint (not supported yet).
     Mimic { joint: String, mimics: String, line: usize },
-    /// Several links have no parent: the base must be chosen.
+    /// Several links have no parent: the base must be chosen (each as "name (line N)").
     AmbiguousRoot { roots: Vec<String> },
     /// A link has two parent joints, or the joints form a loop.
     NotATree { link: String },
@@ -114,6 +127,11 @@ pub enum UrdfError {
     UnsupportedJoint { joint: String, kind: String, line: usize },
     /// A joint's axis is zero or not finite.
     BadAxis { joint: String, line: usize },
+    /// A joint named in a lock list does not exist.
+    UnknownJoint { joint: String, known: Vec<String> },
+    /// A lock cannot be applied: the joint (its line) is on the chain, fixed, multi-DoF, given
+    /// twice, or the value is outside its limits (`reason` says which).
+    BadLock { joint: String, line: usize, reason: String },
     /// A value is NaN or infinite where a number is required.
     NonFinite { what: String },
     /// The chain failed model validation (e.g. a non-positive-definite inertia); `context` names
@@ -168,7 +186,14 @@ impl fmt::Display for Raw<'_> {
                 f,
                 "link '{link}' has two parent joints, '{j1}' (line {l1}) and '{j2}' (line {l2}); the joints must form a tree"
             ),
-            UrdfError::Cycle { links } => write!(f, "the joints form a cycle: {}", links.join(" → ")),
+            UrdfError::Cycle { links, line } => {
+                write!(
+                    f,
+                    "the joints form a cycle: {} (the joint into '{}' is at line {line})",
+                    links.join(" → "),
+                    links.first().map_or("", String::as_str)
+                )
+            }
             UrdfError::Mimic { joint, mimics, line } => write!(
                 f,
                 "joint '{joint}' (line {line}) on the chain mimics '{mimics}': mimic joints are not supported yet (poe would treat '{joint}' as an independent joint); choose a --tip before it"
@@ -198,6 +223,10 @@ impl fmt::Display for Raw<'_> {
                 write!(f, "joint '{joint}' (line {line}) has a zero or non-finite axis")
             }
             UrdfError::NonFinite { what } => write!(f, "{what} is not a finite number"),
+            UrdfError::UnknownJoint { joint, known } => {
+                write!(f, "lock: no joint named '{joint}' in the URDF{}", lock::suggestion(joint, known))
+            }
+            UrdfError::BadLock { joint, line, reason } => write!(f, "lock: joint '{joint}' (line {line}) {reason}"),
             UrdfError::Model { context, error } => write!(f, "{context}: {error}"),
         }
     }
@@ -247,8 +276,12 @@ pub struct LoadedUrdf {
     pub tip: String,
     /// Names of the movable joints, in chain order.
     pub joint_names: Vec<String>,
-    /// Things the loader decided that a user may want to know (skipped branches, placeholders).
+    /// Things the loader decided that a user may want to know (locked branches and the mass they
+    /// merged, placeholders, ignored cosmetic elements, links loaded for kinematics only).
     pub notes: Vec<String>,
+    /// Every movable (one-coordinate) joint of the URDF that is not on the chain, in file order,
+    /// at the value it is locked at (for `/joint_states`).
+    pub locked: Vec<LockedJoint>,
     /// The collision primitives of every link on the chain and of its fixed children, in file
     /// order within each link (links in the loader's walk order).
     pub collisions: Vec<CollisionPrimitive>,
@@ -282,10 +315,21 @@ fn urdf_pose(what: &str, p: &urdf_rs::Pose) -> Result<Pose, UrdfError> {
 /// Loads the chain from `base` (default: the root link) to `tip` (default: the end of the
 /// longest chain) of the URDF file at `path`.
 pub fn load_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
+    load_file_with(path, base, tip, &[])
+}
+
+/// [`load_file`] with joints off the chain locked at given values (`(joint, value)`, rad or m;
+/// the others at 0). The path `-` reads standard input (bounded like every input).
+pub fn load_file_with(
+    path: impl AsRef<Path>,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<LoadedUrdf, UrdfError> {
     let path = path.as_ref();
-    let text =
-        crate::input::read_text(path).map_err(|message| UrdfError::Io { path: path.display().to_string(), message })?;
-    load_str(&text, base, tip)
+    let io = |message| UrdfError::Io { path: path.display().to_string(), message };
+    let text = crate::input::read_text(path).map_err(io)?;
+    load_str_with(&text, base, tip, lock)
 }
 
 struct Body {
@@ -300,6 +344,16 @@ struct Body {
 
 /// Loads a chain from URDF text; see [`load_file`].
 pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<LoadedUrdf, UrdfError> {
+    load_str_with(text, base, tip, &[])
+}
+
+/// [`load_str`] with joints off the chain locked at given values; see [`load_file_with`].
+pub fn load_str_with(
+    text: &str,
+    base: Option<&str>,
+    tip: Option<&str>,
+    lock: &[(String, f64)],
+) -> Result<LoadedUrdf, UrdfError> {
     let (robot, pos, mut notes) = xml::read(text)?;
     let checks::Tree { parent, children, ends } = checks::tree(&robot, &pos)?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
@@ -315,7 +369,11 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
             match roots.as_slice() {
                 [r] => *r,
                 [] => return Err(UrdfError::NotATree { link: names.first().cloned().unwrap_or_default() }),
-                _ => return Err(UrdfError::AmbiguousRoot { roots: roots.iter().map(|&i| names[i].clone()).collect() }),
+                _ => {
+                    let line = |i: usize| pos.links.get(i).map_or(0, |p| p.line);
+                    let roots = roots.iter().map(|&i| format!("{} (line {})", names[i], line(i))).collect();
+                    return Err(UrdfError::AmbiguousRoot { roots });
+                }
             }
         }
     };
@@ -374,6 +432,9 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         }
         v
     };
+    let locks = lock::resolve(&robot, &pos, &on_path, lock)?;
+    // The locked branch (its top joint) each link belongs to, if any.
+    let mut branch_of: Vec<Option<usize>> = vec![None; names.len()];
     // Body index of each link: 0 for the base body, k for the body after the k-th movable joint.
     let mut body_of: Vec<Option<usize>> = vec![None; names.len()];
     body_of[base_idx] = Some(0);
@@ -385,6 +446,11 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         for &j in &children[l] {
             let joint = &robot.joints[j];
             let c = ends[j].1;
+            // The home pose with locked joints at their values (chain joints at 0, as before).
+            let origin = urdf_pose(&format!("joint '{}'", joint.name), &joint.origin)?;
+            home[c] =
+                Some(home[l].unwrap_or_default().mul(&origin).mul(&lock::motion(joint, locks.value[j].unwrap_or(0.0))));
+            branch_of[c] = branch_of[l].or((movable(j) && !on_path[j]).then_some(j));
             if let (Some(m), true) = (&joint.mimic, on_path[j] && movable(j)) {
                 let line = pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line);
                 return Err(UrdfError::Mimic { joint: joint.name.clone(), mimics: m.joint.clone(), line });
@@ -432,21 +498,10 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                 joint_names.push(joint.name.clone());
                 body_names.push(names[c].clone());
                 body_of[c] = Some(joints.len());
-            } else if !movable(j) {
-                body_of[c] = Some(b);
             } else {
-                notes.push(format!(
-                    "skipped the branch at joint '{}' ({:?}) off the chain",
-                    joint.name, joint.joint_type
-                ));
-                if let Some(m) = &joint.mimic {
-                    notes.push(format!(
-                        "joint '{}' mimics '{}' (line {}): mimic joints are not supported yet; it is off the chain and ignored",
-                        joint.name,
-                        m.joint,
-                        pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line)
-                    ));
-                }
+                // A fixed joint, or a movable joint off the chain, locked (`urdf/lock.rs`): the
+                // child is rigid with this body.
+                body_of[c] = Some(b);
             }
         }
     }
@@ -468,12 +523,28 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
     for (k, name) in body_names.iter().enumerate() {
         bodies[k].frame = home[lookup(name)?].unwrap_or_default();
     }
+    // Why a body's inertial data is unusable (the dynamics then refuse it), per body.
+    let mut unusable: Vec<Vec<String>> = vec![Vec::new(); n + 1];
+    // URDF links whose own tensor is not physical, per body: merged all the same, and the body
+    // is judged by its merged tensor, which is what the dynamics use (PR2's sensor_mount_link,
+    // 0.05 kg with moments (1, 1, 10)e-3, rides on the 36 kg torso).
+    let mut suspect: Vec<Vec<String>> = vec![Vec::new(); n + 1];
+    let mut branch_mass: Vec<f64> = vec![0.0; robot.joints.len()];
+    let mut branch_links: Vec<Vec<usize>> = vec![Vec::new(); robot.joints.len()];
     for &l in &order {
         let Some(b) = body_of[l] else { continue };
+        if let Some(r) = branch_of[l] {
+            branch_links[r].push(l);
+        }
         let inertial = &robot.links[l].inertial;
         let m = inertial.mass.value;
         if !m.is_finite() {
             return Err(UrdfError::NonFinite { what: format!("mass of link '{}'", names[l]) });
+        }
+        let at = pos.inertials.get(l).copied().flatten().map_or(pos.links.get(l).map_or(0, |p| p.line), |p| p.line);
+        if m < 0.0 {
+            unusable[b].push(format!("link '{}' (<inertial> at line {at}) has the negative mass {m} kg", names[l]));
+            continue;
         }
         if m < PLACEHOLDER_MASS {
             if m > 0.0 {
@@ -486,6 +557,19 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         if !tensor.iter().all(|x| x.is_finite()) {
             return Err(UrdfError::NonFinite { what: format!("inertia of link '{}'", names[l]) });
         }
+        let excess = poe_core::triangle_excess(&tensor);
+        if let Err(e) = poe_core::check_inertia(0, m, &tensor) {
+            suspect[b].push(format!("link '{}' (<inertial> at line {at}): {}", names[l], inertia_problem(&e, &tensor)));
+        } else if excess > 1e-9 {
+            notes.push(format!(
+                "link '{}' (<inertial> at line {at}): the principal moments break the triangle inequality by {excess:.1e} of the trace, within the tolerance {:.0e}: accepted",
+                names[l],
+                poe_core::tolerance::TRIANGLE
+            ));
+        }
+        if let Some(r) = branch_of[l] {
+            branch_mass[r] += m;
+        }
         let cg =
             home[l].unwrap_or_default().mul(&urdf_pose(&format!("link '{}' inertial", names[l]), &inertial.origin)?);
         let body = &mut bodies[b];
@@ -496,17 +580,41 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
         body.contributors += 1;
         body.single = Some((m, cg, tensor));
     }
+    branch_notes(
+        &robot,
+        &locks,
+        &BranchInfo {
+            names: &names,
+            body_of: &body_of,
+            body_names: &body_names,
+            ends: &ends,
+            mass: &branch_mass,
+            links: &branch_links,
+            base: base_idx,
+        },
+        &mut notes,
+    );
     if bodies[0].mass > 0.0 {
         notes.push(format!(
-            "{:.4} kg fixed to the base link '{}' does not affect the joint dynamics",
+            "{:.4} kg fixed to the base link '{}' (including branches off the fixed base) does not affect the joint dynamics",
             bodies[0].mass, names[base_idx]
         ));
+    }
+    for why in unusable[0].iter().chain(&suspect[0]) {
+        notes.push(format!("{why}: ignored (rides on the fixed base)"));
     }
     let mut links = Vec::with_capacity(n);
     for k in 1..=n {
         let b = &bodies[k];
         let lname = &body_names[k];
         let link = match (b.contributors, b.single) {
+            _ if !unusable[k].is_empty() => {
+                notes.push(format!(
+                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): {}",
+                    unusable[k].join("; ")
+                ));
+                Link::kinematics_only(lname, b.frame)
+            }
             (0, _) => Link::massless(lname, b.frame),
             (1, Some((m, cg, tensor))) => Link::new(lname, m, cg, tensor),
             _ => {
@@ -517,6 +625,28 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
                 let i_c = r.transpose() * i_c_s * r;
                 let i_c = (i_c + i_c.transpose()) * 0.5;
                 Link::new(lname, b.mass, Pose::new(r, c), i_c)
+            }
+        };
+        // The body as the dynamics see it (its merged tensor) decides.
+        let link = match poe_core::check_inertia(k - 1, link.mass, &link.inertia) {
+            Err(e) if !link.kinematics_only => {
+                let mut why = suspect[k].clone();
+                if b.contributors > 1 {
+                    why.push(format!("the merged inertia: {}", inertia_problem(&e, &link.inertia)));
+                }
+                notes.push(format!(
+                    "link '{lname}' is loaded for kinematics only (fk, jacobian and ik work; dynamics refuse it): {}",
+                    why.join("; ")
+                ));
+                Link::kinematics_only(lname, b.frame)
+            }
+            _ => {
+                for why in &suspect[k] {
+                    notes.push(format!(
+                        "{why}; merged into link '{lname}', whose inertia as a whole is physical: accepted"
+                    ));
+                }
+                link
             }
         };
         links.push(link);
@@ -573,7 +703,15 @@ pub fn load_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Loa
             });
         }
     }
+    let locked = (0..robot.joints.len())
+        .filter_map(|j| {
+            let joint = &robot.joints[j];
+            (!on_path[j] && lock::one_dof(&joint.joint_type))
+                .then(|| LockedJoint { name: joint.name.clone(), value: locks.value[j].unwrap_or(0.0) })
+        })
+        .collect();
     Ok(LoadedUrdf {
+        locked,
         model,
         robot_name: robot.name,
         base: names[base_idx].clone(),

@@ -69,24 +69,44 @@ impl Robot {
     /// end of the longest chain) of a URDF file (poe_io::urdf::load_file). Fixed joints are
     /// folded into their links; the tool frame is the tip link.
     ///
-    /// Raises InvalidInputError for an unreadable or invalid file or an unknown link, and
+    /// Movable joints off the chain are locked (at 0, or at `lock={"joint": value}` [rad or m],
+    /// the CLI's `--lock`) and the mass of their subtrees merged onto the chain link they hang
+    /// from; `notes` says which and how many kg, `locked` lists every joint off the chain.
+    ///
+    /// Raises InvalidInputError for an unreadable or invalid file, an unknown link, or a bad
+    /// lock (unknown joint, a joint on the chain, a value outside the limits), and
     /// InvalidModelError for a chain poe cannot represent. The file is read with the GIL
     /// released (a FIFO's writer may be a Python thread).
     #[staticmethod]
-    #[pyo3(signature = (path, base=None, tip=None))]
-    fn from_urdf(py: Python<'_>, path: std::path::PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+    #[pyo3(signature = (path, base=None, tip=None, lock=None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        base: Option<&str>,
+        tip: Option<&str>,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Robot> {
         guard(|| {
-            let r = py.detach(|| poe_io::robot::load_urdf_file(&path, base, tip)).map_err(|e| errors::urdf(&e))?;
+            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
+            let r = py
+                .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &lock))
+                .map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
     }
 
     /// As `from_urdf`, from the URDF text itself.
     #[staticmethod]
-    #[pyo3(signature = (text, base=None, tip=None))]
-    fn from_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> PyResult<Robot> {
+    #[pyo3(signature = (text, base=None, tip=None, lock=None))]
+    fn from_urdf_str(
+        text: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Robot> {
         guard(|| {
-            let r = poe_io::robot::load_urdf_str(text, base, tip).map_err(|e| errors::urdf(&e))?;
+            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
+            let r = poe_io::robot::load_urdf_str_with(text, base, tip, &lock).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
     }
@@ -176,6 +196,12 @@ impl Robot {
     fn notes(&self) -> Vec<String> {
         self.robot.notes.clone()
     }
+    /// The URDF's movable joints off the chain and the values they are locked at, as
+    /// (name, value) pairs in file order ([] for other models).
+    #[getter]
+    fn locked(&self) -> Vec<(String, f64)> {
+        self.robot.locked.iter().map(|l| (l.name.clone(), l.value)).collect()
+    }
     /// Space screw axes S_i, shape (n, 6), rows (ω, v) in {s} at θ = 0 (MR's Slist is its
     /// transpose).
     #[getter]
@@ -214,15 +240,16 @@ impl Robot {
         d.set_item("effort", vec1(py, &j.iter().map(|j| j.limits.effort).collect::<Vec<_>>()))?;
         Ok(d)
     }
-    /// Link masses m_i [kg], shape (n,).
+    /// Link masses m_i [kg], shape (links,).
     #[getter]
     fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         vec1(py, &self.robot.model.links().iter().map(|l| l.mass).collect::<Vec<_>>())
     }
-    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (n, 3, 3).
+    /// Rotational inertias about each link's CG in its CG frame's axes [kg·m²], (links, 3, 3):
+    /// one per link, links = n for a chain, the joint count for a tree or with mimic joints.
     #[getter]
     fn inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 3, 3], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 for r in 0..3 {
@@ -233,20 +260,20 @@ impl Robot {
             }
         })
     }
-    /// Home poses M_si of the link CG frames in {s}, (n, 4, 4).
+    /// Home poses M_si of the link CG frames in {s}, (links, 4, 4).
     #[getter]
     fn cg_home_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 4, 4], |o| {
             for (i, l) in self.robot.model.links().iter().enumerate() {
                 write_pose(&mut o[16 * i..16 * i + 16], &l.cg_home);
             }
         })
     }
-    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (n, 6, 6), rows (ω, v).
+    /// Spatial inertias G_i = diag(I_b, m·1) in the CG frames, (links, 6, 6), rows (ω, v).
     #[getter]
     fn spatial_inertias<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let n = self.robot.model.dof();
+        let n = self.robot.model.joint_count();
         new_array(py, &[n, 6, 6], |o| {
             for i in 0..n {
                 let g = self.robot.model.spatial_inertia_cg(i).to_matrix();
@@ -269,6 +296,13 @@ impl Robot {
     /// frame, Glist the CG-frame spatial inertias, Slist the space screw axes as columns.
     #[allow(non_snake_case)]
     fn to_mr<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        if !self.robot.model.is_serial() {
+            return Err(errors::invalid_model(format!(
+                "to_mr: Modern Robotics' form describes a serial chain of independent joints; this model has {} joints for {} DoF (a branch or mimic joints)",
+                self.robot.model.joint_count(),
+                self.robot.model.dof()
+            )));
+        }
         let n = self.robot.model.dof();
         let mlist = new_array(py, &[n + 1, 4, 4], |o| {
             for i in 0..=n {
@@ -294,6 +328,31 @@ impl Robot {
         guard(|| {
             let r = &self.robot;
             Ok(poe_io::urdf::to_urdf_with_geometry(&r.model, robot_name.unwrap_or(&r.name), &r.geometry))
+        })
+    }
+
+    /// Every joint of the model's tree, mimic joints included, in model order (= joint_names
+    /// for a chain without mimic joints); expand_positions gives their values.
+    #[getter]
+    fn all_joint_names(&self) -> Vec<String> {
+        self.robot.all_joint_names()
+    }
+    /// The mimic joints as (name, master, multiplier, offset): θ = multiplier·θ_master + offset
+    /// (URDF <mimic>); they are not degrees of freedom. [] without mimic joints.
+    #[getter]
+    fn mimic_joints(&self) -> Vec<(String, String, f64, f64)> {
+        self.robot.mimic_joints()
+    }
+    /// Every joint's position, mimic joints included (θ = multiplier·θ_master + offset), in the
+    /// order of all_joint_names: q (n,) → (J,), (N, n) → (N, J).
+    fn expand_positions<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let q = array(q, "q")?;
+            let j = self.robot.model.joint_count();
+            self.eval(py, &[(&q, self.robot.model.dof())], &[j], "the joint positions", |m, _d, x, o| {
+                m.expand_positions(x[0], o)?;
+                Ok(())
+            })
         })
     }
 
