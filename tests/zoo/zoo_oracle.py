@@ -15,8 +15,9 @@ The oracle is Pinocchio's own model of the URDF, never poe's numbers. Where the 
 mimic joints (manifest `mimic = true`) it is `buildModelFromUrdf(..., mimic=True)`: Pinocchio 4
 models a `<mimic>` joint as a JointModelMimic that moves with its master; a mimic joint whose
 master is on the chain stays in the model. Elsewhere it is the plain parser (Pinocchio's mimic
-parser refuses files whose masters come after their mimics: romeo, talos_full_v2,
-alex_psyonic_hands). Then `buildReducedModel` locks every joint off the chain at the reference
+parser refuses romeo and talos_full_v2 with "The parent joint of the mimic joint is not in the
+kinematic tree" although every master exists, and alex_psyonic_hands, whose mimics name joints
+that do not exist). Then `buildReducedModel` locks every joint off the chain at the reference
 configuration q_ref: neutral, with the manifest's `lock` values, and each locked mimic joint at
 multiplier·q_master + offset (the URDF's relation, as MoveIt keeps it), as
 `pinocchio.buildReducedModel` users expect. Pinocchio's ABA refuses mimic joints, so for a mimic
@@ -126,6 +127,11 @@ def _read_urdf(path: Path) -> tuple[str, dict[str, tuple[str, float, float]]]:
                 float(m.get("multiplier", "1")),
                 float(m.get("offset", "0")),
             )
+    # A <mimic> naming no movable joint of the file (alex_psyonic_hands: 'index_q1' for
+    # 'Left_index_q1') couples to nothing: the joint is an ordinary one, as Pinocchio's plain
+    # parser reads it.
+    movable = {j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"}
+    mimics = {n: v for n, v in mimics.items() if v[0] in movable}
     return ET.tostring(root, encoding="unicode"), mimics
 
 
@@ -133,8 +139,7 @@ class Oracle:
     """Pinocchio's reduced model of one manifest entry, evaluated in poe's base frame.
 
     `mode` is "plain" (no mimic joint left in the model), "pin-mimic" (Pinocchio's mimic=True
-    model) or "coupled": the files Pinocchio's mimic parser refuses (masters defined after their
-    mimics, talos_full_v2) are loaded with the plain parser, the mimic joints kept as ordinary
+    model) or "coupled": the files Pinocchio's mimic parser refuses (talos_full_v2) are loaded with the plain parser, the mimic joints kept as ordinary
     joints, and the coupled system formed by hand: q_mimic = multiplier·θ_master + offset, so
     q̇ = G θ̇ and q̈ = G θ̈ with the constant G (n_full × DoF) and J = J_full G, τ = Gᵀ τ_full,
     M = Gᵀ M_full G. test_zoo checks "coupled" against "pin-mimic" on the files both load.
