@@ -163,11 +163,12 @@ fn cases() -> Vec<Case> {
             Model,
             &["<mass value=\"nan\"> at line 4 is not a finite number"],
         ),
-        err(
+        // Read as Pinocchio and urdfdom read it: the joint moves on its own (a note says so).
+        ok(
             "mimic of an unknown joint",
             arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"nope\"/>"),
-            Fk,
-            &["joint 'j2': the <mimic> at line 17 mimics 'nope', which is not a joint of this URDF"],
+            Model,
+            &["j1", "j2"],
         ),
         err("billion laughs", laughs, Model, &["<!DOCTYPE> declaration at line 2"]),
         err("12 500-deep nesting", deep, Plan, &["elements nested deeper than 256 levels (line 1)"]),

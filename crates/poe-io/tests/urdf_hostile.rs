@@ -107,7 +107,7 @@ fn cases() -> Vec<(&'static str, String, Expect)> {
         ("very long attribute value", arm("xyz=\"0 0 0.3\"", &format!("xyz=\"{long_value}\"")), Error(&["joint 'j2'", "at line 14", "expected 3 numbers, found 500000"])),
         // Mimic joints.
         ("mimic on the chain", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j1\" multiplier=\"2\"/>"), Note(&["joint 'j2' on the chain mimics 'j1' (θ = 2·θ_j1 + 0)", "not a degree of freedom"])),
-        ("mimic of an unknown joint", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j9\"/>"), Error(&["joint 'j2': the <mimic> at line 17", "mimics 'j9', which is not a joint of this URDF"])),
+        ("mimic of an unknown joint", arm("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 1 0\"/><mimic joint=\"j9\"/>"), Note(&["joint 'j2': the <mimic> at line 17 names 'j9', which is not a joint of this URDF", "ignored, the joint moves on its own"])),
         ("mimic off the chain", arm_plus("  <link name=\"finger\"/>\n  <joint name=\"f\" type=\"prismatic\"><parent link=\"l1\"/><child link=\"finger\"/><limit lower=\"0\" upper=\"0.1\" effort=\"1\" velocity=\"1\"/>\n    <mimic joint=\"j1\"/></joint>"), Note(&["joint 'f' mimics 'j1' on the chain", "a branch that moves with it"])),
         // Valid variants: the same arm.
         ("robot without a name", arm("<robot name=\"arm\">", "<robot>"), Note(&["the <robot> element (line 2) has no name attribute"])),

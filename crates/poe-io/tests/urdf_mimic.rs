@@ -7,7 +7,7 @@
 
 use nalgebra::{DMatrix, Matrix4};
 use poe_core::{Data, Environment, Model};
-use poe_io::urdf::{UrdfError, load_str, load_str_with, to_urdf};
+use poe_io::urdf::{load_str, load_str_with, to_urdf};
 
 const ARM: &str = include_str!("../../poe-core/tests/golden/mimic_arm.urdf");
 const GOLDEN: &str = include_str!("../../poe-core/tests/golden/mimic_arm.json");
@@ -153,13 +153,21 @@ fn a_mimic_on_the_chain_of_a_locked_master_is_locked() {
     assert!((r[(2, 1)] - 0.6f64.sin()).abs() < 1e-15);
 }
 
+/// A `<mimic>` naming no joint of the file is ignored with a note, as Pinocchio and urdfdom read
+/// it (example-robot-data's alex_psyonic_hands): the joint moves on its own.
+#[test]
+fn a_mimic_of_no_joint_is_ignored_with_a_note() {
+    let unknown = CHAIN3.replace(r#"<mimic joint="a""#, r#"<mimic joint="nope""#);
+    let coupled = load_str(CHAIN3, None, Some("l3")).unwrap();
+    let loaded = load_str(&unknown, None, Some("l3")).unwrap();
+    assert_eq!(loaded.model.dof(), coupled.model.dof() + 1, "{:?}", loaded.joint_names);
+    assert!(loaded.joint_names.iter().any(|n| n == "b2"), "{:?}", loaded.joint_names);
+    let note = loaded.notes.iter().find(|n| n.contains("'nope'")).expect("a note on the unknown master");
+    assert!(note.contains("joint 'b2'") && note.contains("line") && note.contains("moves on its own"), "{note}");
+}
+
 #[test]
 fn bad_mimics_are_errors_naming_the_joint() {
-    let unknown = CHAIN3.replace(r#"<mimic joint="a""#, r#"<mimic joint="nope""#);
-    let e = load_str(&unknown, None, Some("l3")).unwrap_err();
-    assert!(matches!(e, UrdfError::BadMimic { .. }), "{e:?}");
-    let s = e.to_string();
-    assert!(s.contains("'b2'") && s.contains("'nope'") && s.contains("line"), "{s}");
     let cycle = CHAIN3.replace(r#"<mimic joint="a""#, r#"<mimic joint="c""#);
     let e = load_str(&cycle, None, Some("l3")).unwrap_err().to_string();
     assert!(e.contains("cycle") && e.contains("line"), "{e}");

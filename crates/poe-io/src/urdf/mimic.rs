@@ -14,7 +14,30 @@
 
 use super::UrdfError;
 use super::xml::Positions;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
+
+/// Drops every `<mimic>` that names no joint of the file, with a note: the joint is then an
+/// ordinary joint, as Pinocchio's parser and urdfdom read it (example-robot-data's
+/// alex_psyonic_hands names `index_q1` for `Left_index_q1`). Runs before anything looks at the
+/// mimics, so the chain, the default tip and the locks all see the same joints.
+pub(crate) fn drop_dangling(robot: &mut urdf_rs::Robot, pos: &Positions, notes: &mut Vec<String>) {
+    let known: Vec<String> = robot.joints.iter().map(|j| j.name.clone()).collect();
+    let names: HashSet<String> = known.iter().cloned().collect();
+    for (j, joint) in robot.joints.iter_mut().enumerate() {
+        let Some(m) = &joint.mimic else { continue };
+        if names.contains(&m.joint) {
+            continue;
+        }
+        let line = pos.joints.get(j).and_then(|p| p.mimic).map_or(0, |p| p.line);
+        notes.push(format!(
+            "joint '{}': the <mimic> at line {line} names '{}', which is not a joint of this URDF{}: ignored, the joint moves on its own",
+            joint.name,
+            m.joint,
+            super::lock::suggestion(&m.joint, &known)
+        ));
+        joint.mimic = None;
+    }
+}
 
 /// The resolved coupling of a URDF mimic joint: its first master (a joint without `<mimic>`),
 /// multiplier and offset.
@@ -28,8 +51,8 @@ pub(crate) struct Coupling {
 /// The resolved coupling of every joint (`None` for a joint without `<mimic>`).
 ///
 /// # Errors
-/// [`UrdfError::BadMimic`] naming the joint and the line of its `<mimic>`: an unknown master, a
-/// master that is not revolute, continuous or prismatic, a non-finite multiplier or offset, or a
+/// [`UrdfError::BadMimic`] naming the joint and the line of its `<mimic>`: an unknown master (none
+/// once [`drop_dangling`] has run), a master that is not revolute, continuous or prismatic, a non-finite multiplier or offset, or a
 /// cycle of mimics.
 pub(crate) fn resolve(robot: &urdf_rs::Robot, pos: &Positions) -> Result<Vec<Option<Coupling>>, UrdfError> {
     let nj = robot.joints.len();

@@ -355,7 +355,8 @@ pub fn load_str_with(
     tip: Option<&str>,
     lock: &[(String, f64)],
 ) -> Result<LoadedUrdf, UrdfError> {
-    let (robot, pos, mut notes) = xml::read(text)?;
+    let (mut robot, pos, mut notes) = xml::read(text)?;
+    mimic::drop_dangling(&mut robot, &pos, &mut notes);
     let checks::Tree { parent, children, ends } = checks::tree(&robot, &pos)?;
     let names: Vec<String> = robot.links.iter().map(|l| l.name.clone()).collect();
     let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
