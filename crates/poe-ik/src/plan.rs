@@ -96,7 +96,7 @@ impl Plan {
         task: &[TaskSample],
         env: &Environment,
         orientation_tracked: bool,
-    ) -> Result<Plan, EvaluateFailure> {
+    ) -> Result<Plan, Box<EvaluateFailure>> {
         let Label { method, joint_names, compute_time_s } = label;
         let n = model.dof();
         let mut data = Data::new(model);
@@ -111,12 +111,12 @@ impl Plan {
             let (q, qd, qdd) = (trajectory.q(k), trajectory.qd(k), trajectory.qdd(k));
             let torques = match model.rnea(&mut data, q, qd, qdd, env) {
                 Ok(torques) => torques,
-                Err(error) => return Err(EvaluateFailure { sample: k, error, trajectory }),
+                Err(error) => return Err(Box::new(EvaluateFailure { sample: k, error, trajectory })),
             };
             tau.extend_from_slice(torques);
             let t = match model.fk_space(&mut data, q) {
                 Ok(t) => t,
-                Err(error) => return Err(EvaluateFailure { sample: k, error, trajectory }),
+                Err(error) => return Err(Box::new(EvaluateFailure { sample: k, error, trajectory })),
             };
             let d = &task[k].pose;
             let ep = (t.translation - d.translation).norm();
@@ -291,9 +291,13 @@ impl Solved {
             self.orientation_tracked,
         ) {
             Ok(plan) => plan,
-            Err(EvaluateFailure { sample, error: poe_core::Error::NonFiniteResult { .. }, trajectory }) => {
-                let t = trajectory.t[sample];
-                return Err(FinishError::NonFiniteTorque { sample, t, partial: Box::new(prefix(&trajectory, sample)) });
+            Err(f) if matches!(f.error, poe_core::Error::NonFiniteResult { .. }) => {
+                let (sample, t) = (f.sample, f.trajectory.t[f.sample]);
+                return Err(FinishError::NonFiniteTorque {
+                    sample,
+                    t,
+                    partial: Box::new(prefix(&f.trajectory, sample)),
+                });
             }
             Err(f) => return Err(FinishError::Evaluate(f.error)),
         };
