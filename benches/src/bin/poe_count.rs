@@ -2,7 +2,7 @@
 //! under `valgrind --tool=callgrind` (see `benches/README.md`, "Instruction counts").
 //!
 //! ```text
-//! poe_count OP     OP: fk | jacobian | ik_space | ik_position_only | ik_warm |
+//! poe_count OP     OP: fk | jacobian | rnea | mass_matrix | ik_space | ik_position_only | ik_warm |
 //!                      si_poe_default | si_poe_default_cold | si_poe_faithful
 //! ```
 //! Each op runs a fixed, seeded workload once and prints a checksum (so nothing is optimised
@@ -77,6 +77,21 @@ fn main() {
                 }
             }
         }
+        "rnea" => {
+            let env = poe_core::Environment::default();
+            for _ in 0..10 {
+                for (q, qd) in qs.iter().zip(qs.iter().rev()) {
+                    sum += black_box(model.rnea(&mut data, q, qd, q, &env).unwrap())[0];
+                }
+            }
+        }
+        "mass_matrix" => {
+            for _ in 0..10 {
+                for q in &qs {
+                    sum += black_box(model.mass_matrix(&mut data, q).unwrap())[(0, 1)];
+                }
+            }
+        }
         "ik_space" => sum = ik_run(&IkOptions::default(), false, &mut data),
         "ik_position_only" => {
             sum = ik_run(&IkOptions { task: IkTask::PositionOnly, ..IkOptions::default() }, false, &mut data)
@@ -87,7 +102,7 @@ fn main() {
         "si_poe_faithful" => sum = si_poe(SiPoeOptions::faithful()),
         _ => {
             eprintln!(
-                "usage: poe_count fk|jacobian|ik_space|ik_position_only|ik_warm|si_poe_default|si_poe_default_cold|si_poe_faithful"
+                "usage: poe_count fk|jacobian|rnea|mass_matrix|ik_space|ik_position_only|ik_warm|si_poe_default|si_poe_default_cold|si_poe_faithful"
             );
             std::process::exit(2);
         }

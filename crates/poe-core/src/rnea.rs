@@ -62,13 +62,17 @@ impl Model {
         env: &Environment,
     ) {
         let nj = self.nj;
-        let qf = self.expand(q, true);
-        let qdf = self.expand(qd, false);
-        let qddf = match qdd {
-            Some(x) => self.expand(x, false),
-            None => [0.0; crate::MAX_JOINTS],
+        // A serial chain (every joint a DoF) runs on θ, θ̇, θ̈ as given; a tree on the expanded
+        // θ_full, θ̇_full, θ̈_full (kept on the stack).
+        const ZEROS: [f64; crate::MAX_JOINTS] = [0.0; crate::MAX_JOINTS];
+        let full;
+        let (qf, qdf, qddf): (&[f64], &[f64], &[f64]) = if self.serial {
+            (q, qd, qdd.unwrap_or(&ZEROS[..nj]))
+        } else {
+            full = (self.expand(q, true), self.expand(qd, false), qdd.map_or(ZEROS, |x| self.expand(x, false)));
+            (&full.0[..nj], &full.1[..nj], &full.2[..nj])
         };
-        self.relative_transforms(data, &qf[..nj]);
+        self.relative_transforms(data, qf);
         // Forward: V_i = Ad_{T_{i,p}} V_p + A_i θ̇_i,
         //          V̇_i = Ad_{T_{i,p}} V̇_p + ad_{V_i} A_i θ̇_i + A_i θ̈_i, with V̇_0 = (0, −g).
         let a0 = stack(&Vector3::zeros(), &(-env.gravity));
