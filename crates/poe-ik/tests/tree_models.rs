@@ -5,23 +5,17 @@
 use nalgebra::{Matrix3, Vector3};
 use poe_core::{Data, Environment, Joint, JointLimits, Link, Model, Pose, Twist};
 use poe_ik::collision::{CollisionChecker, Part, PartShape, RobotGeometry, Scene};
+use poe_ik::rng::SplitMix64;
 use poe_ik::sim::perturbed_model;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn unit(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0));
-            if v.norm() > 0.2 && v.norm() <= 1.0 {
-                return v.normalize();
-            }
+type Rng = SplitMix64;
+
+/// A random unit direction (rejection sampling in the unit ball, away from its centre).
+fn direction(rng: &mut Rng) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+        if v.norm() > 0.2 && v.norm() <= 1.0 {
+            return v.normalize();
         }
     }
 }
@@ -37,7 +31,7 @@ fn tree(rng: &mut Rng) -> Model {
         let base = if p == 0 { Vector3::zeros() } else { points[p - 1] };
         let point = base + Vector3::new(rng.uniform(0.0, 0.25), rng.uniform(-0.15, 0.15), rng.uniform(0.0, 0.25));
         points.push(point);
-        let w = rng.unit();
+        let w = direction(rng);
         let mut j = if i == 4 {
             Joint::prismatic(&format!("j{i}"), Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z))
         } else {
@@ -61,7 +55,7 @@ fn tree(rng: &mut Rng) -> Model {
 
 #[test]
 fn the_travel_bound_covers_every_part_point_on_a_mimic_tree() {
-    let mut rng = Rng(41);
+    let mut rng = Rng::new(41);
     let model = tree(&mut rng);
     assert!(!model.is_serial());
     let nj = model.joint_count();
@@ -121,7 +115,7 @@ fn the_travel_bound_covers_every_part_point_on_a_mimic_tree() {
 
 #[test]
 fn fallback_capsules_follow_the_tree() {
-    let mut rng = Rng(42);
+    let mut rng = Rng::new(42);
     let model = tree(&mut rng);
     let g = RobotGeometry::capsules_along_chain(&model, 0.03);
     assert_eq!(g.parts.len(), model.joint_count());
@@ -159,7 +153,7 @@ fn fallback_capsules_follow_the_tree() {
 
 #[test]
 fn the_perturbed_model_keeps_the_tree() {
-    let mut rng = Rng(43);
+    let mut rng = Rng::new(43);
     let model = tree(&mut rng);
     let g = Vector3::new(0.0, 0.0, -9.81);
     let (same, g0) = perturbed_model(&model, &g, 0.0, 7).unwrap();
