@@ -102,6 +102,11 @@ impl RobotArgs {
         Ok(robot)
     }
 
+    /// The library's URDF load options from the flags.
+    pub fn load_options(&self) -> poe_io::robot::LoadOptions {
+        poe_io::robot::LoadOptions { lock: self.lock.clone() }
+    }
+
     /// Builds or loads the selected robot.
     ///
     /// # Errors
@@ -113,16 +118,17 @@ impl RobotArgs {
                 BuiltIn::Sawyer => Robot::sawyer(),
             });
         };
-        poe_io::robot::load_urdf_file_with(path, self.base.as_deref(), self.tip.as_deref(), &self.lock).map_err(|e| {
-            let flag = match &e {
-                UrdfError::UnknownJoint { .. } | UrdfError::BadLock { .. } => "--",
-                UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
-                UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
-                UrdfError::Io { .. } => "",
-                _ => return anyhow!("--urdf {}: {e}", path.display()),
-            };
-            anyhow!("{flag}{e}")
-        })
+        poe_io::robot::load_urdf_file_with(path, self.base.as_deref(), self.tip.as_deref(), &self.load_options())
+            .map_err(|e| {
+                let flag = match &e {
+                    UrdfError::UnknownJoint { .. } | UrdfError::BadLock { .. } => "--",
+                    UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
+                    UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
+                    UrdfError::Io { .. } => "",
+                    _ => return anyhow!("--urdf {}: {e}", path.display()),
+                };
+                anyhow!("{flag}{e}")
+            })
     }
 }
 

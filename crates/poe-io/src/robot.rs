@@ -14,11 +14,18 @@ use std::path::Path;
 /// # Errors
 /// As [`urdf::load_file`].
 pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
-    load_urdf_file_with(path, base, tip, &[])
+    load_urdf_file_with(path, base, tip, &LoadOptions::default())
 }
 
-/// [`load_urdf_file`] with joints off the chain locked at given values ([`urdf::load_file_with`];
-/// `-` is standard input, recorded as the path "-").
+/// What a URDF robot is loaded with beyond its base and tip: both faces fill one of these
+/// (the CLI from its flags, the wheel from `Robot.from_urdf`'s keywords).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Joints off the chain locked at these values (rad or m) instead of 0 ([`urdf::load_file_with`]).
+    pub lock: Vec<(String, f64)>,
+}
+
+/// [`load_urdf_file`] with [`LoadOptions`] (`-` is standard input, recorded as the path "-").
 ///
 /// # Errors
 /// As [`urdf::load_file_with`].
@@ -26,11 +33,11 @@ pub fn load_urdf_file_with(
     path: impl AsRef<Path>,
     base: Option<&str>,
     tip: Option<&str>,
-    lock: &[(String, f64)],
+    options: &LoadOptions,
 ) -> Result<Robot, UrdfError> {
     let path = path.as_ref();
-    let loaded = urdf::load_file_with(path, base, tip, lock)?;
-    Ok(from_loaded(loaded, Some(path.display().to_string())))
+    let loaded = urdf::load_file_with(path, base, tip, &options.lock)?;
+    Ok(from_loaded(loaded, Some(path.display().to_string()), options))
 }
 
 /// As [`load_urdf_file`], from the URDF text itself.
@@ -38,10 +45,10 @@ pub fn load_urdf_file_with(
 /// # Errors
 /// As [`urdf::load_str`].
 pub fn load_urdf_str(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<Robot, UrdfError> {
-    load_urdf_str_with(text, base, tip, &[])
+    load_urdf_str_with(text, base, tip, &LoadOptions::default())
 }
 
-/// [`load_urdf_str`] with joints off the chain locked at given values.
+/// [`load_urdf_str`] with [`LoadOptions`].
 ///
 /// # Errors
 /// As [`urdf::load_str_with`].
@@ -49,14 +56,14 @@ pub fn load_urdf_str_with(
     text: &str,
     base: Option<&str>,
     tip: Option<&str>,
-    lock: &[(String, f64)],
+    options: &LoadOptions,
 ) -> Result<Robot, UrdfError> {
-    let loaded = urdf::load_str_with(text, base, tip, lock)?;
-    Ok(from_loaded(loaded, None))
+    let loaded = urdf::load_str_with(text, base, tip, &options.lock)?;
+    Ok(from_loaded(loaded, None, options))
 }
 
 /// The robot of a loaded URDF, its geometry from the `<collision>` elements.
-pub fn from_loaded(l: LoadedUrdf, path: Option<String>) -> Robot {
+pub fn from_loaded(l: LoadedUrdf, path: Option<String>, _options: &LoadOptions) -> Robot {
     let (geometry, geometry_notes) = urdf::robot_geometry_with(&l, MESH_CAPSULE_RADIUS);
     let name = if l.robot_name.is_empty() { path.clone().unwrap_or_else(|| "robot".to_string()) } else { l.robot_name };
     let mut robot = Robot {

@@ -88,9 +88,9 @@ impl Robot {
         lock: Option<std::collections::BTreeMap<String, f64>>,
     ) -> PyResult<Robot> {
         guard(|| {
-            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
+            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
             let r = py
-                .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &lock))
+                .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &options))
                 .map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
@@ -106,8 +106,8 @@ impl Robot {
         lock: Option<std::collections::BTreeMap<String, f64>>,
     ) -> PyResult<Robot> {
         guard(|| {
-            let lock: Vec<(String, f64)> = lock.unwrap_or_default().into_iter().collect();
-            let r = poe_io::robot::load_urdf_str_with(text, base, tip, &lock).map_err(|e| errors::urdf(&e))?;
+            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
+            let r = poe_io::robot::load_urdf_str_with(text, base, tip, &options).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })
     }
