@@ -207,6 +207,7 @@ fn surface(shape: &PartShape, h: f64) -> Vec<Vector3<f64>> {
                 face(&mut out, z * e.z * s, x, e.x, y, e.y, h);
             }
         }
+        PartShape::ConvexHull { .. } => unreachable!("no hulls here (tests/hull.rs)"),
     }
     out
 }
@@ -218,6 +219,7 @@ fn part_solid(shape: &PartShape, pose: Pose) -> Obstacle {
         PartShape::Capsule { radius, half_length } => Shape::Capsule { radius, half_length },
         PartShape::Cylinder { radius, half_length } => Shape::Cylinder { radius, half_length },
         PartShape::Cuboid { half_extents } => Shape::Cuboid { half_extents },
+        PartShape::ConvexHull { .. } => unreachable!("no hulls here (tests/hull.rs)"),
     };
     Obstacle { name: "part".into(), shape, pose }
 }
@@ -241,7 +243,7 @@ impl Oracle {
             model: m,
             first,
             samples: geometry.parts.iter().map(|p| surface(&p.shape, H)).collect(),
-            shapes: geometry.parts.iter().map(|p| p.shape).collect(),
+            shapes: geometry.parts.iter().map(|p| p.shape.clone()).collect(),
         }
     }
     fn poses(&self, q: &[f64]) -> Vec<Pose> {
@@ -392,7 +394,8 @@ fn ball_and_capsule_pairs_match_closed_forms_including_penetration() {
             PartShape::Capsule { radius: rng.uniform(0.02, 0.08), half_length: rng.uniform(0.01, 0.2) }
         };
         let link = (rng.next() * 4.0) as usize;
-        let part = Part { name: "p".into(), link, home: Pose::new(rng.rotation(), rng.unit() * 0.3), shape };
+        let part =
+            Part { name: "p".into(), link, home: Pose::new(rng.rotation(), rng.unit() * 0.3), shape: shape.clone() };
         let q: Vec<f64> = (0..3).map(|_| rng.uniform(-2.0, 2.0)).collect();
         let geometry = RobotGeometry { parts: vec![part.clone()] };
         let pose = Oracle::new(&model, &geometry).poses(&q)[0];

@@ -132,6 +132,8 @@ fn part_points(shape: &PartShape, h: f64) -> Vec<Vector3<f64>> {
                 ring(r, -half_length, h, &mut out);
             }
         }
+        // The vertices only (no hull parts in these tests' geometries).
+        PartShape::ConvexHull { ref vertices } => out.extend(vertices.iter().copied()),
         PartShape::Cuboid { half_extents: e } => {
             for axis in 0..3 {
                 let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);

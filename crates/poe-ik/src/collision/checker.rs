@@ -7,8 +7,9 @@ use crate::collision::Scene;
 use crate::collision::Shape;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::glamx::{DMat3, DPose3, DQuat, DVec3};
-use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};
+use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, HalfSpace};
 use poe_core::{Data, JointKind, MAX_DOF, MAX_JOINTS, Model, Pose};
+use std::sync::Arc;
 
 /// The most sub-steps [`CollisionChecker::swept_clearance`] takes on one segment.
 pub const MAX_SWEEP_STEPS: usize = 100_000;
@@ -41,10 +42,19 @@ fn y_to_z() -> Matrix3<f64> {
 }
 
 /// The parry shape of a part, in parry units (1/SCALE m), and the rotation from our part frame
-/// to parry's shape frame.
+/// to parry's shape frame. A hull parry cannot build (e.g. fewer than 3 distinct points; not a
+/// valid part, see [`PartShape::is_valid`]) becomes the ball of its bounding radius, which
+/// contains it.
 fn solid_of_part(shape: &PartShape) -> (Solid, Matrix3<f64>) {
     let s = SCALE;
     match *shape {
+        PartShape::ConvexHull { ref vertices } => {
+            let pts: Vec<DVec3> = vertices.iter().map(|v| dvec(v) * s).collect();
+            match ConvexPolyhedron::from_convex_hull(&pts) {
+                Some(h) => (Solid::Hull(Arc::new(h)), Matrix3::identity()),
+                None => (Solid::Ball(Ball::new(shape.bounding_radius() * s)), Matrix3::identity()),
+            }
+        }
         PartShape::Sphere { radius } => (Solid::Ball(Ball::new(radius * s)), Matrix3::identity()),
         PartShape::Capsule { radius, half_length } => {
             (Solid::Capsule(Capsule::new_z(half_length * s, radius * s)), Matrix3::identity())

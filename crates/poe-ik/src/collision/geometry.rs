@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Vector3};
 use poe_core::so3::{rot_z, rpy_to_rotation};
 use poe_core::{Data, Model, Pose, robots};
+use std::sync::Arc;
 
 /// Radius \[m\] of the capsule that `poe_io::urdf::robot_geometry` puts in place of a `<mesh>`
 /// collision element (poe does not read meshes). 5 cm is about the half-width of a
@@ -12,9 +13,42 @@ pub const MESH_CAPSULE_RADIUS: f64 = 0.05;
 /// Segments shorter than this \[m\] become spheres in [`RobotGeometry::capsules_along_chain`].
 const MIN_SEGMENT: f64 = 1e-9;
 
+/// The vertices of a convex hull in the part frame \[m\], shared (cloning a [`PartShape`] copies
+/// a pointer, not the points). Serde: a list of `[x, y, z]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HullPoints(Arc<[Vector3<f64>]>);
+
+impl HullPoints {
+    /// Wraps `points` (any point set: the checker takes their convex hull).
+    pub fn new(points: Vec<Vector3<f64>>) -> HullPoints {
+        HullPoints(points.into())
+    }
+}
+
+impl std::ops::Deref for HullPoints {
+    type Target = [Vector3<f64>];
+    fn deref(&self) -> &[Vector3<f64>] {
+        &self.0
+    }
+}
+
+impl serde::Serialize for HullPoints {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(&*self.0, s)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for HullPoints {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<HullPoints, D::Error> {
+        Ok(HullPoints::new(<Vec<Vector3<f64>> as serde::Deserialize>::deserialize(d)?))
+    }
+}
+
 /// The shape of a collision part in its own frame (see [`Part::home`]); sizes in metres. Serde
-/// as [`crate::collision::Shape`]: `{"kind": "capsule", "radius": 0.05, "half_length": 0.1}`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+/// as [`crate::collision::Shape`]: `{"kind": "capsule", "radius": 0.05, "half_length": 0.1}`;
+/// a hull is `{"kind": "convex-hull", "vertices": [[x, y, z], …]}`. `Clone` is cheap (a hull's
+/// points are behind an `Arc`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum PartShape {
     /// A ball of `radius` about the origin.
@@ -26,6 +60,33 @@ pub enum PartShape {
     /// A box with `half_extents` along the local x, y, z (`"box"`).
     #[serde(rename = "box", alias = "cuboid")]
     Cuboid { half_extents: Vector3<f64> },
+    /// The convex hull of `vertices` (part frame): a URDF `<mesh>`'s hull (`poe_io::mesh`).
+    /// At least 4 points, not all in one plane.
+    ConvexHull { vertices: HullPoints },
+}
+
+/// Whether `points` span a solid: 4 finite points not within ~1e-12 m³ of one plane (the
+/// tetrahedron of the extreme points has a non-negligible volume relative to the spread).
+fn spans_volume(points: &[Vector3<f64>]) -> bool {
+    if points.len() < 4 || points.iter().any(|p| !p.iter().all(|x| x.is_finite())) {
+        return false;
+    }
+    let a = points[0];
+    let Some(b) = points.iter().max_by(|p, q| (*p - a).norm().total_cmp(&(*q - a).norm())) else { return false };
+    let ab = b - a;
+    let spread = ab.norm();
+    if spread <= 0.0 {
+        return false;
+    }
+    let Some(c) = points.iter().max_by(|p, q| ab.cross(&(*p - a)).norm().total_cmp(&ab.cross(&(*q - a)).norm())) else {
+        return false;
+    };
+    let n = ab.cross(&(c - a));
+    if n.norm() <= 1e-9 * spread * spread {
+        return false;
+    }
+    let n = n.normalize();
+    points.iter().any(|p| n.dot(&(p - a)).abs() > 1e-9 * spread)
 }
 
 impl PartShape {
@@ -36,10 +97,12 @@ impl PartShape {
             PartShape::Capsule { radius, half_length } => radius + half_length,
             PartShape::Cylinder { radius, half_length } => radius.hypot(half_length),
             PartShape::Cuboid { half_extents } => half_extents.norm(),
+            PartShape::ConvexHull { ref vertices } => vertices.iter().map(|v| v.norm()).fold(0.0, f64::max),
         }
     }
 
-    /// Whether every size is finite and positive (a capsule's half length may be 0).
+    /// Whether every size is finite and positive (a capsule's half length may be 0); for a hull,
+    /// whether its points are finite and span a volume.
     pub fn is_valid(&self) -> bool {
         let pos = |x: f64| x.is_finite() && x > 0.0;
         match *self {
@@ -47,6 +110,7 @@ impl PartShape {
             PartShape::Capsule { radius, half_length } => pos(radius) && half_length.is_finite() && half_length >= 0.0,
             PartShape::Cylinder { radius, half_length } => pos(radius) && pos(half_length),
             PartShape::Cuboid { half_extents } => half_extents.iter().all(|&x| pos(x)),
+            PartShape::ConvexHull { ref vertices } => spans_volume(vertices),
         }
     }
 }
@@ -271,7 +335,7 @@ impl RobotGeometry {
                     name: name.to_string(),
                     link,
                     home: carrier.mul(&Pose::from_translation(Vector3::from(*xyz))),
-                    shape: *shape,
+                    shape: shape.clone(),
                 }
             })
             .collect();

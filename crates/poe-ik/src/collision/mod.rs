@@ -3,7 +3,7 @@
 //!
 //! - [`Scene`]: obstacles (sphere, box, capsule, cylinder, half-space) placed in {s} and the
 //!   required clearance; exact signed point distances ([`Obstacle::signed_distance`]).
-//! - [`RobotGeometry`]: collision parts (sphere, capsule, cylinder, box) rigidly attached to
+//! - [`RobotGeometry`]: collision parts (sphere, capsule, cylinder, box, convex hull) rigidly attached to
 //!   links, placed at θ = 0: the built-in Sawyer's URDF primitives ([`RobotGeometry::sawyer`]),
 //!   a URDF's `<collision>` elements (`poe_io::urdf::robot_geometry`) or a capsule per link
 //!   ([`RobotGeometry::capsules_along_chain`]).
@@ -31,5 +31,5 @@ mod narrow;
 mod scene;
 
 pub use checker::{Clearance, CollisionChecker, MAX_SWEEP_STEPS};
-pub use geometry::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+pub use geometry::{HullPoints, MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
 pub use scene::{Obstacle, Scene, Shape};

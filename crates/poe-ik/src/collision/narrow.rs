@@ -8,6 +8,9 @@
 //!   minus r, in every regime), so capsule × capsule is parry's closed-form segment × segment
 //!   and capsule × box is GJK on a polytope, which converges exactly; GJK then only iterates on
 //!   curved surfaces for cylinders (accurate to ~1e-6 m relative to the distance);
+//! - a convex hull (a URDF mesh's) is a polytope core of radius 0 with parry's brute-force
+//!   support map over its vertices (O(vertices) per support call): GJK/EPA like a box; against a
+//!   ball or a half-space the closed forms above (point projection, support point);
 //! - penetrating pairs without a closed form use EPA from a per-thread instance that keeps its
 //!   buffers, so no query allocates after a thread's first penetration.
 //!
@@ -22,17 +25,20 @@ use parry3d_f64::glamx::{DPose3, DVec3};
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{self, DefaultQueryDispatcher, QueryDispatcher};
-use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace, Segment, Shape, SupportMap};
+use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, HalfSpace, Segment, Shape, SupportMap};
 use std::cell::RefCell;
+use std::sync::Arc;
 
 /// A parry shape standing for a part or an obstacle (cylinders along parry's local y).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) enum Solid {
     Ball(Ball),
     Capsule(Capsule),
     Cylinder(Cylinder),
     Cuboid(Cuboid),
     HalfSpace(HalfSpace),
+    /// A convex hull, shared between clones of a checker.
+    Hull(Arc<ConvexPolyhedron>),
 }
 
 /// The result of one pair, in {s}: shape 1 is the obstacle, shape 2 the part.
@@ -50,6 +56,7 @@ enum Core<'a> {
     Segment(Segment, f64),
     Cuboid(&'a Cuboid),
     Cylinder(&'a Cylinder),
+    Hull(&'a ConvexPolyhedron),
 }
 
 impl Core<'_> {
@@ -64,6 +71,7 @@ impl Core<'_> {
             Core::Segment(s, _) => s,
             Core::Cuboid(c) => *c,
             Core::Cylinder(c) => *c,
+            Core::Hull(c) => *c,
         }
     }
 }
@@ -76,6 +84,7 @@ impl Solid {
             Solid::Cylinder(s) => s,
             Solid::Cuboid(s) => s,
             Solid::HalfSpace(s) => s,
+            Solid::Hull(s) => &**s,
         }
     }
     /// The core and radius, for the shapes without a closed form against each other.
@@ -84,6 +93,7 @@ impl Solid {
             Solid::Capsule(c) => Some(Core::Segment(c.segment, c.radius)),
             Solid::Cuboid(c) => Some(Core::Cuboid(c)),
             Solid::Cylinder(c) => Some(Core::Cylinder(c)),
+            Solid::Hull(c) => Some(Core::Hull(c)),
             Solid::Ball(_) | Solid::HalfSpace(_) => None,
         }
     }

@@ -45,14 +45,26 @@ pub fn to_urdf(model: &Model, robot_name: &str) -> String {
 }
 
 /// [`to_urdf`] with `geometry`'s parts as `<collision>` elements of their links (spheres,
-/// cylinders, capsules and boxes, origins in the link frames), so that loading the document with
+/// cylinders, capsules and boxes, origins in the link frames; a convex hull as its bounding box), so that loading the document with
 /// [`load_str`] and [`robot_geometry`] gives the same geometry back (to rounding).
 pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGeometry) -> String {
     let collisions = |link: usize| -> String {
         let frame = if link == 0 { Pose::IDENTITY } else { *model.joint_home(link - 1) };
         let mut out = String::new();
         for p in geometry.parts.iter().filter(|p| p.link == link) {
+            let mut home = p.home;
             let shape = match p.shape {
+                // URDF has no hull primitive: its axis-aligned bounding box in the part frame,
+                // which contains it (a conservative stand-in).
+                PartShape::ConvexHull { ref vertices } => {
+                    let (lo, hi) = vertices
+                        .iter()
+                        .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
+                            (lo.inf(v), hi.sup(v))
+                        });
+                    home = p.home.mul(&Pose::from_translation((lo + hi) * 0.5));
+                    format!("<box size=\"{}\"/>", fmt_vec(&(hi - lo)))
+                }
                 PartShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
                 PartShape::Cylinder { radius, half_length } => {
                     format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
@@ -65,7 +77,7 @@ pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGe
             out.push_str(&format!(
                 "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
                 esc(&p.name),
-                fmt_origin(&frame.inv_mul(&p.home))
+                fmt_origin(&frame.inv_mul(&home))
             ));
         }
         out
