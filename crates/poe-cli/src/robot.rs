@@ -42,6 +42,13 @@ pub struct RobotArgs {
     /// onto the chain link it hangs from; the notes say how much.
     #[arg(long, value_name = "JOINT=VALUE", requires = "urdf", value_delimiter = ',', value_parser = parse_lock)]
     pub lock: Vec<(String, f64)>,
+
+    /// Where `package://PKG/...` mesh URIs of the URDF are looked for (repeatable): DIR is the
+    /// package PKG itself (by name or package.xml) or contains PKG/. Then ROS_PACKAGE_PATH, then
+    /// the URDF's directory tree. Meshes become convex hulls; one that is not found or not
+    /// readable becomes a capsule, with a note naming the file.
+    #[arg(long = "package-path", value_name = "DIR", requires = "urdf")]
+    pub package_path: Vec<std::path::PathBuf>,
 }
 
 /// `JOINT=VALUE` of `--lock`.
@@ -84,6 +91,10 @@ impl RobotArgs {
                         self.lock.iter().map(|(j, v)| (j.clone(), Value::from(*v))).collect();
                     options.insert("lock".into(), Value::Object(lock));
                 }
+                if !self.package_path.is_empty() {
+                    let dirs: Vec<Value> = self.package_path.iter().map(|d| d.display().to_string().into()).collect();
+                    options.insert("package_paths".into(), Value::Array(dirs));
+                }
             }
         }
     }
@@ -104,7 +115,7 @@ impl RobotArgs {
 
     /// The library's URDF load options from the flags.
     pub fn load_options(&self) -> poe_io::robot::LoadOptions {
-        poe_io::robot::LoadOptions { lock: self.lock.clone() }
+        poe_io::robot::LoadOptions { lock: self.lock.clone(), package_paths: self.package_path.clone() }
     }
 
     /// Builds or loads the selected robot.

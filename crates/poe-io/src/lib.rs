@@ -20,6 +20,7 @@
 pub mod csv;
 pub mod input;
 pub mod mcap;
+pub mod mesh;
 pub mod obstacles;
 pub mod robot;
 pub mod task;

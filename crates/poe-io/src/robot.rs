@@ -1,12 +1,13 @@
 //! A [`Robot`] from a URDF: the chain ([`crate::urdf::load_file`]), its `<collision>` elements
-//! as the robot's geometry ([`crate::urdf::robot_geometry_with`]; meshes become capsules), or a
+//! as the robot's geometry ([`crate::urdf::robot_geometry_meshes`]; meshes become convex hulls,
+//! or capsules when they cannot be read), or a
 //! capsule along each link when the file has none — each choice recorded in the robot's notes.
 //! Both faces load URDF robots here, so the CLI and the wheel plan with the same geometry.
 
 use crate::urdf::{self, LoadedUrdf, UrdfError};
 use poe_ik::collision::MESH_CAPSULE_RADIUS;
 use poe_ik::robot::{GeometrySource, Robot, RobotSource};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Loads the chain from link `base` (default: the root) to link `tip` (default: the end of the
 /// longest chain) of the URDF file `path`.
@@ -23,6 +24,10 @@ pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&s
 pub struct LoadOptions {
     /// Joints off the chain locked at these values (rad or m) instead of 0 ([`urdf::load_file_with`]).
     pub lock: Vec<(String, f64)>,
+    /// Where `package://PKG/…` mesh URIs are looked for first (`--package-path DIR`, repeatable;
+    /// `package_paths=`): each DIR is the package PKG itself or contains PKG/; then
+    /// `ROS_PACKAGE_PATH`, then the URDF's directory tree ([`crate::mesh::resolve`]).
+    pub package_paths: Vec<PathBuf>,
 }
 
 /// [`load_urdf_file`] with [`LoadOptions`] (`-` is standard input, recorded as the path "-").
@@ -62,9 +67,14 @@ pub fn load_urdf_str_with(
     Ok(from_loaded(loaded, None, options))
 }
 
-/// The robot of a loaded URDF, its geometry from the `<collision>` elements.
-pub fn from_loaded(l: LoadedUrdf, path: Option<String>, _options: &LoadOptions) -> Robot {
-    let (geometry, geometry_notes) = urdf::robot_geometry_with(&l, MESH_CAPSULE_RADIUS);
+/// The robot of a loaded URDF, its geometry from the `<collision>` elements, meshes as convex
+/// hulls ([`urdf::robot_geometry_meshes`]; relative URIs resolve from the URDF's directory, or
+/// the working directory for text and standard input).
+pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -> Robot {
+    let urdf_dir =
+        path.as_deref().filter(|p| *p != "-").map(|p| Path::new(p).parent().map(Path::to_path_buf).unwrap_or_default());
+    let ctx = crate::mesh::MeshContext::new(urdf_dir, options.package_paths.clone());
+    let (geometry, geometry_notes) = urdf::robot_geometry_meshes(&l, MESH_CAPSULE_RADIUS, &ctx);
     let name = if l.robot_name.is_empty() { path.clone().unwrap_or_else(|| "robot".to_string()) } else { l.robot_name };
     let mut robot = Robot {
         name,

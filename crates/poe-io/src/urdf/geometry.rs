@@ -2,6 +2,7 @@
 //! loaded robot's [`RobotGeometry`] for `poe_ik::collision`.
 
 use super::{LoadedUrdf, UrdfError};
+use crate::mesh::{self, MeshContext};
 use nalgebra::Vector3;
 use poe_ik::collision::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
 
@@ -17,8 +18,9 @@ pub enum CollisionGeometry {
     /// `<capsule radius length>` (a URDF extension): the cylinder part of `length` along the local
     /// z axis, capped by hemispheres of `radius`.
     Capsule { radius: f64, length: f64 },
-    /// `<mesh filename>`: not read (the scale is ignored too).
-    Mesh { filename: String },
+    /// `<mesh filename scale>` (scale per axis, default 1): read by [`robot_geometry_meshes`]
+    /// (`crate::mesh`), a capsule in [`robot_geometry_with`].
+    Mesh { filename: String, scale: [f64; 3] },
 }
 
 pub(crate) fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
@@ -46,7 +48,11 @@ pub(crate) fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<Co
             check("capsule size", &[*radius, *length])?;
             CollisionGeometry::Capsule { radius: *radius, length: *length }
         }
-        urdf_rs::Geometry::Mesh { filename, .. } => CollisionGeometry::Mesh { filename: filename.clone() },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.as_ref().map_or([1.0; 3], |v| v.0);
+            check("mesh scale", &scale)?;
+            CollisionGeometry::Mesh { filename: filename.clone(), scale }
+        }
     })
 }
 
@@ -66,11 +72,23 @@ pub fn robot_geometry(loaded: &LoadedUrdf) -> RobotGeometry {
 /// [`robot_geometry`] with the capsule radius for meshes \[m\], and notes naming
 /// each replaced mesh and each primitive left out.
 pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeometry, Vec<String>) {
+    geometry(loaded, mesh_radius, None)
+}
+
+/// The collision geometry with each `<mesh>` read as its convex hull ([`crate::mesh`], scale
+/// and origin applied, URIs resolved by `ctx`). A mesh that cannot be found or read becomes the
+/// capsule of [`robot_geometry_with`] (one per link), with a note naming the file and why (the
+/// places searched, or the parser's error).
+pub fn robot_geometry_meshes(loaded: &LoadedUrdf, mesh_radius: f64, ctx: &MeshContext) -> (RobotGeometry, Vec<String>) {
+    geometry(loaded, mesh_radius, Some(ctx))
+}
+
+fn geometry(loaded: &LoadedUrdf, mesh_radius: f64, ctx: Option<&MeshContext>) -> (RobotGeometry, Vec<String>) {
     let model = &loaded.model;
     let anchors = chain_anchors(model);
     let mut parts = Vec::new();
     let mut notes = Vec::new();
-    let mut meshed = vec![false; model.dof() + 1];
+    let mut meshed = vec![false; model.joint_count() + 1];
     for c in &loaded.collisions {
         let shape = match &c.geometry {
             CollisionGeometry::Sphere { radius } => PartShape::Sphere { radius: *radius },
@@ -81,7 +99,20 @@ pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeome
             CollisionGeometry::Capsule { radius, length } => {
                 PartShape::Capsule { radius: *radius, half_length: length / 2.0 }
             }
-            CollisionGeometry::Mesh { filename } => {
+            CollisionGeometry::Mesh { filename, scale } => {
+                let why = match ctx.map(|ctx| mesh::load_hull(filename, *scale, ctx)) {
+                    Some(Ok(h)) => {
+                        parts.push(Part {
+                            name: c.name.clone(),
+                            link: c.link,
+                            home: c.home,
+                            shape: PartShape::ConvexHull { vertices: h.vertices },
+                        });
+                        continue;
+                    }
+                    Some(Err(e)) => format!(" ({e})"),
+                    None => String::new(),
+                };
                 if c.link < meshed.len() && !meshed[c.link] {
                     meshed[c.link] = true;
                     // Link k (≥ 1) runs from anchor k to anchor k + 1; the base from {s}'s
@@ -93,9 +124,11 @@ pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeome
                     };
                     parts.push(segment_part(c.name.clone(), c.link, a, b, mesh_radius));
                     notes.push(format!(
-                        "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link",
+                        "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link{why}",
                         c.name
                     ));
+                } else if !why.is_empty() {
+                    notes.push(format!("link '{}': mesh '{filename}' not read{why}", c.name));
                 }
                 continue;
             }

@@ -87,7 +87,7 @@ pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
 use geometry::collision_geometry;
-pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_with};
+pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_meshes, robot_geometry_with};
 use notes::{BranchInfo, branch_notes, inertia_problem};
 
 /// Inertials with a mass below this \[kg\] and an unusable tensor are dropped as placeholders.

@@ -5,12 +5,13 @@
 use crate::convert::{
     array, check_output, new_array, opt_array, pose_arg, pose_from_slice, pose_to_py, vec1, vec3_arg, write_pose,
 };
-use crate::errors::{self, guard};
+use crate::errors::guard;
 use crate::ik::{self, IkBatchResult, IkResult};
 
 mod eval;
 mod mr;
 mod screws;
+mod urdf;
 
 use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
 use nalgebra::Vector6;
@@ -77,39 +78,35 @@ impl Robot {
     /// Raises InvalidInputError for an unreadable or invalid file, an unknown link, or a bad
     /// lock (unknown joint, a joint on the chain, a value outside the limits), and
     /// InvalidModelError for a chain poe cannot represent. The file is read with the GIL
-    /// released (a FIFO's writer may be a Python thread).
+    /// released (a FIFO's writer may be a Python thread). `<collision>` meshes become convex
+    /// hulls (cached); `package://PKG/…` URIs resolve from `package_paths` (the CLI's
+    /// `--package-path`), ROS_PACKAGE_PATH, then the URDF's directory tree; a mesh that cannot
+    /// be found or read becomes a capsule, with a note naming the file.
     #[staticmethod]
-    #[pyo3(signature = (path, base=None, tip=None, lock=None))]
+    #[pyo3(signature = (path, base=None, tip=None, lock=None, package_paths=None))]
     fn from_urdf(
         py: Python<'_>,
         path: std::path::PathBuf,
         base: Option<&str>,
         tip: Option<&str>,
         lock: Option<std::collections::BTreeMap<String, f64>>,
+        package_paths: Option<Vec<std::path::PathBuf>>,
     ) -> PyResult<Robot> {
-        guard(|| {
-            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
-            let r = py
-                .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &options))
-                .map_err(|e| errors::urdf(&e))?;
-            Ok(Robot::new(r))
-        })
+        urdf::from_file(py, &path, base, tip, urdf::options(lock, package_paths))
     }
 
-    /// As `from_urdf`, from the URDF text itself.
+    /// As `from_urdf`, from the URDF text itself (relative and package:// mesh URIs resolve
+    /// from `package_paths`, ROS_PACKAGE_PATH and the working directory).
     #[staticmethod]
-    #[pyo3(signature = (text, base=None, tip=None, lock=None))]
+    #[pyo3(signature = (text, base=None, tip=None, lock=None, package_paths=None))]
     fn from_urdf_str(
         text: &str,
         base: Option<&str>,
         tip: Option<&str>,
         lock: Option<std::collections::BTreeMap<String, f64>>,
+        package_paths: Option<Vec<std::path::PathBuf>>,
     ) -> PyResult<Robot> {
-        guard(|| {
-            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
-            let r = poe_io::robot::load_urdf_str_with(text, base, tip, &options).map_err(|e| errors::urdf(&e))?;
-            Ok(Robot::new(r))
-        })
+        urdf::from_text(text, base, tip, urdf::options(lock, package_paths))
     }
 
     /// A chain from its space screw axes and tool home pose (poe_core::Model::new).
