@@ -100,6 +100,20 @@ pub struct Robot {
     /// The URDF's movable joints off the chain and the values they are locked at (empty for
     /// other robots).
     pub locked: Vec<LockedJoint>,
+    /// Where each of `geometry.parts` came from (same order), when the loader knows: the mesh
+    /// file a hull was read from, or that a capsule stands in for a mesh. Empty when unknown
+    /// (built-in robots, robots read back from a document: not serialized).
+    pub part_sources: Vec<PartSource>,
+}
+
+/// Where one collision part of a [`Robot`] came from ([`Robot::part_sources`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PartSource {
+    /// The mesh file (as resolved, or the URI when it was not found) the part was made from;
+    /// `None` for a URDF primitive.
+    pub mesh: Option<String>,
+    /// The part is the capsule standing in for a mesh that could not be found or read.
+    pub fallback: bool,
 }
 
 impl Robot {
@@ -119,6 +133,7 @@ impl Robot {
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
             locked: Vec::new(),
+            part_sources: Vec::new(),
         }
     }
 
@@ -141,6 +156,7 @@ impl Robot {
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
             locked: Vec::new(),
+            part_sources: Vec::new(),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
         robot
@@ -149,6 +165,7 @@ impl Robot {
     /// Replaces the geometry by a capsule of `radius_m` along each link, and notes it.
     pub fn use_capsules(&mut self, radius_m: f64) {
         self.geometry = RobotGeometry::capsules_along_chain(&self.model, radius_m);
+        self.part_sources.clear();
         self.geometry_source = GeometrySource::Capsules { radius_m };
         self.notes.push(format!(
             "no collision geometry: obstacle clearance uses a capsule of radius {} m along each link",
@@ -288,6 +305,7 @@ impl TryFrom<RobotDocument> for Robot {
             geometry_source: d.geometry_source,
             notes: d.notes,
             locked: d.locked,
+            part_sources: Vec::new(),
         })
     }
 }

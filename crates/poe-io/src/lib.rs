@@ -23,6 +23,7 @@ pub mod mcap;
 pub mod mesh;
 pub mod obstacles;
 pub mod robot;
+pub mod shapes;
 pub mod task;
 pub mod toml_error;
 pub mod urdf;

@@ -74,7 +74,7 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -
     let urdf_dir =
         path.as_deref().filter(|p| *p != "-").map(|p| Path::new(p).parent().map(Path::to_path_buf).unwrap_or_default());
     let ctx = crate::mesh::MeshContext::new(urdf_dir, options.package_paths.clone());
-    let (geometry, geometry_notes) = urdf::robot_geometry_meshes(&l, MESH_CAPSULE_RADIUS, &ctx);
+    let (geometry, geometry_notes, part_sources) = urdf::robot_geometry_meshes(&l, MESH_CAPSULE_RADIUS, &ctx);
     let name = if l.robot_name.is_empty() { path.clone().unwrap_or_else(|| "robot".to_string()) } else { l.robot_name };
     let mut robot = Robot {
         name,
@@ -87,6 +87,7 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -
         geometry_source: GeometrySource::UrdfCollision,
         notes: l.notes,
         locked: l.locked,
+        part_sources,
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {

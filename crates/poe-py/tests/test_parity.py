@@ -290,3 +290,54 @@ def test_mimic_joints_are_the_same_in_both_faces():
     d = json.loads(dyn.stdout)
     same(d["gravity"], robot.gravity_torques(qv), "gravity")
     same(d["mass_matrix"], robot.mass_matrix(qv), "mass_matrix")
+
+
+def _cube_stl(h):
+    """An ASCII STL of the cube of half-size h (12 triangles)."""
+    v = [(sx * h, sy * h, sz * h) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    faces = [(0, 2, 1), (1, 2, 3), (4, 5, 6), (5, 7, 6), (0, 1, 4), (1, 5, 4),
+             (2, 6, 3), (3, 6, 7), (0, 4, 2), (2, 4, 6), (1, 3, 5), (3, 7, 5)]  # fmt: skip
+    out = ["solid c"]
+    for f in faces:
+        out.append("facet normal 0 0 0\nouter loop")
+        out += [f"vertex {v[i][0]} {v[i][1]} {v[i][2]}" for i in f]
+        out.append("endloop\nendfacet")
+    return "\n".join(out + ["endsolid c\n"])
+
+
+def test_meshes_and_package_paths_give_the_same_shapes_in_both_faces(tmp_path, monkeypatch):
+    # --package-path DIR = package_paths=[DIR]; `poe model --json`'s "shapes" = Robot.shapes().
+    monkeypatch.setenv("POE_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "pkgs" / "cubes" / "meshes").mkdir(parents=True)
+    (tmp_path / "pkgs" / "cubes" / "meshes" / "c.stl").write_text(_cube_stl(0.05))
+    (tmp_path / "robot").mkdir()
+    urdf = tmp_path / "robot" / "r.urdf"
+    urdf.write_text(
+        '<robot name="m"><link name="base"/>'
+        '<link name="l1"><collision><geometry><mesh filename="package://cubes/meshes/c.stl" scale="2 1 1"/>'
+        '</geometry></collision></link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.3"/>'
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>'
+    )
+    pkgs = tmp_path / "pkgs"
+    for args, kwargs, fallback in [(["--package-path", str(pkgs)], {"package_paths": [pkgs]}, False), ([], {}, True)]:
+        proc = subprocess.run(
+            [poe_bin(), "model", "--urdf", str(urdf), "--json", *args], capture_output=True, text=True
+        )
+        assert proc.returncode == 0, proc.stderr
+        doc = json.loads(proc.stdout)
+        robot = poe_py.Robot.from_urdf(urdf, **kwargs)
+        assert doc["shapes"] == robot.shapes()
+        assert doc["notes"] == robot.notes
+        (s,) = robot.shapes()
+        assert s["fallback"] is fallback and s["link"] == "l1" and s["body"] == 1
+        if fallback:
+            assert s["kind"] == "capsule" and s["mesh"] == "package://cubes/meshes/c.stl"
+            assert any("package://cubes/meshes/c.stl" in n and "not found" in n for n in robot.notes)
+        else:
+            assert s["kind"] == "convex-hull" and s["vertices"] == 8
+            assert s["mesh"] == str(pkgs / "cubes" / "meshes" / "c.stl")
+            v, planes = robot.shape_hull(0)
+            assert np.allclose(np.sort(np.abs(v[:, 0])), 0.1) and np.allclose(v[:, 2].min(), 0.25)
+            # Every vertex on or inside every face plane.
+            assert (v @ planes[:, :3].T - planes[:, 3]).max() < 1e-9

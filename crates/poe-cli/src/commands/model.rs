@@ -84,6 +84,7 @@ fn json(robot: &Robot) -> Value {
         "links": links,
         "frames": m.frames().iter().map(|f| f.name.as_str()).collect::<Vec<_>>(),
         "notes": robot.notes,
+        "shapes": serde_json::to_value(poe_io::shapes::shapes(robot)).unwrap_or_default(),
     });
     // A tree or mimic model: every joint, its parent link and its coupling (the wheel's
     // Robot.all_joint_names and Robot.mimic_joints).

@@ -41,10 +41,8 @@ fn collada_unit(bytes: &[u8]) -> (std::borrow::Cow<'_, [u8]>, f64) {
     let Some(len) = text[start..].find('>') else { return (bytes.into(), 1.0) };
     let tag = &text[start..start + len];
     let Some(m) = tag.find("meter=") else { return (bytes.into(), 1.0) };
-    let q = tag.as_bytes().get(m + 6).copied();
-    let (Some(q @ (b'"' | b'\'')), Some(end)) = (q, tag[m + 7..].find(|c| Some(c as u32) == q.map(u32::from))) else {
-        return (bytes.into(), 1.0);
-    };
+    let Some(&q @ (b'"' | b'\'')) = tag.as_bytes().get(m + 6) else { return (bytes.into(), 1.0) };
+    let Some(end) = tag[m + 7..].find(char::from(q)) else { return (bytes.into(), 1.0) };
     let value = tag[m + 7..m + 7 + end].trim();
     let Ok(unit) = value.parse::<f64>() else { return (bytes.into(), 1.0) };
     if !unit.is_finite() || unit <= 0.0 || unit == 1.0 {

@@ -5,6 +5,7 @@ use super::{LoadedUrdf, UrdfError};
 use crate::mesh::{self, MeshContext};
 use nalgebra::Vector3;
 use poe_ik::collision::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+use poe_ik::robot::PartSource;
 
 /// A URDF collision shape, centred on its frame (URDF conventions), sizes in metres.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,21 +73,32 @@ pub fn robot_geometry(loaded: &LoadedUrdf) -> RobotGeometry {
 /// [`robot_geometry`] with the capsule radius for meshes \[m\], and notes naming
 /// each replaced mesh and each primitive left out.
 pub fn robot_geometry_with(loaded: &LoadedUrdf, mesh_radius: f64) -> (RobotGeometry, Vec<String>) {
-    geometry(loaded, mesh_radius, None)
+    let (g, notes, _) = geometry(loaded, mesh_radius, None);
+    (g, notes)
 }
 
 /// The collision geometry with each `<mesh>` read as its convex hull ([`crate::mesh`], scale
 /// and origin applied, URIs resolved by `ctx`). A mesh that cannot be found or read becomes the
 /// capsule of [`robot_geometry_with`] (one per link), with a note naming the file and why (the
 /// places searched, or the parser's error).
-pub fn robot_geometry_meshes(loaded: &LoadedUrdf, mesh_radius: f64, ctx: &MeshContext) -> (RobotGeometry, Vec<String>) {
+/// Also returns where each part came from (same order as the parts).
+pub fn robot_geometry_meshes(
+    loaded: &LoadedUrdf,
+    mesh_radius: f64,
+    ctx: &MeshContext,
+) -> (RobotGeometry, Vec<String>, Vec<PartSource>) {
     geometry(loaded, mesh_radius, Some(ctx))
 }
 
-fn geometry(loaded: &LoadedUrdf, mesh_radius: f64, ctx: Option<&MeshContext>) -> (RobotGeometry, Vec<String>) {
+fn geometry(
+    loaded: &LoadedUrdf,
+    mesh_radius: f64,
+    ctx: Option<&MeshContext>,
+) -> (RobotGeometry, Vec<String>, Vec<PartSource>) {
     let model = &loaded.model;
     let anchors = chain_anchors(model);
     let mut parts = Vec::new();
+    let mut sources = Vec::new();
     let mut notes = Vec::new();
     let mut meshed = vec![false; model.joint_count() + 1];
     for c in &loaded.collisions {
@@ -102,6 +114,7 @@ fn geometry(loaded: &LoadedUrdf, mesh_radius: f64, ctx: Option<&MeshContext>) ->
             CollisionGeometry::Mesh { filename, scale } => {
                 let why = match ctx.map(|ctx| mesh::load_hull(filename, *scale, ctx)) {
                     Some(Ok(h)) => {
+                        sources.push(PartSource { mesh: Some(h.path.display().to_string()), fallback: false });
                         parts.push(Part {
                             name: c.name.clone(),
                             link: c.link,
@@ -123,6 +136,7 @@ fn geometry(loaded: &LoadedUrdf, mesh_radius: f64, ctx: Option<&MeshContext>) ->
                         (anchors[c.link - 1], anchors[c.link])
                     };
                     parts.push(segment_part(c.name.clone(), c.link, a, b, mesh_radius));
+                    sources.push(PartSource { mesh: Some(filename.clone()), fallback: true });
                     notes.push(format!(
                         "link '{}': mesh '{filename}' replaced by a capsule of radius {mesh_radius} m along the link{why}",
                         c.name
@@ -138,6 +152,7 @@ fn geometry(loaded: &LoadedUrdf, mesh_radius: f64, ctx: Option<&MeshContext>) ->
             continue;
         }
         parts.push(Part { name: c.name.clone(), link: c.link, home: c.home, shape });
+        sources.push(PartSource::default());
     }
-    (RobotGeometry { parts }, notes)
+    (RobotGeometry { parts }, notes, sources)
 }

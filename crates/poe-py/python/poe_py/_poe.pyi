@@ -116,11 +116,19 @@ class Robot:
     def sawyer() -> Robot: ...
     @staticmethod
     def from_urdf(
-        path: _Path, base: Optional[str] = None, tip: Optional[str] = None, lock: Optional[dict[str, float]] = None
+        path: _Path,
+        base: Optional[str] = None,
+        tip: Optional[str] = None,
+        lock: Optional[dict[str, float]] = None,
+        package_paths: Optional[list[_Path]] = None,
     ) -> Robot: ...
     @staticmethod
     def from_urdf_str(
-        text: str, base: Optional[str] = None, tip: Optional[str] = None, lock: Optional[dict[str, float]] = None
+        text: str,
+        base: Optional[str] = None,
+        tip: Optional[str] = None,
+        lock: Optional[dict[str, float]] = None,
+        package_paths: Optional[list[_Path]] = None,
     ) -> Robot: ...
     @staticmethod
     def from_screws(
@@ -154,6 +162,8 @@ class Robot:
     def notes(self) -> list[str]: ...
     @property
     def locked(self) -> list[tuple[str, float]]: ...
+    def shapes(self) -> list[dict[str, Any]]: ...
+    def shape_hull(self, i: int) -> Optional[tuple[_F64, _F64]]: ...
     @property
     def screw_axes(self) -> _F64: ...
     @property

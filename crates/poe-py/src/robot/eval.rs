@@ -148,3 +148,12 @@ pub(super) fn check_finite(a: &In<'_>) -> PyResult<()> {
         None => Ok(()),
     }
 }
+
+/// Writes a 6 × n Jacobian view row-major.
+pub(super) fn write_jacobian(o: &mut [f64], j: &poe_core::JacobianView<'_>, n: usize) {
+    for r in 0..6 {
+        for c in 0..n {
+            o[r * n + c] = j[(r, c)];
+        }
+    }
+}

@@ -13,7 +13,7 @@ mod mr;
 mod screws;
 mod urdf;
 
-use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input};
+use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input, write_jacobian};
 use nalgebra::Vector6;
 use poe_core::{Data, Environment, Pose};
 use pyo3::exceptions::PyValueError;
@@ -199,6 +199,17 @@ impl Robot {
     #[getter]
     fn locked(&self) -> Vec<(String, f64)> {
         self.robot.locked.iter().map(|l| (l.name.clone(), l.value)).collect()
+    }
+    /// The collision shapes, one dict per part (as `poe model --json`'s "shapes"): link, body,
+    /// kind, sizes or vertex count, mesh (the file it was read from) and fallback (a capsule
+    /// standing in for a mesh that could not be found or read).
+    fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        urdf::shapes(py, &self.robot)
+    }
+    /// Part `i`'s convex hull at θ = 0 in {s}: (vertices (N, 3), face planes (M, 4) as (n, d)
+    /// with n·x ≤ d inside); None for a primitive part. Raises IndexError for a bad `i`.
+    fn shape_hull<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>> {
+        urdf::shape_hull(py, &self.robot, i)
     }
     /// Space screw axes S_i, shape (n, 6), rows (ω, v) in {s} at θ = 0 (MR's Slist is its
     /// transpose).
@@ -784,14 +795,5 @@ impl Robot {
             };
             ik::solve_batch(py, &self.robot.model, &poses, &seeds, &opts)
         })
-    }
-}
-
-/// Writes a 6 × n Jacobian view row-major.
-fn write_jacobian(o: &mut [f64], j: &poe_core::JacobianView<'_>, n: usize) {
-    for r in 0..6 {
-        for c in 0..n {
-            o[r * n + c] = j[(r, c)];
-        }
     }
 }

@@ -43,3 +43,26 @@ pub fn from_text(
         Ok(Robot::new(r))
     })
 }
+
+/// `Robot.shapes()`: the library's listing, as Python dicts (through JSON).
+pub fn shapes<'py>(py: Python<'py>, robot: &poe_ik::Robot) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(&poe_io::shapes::shapes(robot)).unwrap_or_else(|_| "[]".into());
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// `Robot.shape_hull(i)`: a hull part's vertices and face planes in {s} at θ = 0.
+pub fn shape_hull<'py>(
+    py: Python<'py>,
+    robot: &poe_ik::Robot,
+    i: usize,
+) -> PyResult<Option<(Bound<'py, PyAny>, Bound<'py, PyAny>)>> {
+    let Some(part) = robot.geometry.parts.get(i) else {
+        return Err(pyo3::exceptions::PyIndexError::new_err(format!("part {i} of {}", robot.geometry.parts.len())));
+    };
+    let poe_ik::collision::PartShape::ConvexHull { vertices } = &part.shape else { return Ok(None) };
+    let world: Vec<nalgebra::Vector3<f64>> = vertices.iter().map(|v| part.home.transform_point(v)).collect();
+    let v: Vec<Vec<f64>> = world.iter().map(|p| vec![p.x, p.y, p.z]).collect();
+    let planes: Vec<Vec<f64>> = poe_io::shapes::hull_planes(&world).iter().map(|p| p.to_vec()).collect();
+    let np = py.import("numpy")?;
+    Ok(Some((np.call_method1("array", (v,))?, np.call_method1("array", (planes,))?)))
+}
