@@ -199,6 +199,10 @@ fn stl_obj_and_collada_cubes_become_their_hulls_with_scale_and_origin() {
     let (v, f) = cube(0.05, [0.01, 0.0, 0.0]);
     write(&dir.path().join("meshes/a.stl"), &stl_ascii(&v, &f));
     write(&dir.path().join("meshes/b.STL"), &stl_binary(&v, &f));
+    // A binary STL whose header starts with "solid" (as tiago_pro's base_link_tc.stl).
+    let mut solid = stl_binary(&v, &f);
+    solid[..12].copy_from_slice(b"solid header");
+    write(&dir.path().join("meshes/e.stl"), &solid);
     write(&dir.path().join("meshes/c.obj"), &obj(&v, &f));
     let (vc, fc) = cube(5.0, [0.0; 3]);
     write(&dir.path().join("meshes/d.DAE"), &dae(&vc, &fc, [10.0, 0.0, 0.0]));
@@ -207,11 +211,12 @@ fn stl_obj_and_collada_cubes_become_their_hulls_with_scale_and_origin() {
         ("meshes/b.STL", "2 1 -1", [0.0, 0.0, 0.0]),
         ("meshes/c.obj", "1 1 1", [0.2, 0.0, 0.0]),
         ("meshes/d.DAE", "1 1 1", [0.0, 0.0, 0.0]),
+        ("meshes/e.stl", "1 1 1", [0.0, 0.0, 0.0]),
     ]);
     let path = dir.path().join("robot.urdf");
     write(&path, text.as_bytes());
     let robot = load_urdf_file_with(&path, None, None, &LoadOptions::default()).unwrap();
-    assert_eq!(robot.geometry.parts.len(), 4, "{:?}", robot.notes);
+    assert_eq!(robot.geometry.parts.len(), 5, "{:?}", robot.notes);
     assert!(!robot.notes.iter().any(|n| n.contains("capsule")), "{:?}", robot.notes);
     // l1's frame is the joint origin (0, 0, 0.3).
     let f32_tol = 1e-7;
@@ -230,6 +235,12 @@ fn stl_obj_and_collada_cubes_become_their_hulls_with_scale_and_origin() {
     assert_points(&hull_in_s(&robot, 2), &expected(0.05, [0.01, 0.0, 0.0], [1.0; 3], [0.2, 0.0, 0.3]), f32_tol, "obj");
     // COLLADA: 5 cm half-size about a node at +10 cm along x, in metres.
     assert_points(&hull_in_s(&robot, 3), &expected(0.05, [0.1, 0.0, 0.0], [1.0; 3], [0.0, 0.0, 0.3]), f32_tol, "dae");
+    assert_points(
+        &hull_in_s(&robot, 4),
+        &expected(0.05, [0.01, 0.0, 0.0], [1.0; 3], [0.0, 0.0, 0.3]),
+        f32_tol,
+        "solid",
+    );
 }
 
 #[test]

@@ -18,9 +18,22 @@ pub fn vertices(bytes: &[u8], path: &Path) -> Result<Vec<[f64; 3]>, MeshError> {
     let lower = path.to_string_lossy().to_lowercase();
     let (bytes, unit) = if lower.ends_with(".dae") { collada_unit(bytes) } else { (bytes.into(), 1.0) };
     let loader = mesh_loader::Loader::default();
-    let scene = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loader.load_from_slice(&bytes, &lower)))
-        .map_err(|_| unreadable("the mesh parser failed (malformed file)".to_string()))?
-        .map_err(|e| unreadable(e.to_string()))?;
+    let parse = |b: &[u8]| {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| loader.load_from_slice(b, &lower)))
+            .map_err(|_| unreadable("the mesh parser failed (malformed file)".to_string()))?
+            .map_err(|e| unreadable(e.to_string()))
+    };
+    let scene = match parse(&bytes) {
+        // A binary STL whose 80-byte header starts with "solid" (some exporters write one;
+        // tiago_pro's base_link_tc.stl) is taken for ASCII: if its size is exactly that of a
+        // binary STL of the count it declares, read it as binary (header blanked), as assimp does.
+        Err(e) if lower.ends_with(".stl") && is_binary_stl_size(&bytes) => {
+            let mut b = bytes.to_vec();
+            b[..5].fill(0);
+            parse(&b).map_err(|_| e)?
+        }
+        r => r?,
+    };
     let out: Vec<[f64; 3]> = scene
         .meshes
         .iter()
@@ -28,6 +41,14 @@ pub fn vertices(bytes: &[u8], path: &Path) -> Result<Vec<[f64; 3]>, MeshError> {
         .map(|v| if unit == 1.0 { v } else { [v[0] * unit, v[1] * unit, v[2] * unit] })
         .collect();
     Ok(out)
+}
+
+/// Whether `b` is 84 + 50·n bytes long, n being the triangle count at bytes 80..84.
+fn is_binary_stl_size(b: &[u8]) -> bool {
+    b.len() >= 84 && {
+        let n = u32::from_le_bytes([b[80], b[81], b[82], b[83]]) as usize;
+        n.checked_mul(50).and_then(|x| x.checked_add(84)) == Some(b.len())
+    }
 }
 
 /// COLLADA's `<asset><unit meter="u">` as assimp (and so Pinocchio/coal) applies it: a scale of
