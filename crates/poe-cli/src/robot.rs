@@ -42,6 +42,13 @@ pub struct RobotArgs {
     /// onto the chain link it hangs from; the notes say how much.
     #[arg(long, value_name = "JOINT=VALUE", requires = "urdf", value_delimiter = ',', value_parser = parse_lock)]
     pub lock: Vec<(String, f64)>,
+
+    /// SRDF file whose <disable_collisions link1= link2=> pairs are the link pairs never checked
+    /// for self-collision (e.g. example-robot-data's srdf/ files) [default: adjacent links plus
+    /// the pairs in contact at θ = 0 clamped into the limits]. Pairs naming links the chain does
+    /// not have are ignored with a note.
+    #[arg(long, value_name = "FILE", requires = "urdf")]
+    pub srdf: Option<PathBuf>,
 }
 
 /// `JOINT=VALUE` of `--lock`.
@@ -79,6 +86,9 @@ impl RobotArgs {
                 if let Some(tip) = &self.tip {
                     options.insert("tip".into(), tip.clone().into());
                 }
+                if let Some(srdf) = &self.srdf {
+                    options.insert("srdf".into(), srdf.display().to_string().into());
+                }
                 if !self.lock.is_empty() {
                     let lock: Map<String, Value> =
                         self.lock.iter().map(|(j, v)| (j.clone(), Value::from(*v))).collect();
@@ -104,7 +114,7 @@ impl RobotArgs {
 
     /// The library's URDF load options from the flags.
     pub fn load_options(&self) -> poe_io::robot::LoadOptions {
-        poe_io::robot::LoadOptions { lock: self.lock.clone() }
+        poe_io::robot::LoadOptions { lock: self.lock.clone(), srdf: self.srdf.clone() }
     }
 
     /// Builds or loads the selected robot.
@@ -125,6 +135,7 @@ impl RobotArgs {
                     UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
                     UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
                     UrdfError::Io { .. } => "",
+                    UrdfError::Srdf { .. } => "--srdf: ",
                     _ => return anyhow!("--urdf {}: {e}", path.display()),
                 };
                 anyhow!("{flag}{e}")

@@ -6,9 +6,12 @@
 //! its resolved geometry and a `schema_version`, so a plan file or another process gets the
 //! exact robot that was planned for.
 
-use crate::collision::{MESH_CAPSULE_RADIUS, RobotGeometry};
+use crate::collision::{AllowedCollisions, AllowedSource, CollisionChecker, MESH_CAPSULE_RADIUS, RobotGeometry, Scene};
 use poe_core::{JointKind, Model, robots};
 use serde::{Deserialize, Serialize};
+
+/// How the note of [`AllowedCollisions::describe`] starts.
+const SELF_NOTE: &str = "self-collision: ";
 
 /// Version of the serialized [`Robot`] document; bumped when a field changes meaning.
 pub const ROBOT_SCHEMA_VERSION: u32 = 1;
@@ -100,6 +103,9 @@ pub struct Robot {
     /// The URDF's movable joints off the chain and the values they are locked at (empty for
     /// other robots).
     pub locked: Vec<LockedJoint>,
+    /// The pairs of parts never checked for self-collision and where they came from (an SRDF,
+    /// or [`AllowedCollisions::default_rule`]); a document without it gets the default rule.
+    pub allowed_collisions: AllowedCollisions,
 }
 
 impl Robot {
@@ -108,7 +114,7 @@ impl Robot {
         let (model, geometry) = match which {
             BuiltIn::Sawyer => (robots::sawyer(), RobotGeometry::sawyer()),
         };
-        Robot {
+        let mut robot = Robot {
             name: which.name().to_string(),
             joint_names: joint_names_of(&model),
             model,
@@ -119,7 +125,10 @@ impl Robot {
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
             locked: Vec::new(),
-        }
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+        };
+        robot.use_default_allowed_collisions();
+        robot
     }
 
     /// The 7-DoF Rethink Sawyer of the dissertation, with its URDF collision primitives.
@@ -141,9 +150,30 @@ impl Robot {
             geometry_source: GeometrySource::BuiltIn,
             notes: Vec::new(),
             locked: Vec::new(),
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
+        robot.use_default_allowed_collisions();
         robot
+    }
+
+    /// Sets the allowed self-collision pairs by the default rule on the current geometry
+    /// ([`AllowedCollisions::default_rule`]) and notes them (replacing an earlier such note).
+    pub fn use_default_allowed_collisions(&mut self) {
+        let allowed = AllowedCollisions::default_rule(&self.model, &self.geometry);
+        self.set_allowed_collisions(allowed);
+    }
+
+    /// Sets the allowed self-collision pairs and notes them (replacing an earlier such note).
+    pub fn set_allowed_collisions(&mut self, allowed: AllowedCollisions) {
+        self.notes.retain(|n| !n.starts_with(SELF_NOTE));
+        self.notes.push(allowed.describe());
+        self.allowed_collisions = allowed;
+    }
+
+    /// A collision checker for `scene` with this robot's geometry and self-collision pairs.
+    pub fn checker(&self, scene: &Scene) -> CollisionChecker {
+        CollisionChecker::new(&self.model, &self.geometry, scene).with_self_collision(&self.geometry, &self.allowed_collisions)
     }
 
     /// Replaces the geometry by a capsule of `radius_m` along each link, and notes it.
@@ -154,6 +184,9 @@ impl Robot {
             "no collision geometry: obstacle clearance uses a capsule of radius {} m along each link",
             radius_m
         ));
+        if matches!(self.allowed_collisions.source, AllowedSource::Default { .. }) {
+            self.use_default_allowed_collisions();
+        }
     }
 
     /// Which built-in robot this is, if any.
@@ -239,6 +272,9 @@ struct RobotDocument {
     notes: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     locked: Vec<LockedJoint>,
+    /// Absent in documents written before #16: the default rule is applied on load.
+    #[serde(default)]
+    allowed_collisions: Option<AllowedCollisions>,
 }
 
 impl From<Robot> for RobotDocument {
@@ -255,6 +291,7 @@ impl From<Robot> for RobotDocument {
             geometry: r.geometry,
             notes: r.notes,
             locked: r.locked,
+            allowed_collisions: Some(r.allowed_collisions),
         }
     }
 }
@@ -277,7 +314,7 @@ impl TryFrom<RobotDocument> for Robot {
         if let Some(p) = d.geometry.parts.iter().find(|p| p.link > links || !p.shape.is_valid()) {
             return Err(format!("robot geometry part '{}' is invalid or on link {} of {links}", p.name, p.link));
         }
-        Ok(Robot {
+        let mut robot = Robot {
             name: d.name,
             model: d.model,
             joint_names: d.joint_names,
@@ -288,6 +325,12 @@ impl TryFrom<RobotDocument> for Robot {
             geometry_source: d.geometry_source,
             notes: d.notes,
             locked: d.locked,
-        })
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+        };
+        match d.allowed_collisions {
+            Some(a) => robot.allowed_collisions = a,
+            None => robot.use_default_allowed_collisions(),
+        }
+        Ok(robot)
     }
 }

@@ -4,7 +4,7 @@
 //! Both faces load URDF robots here, so the CLI and the wheel plan with the same geometry.
 
 use crate::urdf::{self, LoadedUrdf, UrdfError};
-use poe_ik::collision::MESH_CAPSULE_RADIUS;
+use poe_ik::collision::{AllowedCollisions, AllowedSource, MESH_CAPSULE_RADIUS};
 use poe_ik::robot::{GeometrySource, Robot, RobotSource};
 use std::path::Path;
 
@@ -23,6 +23,10 @@ pub fn load_urdf_file(path: impl AsRef<Path>, base: Option<&str>, tip: Option<&s
 pub struct LoadOptions {
     /// Joints off the chain locked at these values (rad or m) instead of 0 ([`urdf::load_file_with`]).
     pub lock: Vec<(String, f64)>,
+    /// An SRDF whose `<disable_collisions>` pairs are the allowed self-collision pairs
+    /// ([`crate::urdf::srdf`]); without one, the default rule
+    /// ([`poe_ik::collision::AllowedCollisions::default_rule`]).
+    pub srdf: Option<std::path::PathBuf>,
 }
 
 /// [`load_urdf_file`] with [`LoadOptions`] (`-` is standard input, recorded as the path "-").
@@ -37,7 +41,7 @@ pub fn load_urdf_file_with(
 ) -> Result<Robot, UrdfError> {
     let path = path.as_ref();
     let loaded = urdf::load_file_with(path, base, tip, &options.lock)?;
-    Ok(from_loaded(loaded, Some(path.display().to_string()), options))
+    from_loaded(loaded, Some(path.display().to_string()), options)
 }
 
 /// As [`load_urdf_file`], from the URDF text itself.
@@ -59,11 +63,15 @@ pub fn load_urdf_str_with(
     options: &LoadOptions,
 ) -> Result<Robot, UrdfError> {
     let loaded = urdf::load_str_with(text, base, tip, &options.lock)?;
-    Ok(from_loaded(loaded, None, options))
+    from_loaded(loaded, None, options)
 }
 
-/// The robot of a loaded URDF, its geometry from the `<collision>` elements.
-pub fn from_loaded(l: LoadedUrdf, path: Option<String>, _options: &LoadOptions) -> Robot {
+/// The robot of a loaded URDF, its geometry from the `<collision>` elements, its allowed
+/// self-collision pairs from the SRDF of `options` or the default rule.
+///
+/// # Errors
+/// [`UrdfError::Srdf`]: the SRDF cannot be read or parsed.
+pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -> Result<Robot, UrdfError> {
     let (geometry, geometry_notes) = urdf::robot_geometry_with(&l, MESH_CAPSULE_RADIUS);
     let name = if l.robot_name.is_empty() { path.clone().unwrap_or_else(|| "robot".to_string()) } else { l.robot_name };
     let mut robot = Robot {
@@ -77,10 +85,22 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, _options: &LoadOptions) 
         geometry_source: GeometrySource::UrdfCollision,
         notes: l.notes,
         locked: l.locked,
+        allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Default { contact_tolerance_m: 0.0 }, &[]),
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {
         robot.use_capsules(MESH_CAPSULE_RADIUS);
     }
-    robot
+    match &options.srdf {
+        None => robot.use_default_allowed_collisions(),
+        Some(file) => {
+            let srdf = urdf::srdf::read_srdf(file).map_err(|message| UrdfError::Srdf { message })?;
+            let mut known = robot.frame_names();
+            known.extend(robot.geometry.parts.iter().map(|p| p.name.clone()));
+            let (allowed, notes) = urdf::srdf::allowed_collisions(&srdf, &known, Some(file.display().to_string()));
+            robot.notes.extend(notes);
+            robot.set_allowed_collisions(allowed);
+        }
+    }
+    Ok(robot)
 }

@@ -3,6 +3,7 @@
 
 use super::geometry::{PartShape, RobotGeometry};
 use super::narrow::{SCALE, Solid, pair};
+use super::self_collision::SelfPairs;
 use crate::collision::Scene;
 use crate::collision::Shape;
 use nalgebra::{Matrix3, Vector3};
@@ -59,18 +60,18 @@ fn solid_of_part(shape: &PartShape) -> (Solid, Matrix3<f64>) {
 }
 
 #[inline(always)]
-fn dvec(v: &Vector3<f64>) -> DVec3 {
+pub(super) fn dvec(v: &Vector3<f64>) -> DVec3 {
     DVec3::new(v.x, v.y, v.z)
 }
 
 #[inline(always)]
-fn nvec(v: DVec3) -> Vector3<f64> {
+pub(super) fn nvec(v: DVec3) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
 /// nalgebra (R, p) \[m\] → glam pose (unit quaternion, translation in parry units).
 #[inline(always)]
-fn dpose(t: &Pose) -> DPose3 {
+pub(super) fn dpose(t: &Pose) -> DPose3 {
     let r = &t.rotation;
     let m = DMat3::from_cols(
         DVec3::new(r[(0, 0)], r[(1, 0)], r[(2, 0)]),
@@ -81,21 +82,21 @@ fn dpose(t: &Pose) -> DPose3 {
 }
 
 #[derive(Clone, Debug)]
-struct CheckPart {
+pub(super) struct CheckPart {
     /// Index in the geometry's parts.
-    index: usize,
+    pub(super) index: usize,
     /// Whether the part's link exists in the model (others are ignored).
     active: bool,
-    link: usize,
+    pub(super) link: usize,
     /// The part frame relative to joint frame `link − 1` ({s} for the base).
     x_jp: Pose,
     /// The same for parry's frame of the shape (differs for cylinders).
     x_jp_parry: Pose,
     /// The parry frame needs a rotation (false for balls).
-    rotates: bool,
-    solid: Solid,
+    pub(super) rotates: bool,
+    pub(super) solid: Solid,
     /// Bounding-ball radius about the part origin \[m\].
-    bound: f64,
+    pub(super) bound: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -128,8 +129,10 @@ struct CheckObstacle {
 #[derive(Clone, Debug)]
 pub struct CollisionChecker {
     model: Model,
-    parts: Vec<CheckPart>,
+    pub(super) parts: Vec<CheckPart>,
     obstacles: Vec<CheckObstacle>,
+    /// Self-collision pairs ([`CollisionChecker::with_self_collision`]; none by default).
+    pub(super) self_pairs: SelfPairs,
     margin: f64,
     /// |o_{k+1} − o_k| at θ = 0 between consecutive joint-frame origins (k = 0..n−1); on a tree
     /// |o_k − o_{parent joint of k}| (0 for a joint on the base).
@@ -214,7 +217,15 @@ impl CollisionChecker {
             let r = p.x_jp.translation.norm() + p.bound;
             link_reach[p.link - 1] = link_reach[p.link - 1].max(r);
         }
-        CollisionChecker { model: model.clone(), parts, obstacles, margin: scene.margin, joint_gaps, link_reach }
+        CollisionChecker {
+            model: model.clone(),
+            parts,
+            obstacles,
+            self_pairs: SelfPairs::default(),
+            margin: scene.margin,
+            joint_gaps,
+            link_reach,
+        }
     }
 
     /// The scene's required clearance \[m\] (not applied to the distances reported here).
@@ -239,7 +250,7 @@ impl CollisionChecker {
 
     /// Pose in {s} of part `i`'s frame, or of its parry frame, from the joint frames in `data`.
     #[inline(always)]
-    fn part_pose(&self, data: &Data, p: &CheckPart, parry_frame: bool) -> Pose {
+    pub(super) fn part_pose(&self, data: &Data, p: &CheckPart, parry_frame: bool) -> Pose {
         let x = if parry_frame { &p.x_jp_parry } else { &p.x_jp };
         if p.link == 0 || !p.active { *x } else { data.joint_frame_pose(p.link - 1).mul(x) }
     }

@@ -12,7 +12,9 @@
 //!   gradients), the minimum along a joint-space segment with a travel bound that prevents
 //!   tunnelling ([`CollisionChecker::swept_clearance`]), and the part poses.
 //!
-//! Distances are signed: negative is penetration. Self-collision is not checked.
+//! Distances are signed: negative is penetration. Self-collision (pairs of the arm's own parts
+//! on different bodies, minus the allowed ones of an [`AllowedCollisions`]) is checked once a
+//! checker is built [`CollisionChecker::with_self_collision`] (`self_collision.rs`).
 //!
 //! ```
 //! use poe_core::{Data, robots};
@@ -29,7 +31,11 @@ mod checker;
 mod geometry;
 mod narrow;
 mod scene;
+mod self_collision;
 
 pub use checker::{Clearance, CollisionChecker, MAX_SWEEP_STEPS};
 pub use geometry::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
 pub use scene::{Obstacle, Scene, Shape};
+pub use self_collision::{
+    AllowedCollisions, AllowedSource, CONTACT_TOLERANCE, DEFAULT_SELF_MARGIN, SelfClearance, reference_posture,
+};

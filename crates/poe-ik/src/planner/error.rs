@@ -44,7 +44,7 @@ impl PlanError {
 
     /// The failing sample (waypoint), its time [s], a short reason ("ik", "jump", "singular",
     /// "non_finite", "out_of_reach", "waypoint_in_obstacle", "no_collision_free_posture",
-    /// "velocity_limit", "swept_collision", "not_converged") and the trajectory solved before it,
+    /// "velocity_limit", "swept_collision", "swept_self_collision", "not_converged") and the trajectory solved before it,
     /// when the failure is at a sample.
     pub fn at_sample(&self) -> Option<(usize, f64, &'static str, &JointTrajectory)> {
         match self {
@@ -58,6 +58,7 @@ impl PlanError {
                     SiPoeError::NoCollisionFreePosture { t, .. } => ("no_collision_free_posture", *t),
                     SiPoeError::VelocityLimit { t, .. } => ("velocity_limit", *t),
                     SiPoeError::SweptCollision { t, .. } => ("swept_collision", *t),
+                    SiPoeError::SweptSelfCollision { t, .. } => ("swept_self_collision", *t),
                     SiPoeError::InvalidInput(_) => return None,
                 };
                 Some((e.waypoint()?, t, reason, &e.partial()?.trajectory))

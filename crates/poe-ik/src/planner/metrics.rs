@@ -7,7 +7,7 @@ use super::request::SCHEMA_VERSION;
 use crate::plan::PlanMetrics;
 use crate::planners::csa::CsaPlanned;
 use crate::planners::dqn_ik::{DqnIkOptions, DqnIkReport};
-use crate::planners::si_poe::{ClearanceAt, Mode, SiPoeReport};
+use crate::planners::si_poe::{ClearanceAt, Mode, SelfClearanceAt, SiPoeReport};
 use serde::Serialize;
 
 /// `x` serialized as a JSON object (a struct of numbers, strings and lists always is one).
@@ -41,6 +41,13 @@ pub struct Metrics {
     /// (SI-PoE: over the samples and the segments between them; the other methods: over the
     /// samples); `null` without obstacles.
     pub min_clearance_m: Option<f64>,
+    /// Smallest signed distance between two of the robot's own parts that may collide (the
+    /// pairs not allowed by [`crate::robot::Robot::allowed_collisions`]) over the plan [m]
+    /// (SI-PoE: samples and segments; the other methods: samples); < 0 is a self-collision.
+    /// `null` without such pairs.
+    pub min_self_clearance_m: Option<f64>,
+    /// Where, and between which two parts.
+    pub min_self_clearance_at: Option<SelfClearanceAt>,
     /// The method's own figures.
     #[serde(flatten)]
     pub method_metrics: MethodMetrics,
@@ -71,6 +78,8 @@ impl Metrics {
             final_joints,
             bezier_maape,
             min_clearance_m,
+            min_self_clearance_m: None,
+            min_self_clearance_at: None,
             method_metrics,
         }
     }
@@ -109,6 +118,8 @@ pub struct SiPoeMetrics {
     pub mode: Mode,
     /// The clearance required [m].
     pub margin_m: f64,
+    /// The self-clearance required [m] (`null`: self-collision not avoided).
+    pub self_margin_m: Option<f64>,
     /// Where the smallest clearance was measured (`null` without obstacles).
     pub min_clearance_at: Option<ClearanceAt>,
     /// The thesis's own measure: the smallest signed distance of a virtual point (Eq. 5.9) to
@@ -129,6 +140,7 @@ impl From<&SiPoeReport> for SiPoeMetrics {
         SiPoeMetrics {
             mode: r.mode,
             margin_m: r.margin_m,
+            self_margin_m: r.self_margin_m,
             min_clearance_at: r.min_clearance,
             min_virtual_point_distance_m: r.min_virtual_point_distance_m,
             backtracks: r.backtracks,

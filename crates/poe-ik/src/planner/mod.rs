@@ -106,6 +106,7 @@ pub fn plan_observed(
     let started = Instant::now();
     let mut histogram = None;
     let mut min_clearance = None;
+    let mut min_self: Option<Option<si_poe::SelfClearanceAt>> = None;
     let (finished, method_metrics): (Finished, MethodMetrics) = match &request.method {
         Method::Nr(o) => {
             let nr = NrOptions { tracking: o.tracking.clone(), bezier_order };
@@ -115,8 +116,10 @@ pub fn plan_observed(
             let opts = si_poe::SiPoeOptions { seed, ..o.clone() };
             let scene = request.scene.clone().unwrap_or_default();
             let (traj, times, q0) = (&task.trajectory, &task.times, &task.start_joints);
-            let sp = si_poe::plan(model, &robot.geometry, &scene, traj, times, q0, &opts)?;
+            let checker = robot.checker(&scene);
+            let sp = si_poe::plan_with_checker(model, &checker, &scene, traj, times, q0, &opts)?;
             min_clearance = sp.report.min_clearance.map(|c| c.distance_m);
+            min_self = Some(sp.report.min_self_clearance.clone());
             let metrics = SiPoeMetrics::from(&sp.report);
             let orientation_tracked = sp.report.orientation_tracked;
             let solved = Solved { trajectory: sp.trajectory, samples: sp.samples, orientation_tracked };
@@ -159,7 +162,10 @@ pub fn plan_observed(
         Method::DqnIk(_) => "finite-difference",
         _ => request.rates.as_str(),
     };
-    let metrics = Metrics::new(&robot.name, &plan, derivatives, bezier_maape, min_clearance, method_metrics);
+    let min_self = min_self.unwrap_or_else(|| min_self_clearance(robot, &plan));
+    let mut metrics = Metrics::new(&robot.name, &plan, derivatives, bezier_maape, min_clearance, method_metrics);
+    metrics.min_self_clearance_m = min_self.as_ref().map(|c| c.distance_m);
+    metrics.min_self_clearance_at = min_self;
     Ok(Planned { plan, metrics, samples, clearance, action_histogram: histogram })
 }
 
@@ -170,6 +176,22 @@ fn clearance_per_sample(robot: &Robot, request: &PlanRequest, plan: &Plan) -> Op
     let mut data = Data::new(&robot.model);
     let t = &plan.trajectory;
     Some((0..t.len()).map(|k| checker.clearance(&mut data, t.q(k)).map_or(f64::INFINITY, |c| c.distance)).collect())
+}
+
+/// The smallest self-clearance of the robot over the plan's samples, and where (`None` without
+/// self pairs).
+fn min_self_clearance(robot: &Robot, plan: &Plan) -> Option<si_poe::SelfClearanceAt> {
+    let checker = robot.checker(&crate::collision::Scene::default());
+    let mut data = Data::new(&robot.model);
+    let t = &plan.trajectory;
+    let mut best: Option<si_poe::SelfClearanceAt> = None;
+    for k in 0..t.len() {
+        let c = checker.self_clearance(&mut data, t.q(k))?;
+        if best.as_ref().is_none_or(|b| c.distance < b.distance_m) {
+            best = Some(si_poe::SelfClearanceAt::new(&checker, &c, k, 0.0));
+        }
+    }
+    best
 }
 
 /// The checks of a request that no method makes itself.

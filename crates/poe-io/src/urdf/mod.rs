@@ -83,6 +83,7 @@ mod geometry;
 mod lock;
 mod mimic;
 mod notes;
+pub mod srdf;
 pub(crate) mod xml;
 
 pub use export::{to_urdf, to_urdf_with_geometry};
@@ -99,6 +100,9 @@ pub const PLACEHOLDER_MASS: f64 = 1e-6;
 pub enum UrdfError {
     /// The file could not be read.
     Io { path: String, message: String },
+    /// The SRDF given with the URDF could not be read or parsed (`message` names the file and
+    /// the line).
+    Srdf { message: String },
     /// The text is not a valid URDF document; the message says what is wrong and where (line).
     Parse { message: String },
     /// A link named on the command line (`--base`, `--tip`) does not exist.
@@ -164,6 +168,7 @@ impl fmt::Display for Raw<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.0 {
             UrdfError::Io { path, message } => write!(f, "cannot read URDF file {path}: {message}"),
+            UrdfError::Srdf { message } => f.write_str(message),
             UrdfError::Parse { message } => f.write_str(message),
             UrdfError::MissingLink { joint, role, link, line, known } => {
                 write!(f, "joint '{joint}': the {role} link '{link}' (line {line}) is not defined")?;

@@ -116,7 +116,11 @@ class Robot:
     def sawyer() -> Robot: ...
     @staticmethod
     def from_urdf(
-        path: _Path, base: Optional[str] = None, tip: Optional[str] = None, lock: Optional[dict[str, float]] = None
+        path: _Path,
+        base: Optional[str] = None,
+        tip: Optional[str] = None,
+        lock: Optional[dict[str, float]] = None,
+        srdf: Optional[_Path] = None,
     ) -> Robot: ...
     @staticmethod
     def from_urdf_str(

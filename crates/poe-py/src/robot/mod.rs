@@ -78,17 +78,23 @@ impl Robot {
     /// lock (unknown joint, a joint on the chain, a value outside the limits), and
     /// InvalidModelError for a chain poe cannot represent. The file is read with the GIL
     /// released (a FIFO's writer may be a Python thread).
+    ///
+    /// `srdf`: an SRDF file whose <disable_collisions> pairs are the link pairs never checked
+    /// for self-collision (the CLI's `--srdf`); without it, adjacent links plus the pairs in
+    /// contact at θ = 0 clamped into the limits. `notes` lists the allowed pairs and their
+    /// source. An unreadable or malformed SRDF raises InvalidInputError naming the line.
     #[staticmethod]
-    #[pyo3(signature = (path, base=None, tip=None, lock=None))]
+    #[pyo3(signature = (path, base=None, tip=None, lock=None, srdf=None))]
     fn from_urdf(
         py: Python<'_>,
         path: std::path::PathBuf,
         base: Option<&str>,
         tip: Option<&str>,
         lock: Option<std::collections::BTreeMap<String, f64>>,
+        srdf: Option<std::path::PathBuf>,
     ) -> PyResult<Robot> {
         guard(|| {
-            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
+            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect(), srdf };
             let r = py
                 .detach(|| poe_io::robot::load_urdf_file_with(&path, base, tip, &options))
                 .map_err(|e| errors::urdf(&e))?;
@@ -106,7 +112,8 @@ impl Robot {
         lock: Option<std::collections::BTreeMap<String, f64>>,
     ) -> PyResult<Robot> {
         guard(|| {
-            let options = poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect() };
+            let options =
+                poe_io::robot::LoadOptions { lock: lock.unwrap_or_default().into_iter().collect(), srdf: None };
             let r = poe_io::robot::load_urdf_str_with(text, base, tip, &options).map_err(|e| errors::urdf(&e))?;
             Ok(Robot::new(r))
         })

@@ -41,7 +41,7 @@ impl Planner<'_> {
             reference,
             lower: self.lower,
             upper: self.upper,
-            term: CollisionTerm::Geometry { required },
+            term: CollisionTerm::Geometry { required, self_required: self.self_required(1) },
         };
         let mut found: Vec<Joints> = Vec::new();
         let sw = self.swarm(k, 1000 + round, &wide(*prev), prev, &[]);

@@ -59,6 +59,21 @@ pub enum SiPoeError {
         obstacle: usize,
         partial: Box<SiPoePlan>,
     },
+    /// The joint-space segment into `waypoint` brings two of the arm's own parts closer than
+    /// the self margin.
+    #[error(
+        "segment {} → {waypoint} (t = {t:.3} s): parts '{}' and '{}' of the arm come within {clearance:.4} m of each other at {:.0}% of the segment (self margin {self_margin} m)",
+        waypoint - 1, parts[0], parts[1], fraction * 100.0
+    )]
+    SweptSelfCollision {
+        waypoint: usize,
+        t: f64,
+        fraction: f64,
+        clearance: f64,
+        self_margin: f64,
+        parts: [String; 2],
+        partial: Box<SiPoePlan>,
+    },
     /// Bad start joints, times or options.
     #[error("invalid SI-PoE input: {0}")]
     InvalidInput(String),
@@ -72,7 +87,8 @@ impl SiPoeError {
             | SiPoeError::OutOfReach { partial, .. }
             | SiPoeError::NoCollisionFreePosture { partial, .. }
             | SiPoeError::VelocityLimit { partial, .. }
-            | SiPoeError::SweptCollision { partial, .. } => Some(partial),
+            | SiPoeError::SweptCollision { partial, .. }
+            | SiPoeError::SweptSelfCollision { partial, .. } => Some(partial),
             SiPoeError::InvalidInput(_) => None,
         }
     }
@@ -84,7 +100,8 @@ impl SiPoeError {
             | SiPoeError::OutOfReach { waypoint, .. }
             | SiPoeError::NoCollisionFreePosture { waypoint, .. }
             | SiPoeError::VelocityLimit { waypoint, .. }
-            | SiPoeError::SweptCollision { waypoint, .. } => Some(*waypoint),
+            | SiPoeError::SweptCollision { waypoint, .. }
+            | SiPoeError::SweptSelfCollision { waypoint, .. } => Some(*waypoint),
             SiPoeError::InvalidInput(_) => None,
         }
     }
@@ -97,7 +114,8 @@ impl SiPoeError {
             | SiPoeError::OutOfReach { partial, .. }
             | SiPoeError::NoCollisionFreePosture { partial, .. }
             | SiPoeError::VelocityLimit { partial, .. }
-            | SiPoeError::SweptCollision { partial, .. } => Some(partial),
+            | SiPoeError::SweptCollision { partial, .. }
+            | SiPoeError::SweptSelfCollision { partial, .. } => Some(partial),
             SiPoeError::InvalidInput(_) => None,
         }
     }
@@ -109,10 +127,17 @@ pub(super) enum Failure {
     OutOfReach { position_error: f64 },
     NoPosture { clearance: f64, position_error: f64 },
     Swept { fraction: f64, clearance: f64, link: usize, obstacle: usize },
+    SelfSwept { fraction: f64, clearance: f64, parts: [String; 2] },
 }
 
 impl Failure {
-    pub(super) fn into_error(self, waypoint: usize, t: f64, margin: f64, partial: Box<SiPoePlan>) -> SiPoeError {
+    pub(super) fn into_error(
+        self,
+        waypoint: usize,
+        t: f64,
+        (margin, self_margin): (f64, f64),
+        partial: Box<SiPoePlan>,
+    ) -> SiPoeError {
         match self {
             Failure::Velocity { joint, speed, limit } => {
                 SiPoeError::VelocityLimit { waypoint, t, joint, speed, limit, partial }
@@ -123,6 +148,9 @@ impl Failure {
             }
             Failure::Swept { fraction, clearance, link, obstacle } => {
                 SiPoeError::SweptCollision { waypoint, t, fraction, clearance, margin, link, obstacle, partial }
+            }
+            Failure::SelfSwept { fraction, clearance, parts } => {
+                SiPoeError::SweptSelfCollision { waypoint, t, fraction, clearance, self_margin, parts, partial }
             }
         }
     }

@@ -11,8 +11,11 @@ use poe_core::so3::rotation_angle;
 pub(super) enum CollisionTerm {
     /// coll = penalty if a virtual point is within the margin (Eq. 5.10).
     Points,
-    /// coll = penalty + w·(required − d) if d < required.
-    Geometry { required: f64 },
+    /// coll = penalty + w·(required − d) if d < required, with d the smaller of the obstacle
+    /// clearance and the self-clearance shifted by required − self_required (so that a self
+    /// pair closer than `self_required` costs penalty + w·(self_required − d_self)); without
+    /// `self_required` (self-collision off or no pairs) the obstacles alone.
+    Geometry { required: f64, self_required: Option<f64> },
 }
 
 /// One fitness evaluation.
@@ -81,7 +84,7 @@ impl Planner<'_> {
                 let hit = d < self.margin;
                 (d, hit, if hit { self.opts.collision_penalty } else { 0.0 })
             }
-            CollisionTerm::Geometry { required } => {
+            CollisionTerm::Geometry { required, self_required } => {
                 // The checker runs FK into `data` (tool pose included); without obstacles it
                 // does not, and FK runs here.
                 let d = match self.checker.clearance(data, &x[..n]) {
@@ -92,6 +95,11 @@ impl Planner<'_> {
                         }
                         f64::INFINITY
                     }
+                };
+                // FK at x is in `data` now: the self pairs read its joint frames.
+                let d = match self_required.and_then(|sr| self.checker.self_clearance_at(data).map(|c| (sr, c))) {
+                    Some((sr, c)) => d.min(c.distance - sr + required),
+                    None => d,
                 };
                 if d.is_nan() {
                     return Eval::WORST;

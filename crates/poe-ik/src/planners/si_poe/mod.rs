@@ -130,7 +130,7 @@ pub use error::SiPoeError;
 pub use options::{
     Init, JointReference, Mode, SIGMA_J_FIRST, SIGMA_J_FLOOR, SIGMA_J_STEP, SiPoeOptions, default_sigma_j,
 };
-pub use report::{ClearanceAt, SiPoePlan, SiPoeReport, Source, WaypointReport};
+pub use report::{ClearanceAt, SelfClearanceAt, SiPoePlan, SiPoeReport, Source, WaypointReport};
 
 use crate::collision::{CollisionChecker, RobotGeometry, Scene};
 use crate::path::cartesian::CartesianTrajectory;

@@ -117,6 +117,14 @@ pub struct SiPoeOptions {
     pub seed: u64,
     /// Required clearance \[m\]; `None` = the scene's margin.
     pub margin: Option<f64>,
+    /// Keep the arm clear of itself (default mode; true): the fitness, the refinement and the
+    /// swept checks include the self pairs of the checker
+    /// ([`crate::collision::CollisionChecker::with_self_collision`]). Either way every plan
+    /// reports its smallest self-clearance.
+    pub self_collision: bool,
+    /// Required self-clearance between two parts that may collide \[m\]
+    /// ([`crate::collision::DEFAULT_SELF_MARGIN`] = 0.01).
+    pub self_margin: f64,
     /// coll of Eq. 5.10 (1), also the constant part of the default mode's penalty.
     pub collision_penalty: f64,
     /// w of the default mode's penalty w·(margin − d) [1/m] (1000).
@@ -203,6 +211,8 @@ impl Default for SiPoeOptions {
             joint_reference: None,
             seed: 0x51_B0E5,
             margin: None,
+            self_collision: true,
+            self_margin: crate::collision::DEFAULT_SELF_MARGIN,
             collision_penalty: 1.0,
             clearance_weight: 1000.0,
             interpolation: 0,
@@ -257,6 +267,7 @@ impl SiPoeOptions {
             ("collision_penalty", self.collision_penalty),
             ("clearance_weight", self.clearance_weight),
             ("clearance_buffer", self.clearance_buffer),
+            ("self_margin", self.self_margin),
             ("push_distance", self.push_distance),
             ("push_gain", self.push_gain),
             ("limit_buffer", self.limit_buffer),

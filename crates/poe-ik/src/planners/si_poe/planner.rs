@@ -137,6 +137,14 @@ impl<'a> Planner<'a> {
         })
     }
 
+    /// The self-clearance a default-mode waypoint must keep at retry `attempt` (the self margin
+    /// raised by one clearance buffer per retry, as the obstacle margin is), or `None` when
+    /// self-collision is off or the checker has no self pairs.
+    pub(super) fn self_required(&self, attempt: usize) -> Option<f64> {
+        (self.opts.self_collision && self.checker.num_self_pairs() > 0)
+            .then(|| self.opts.self_margin + attempt as f64 * self.opts.clearance_buffer)
+    }
+
     pub(super) fn check_inputs(&self, times: &[f64], q0: &[f64]) -> Result<(), SiPoeError> {
         let bad = |m: String| Err(SiPoeError::InvalidInput(m));
         if q0.len() != self.n {
@@ -329,7 +337,7 @@ impl<'a> Planner<'a> {
                     let mut partial = self.finish_default(samples, &q_all, &rates, reports, &notes);
                     partial.report.backtracks = backtracks;
                     self.pool.give(scratch.data);
-                    return Err(failure.into_error(k, s.t, self.margin, Box::new(partial)));
+                    return Err(failure.into_error(k, s.t, (self.margin, o.self_margin), Box::new(partial)));
                 }
             }
         }
@@ -362,7 +370,7 @@ impl<'a> Planner<'a> {
                 reference: *reference,
                 lower,
                 upper,
-                term: CollisionTerm::Geometry { required },
+                term: CollisionTerm::Geometry { required, self_required: self.self_required(attempt) },
             };
             self.clamp(&wp, &mut pred, None);
             let (q, mut rep) = match self.solve_default_waypoint(input, attempt, &wp, &pred, required, scratch) {
@@ -400,6 +408,26 @@ impl<'a> Planner<'a> {
                     last = Failure::Swept { fraction: frac, clearance: c.distance, link: c.link, obstacle: c.obstacle };
                     continue;
                 }
+            }
+            // The same for the self pairs, against the self margin (the relative travel bound
+            // of the sweep is twice the single-part one).
+            if k > 0
+                && self.self_required(0).is_some()
+                && let Some((c, frac)) = self.checker.swept_self_clearance_above(
+                    data,
+                    &prev[..n],
+                    &q[..n],
+                    o.max_travel,
+                    o.self_margin + o.max_travel,
+                )
+                && c.distance - 0.5 * o.max_travel < o.self_margin
+            {
+                last = Failure::SelfSwept {
+                    fraction: frac,
+                    clearance: c.distance,
+                    parts: [self.checker.part_name(c.part_a).to_string(), self.checker.part_name(c.part_b).to_string()],
+                };
+                continue;
             }
             return Ok((q, rep, note));
         }

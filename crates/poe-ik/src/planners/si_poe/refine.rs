@@ -6,7 +6,8 @@
 //! allocator checks this in `crates/poe-ik/tests/si_poe.rs`).
 
 use super::planner::{Joints, Planner, Waypoint};
-use crate::collision::Clearance;
+use super::fitness::CollisionTerm;
+use crate::collision::{Clearance, SelfClearance};
 use poe_core::dls::{Cholesky, gram_of_rows};
 use poe_core::so3::log3;
 use poe_core::{Data, MAX_DOF};
@@ -54,12 +55,13 @@ pub(super) struct Gradient {
 pub(super) struct Scratch {
     pub(super) data: Data,
     pub(super) pairs: Vec<Clearance>,
+    pub(super) self_pairs: Vec<SelfClearance>,
     pub(super) grads: Vec<Gradient>,
 }
 
 impl Scratch {
     pub(super) fn new(data: Data) -> Scratch {
-        Scratch { data, pairs: Vec::new(), grads: Vec::new() }
+        Scratch { data, pairs: Vec::new(), self_pairs: Vec::new(), grads: Vec::new() }
     }
 }
 
@@ -99,12 +101,24 @@ impl Planner<'_> {
         };
         let mut best_err = f64::INFINITY;
         let mut stall = 0usize;
+        // Self pairs are held at self_required: their distances enter shifted by
+        // required − self_required, so one target serves both kinds of constraint.
+        let self_required = match wp.term {
+            CollisionTerm::Geometry { self_required, .. } => self_required,
+            CollisionTerm::Points => None,
+        };
+        let shift = self_required.map_or(0.0, |sr| required - sr);
         for it in 0..=o.refine_max_iterations {
             // Clearance pairs first (the checker runs its own FK), then J_s and the tool pose.
             s.pairs.clear();
             let reach = buffer.max(o.push_distance);
             self.checker.close_pairs(&mut s.data, &q[..n], required + reach, &mut s.pairs);
-            let clearance = s.pairs.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
+            let mut clearance = s.pairs.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
+            s.self_pairs.clear();
+            if let Some(sr) = self_required {
+                self.checker.close_self_pairs(&mut s.data, &q[..n], sr + buffer, &mut s.self_pairs);
+                clearance = s.self_pairs.iter().map(|c| c.distance + shift).fold(clearance, f64::min);
+            }
             if self.model.jacobian_space(&mut s.data, &q[..n]).is_err() {
                 break;
             }
@@ -199,6 +213,35 @@ impl Planner<'_> {
                     s.grads.push(Gradient { g, distance: c.distance });
                 }
             }
+            // Self pairs: both parts move, so the gradient of their distance is
+            // nᵀ(J_a(x_a) − J_b(x_b)) with n from b towards a. They push only once inside
+            // self_required (no early push: a plan far from self-contact is not perturbed).
+            for c in s.self_pairs.iter() {
+                let mut g = [0.0; MAX_DOF];
+                for kk in 0..n {
+                    let mut v = nalgebra::Vector3::zeros();
+                    if self.model.moves(kk, c.link_a) {
+                        v += self.model.point_jacobian_column(data, kk, c.link_a, &c.point_a);
+                    }
+                    if self.model.moves(kk, c.link_b) {
+                        v -= self.model.point_jacobian_column(data, kk, c.link_b, &c.point_b);
+                    }
+                    g[kk] = c.normal.dot(&v);
+                }
+                let g2: f64 = g[..n].iter().map(|x| x * x).sum();
+                if g2 < MIN_GRADIENT2 {
+                    continue;
+                }
+                let distance = c.distance + shift;
+                let missing = required - distance;
+                if missing > 0.0 {
+                    let k = o.push_gain * missing / g2;
+                    for i in 0..n {
+                        z[i] += k * g[i];
+                    }
+                }
+                s.grads.push(Gradient { g, distance });
+            }
             let e2: f64 = task.e[..rows].iter().map(|x| x * x).sum();
             let lambda2 = o.refine_damping * o.refine_damping + ERROR_DAMPING * e2;
             let target = required + 0.5 * buffer;
@@ -250,6 +293,11 @@ impl Planner<'_> {
         let mut out = best.unwrap_or(last);
         // Verify with the exact minimum (close_pairs only lists pairs within the cutoff).
         out.clearance = self.checker.clearance(&mut s.data, &out.q[..n]).map_or(f64::INFINITY, |c| c.distance);
+        if self_required.is_some()
+            && let Some(c) = self.checker.self_clearance(&mut s.data, &out.q[..n])
+        {
+            out.clearance = out.clearance.min(c.distance + shift);
+        }
         out.converged = out.converged && out.clearance >= required;
         out
     }

@@ -4,7 +4,7 @@
 
 use super::options::Mode;
 use super::planner::Planner;
-use crate::collision::Clearance;
+use crate::collision::{Clearance, CollisionChecker, SelfClearance};
 use crate::path::cartesian::TaskSample;
 use crate::path::joint::JointTrajectory;
 use crate::path::profiles::{finite_difference_rates, moving_average};
@@ -29,6 +29,32 @@ pub struct ClearanceAt {
     pub link: usize,
     /// The obstacle ([`crate::collision::Scene::obstacles`] index).
     pub obstacle: usize,
+}
+
+/// Where the smallest self-clearance was measured: at sample `sample` (`fraction` 0) or on the
+/// segment to the next sample, and between which two parts (names: URDF link names).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SelfClearanceAt {
+    /// Signed distance between the two parts \[m\] (< 0: they overlap).
+    pub distance_m: f64,
+    pub sample: usize,
+    pub fraction: f64,
+    /// The two parts ([`crate::collision::RobotGeometry::parts`] names) and their links.
+    pub parts: [String; 2],
+    pub links: [usize; 2],
+}
+
+impl SelfClearanceAt {
+    /// From a query result at (sample, fraction) of a plan checked by `checker`.
+    pub fn new(checker: &CollisionChecker, c: &SelfClearance, sample: usize, fraction: f64) -> SelfClearanceAt {
+        SelfClearanceAt {
+            distance_m: c.distance,
+            sample,
+            fraction,
+            parts: [checker.part_name(c.part_a).to_string(), checker.part_name(c.part_b).to_string()],
+            links: [c.link_a, c.link_b],
+        }
+    }
 }
 
 /// How a waypoint was solved.
@@ -98,6 +124,12 @@ pub struct SiPoeReport {
     /// The smallest signed distance of a virtual point (Eq. 5.9) to an obstacle over the
     /// samples, the thesis's own measure \[m\].
     pub min_virtual_point_distance_m: Option<f64>,
+    /// The required self-clearance \[m\] (`None`: self-collision was not avoided — switched off,
+    /// the faithful mode, or no self pairs).
+    pub self_margin_m: Option<f64>,
+    /// The smallest self-clearance over all samples and the segments between them, and where
+    /// (`None` without self pairs); measured whether or not it was avoided.
+    pub min_self_clearance: Option<SelfClearanceAt>,
     /// max over steps and joints of (|θ_k − θ_{k−1}|/Δt) / velocity limit.
     pub max_step_speed_ratio: f64,
     /// (waypoint, joint) of that maximum.
@@ -157,6 +189,8 @@ impl Planner<'_> {
             unfiltered_max_position_error_m: None,
             min_clearance: None,
             min_virtual_point_distance_m: None,
+            self_margin_m: if self.opts.mode == Mode::Default { self.self_required(0) } else { None },
+            min_self_clearance: None,
             max_step_speed_ratio: 0.0,
             max_step_speed_at: None,
             backtracks: 0,
@@ -183,6 +217,12 @@ impl Planner<'_> {
         let mut data = self.pool.take();
         let mut min_vp = f64::INFINITY;
         let mut min_clear = recorded;
+        let mut min_self: Option<SelfClearanceAt> = None;
+        let mut note_self = |c: &SelfClearance, sample: usize, fraction: f64| {
+            if min_self.as_ref().is_none_or(|m| c.distance < m.distance_m) {
+                min_self = Some(SelfClearanceAt::new(self.checker, c, sample, fraction));
+            }
+        };
         let (mut ratio, mut at) = (0.0f64, None);
         for k in 0..len {
             let q = &q_all[k * n..(k + 1) * n];
@@ -206,6 +246,21 @@ impl Planner<'_> {
                     }
                 }
             }
+            // Self pairs, at every sample and on every segment (both modes).
+            if let Some(c) = self.checker.self_clearance(&mut data, q) {
+                note_self(&c, k, 0.0);
+            }
+            if k > 0
+                && let Some((c, frac)) = self.checker.swept_self_clearance_above(
+                    &mut data,
+                    &q_all[(k - 1) * n..k * n],
+                    q,
+                    self.opts.max_travel,
+                    f64::INFINITY,
+                )
+            {
+                note_self(&c, k - 1, frac);
+            }
             if k > 0 {
                 let dt = samples[k].t - samples[k - 1].t;
                 for i in 0..n {
@@ -221,6 +276,7 @@ impl Planner<'_> {
         let mut report = self.report(reports);
         report.min_clearance = min_clear;
         report.min_virtual_point_distance_m = min_vp.is_finite().then_some(min_vp);
+        report.min_self_clearance = min_self;
         report.max_step_speed_ratio = ratio;
         report.max_step_speed_at = at;
         report
