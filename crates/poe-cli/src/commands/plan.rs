@@ -56,8 +56,10 @@ use std::path::PathBuf;
 /// "min_joint_limit_margin" (rad or m), "peak_joint_speed" [n] (rad/s), "peak_speed_ratio",
 /// "peak_torque" [n] (N·m), "peak_torque_ratio", "within_limits", "compute_time_s",
 /// "final_joints" [n], "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier,
-/// "min_clearance_m" (to the obstacles, null without), the method's own keys (si-poe: "mode",
-/// "margin_m", "min_clearance_at", "min_virtual_point_distance_m", "backtracks",
+/// "min_clearance_m" (to the obstacles, null without), "min_self_clearance_m" and
+/// "min_self_clearance_at" {"distance_m", "sample", "fraction", "parts", "links"} (the closest
+/// pair of the arm's own parts that may collide; < 0 is a self-collision; null without such
+/// pairs), the method's own keys (si-poe: "mode", "margin_m", "self_margin_m", "min_clearance_at", "min_virtual_point_distance_m", "backtracks",
 /// "total_iterations", "total_evaluations", "max_step_speed_ratio"), "obstacles" (the file, or
 /// null) and "outputs" {"mcap", "mcap_bytes", "mcap_messages", "csv",
 /// "report", "report_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
@@ -95,6 +97,17 @@ pub struct PlanCommand {
     /// Seed of the stochastic methods (si-poe, csa, dqn); nr is deterministic and ignores it.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
+
+    /// With --method si-poe: the clearance kept between two of the arm's own parts that may
+    /// collide [m] (default 0.01). The pairs checked are every pair of links on different bodies
+    /// except the allowed ones (--srdf, else adjacent links and the pairs in contact at θ = 0).
+    #[arg(long, value_name = "M")]
+    pub self_margin: Option<f64>,
+
+    /// With --method si-poe: do not avoid self-collision (the plan still reports
+    /// "min_self_clearance_m").
+    #[arg(long)]
+    pub no_self_collision: bool,
 
     /// Obstacle file (TOML) to draw in the MCAP file; --method nr does not avoid them.
     #[arg(long, value_name = "FILE")]
@@ -134,6 +147,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     let choice = cmd.method.unwrap_or(if given.is_some() { Method::Nr } else { Method::SiPoe });
     let method = planner::Method::from_choice(choice.as_str(), cmd.faithful, cmd.solver.map(CsaSolverArg::as_str))
         .map_err(|e| flag_error(&e))?;
+    let method = with_self_collision_flags(cmd, method)?;
     if given.is_none() && cmd.task.start_joints.is_some() {
         bail!("--start-joints needs a task (--to or --path): the default paths start at their own posture");
     }
@@ -162,6 +176,15 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         progress::run(ctx, &format!("planning ({})", choice.as_str()), || planner::plan(&robot, &request))
     }
     .map_err(failure)?;
+    if let Some(c) = planned.metrics.min_self_clearance_at.as_ref().filter(|c| c.distance_m < 0.0) {
+        warnings.push(format!(
+            "the plan is in self-collision: {} and {} overlap by {:.1} mm at sample {}",
+            c.parts[0],
+            c.parts[1],
+            -c.distance_m * 1e3,
+            c.sample
+        ));
+    }
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && !request.method.is_stochastic() {
         notes.push(format!("--seed is ignored: --method {} is deterministic", choice.as_str()));
@@ -201,6 +224,29 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
 }
 
 /// Every flag as given (and the method), for the MCAP `poe` metadata.
+/// --self-margin and --no-self-collision into SI-PoE's options (refused for other methods).
+fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Result<planner::Method> {
+    if cmd.self_margin.is_none() && !cmd.no_self_collision {
+        return Ok(method);
+    }
+    match method {
+        planner::Method::SiPoe(mut o) => {
+            if let Some(m) = cmd.self_margin {
+                if !(m >= 0.0 && m.is_finite()) {
+                    bail!("--self-margin: must be non-negative and finite, got {m}");
+                }
+                o.self_margin = m;
+            }
+            o.self_collision = !cmd.no_self_collision;
+            Ok(planner::Method::SiPoe(o))
+        }
+        other => {
+            let flag = if cmd.self_margin.is_some() { "--self-margin" } else { "--no-self-collision" };
+            bail!("{flag}: applies to method si-poe only, not {}", other.name())
+        }
+    }
+}
+
 fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     let mut o = Map::new();
     o.insert("command".into(), "plan".into());
@@ -211,6 +257,10 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     put(&mut o, "seed", cmd.seed.map(Value::from));
     put(&mut o, "solver", cmd.solver.map(|s| Value::from(s.as_str())));
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
+    put(&mut o, "self_margin", cmd.self_margin.map(Value::from));
+    if cmd.no_self_collision {
+        o.insert("self_collision".into(), false.into());
+    }
     cmd.task.options(&mut o);
     cmd.robot.options(&mut o);
     o

@@ -142,6 +142,17 @@ pub fn text(robot: &Robot, task: &LoadedTask, request: &PlanRequest, planned: &P
         let _ =
             writeln!(o, "Obstacles: {} (margin {} m{avoided}{clearance})", scene.obstacles.len(), short(scene.margin));
     }
+    if let Some(c) = &planned.metrics.min_self_clearance_at {
+        let state = if c.distance_m < 0.0 { "; IN SELF-COLLISION" } else { "" };
+        let _ = writeln!(
+            o,
+            "Self-clearance: min {} mm between {} and {} at sample {}{state}",
+            mm(c.distance_m),
+            c.parts[0],
+            c.parts[1],
+            c.sample
+        );
+    }
 
     let _ = writeln!(o, "\nTracking ({} samples over {} s):", m.samples, short(m.duration_s));
     let _ = writeln!(

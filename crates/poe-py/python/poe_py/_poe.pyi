@@ -352,6 +352,8 @@ class SiPoeOptions:
         joint_reference: Optional[Literal["previous", "predictor"]] = ...,
         seed: int = ...,
         margin: Optional[float] = ...,
+        self_collision: bool = ...,
+        self_margin: float = ...,
         collision_penalty: float = ...,
         clearance_weight: float = ...,
         interpolation: int = ...,

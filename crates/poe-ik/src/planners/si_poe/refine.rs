@@ -116,7 +116,7 @@ impl Planner<'_> {
             let mut clearance = s.pairs.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
             s.self_pairs.clear();
             if let Some(sr) = self_required {
-                self.checker.close_self_pairs(&mut s.data, &q[..n], sr + buffer, &mut s.self_pairs);
+                self.checker.close_self_pairs(&mut s.data, &q[..n], sr + reach, &mut s.self_pairs);
                 clearance = s.self_pairs.iter().map(|c| c.distance + shift).fold(clearance, f64::min);
             }
             if self.model.jacobian_space(&mut s.data, &q[..n]).is_err() {
@@ -214,8 +214,8 @@ impl Planner<'_> {
                 }
             }
             // Self pairs: both parts move, so the gradient of their distance is
-            // nᵀ(J_a(x_a) − J_b(x_b)) with n from b towards a. They push only once inside
-            // self_required (no early push: a plan far from self-contact is not perturbed).
+            // nᵀ(J_a(x_a) − J_b(x_b)) with n from b towards a. Like the obstacle pairs they push
+            // within push_distance of self_required, and are constraints within the buffer.
             for c in s.self_pairs.iter() {
                 let mut g = [0.0; MAX_DOF];
                 for kk in 0..n {
@@ -233,14 +233,16 @@ impl Planner<'_> {
                     continue;
                 }
                 let distance = c.distance + shift;
-                let missing = required - distance;
+                let missing = required + o.push_distance - distance;
                 if missing > 0.0 {
                     let k = o.push_gain * missing / g2;
                     for i in 0..n {
                         z[i] += k * g[i];
                     }
                 }
-                s.grads.push(Gradient { g, distance });
+                if distance < required + buffer {
+                    s.grads.push(Gradient { g, distance });
+                }
             }
             let e2: f64 = task.e[..rows].iter().map(|x| x * x).sum();
             let lambda2 = o.refine_damping * o.refine_damping + ERROR_DAMPING * e2;
