@@ -127,7 +127,9 @@ impl Robot {
             locked: Vec::new(),
             allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
         };
-        robot.use_default_allowed_collisions();
+        // The built-in robot's rule is fixed (README "Self-collision" lists its 19 pairs): set
+        // without a note, so that its commands print none.
+        robot.allowed_collisions = AllowedCollisions::default_rule(&robot.model, &robot.geometry);
         robot
     }
 

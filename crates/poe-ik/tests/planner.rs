@@ -92,17 +92,23 @@ fn the_facade_plans_what_the_planners_plan() {
     .unwrap();
     assert_eq!(planned.plan.trajectory, direct.plan.trajectory);
     assert_eq!(planned.plan.tau, direct.plan.tau);
-    // SI-PoE: the façade runs si_poe::plan with the robot's geometry and the request's seed.
+    // SI-PoE: the façade runs si_poe::plan_with_checker with the robot's geometry and
+    // self-collision pairs (Robot::checker) and the request's seed.
     let scene = Scene::thesis_spheres();
     let req = PlanRequest::new(task.clone(), Method::from_choice("si-poe", false, None).unwrap())
         .with_scene(scene.clone())
         .with_seed(9);
     let planned = planner::plan(&robot, &req).unwrap();
     let opts = SiPoeOptions { seed: 9, ..SiPoeOptions::default() };
-    let direct =
-        si_poe::plan(&robot.model, &robot.geometry, &scene, &task.trajectory, &task.times, &task.start_joints, &opts)
-            .unwrap();
+    let checker = robot.checker(&scene);
+    let (traj, times, q0) = (&task.trajectory, &task.times, &task.start_joints);
+    let direct = si_poe::plan_with_checker(&robot.model, &checker, &scene, traj, times, q0, &opts).unwrap();
     assert_eq!(planned.plan.trajectory, direct.trajectory);
+    // This line never comes within the self margin plus a buffer of self-contact, so avoiding
+    // self-collision leaves it as it was without (what si_poe::plan plans).
+    let plain = si_poe::plan(&robot.model, &robot.geometry, &scene, traj, times, q0, &opts).unwrap();
+    assert_eq!(plain.trajectory, direct.trajectory);
+    assert!(direct.report.min_self_clearance.as_ref().unwrap().distance_m > 0.02);
     let MethodMetrics::SiPoe(m) = &planned.metrics.method_metrics else { panic!("not SI-PoE metrics") };
     assert_eq!(m.total_iterations, direct.report.total_iterations);
     assert_eq!(planned.metrics.min_clearance_m, direct.report.min_clearance.map(|c| c.distance_m));

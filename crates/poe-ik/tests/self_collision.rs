@@ -203,7 +203,8 @@ fn the_sawyer_default_rule_lists_its_allowed_pairs() {
     );
     let checker = r.checker(&Scene::default());
     assert_eq!(checker.num_self_pairs(), 78 - 19 - 5, "13 parts: 78 pairs, 19 allowed, 5 on one body");
-    assert!(r.notes.iter().any(|n| n.starts_with("self-collision: 19 pairs allowed by the default rule")));
+    assert!(a.describe().starts_with("self-collision: 19 pairs allowed by the default rule"));
+    assert!(r.notes.is_empty(), "the built-in robot's fixed rule is not a note: {:?}", r.notes);
     // The reference posture is self-clear by the default margin.
     let mut data = Data::new(&r.model);
     let c = checker.self_clearance(&mut data, &[0.0; 7]).unwrap();
@@ -224,5 +225,7 @@ fn robot_documents_keep_their_allowed_pairs_and_old_ones_get_the_default_rule() 
     old.as_object_mut().unwrap().remove("allowed_collisions");
     let back: Robot = serde_json::from_value(old).unwrap();
     assert_eq!(back.allowed_collisions, Robot::sawyer().allowed_collisions);
+    // The SRDF note of the saved robot was replaced by the default rule's.
     assert_eq!(back.notes.iter().filter(|n| n.starts_with("self-collision:")).count(), 1);
+    assert!(back.notes.iter().any(|n| n.contains("by the default rule")));
 }

@@ -116,7 +116,7 @@ impl Planner<'_> {
             let mut clearance = s.pairs.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min);
             s.self_pairs.clear();
             if let Some(sr) = self_required {
-                self.checker.close_self_pairs(&mut s.data, &q[..n], sr + reach, &mut s.self_pairs);
+                self.checker.close_self_pairs(&mut s.data, &q[..n], sr + buffer, &mut s.self_pairs);
                 clearance = s.self_pairs.iter().map(|c| c.distance + shift).fold(clearance, f64::min);
             }
             if self.model.jacobian_space(&mut s.data, &q[..n]).is_err() {
@@ -214,8 +214,11 @@ impl Planner<'_> {
                 }
             }
             // Self pairs: both parts move, so the gradient of their distance is
-            // nᵀ(J_a(x_a) − J_b(x_b)) with n from b towards a. Like the obstacle pairs they push
-            // within push_distance of self_required, and are constraints within the buffer.
+            // nᵀ(J_a(x_a) − J_b(x_b)) with n from b towards a. Within the clearance buffer of
+            // self_required they are constraints and push in the null space (the obstacle pairs
+            // push from push_distance on; a self pair only from the buffer, so that the parts an
+            // arm carries a few cm apart, e.g. the Sawyer's head and right_l2 at 4 cm, do not
+            // perturb plans that never come near self-contact).
             for c in s.self_pairs.iter() {
                 let mut g = [0.0; MAX_DOF];
                 for kk in 0..n {
@@ -233,16 +236,14 @@ impl Planner<'_> {
                     continue;
                 }
                 let distance = c.distance + shift;
-                let missing = required + o.push_distance - distance;
+                let missing = required + buffer - distance;
                 if missing > 0.0 {
                     let k = o.push_gain * missing / g2;
                     for i in 0..n {
                         z[i] += k * g[i];
                     }
                 }
-                if distance < required + buffer {
-                    s.grads.push(Gradient { g, distance });
-                }
+                s.grads.push(Gradient { g, distance });
             }
             let e2: f64 = task.e[..rows].iter().map(|x| x * x).sum();
             let lambda2 = o.refine_damping * o.refine_damping + ERROR_DAMPING * e2;
