@@ -105,9 +105,10 @@ fn the_facade_plans_what_the_planners_plan() {
     let direct = si_poe::plan_with_checker(&robot.model, &checker, &scene, traj, times, q0, &opts).unwrap();
     assert_eq!(planned.plan.trajectory, direct.trajectory);
     // This line never comes within the self margin plus a buffer of self-contact, so avoiding
-    // self-collision leaves it as it was without (what si_poe::plan plans).
-    let plain = si_poe::plan(&robot.model, &robot.geometry, &scene, traj, times, q0, &opts).unwrap();
-    assert_eq!(plain.trajectory, direct.trajectory);
+    // self-collision leaves it as it was without.
+    let aware = SiPoeOptions { self_collision: true, ..opts.clone() };
+    let with = si_poe::plan_with_checker(&robot.model, &checker, &scene, traj, times, q0, &aware).unwrap();
+    assert_eq!(with.trajectory, direct.trajectory);
     assert!(direct.report.min_self_clearance.as_ref().unwrap().distance_m > 0.02);
     let MethodMetrics::SiPoe(m) = &planned.metrics.method_metrics else { panic!("not SI-PoE metrics") };
     assert_eq!(m.total_iterations, direct.report.total_iterations);

@@ -104,8 +104,13 @@ pub struct PlanCommand {
     #[arg(long, value_name = "M")]
     pub self_margin: Option<f64>,
 
-    /// With --method si-poe: do not avoid self-collision (the plan still reports
-    /// "min_self_clearance_m").
+    /// With --method si-poe: keep the arm clear of itself by --self-margin (not yet the default:
+    /// the default scenario's Sawyer passes 3.9 mm from its head sphere).
+    #[arg(long, conflicts_with = "no_self_collision")]
+    pub self_collision: bool,
+
+    /// With --method si-poe: do not avoid self-collision (the default for now; every plan still
+    /// reports "min_self_clearance_m").
     #[arg(long)]
     pub no_self_collision: bool,
 
@@ -176,15 +181,6 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
         progress::run(ctx, &format!("planning ({})", choice.as_str()), || planner::plan(&robot, &request))
     }
     .map_err(failure)?;
-    if let Some(c) = planned.metrics.min_self_clearance_at.as_ref().filter(|c| c.distance_m < 0.0) {
-        warnings.push(format!(
-            "the plan is in self-collision: {} and {} overlap by {:.1} mm at sample {}",
-            c.parts[0],
-            c.parts[1],
-            -c.distance_m * 1e3,
-            c.sample
-        ));
-    }
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && !request.method.is_stochastic() {
         notes.push(format!("--seed is ignored: --method {} is deterministic", choice.as_str()));
@@ -226,7 +222,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
 /// Every flag as given (and the method), for the MCAP `poe` metadata.
 /// --self-margin and --no-self-collision into SI-PoE's options (refused for other methods).
 fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Result<planner::Method> {
-    if cmd.self_margin.is_none() && !cmd.no_self_collision {
+    if cmd.self_margin.is_none() && !cmd.no_self_collision && !cmd.self_collision {
         return Ok(method);
     }
     match method {
@@ -237,11 +233,17 @@ fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Resu
                 }
                 o.self_margin = m;
             }
-            o.self_collision = !cmd.no_self_collision;
+            if cmd.self_collision || cmd.no_self_collision {
+                o.self_collision = cmd.self_collision;
+            }
             Ok(planner::Method::SiPoe(o))
         }
         other => {
-            let flag = if cmd.self_margin.is_some() { "--self-margin" } else { "--no-self-collision" };
+            let flag = match (cmd.self_margin, cmd.self_collision) {
+                (Some(_), _) => "--self-margin",
+                (None, true) => "--self-collision",
+                (None, false) => "--no-self-collision",
+            };
             bail!("{flag}: applies to method si-poe only, not {}", other.name())
         }
     }
@@ -258,8 +260,8 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     put(&mut o, "solver", cmd.solver.map(|s| Value::from(s.as_str())));
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     put(&mut o, "self_margin", cmd.self_margin.map(Value::from));
-    if cmd.no_self_collision {
-        o.insert("self_collision".into(), false.into());
+    if cmd.self_collision || cmd.no_self_collision {
+        o.insert("self_collision".into(), cmd.self_collision.into());
     }
     cmd.task.options(&mut o);
     cmd.robot.options(&mut o);
