@@ -290,3 +290,55 @@ def test_mimic_joints_are_the_same_in_both_faces():
     d = json.loads(dyn.stdout)
     same(d["gravity"], robot.gravity_torques(qv), "gravity")
     same(d["mass_matrix"], robot.mass_matrix(qv), "mass_matrix")
+
+
+# Self-collision (#16 item 2): --self-collision / --self-margin = SiPoeOptions(self_collision=,
+# self_margin=); --srdf = Robot.from_urdf(srdf=).
+def test_si_poe_self_collision_options(collision_urdf, tmp_path):
+    robot = poe_py.Robot.from_urdf(collision_urdf)
+    cli = [
+        "plan", "--method", "si-poe", "--urdf", str(collision_urdf), "--to", "0.8,0.25,0.5",
+        "--start-joints", BENT_FLAG, "--duration", "2", "--dt", "0.1", "--obstacles", SPHERES, "--seed", "11",
+        "--self-collision", "--self-margin", "0.005",
+    ]  # fmt: skip
+    p = poe_py.plan(
+        robot, method="si-poe", to=(0.8, 0.25, 0.5), start_joints=BENT, duration=2, dt=0.1, obstacles=SPHERES,
+        seed=11, options=poe_py.SiPoeOptions(self_collision=True, self_margin=0.005),
+    )  # fmt: skip
+    check(cli, p, tmp_path)
+    assert p.metrics["self_margin_m"] == 0.005
+    assert p.metrics["min_self_clearance_m"] >= 0.005 - 0.001
+
+
+SRDF_TEXT = """<?xml version="1.0"?>
+<robot name="sawyer">
+  <disable_collisions link1="head" link2="right_l2" reason="Never"/>
+  <disable_collisions link1="right_l0" link2="no_such_link" reason="Never"/>
+</robot>
+"""
+
+
+def test_srdf_gives_the_same_robot_and_plan_in_both_faces(collision_urdf, tmp_path):
+    srdf = tmp_path / "sawyer.srdf"
+    srdf.write_text(SRDF_TEXT)
+    robot = poe_py.Robot.from_urdf(collision_urdf, srdf=srdf)
+    assert any(n.startswith("self-collision: 1 pairs allowed from the SRDF") for n in robot.notes), robot.notes
+    assert any("no_such_link" in n for n in robot.notes), robot.notes
+    cli = ["plan", "--method", "nr", "--urdf", str(collision_urdf), "--srdf", str(srdf), "--to", "0.85,0.25,0.45",
+           "--start-joints", BENT_FLAG, "--duration", "1", "--dt", "0.1"]  # fmt: skip
+    p = poe_py.plan(robot, method="nr", to=(0.85, 0.25, 0.45), start_joints=BENT, duration=1, dt=0.1)
+    check(cli, p, tmp_path)
+    proc = subprocess.run([poe_bin(), *cli, "--json"], capture_output=True, text=True)
+    assert json.loads(proc.stdout)["notes"] == robot.notes
+    # Only head–right_l2 and right_l0–… are allowed: the adjacent pairs are checked now.
+    assert p.metrics["min_self_clearance_at"]["parts"] != ["head", "right_l2"]
+
+
+def test_a_bad_srdf_says_the_same(collision_urdf, tmp_path):
+    bad = tmp_path / "bad.srdf"
+    bad.write_text('<robot>\n<disable_collisions link1="a"/>\n</robot>\n')
+    line = cli_error(["fk", "--urdf", str(collision_urdf), "--srdf", str(bad), "--joints", "0,0,0,0,0,0,0"])
+    with pytest.raises(poe_py.InvalidInputError) as e:
+        poe_py.Robot.from_urdf(collision_urdf, srdf=bad)
+    words = "line 2: <disable_collisions> has no link2 attribute"
+    assert words in line and words in str(e.value), (line, str(e.value))
