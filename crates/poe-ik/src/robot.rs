@@ -175,7 +175,8 @@ impl Robot {
 
     /// A collision checker for `scene` with this robot's geometry and self-collision pairs.
     pub fn checker(&self, scene: &Scene) -> CollisionChecker {
-        CollisionChecker::new(&self.model, &self.geometry, scene).with_self_collision(&self.geometry, &self.allowed_collisions)
+        CollisionChecker::new(&self.model, &self.geometry, scene)
+            .with_self_collision(&self.geometry, &self.allowed_collisions)
     }
 
     /// Replaces the geometry by a capsule of `radius_m` along each link, and notes it.

@@ -124,7 +124,11 @@ fn the_swept_check_sees_a_crossing_that_both_ends_miss() {
     let max_travel = 0.002;
     let (c, s) = checker.swept_self_clearance_above(&mut data, &q0, &q1, max_travel, f64::INFINITY).unwrap();
     assert!(c.distance < 0.0 && s > 0.0 && s < 1.0, "swept {} at {s}", c.distance);
-    assert!(c.distance >= true_min - 1e-12 && c.distance - 0.5 * max_travel <= true_min, "{} vs {true_min}", c.distance);
+    assert!(
+        c.distance >= true_min - 1e-12 && c.distance - 0.5 * max_travel <= true_min,
+        "{} vs {true_min}",
+        c.distance
+    );
     // With a floor (the SI-PoE check) the verdict is the same: below the floor.
     let (f, _) = checker.swept_self_clearance_above(&mut data, &q0, &q1, max_travel, 0.012).unwrap();
     assert!(f.distance < 0.012 - 0.5 * max_travel);

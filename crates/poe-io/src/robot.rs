@@ -85,7 +85,10 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -
         geometry_source: GeometrySource::UrdfCollision,
         notes: l.notes,
         locked: l.locked,
-        allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Default { contact_tolerance_m: 0.0 }, &[]),
+        allowed_collisions: AllowedCollisions::from_pairs::<&str>(
+            AllowedSource::Default { contact_tolerance_m: 0.0 },
+            &[],
+        ),
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {

@@ -2,10 +2,10 @@
 //! with their line, pairs naming links the robot does not have (a note, not an error), hostile
 //! input (size cap, nesting depth, devices), and the allowed pairs a loaded robot ends up with.
 
+use poe_ik::collision::{AllowedSource, Scene};
 use poe_io::robot::{LoadOptions, load_urdf_file_with, load_urdf_str_with};
 use poe_io::urdf::UrdfError;
 use poe_io::urdf::srdf::{allowed_collisions, parse_srdf, read_srdf};
-use poe_ik::collision::{AllowedSource, Scene};
 use std::path::PathBuf;
 
 /// Three links in a row with a collision box each, and a fixed tool link without geometry.
@@ -113,7 +113,11 @@ fn a_loaded_robot_checks_what_its_srdf_does_not_allow() {
     assert!(matches!(r.allowed_collisions.source, AllowedSource::Default { .. }));
     let pairs: Vec<[&str; 2]> = r.allowed_collisions.pairs.iter().map(|[x, y]| [x.as_str(), y.as_str()]).collect();
     assert_eq!(pairs, vec![["base", "l1"], ["l1", "l2"]]);
-    assert!(r.notes.iter().any(|n| n.starts_with("self-collision: 2 pairs allowed by the default rule")), "{:?}", r.notes);
+    assert!(
+        r.notes.iter().any(|n| n.starts_with("self-collision: 2 pairs allowed by the default rule")),
+        "{:?}",
+        r.notes
+    );
     let c = r.checker(&Scene::default());
     assert_eq!(c.self_pair_names(), vec![("base".to_string(), "l2".to_string())]);
     // With the SRDF: exactly its pairs, so l1–l2 (adjacent, not listed) is checked and base–l2 not.

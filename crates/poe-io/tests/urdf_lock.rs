@@ -209,8 +209,13 @@ fn mimic_joints_off_the_chain_follow_their_master_or_ride_on_the_chain() {
 #[test]
 fn a_robot_document_keeps_its_locks_and_old_documents_still_load() {
     let lock = vec![("finger_joint".to_string(), 0.7)];
-    let robot =
-        poe_io::robot::load_urdf_str_with(URDF, None, Some("tool"), &poe_io::robot::LoadOptions { lock, ..Default::default() }).unwrap();
+    let robot = poe_io::robot::load_urdf_str_with(
+        URDF,
+        None,
+        Some("tool"),
+        &poe_io::robot::LoadOptions { lock, ..Default::default() },
+    )
+    .unwrap();
     let text = serde_json::to_string(&robot).unwrap();
     let back: poe_ik::Robot = serde_json::from_str(&text).unwrap();
     assert_eq!(back.locked, robot.locked);

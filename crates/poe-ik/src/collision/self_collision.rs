@@ -260,10 +260,14 @@ impl CollisionChecker {
         }
         let mut best = SelfClearance::CLEAR;
         let best_d = std::cell::Cell::new(f64::INFINITY);
-        self.for_self_pairs(data, || best_d.get(), |c| {
-            best_d.set(c.distance);
-            best = c;
-        });
+        self.for_self_pairs(
+            data,
+            || best_d.get(),
+            |c| {
+                best_d.set(c.distance);
+                best = c;
+            },
+        );
         Some(best)
     }
 

@@ -81,9 +81,10 @@ pub fn segment_distance_2d(a: (Vector2<f64>, Vector2<f64>), b: (Vector2<f64>, Ve
     if s1 < 0.0 && s2 < 0.0 {
         return 0.0;
     }
-    point_segment(a.0, b.0, b.1).min(point_segment(a.1, b.0, b.1)).min(point_segment(b.0, a.0, a.1)).min(point_segment(
-        b.1, a.0, a.1,
-    ))
+    point_segment(a.0, b.0, b.1)
+        .min(point_segment(a.1, b.0, b.1))
+        .min(point_segment(b.0, a.0, a.1))
+        .min(point_segment(b.1, a.0, a.1))
 }
 
 /// The closed-form signed distance between the capsules of link 1 and link 3.

@@ -61,7 +61,10 @@ pub fn parse_srdf(text: &str) -> Result<Srdf, String> {
     for n in root.children().filter(|n| n.is_element() && n.tag_name().name() == "disable_collisions") {
         let attr = |a: &str| {
             n.attribute(a).map(str::trim).filter(|s| !s.is_empty()).map(str::to_string).ok_or_else(|| {
-                format!("line {}: <disable_collisions> has no {a} attribute (expected link1=\"…\" link2=\"…\")", line(n))
+                format!(
+                    "line {}: <disable_collisions> has no {a} attribute (expected link1=\"…\" link2=\"…\")",
+                    line(n)
+                )
             })
         };
         disabled.push(DisabledPair {

@@ -5,8 +5,8 @@
 //! [`Scratch`] buffers to the number of close pairs, an iteration allocates nothing (a counting
 //! allocator checks this in `crates/poe-ik/tests/si_poe.rs`).
 
-use super::planner::{Joints, Planner, Waypoint};
 use super::fitness::CollisionTerm;
+use super::planner::{Joints, Planner, Waypoint};
 use crate::collision::{Clearance, SelfClearance};
 use poe_core::dls::{Cholesky, gram_of_rows};
 use poe_core::so3::log3;
