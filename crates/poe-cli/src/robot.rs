@@ -49,6 +49,12 @@ pub struct RobotArgs {
     /// readable becomes a capsule, with a note naming the file.
     #[arg(long = "package-path", value_name = "DIR", requires = "urdf")]
     pub package_path: Vec<std::path::PathBuf>,
+    /// SRDF file whose <disable_collisions link1= link2=> pairs are the link pairs never checked
+    /// for self-collision (e.g. example-robot-data's srdf/ files) [default: adjacent links plus
+    /// the pairs in contact at θ = 0 clamped into the limits]. Pairs naming links the chain does
+    /// not have are ignored with a note.
+    #[arg(long, value_name = "FILE", requires = "urdf")]
+    pub srdf: Option<PathBuf>,
 }
 
 /// `JOINT=VALUE` of `--lock`.
@@ -86,6 +92,9 @@ impl RobotArgs {
                 if let Some(tip) = &self.tip {
                     options.insert("tip".into(), tip.clone().into());
                 }
+                if let Some(srdf) = &self.srdf {
+                    options.insert("srdf".into(), srdf.display().to_string().into());
+                }
                 if !self.lock.is_empty() {
                     let lock: Map<String, Value> =
                         self.lock.iter().map(|(j, v)| (j.clone(), Value::from(*v))).collect();
@@ -115,7 +124,7 @@ impl RobotArgs {
 
     /// The library's URDF load options from the flags.
     pub fn load_options(&self) -> poe_io::robot::LoadOptions {
-        poe_io::robot::LoadOptions { lock: self.lock.clone(), package_paths: self.package_path.clone() }
+        poe_io::robot::LoadOptions { lock: self.lock.clone(), package_paths: self.package_path.clone(), srdf: self.srdf.clone() }
     }
 
     /// Builds or loads the selected robot.
@@ -136,6 +145,7 @@ impl RobotArgs {
                     UrdfError::UnknownLink { link, .. } if self.tip.as_deref() == Some(link.as_str()) => "--tip: ",
                     UrdfError::UnknownLink { link, .. } if self.base.as_deref() == Some(link.as_str()) => "--base: ",
                     UrdfError::Io { .. } => "",
+                    UrdfError::Srdf { .. } => "--srdf: ",
                     _ => return anyhow!("--urdf {}: {e}", path.display()),
                 };
                 anyhow!("{flag}{e}")

@@ -6,9 +6,12 @@
 //! its resolved geometry and a `schema_version`, so a plan file or another process gets the
 //! exact robot that was planned for.
 
-use crate::collision::{MESH_CAPSULE_RADIUS, RobotGeometry};
+use crate::collision::{AllowedCollisions, AllowedSource, CollisionChecker, MESH_CAPSULE_RADIUS, RobotGeometry, Scene};
 use poe_core::{JointKind, Model, robots};
 use serde::{Deserialize, Serialize};
+
+/// How the note of [`AllowedCollisions::describe`] starts.
+const SELF_NOTE: &str = "self-collision: ";
 
 /// Version of the serialized [`Robot`] document; bumped when a field changes meaning.
 pub const ROBOT_SCHEMA_VERSION: u32 = 1;
@@ -104,6 +107,9 @@ pub struct Robot {
     /// file a hull was read from, or that a capsule stands in for a mesh. Empty when unknown
     /// (built-in robots, robots read back from a document: not serialized).
     pub part_sources: Vec<PartSource>,
+    /// The pairs of parts never checked for self-collision and where they came from (an SRDF,
+    /// or [`AllowedCollisions::default_rule`]); a document without it gets the default rule.
+    pub allowed_collisions: AllowedCollisions,
 }
 
 /// Where one collision part of a [`Robot`] came from ([`Robot::part_sources`]).
@@ -122,7 +128,7 @@ impl Robot {
         let (model, geometry) = match which {
             BuiltIn::Sawyer => (robots::sawyer(), RobotGeometry::sawyer()),
         };
-        Robot {
+        let mut robot = Robot {
             name: which.name().to_string(),
             joint_names: joint_names_of(&model),
             model,
@@ -134,7 +140,12 @@ impl Robot {
             notes: Vec::new(),
             locked: Vec::new(),
             part_sources: Vec::new(),
-        }
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+        };
+        // The built-in robot's rule is fixed (README "Self-collision" lists its 19 pairs): set
+        // without a note, so that its commands print none.
+        robot.allowed_collisions = AllowedCollisions::default_rule(&robot.model, &robot.geometry);
+        robot
     }
 
     /// The 7-DoF Rethink Sawyer of the dissertation, with its URDF collision primitives.
@@ -157,9 +168,31 @@ impl Robot {
             notes: Vec::new(),
             locked: Vec::new(),
             part_sources: Vec::new(),
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
+        robot.use_default_allowed_collisions();
         robot
+    }
+
+    /// Sets the allowed self-collision pairs by the default rule on the current geometry
+    /// ([`AllowedCollisions::default_rule`]) and notes them (replacing an earlier such note).
+    pub fn use_default_allowed_collisions(&mut self) {
+        let allowed = AllowedCollisions::default_rule(&self.model, &self.geometry);
+        self.set_allowed_collisions(allowed);
+    }
+
+    /// Sets the allowed self-collision pairs and notes them (replacing an earlier such note).
+    pub fn set_allowed_collisions(&mut self, allowed: AllowedCollisions) {
+        self.notes.retain(|n| !n.starts_with(SELF_NOTE));
+        self.notes.push(allowed.describe());
+        self.allowed_collisions = allowed;
+    }
+
+    /// A collision checker for `scene` with this robot's geometry and self-collision pairs.
+    pub fn checker(&self, scene: &Scene) -> CollisionChecker {
+        CollisionChecker::new(&self.model, &self.geometry, scene)
+            .with_self_collision(&self.geometry, &self.allowed_collisions)
     }
 
     /// Replaces the geometry by a capsule of `radius_m` along each link, and notes it.
@@ -171,6 +204,9 @@ impl Robot {
             "no collision geometry: obstacle clearance uses a capsule of radius {} m along each link",
             radius_m
         ));
+        if matches!(self.allowed_collisions.source, AllowedSource::Default { .. }) {
+            self.use_default_allowed_collisions();
+        }
     }
 
     /// Which built-in robot this is, if any.
@@ -256,6 +292,9 @@ struct RobotDocument {
     notes: Vec<String>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     locked: Vec<LockedJoint>,
+    /// Absent in documents written before #16: the default rule is applied on load.
+    #[serde(default)]
+    allowed_collisions: Option<AllowedCollisions>,
 }
 
 impl From<Robot> for RobotDocument {
@@ -272,6 +311,7 @@ impl From<Robot> for RobotDocument {
             geometry: r.geometry,
             notes: r.notes,
             locked: r.locked,
+            allowed_collisions: Some(r.allowed_collisions),
         }
     }
 }
@@ -294,7 +334,7 @@ impl TryFrom<RobotDocument> for Robot {
         if let Some(p) = d.geometry.parts.iter().find(|p| p.link > links || !p.shape.is_valid()) {
             return Err(format!("robot geometry part '{}' is invalid or on link {} of {links}", p.name, p.link));
         }
-        Ok(Robot {
+        let mut robot = Robot {
             name: d.name,
             model: d.model,
             joint_names: d.joint_names,
@@ -306,6 +346,12 @@ impl TryFrom<RobotDocument> for Robot {
             notes: d.notes,
             locked: d.locked,
             part_sources: Vec::new(),
-        })
+            allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+        };
+        match d.allowed_collisions {
+            Some(a) => robot.allowed_collisions = a,
+            None => robot.use_default_allowed_collisions(),
+        }
+        Ok(robot)
     }
 }

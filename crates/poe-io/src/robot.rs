@@ -5,7 +5,7 @@
 //! Both faces load URDF robots here, so the CLI and the wheel plan with the same geometry.
 
 use crate::urdf::{self, LoadedUrdf, UrdfError};
-use poe_ik::collision::MESH_CAPSULE_RADIUS;
+use poe_ik::collision::{AllowedCollisions, AllowedSource, MESH_CAPSULE_RADIUS};
 use poe_ik::robot::{GeometrySource, Robot, RobotSource};
 use std::path::{Path, PathBuf};
 
@@ -28,6 +28,10 @@ pub struct LoadOptions {
     /// `package_paths=`): each DIR is the package PKG itself or contains PKG/; then
     /// `ROS_PACKAGE_PATH`, then the URDF's directory tree ([`crate::mesh::resolve`]).
     pub package_paths: Vec<PathBuf>,
+    /// An SRDF whose `<disable_collisions>` pairs are the allowed self-collision pairs
+    /// ([`crate::urdf::srdf`]); without one, the default rule
+    /// ([`poe_ik::collision::AllowedCollisions::default_rule`]).
+    pub srdf: Option<std::path::PathBuf>,
 }
 
 /// [`load_urdf_file`] with [`LoadOptions`] (`-` is standard input, recorded as the path "-").
@@ -42,7 +46,7 @@ pub fn load_urdf_file_with(
 ) -> Result<Robot, UrdfError> {
     let path = path.as_ref();
     let loaded = urdf::load_file_with(path, base, tip, &options.lock)?;
-    Ok(from_loaded(loaded, Some(path.display().to_string()), options))
+    from_loaded(loaded, Some(path.display().to_string()), options)
 }
 
 /// As [`load_urdf_file`], from the URDF text itself.
@@ -64,13 +68,17 @@ pub fn load_urdf_str_with(
     options: &LoadOptions,
 ) -> Result<Robot, UrdfError> {
     let loaded = urdf::load_str_with(text, base, tip, &options.lock)?;
-    Ok(from_loaded(loaded, None, options))
+    from_loaded(loaded, None, options)
 }
 
 /// The robot of a loaded URDF, its geometry from the `<collision>` elements, meshes as convex
 /// hulls ([`urdf::robot_geometry_meshes`]; relative URIs resolve from the URDF's directory, or
-/// the working directory for text and standard input).
-pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -> Robot {
+/// the working directory for text and standard input), its allowed self-collision pairs from
+/// the SRDF of `options` or the default rule.
+///
+/// # Errors
+/// [`UrdfError::Srdf`]: the SRDF cannot be read or parsed.
+pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -> Result<Robot, UrdfError> {
     let urdf_dir =
         path.as_deref().filter(|p| *p != "-").map(|p| Path::new(p).parent().map(Path::to_path_buf).unwrap_or_default());
     let ctx = crate::mesh::MeshContext::new(urdf_dir, options.package_paths.clone());
@@ -88,10 +96,25 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -
         notes: l.notes,
         locked: l.locked,
         part_sources,
+        allowed_collisions: AllowedCollisions::from_pairs::<&str>(
+            AllowedSource::Default { contact_tolerance_m: 0.0 },
+            &[],
+        ),
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {
         robot.use_capsules(MESH_CAPSULE_RADIUS);
     }
-    robot
+    match &options.srdf {
+        None => robot.use_default_allowed_collisions(),
+        Some(file) => {
+            let srdf = urdf::srdf::read_srdf(file).map_err(|message| UrdfError::Srdf { message })?;
+            let mut known = robot.frame_names();
+            known.extend(robot.geometry.parts.iter().map(|p| p.name.clone()));
+            let (allowed, notes) = urdf::srdf::allowed_collisions(&srdf, &known, Some(file.display().to_string()));
+            robot.notes.extend(notes);
+            robot.set_allowed_collisions(allowed);
+        }
+    }
+    Ok(robot)
 }

@@ -121,6 +121,7 @@ class Robot:
         tip: Optional[str] = None,
         lock: Optional[dict[str, float]] = None,
         package_paths: Optional[list[_Path]] = None,
+        srdf: Optional[_Path] = None,
     ) -> Robot: ...
     @staticmethod
     def from_urdf_str(
@@ -129,6 +130,7 @@ class Robot:
         tip: Optional[str] = None,
         lock: Optional[dict[str, float]] = None,
         package_paths: Optional[list[_Path]] = None,
+        srdf: Optional[_Path] = None,
     ) -> Robot: ...
     @staticmethod
     def from_screws(
@@ -358,6 +360,8 @@ class SiPoeOptions:
         joint_reference: Optional[Literal["previous", "predictor"]] = ...,
         seed: int = ...,
         margin: Optional[float] = ...,
+        self_collision: bool = ...,
+        self_margin: float = ...,
         collision_penalty: float = ...,
         clearance_weight: float = ...,
         interpolation: int = ...,

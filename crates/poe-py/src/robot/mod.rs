@@ -82,8 +82,13 @@ impl Robot {
     /// hulls (cached); `package://PKG/…` URIs resolve from `package_paths` (the CLI's
     /// `--package-path`), ROS_PACKAGE_PATH, then the URDF's directory tree; a mesh that cannot
     /// be found or read becomes a capsule, with a note naming the file.
+    ///
+    /// `srdf`: an SRDF file whose <disable_collisions> pairs are the link pairs never checked
+    /// for self-collision (the CLI's `--srdf`); without it, adjacent links plus the pairs in
+    /// contact at θ = 0 clamped into the limits. `notes` lists the allowed pairs and their
+    /// source. An unreadable or malformed SRDF raises InvalidInputError naming the line.
     #[staticmethod]
-    #[pyo3(signature = (path, base=None, tip=None, lock=None, package_paths=None))]
+    #[pyo3(signature = (path, base=None, tip=None, lock=None, package_paths=None, srdf=None))]
     fn from_urdf(
         py: Python<'_>,
         path: std::path::PathBuf,
@@ -91,22 +96,24 @@ impl Robot {
         tip: Option<&str>,
         lock: Option<std::collections::BTreeMap<String, f64>>,
         package_paths: Option<Vec<std::path::PathBuf>>,
+        srdf: Option<std::path::PathBuf>,
     ) -> PyResult<Robot> {
-        urdf::from_file(py, &path, base, tip, urdf::options(lock, package_paths))
+        urdf::from_file(py, &path, base, tip, urdf::options(lock, package_paths, srdf))
     }
 
     /// As `from_urdf`, from the URDF text itself (relative and package:// mesh URIs resolve
     /// from `package_paths`, ROS_PACKAGE_PATH and the working directory).
     #[staticmethod]
-    #[pyo3(signature = (text, base=None, tip=None, lock=None, package_paths=None))]
+    #[pyo3(signature = (text, base=None, tip=None, lock=None, package_paths=None, srdf=None))]
     fn from_urdf_str(
         text: &str,
         base: Option<&str>,
         tip: Option<&str>,
         lock: Option<std::collections::BTreeMap<String, f64>>,
         package_paths: Option<Vec<std::path::PathBuf>>,
+        srdf: Option<std::path::PathBuf>,
     ) -> PyResult<Robot> {
-        urdf::from_text(text, base, tip, urdf::options(lock, package_paths))
+        urdf::from_text(text, base, tip, urdf::options(lock, package_paths, srdf))
     }
 
     /// A chain from its space screw axes and tool home pose (poe_core::Model::new).

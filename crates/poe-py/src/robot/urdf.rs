@@ -8,10 +8,15 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The load options of the keyword arguments.
-pub fn options(lock: Option<BTreeMap<String, f64>>, package_paths: Option<Vec<PathBuf>>) -> poe_io::robot::LoadOptions {
+pub fn options(
+    lock: Option<BTreeMap<String, f64>>,
+    package_paths: Option<Vec<PathBuf>>,
+    srdf: Option<PathBuf>,
+) -> poe_io::robot::LoadOptions {
     poe_io::robot::LoadOptions {
         lock: lock.unwrap_or_default().into_iter().collect(),
         package_paths: package_paths.unwrap_or_default(),
+        srdf,
     }
 }
 
