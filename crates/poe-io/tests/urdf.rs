@@ -272,7 +272,7 @@ fn collision_primitives_are_collected_from_the_chain_and_its_fixed_children() {
             .any(|c| close(&c.2, [0.0, 0.0, 0.55]) && c.3 == CollisionGeometry::Cylinder { radius: 0.02, length: 0.1 })
     );
     assert!(d.iter().any(|c| close(&c.2, [0.0, 0.0, 0.5])
-        && c.3 == CollisionGeometry::Mesh { filename: "package://x/d.stl".into(), scale: [1.0; 3] }));
+        && c.3 == CollisionGeometry::Mesh { filename: "package://x/d.stl".into(), scale: [2.0; 3] }));
     // e: locked at 0 on b (body 1), at b's origin.
     assert_eq!((got[4].0, got[4].1), ("e", 1));
     assert!(close(&got[4].2, [0.0, 0.0, 0.0]));
