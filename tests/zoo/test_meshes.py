@@ -80,11 +80,15 @@ def _coal_vertices(entry, urdf_path):
 
 
 def _nearest(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """For each row of a, the distance to the nearest row of b."""
-    out = np.empty(len(a))
-    for s in range(0, len(a), 256):
-        d = ((a[s : s + 256, None, :] - b[None, :, :]) ** 2).sum(-1)
-        out[s : s + 256] = np.sqrt(d.min(1))
+    """For each row of a, the distance to the nearest row of b (0 for a row that b holds to
+    1e-9 m, found by hashing: poe's hull vertices are mesh vertices; brute force for the rest)."""
+    keys = {tuple(k) for k in np.round(b / 1e-9).astype(np.int64)}
+    out = np.zeros(len(a))
+    rest = [i for i, k in enumerate(np.round(a / 1e-9).astype(np.int64)) if tuple(k) not in keys]
+    for s in range(0, len(rest), 64):
+        idx = rest[s : s + 64]
+        d = ((a[idx, None, :] - b[None, :, :]) ** 2).sum(-1)
+        out[idx] = np.sqrt(d.min(1))
     return out
 
 
