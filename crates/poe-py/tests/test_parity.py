@@ -312,7 +312,7 @@ def test_si_poe_self_collision_options(collision_urdf, tmp_path):
 
 SRDF_TEXT = """<?xml version="1.0"?>
 <robot name="sawyer">
-  <disable_collisions link1="head" link2="right_l2" reason="Never"/>
+  <disable_collisions link1="right_l0" link2="right_l2" reason="Never"/>
   <disable_collisions link1="right_l0" link2="no_such_link" reason="Never"/>
 </robot>
 """
@@ -330,8 +330,12 @@ def test_srdf_gives_the_same_robot_and_plan_in_both_faces(collision_urdf, tmp_pa
     check(cli, p, tmp_path)
     proc = subprocess.run([poe_bin(), *cli, "--json"], capture_output=True, text=True)
     assert json.loads(proc.stdout)["notes"] == robot.notes
-    # Only head–right_l2 and right_l0–… are allowed: the adjacent pairs are checked now.
-    assert p.metrics["min_self_clearance_at"]["parts"] != ["head", "right_l2"]
+    # Only right_l0–right_l2 is allowed: the adjacent links (touching at their joints) are
+    # checked now, so the plan's self-clearance is below that under the default rule.
+    default = poe_py.plan(poe_py.Robot.from_urdf(collision_urdf), method="nr", to=(0.85, 0.25, 0.45),
+                          start_joints=BENT, duration=1, dt=0.1)  # fmt: skip
+    assert p.metrics["min_self_clearance_at"]["parts"] != ["right_l0", "right_l2"]
+    assert p.metrics["min_self_clearance_m"] < default.metrics["min_self_clearance_m"]
 
 
 def test_a_bad_srdf_says_the_same(collision_urdf, tmp_path):
