@@ -142,7 +142,7 @@ impl<'a> Planner<'a> {
     /// self-collision is off or the checker has no self pairs.
     pub(super) fn self_required(&self, attempt: usize) -> Option<f64> {
         (self.opts.self_collision && self.checker.num_self_pairs() > 0)
-            .then(|| self.opts.self_margin + attempt as f64 * self.opts.clearance_buffer)
+            .then_some(self.opts.self_margin + attempt as f64 * self.opts.clearance_buffer)
     }
 
     pub(super) fn check_inputs(&self, times: &[f64], q0: &[f64]) -> Result<(), SiPoeError> {
