@@ -62,6 +62,21 @@
 //! stage cut the attempts needed 1.1–2.6× and the failures after 20 restarts from 27 to 4 in
 //! 900 targets (3 chains × 300). On the Sawyer (ranges of 5.9–9.4 rad) both give ≥ 99.97 %.
 //!
+//! **A redundant chain skips the free stage** (more joints than task rows: 7 on a full pose, 4
+//! on a position): it starts in stage 2. With a joint locked at its bound, a redundant arm still
+//! has as many free joints as task rows, so the others take over its share; a 6-DoF arm on a
+//! full pose has not, which is where the free stage pays. Counted on example-robot-data arms
+//! (`benches/src/bin/ik_arms.rs`, 2 000 reachable targets from random in-limit seeds, limits
+//! on): the Panda's unconstrained solutions lie outside its limits for 74 % of the targets
+//! (joint 4 in [−3.07, −0.07], joint 6 in [−0.02, 3.75]); of the free-stage attempts that
+//! converged outside them, 42 % then failed in stage 2 from the clamped point (813 of 1 942
+//! attempts, 24 steps each), which made the Panda's mean 26.0 iterations and 1.53 attempts
+//! per target against the Sawyer's 14.6 and 1.12. Starting redundant arms in stage 2 (and
+//! ending a stage-2 attempt after [`STALL_ITERATIONS_LIMITED`] steps without progress) gives
+//! the Panda 17.4 iterations, the xArm7 14.8 (was 20.7) and the Sawyer 12.7, success
+//! unchanged; the 6-DoF z1 and the 5-DoF SO-101, run in stage 2 from the start, needed 2.3
+//! and 2.6 attempts (1.7 and 2.0 with the free stage), so non-redundant chains keep it.
+//!
 //! # Null space
 //! With [`NullSpace`] { preferred θ_p, gain k } and z = k(θ_p − θ), the step is
 //! Δθ = J†e + (1 − J†J) z: the secondary motion lies in the null space of the task (exactly so
@@ -80,7 +95,9 @@
 //! # Attempts and restarts
 //! The first attempt starts from the seed. An attempt ends when it meets the tolerances, after
 //! `max_iterations` steps, or when it stalls: the score max(‖p − p_d‖/ε_v, angle/ε_ω) has not
-//! fallen by [`STALL_DECREASE`] within [`STALL_ITERATIONS`] steps. Then up to `restarts` further
+//! fallen by [`STALL_DECREASE`] within [`STALL_ITERATIONS`] steps ([`STALL_ITERATIONS_LIMITED`] in
+//! the limited stage: a stall there is at a bound, and a restart is cheaper than waiting; on the
+//! arms above 5 instead of 10 cut the iterations by 4–13 % at the same success). Then up to `restarts` further
 //! attempts start from θ drawn uniformly within the limits (a missing bound is replaced by one a
 //! turn, 2π, from the other, or by ±π; prismatic joints use ±[`RESTART_SPAN_PRISMATIC`] m) by a
 //! SplitMix64 generator seeded from `seed`, so a call is deterministic.
@@ -105,6 +122,8 @@ use solver::solve;
 pub const STALL_DECREASE: f64 = 0.05;
 /// Steps an attempt may go without a [`STALL_DECREASE`] fall of its score before it is abandoned.
 pub const STALL_ITERATIONS: usize = 10;
+/// [`STALL_ITERATIONS`] of the limited stage (joint limits on, after or instead of the free stage).
+pub const STALL_ITERATIONS_LIMITED: usize = 5;
 /// With a [`NullSpace`] objective, a converged attempt stops once ‖Δθ‖∞ is below this (rad or m).
 pub const NULLSPACE_STEP_TOL: f64 = 1.0e-4;
 /// Half-width (m) of the restart range of a prismatic joint with a missing bound.

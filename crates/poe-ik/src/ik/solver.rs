@@ -4,7 +4,7 @@
 
 use super::{
     IkError, IkFrame, IkOptions, IkSolution, IkTask, NULLSPACE_STEP_TOL, RESTART_SPAN_PRISMATIC, STALL_DECREASE,
-    STALL_ITERATIONS,
+    STALL_ITERATIONS, STALL_ITERATIONS_LIMITED,
 };
 use crate::rng::SplitMix64;
 use nalgebra::Vector3;
@@ -44,6 +44,8 @@ struct Problem<'a> {
     upper: [f64; MAX_DOF],
     revolute: [bool; MAX_DOF],
     nullspace: Option<(&'a [f64], f64)>,
+    /// More joints than task rows (a 7-DoF arm on a full pose): the attempt skips the free stage.
+    redundant: bool,
 }
 
 /// The outcome of one attempt (or of the whole search).
@@ -125,6 +127,7 @@ pub(super) fn solve(
         upper: [f64::INFINITY; MAX_DOF],
         revolute: [false; MAX_DOF],
         nullspace: opts.nullspace.as_ref().map(|ns| (ns.preferred.as_slice(), ns.gain)),
+        redundant: n > if rows == Rows::Position { 3 } else { 6 },
     };
     for (i, j) in model.joints().iter().enumerate() {
         p.lower[i] = j.limits.lower;
@@ -276,8 +279,9 @@ impl Problem<'_> {
         let mut last_progress = 0;
         let mut steps = 0;
         let mut refine_progress = 0;
-        // Stage 1 iterates without the active set; stage 2 (`free` false) with it.
-        let mut free = self.limits;
+        // Stage 1 iterates without the active set; stage 2 (`free` false) with it. A redundant
+        // chain starts in stage 2 (module docs, "Joint limits").
+        let mut free = self.limits && !self.redundant;
         loop {
             if !self.linearize(data, &q, &mut lin) {
                 return (best, steps);
@@ -318,7 +322,9 @@ impl Problem<'_> {
             if score < reference * (1.0 - STALL_DECREASE) {
                 reference = score;
                 last_progress = steps;
-            } else if !best.converged && steps - last_progress >= STALL_ITERATIONS {
+            } else if !best.converged
+                && steps - last_progress >= if self.limits && !free { STALL_ITERATIONS_LIMITED } else { STALL_ITERATIONS }
+            {
                 if !free {
                     return (best, steps);
                 }
