@@ -323,7 +323,8 @@ impl Problem<'_> {
                 reference = score;
                 last_progress = steps;
             } else if !best.converged
-                && steps - last_progress >= if self.limits && !free { STALL_ITERATIONS_LIMITED } else { STALL_ITERATIONS }
+                && steps - last_progress
+                    >= if self.limits && !free { STALL_ITERATIONS_LIMITED } else { STALL_ITERATIONS }
             {
                 if !free {
                     return (best, steps);
