@@ -251,3 +251,34 @@ def _summary(request):
             f"{r['arm']:16} {r['dof']:>3} {r['spheres']:>3} {1e3 * r['nr']:8.1f} {1e3 * r['poe']:7.1f} {1e3 * r['coal']:7.1f} "
             f"{1e3 * (r['coal'] - r['poe']):6.1f} {1e3 * r['self']:6.1f} {r['err']:9.2e} {r['time']:7.3f}  {r['rule']}"
         )
+
+
+def test_oracle_against_closed_forms():
+    """The oracle itself: a sphere beside a box primitive (the Panda's finger pads) at a distance
+    known in closed form; a small sphere at the centroid of a closed link mesh is inside (signed
+    distance < 0, the winding-number rule); a far sphere's mesh distance is bounded by its nearest
+    vertex (≤) and that minus the longest edge (≥)."""
+    robot, urdf, srdf = load(ARMS[0], geometry=False)
+    o = co.CoalOracle(urdf, zo.robots_dir().parent.parent, "panda_link0", robot.joint_names, robot.locked, srdf)
+    theta = np.array(ARMS[0].start)
+    o.place(theta)
+    gos = o.geom.geometryObjects
+    box = next(i for i, g in enumerate(gos) if type(g.geometry).__name__ == "Box")
+    M = o.gdata.oMg[box]
+    half = np.asarray(gos[box].geometry.halfSide)
+    mesh = next(i for i, g in enumerate(gos) if g.name.startswith("panda_link4"))
+    Mm = o.gdata.oMg[mesh]
+    verts, tris = o._tris[mesh]
+    com = verts.mean(axis=0)
+    far = Mm.translation + np.array([0.0, 0.0, 2.0])
+    edges = max(np.linalg.norm(verts[tris[:, a]] - verts[tris[:, b]], axis=1).max() for a, b in ((0, 1), (1, 2), (2, 0)))
+    gap, r = 0.037, 0.01
+    c_box = M.translation + M.rotation[:, 0] * (half[0] + gap + r)
+    inv = np.linalg.inv(o.T_wb)
+    to_s = lambda p: tuple((inv @ np.r_[p, 1.0])[:3])  # noqa: E731
+    o.set_spheres([co.Sphere(to_s(c_box), r), co.Sphere(to_s(Mm.rotation @ com + Mm.translation), 1e-3), co.Sphere(to_s(far), r)])
+    assert abs(o.object_sphere_distance(box, 0) - gap) < 1e-9
+    assert o.object_sphere_distance(mesh, 1) < 0.0
+    d_far = o.object_sphere_distance(mesh, 2)
+    nearest = np.min(np.linalg.norm((Mm.rotation @ verts.T).T + Mm.translation - far, axis=1)) - r
+    assert nearest - edges - 1e-9 <= d_far <= nearest + 1e-9
