@@ -141,8 +141,7 @@ class CoalOracle:
         pairs in collision at the reference configuration (Pinocchio's neutral q) are never
         checked."""
         m, g = self.model, self.geom
-        q = pin.neutral(m)
-        pin.updateGeometryPlacements(m, self.data, g, self.gdata, q)
+        self.place_q(pin.neutral(m))
         keep = []
         for cp in g.collisionPairs:
             ja, jb = g.geometryObjects[cp.first].parentJoint, g.geometryObjects[cp.second].parentJoint
@@ -182,7 +181,11 @@ class CoalOracle:
         return q
 
     def place(self, theta: np.ndarray) -> None:
-        pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, self.q(theta))
+        self.place_q(self.q(theta))
+
+    def place_q(self, q: np.ndarray) -> None:
+        pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, q)
+        self._tfs = [coal.Transform3s(M.rotation, M.translation) for M in self.gdata.oMg]
 
     def frame_in_base(self, theta: np.ndarray, frame: str) -> np.ndarray:
         """T_b,frame by Pinocchio's FK (poe's {s} = the base link)."""
@@ -198,8 +201,8 @@ class CoalOracle:
             self.spheres_w.append((coal.Sphere(float(s.radius)), coal.Transform3s(np.eye(3), c_w), c_w, float(s.radius)))
 
     def _tf(self, i: int) -> coal.Transform3s:
-        M = self.gdata.oMg[i]
-        return coal.Transform3s(M.rotation, M.translation)
+        """Object i's placement as coal's transform (cached by place())."""
+        return self._tfs[i]
 
     def object_sphere_distance(self, i: int, k: int) -> float:
         """Signed distance between robot object i (placed) and sphere k [m]."""
@@ -211,7 +214,8 @@ class CoalOracle:
             verts, tris = self._tris[i]
             M = self.gdata.oMg[i]
             p_local = M.rotation.T @ (c_w - M.translation)
-            if abs(_winding_number(p_local, verts, tris)) > 0.5:
+            inside_box = np.all(p_local >= verts.min(axis=0)) and np.all(p_local <= verts.max(axis=0))
+            if inside_box and abs(_winding_number(p_local, verts, tris)) > 0.5:
                 d = -r  # the sphere's centre is inside the closed mesh
         return float(d)
 
@@ -234,7 +238,9 @@ class CoalOracle:
         return (np.linalg.inv(self.T_wb) @ np.r_[best_p, 1.0])[:3]
 
     # ---- the check ----------------------------------------------------------------------------
-    def check(self, theta: np.ndarray, self_distances: bool = True) -> SampleCheck:
+    def check(self, theta: np.ndarray, self_distances: bool = True, self_pairs: bool = True) -> SampleCheck:
+        """Obstacle clearance; with self_pairs, coal's collide on every active self pair, and with
+        self_distances their signed distances too (the costly part: mesh–mesh BVH distance)."""
         self.place(theta)
         names = [go.name for go in self.geom.geometryObjects]
         best, at = np.inf, ("", -1)
@@ -244,7 +250,7 @@ class CoalOracle:
                 if d < best:
                     best, at = d, (names[i], k)
         s_best, s_at, hits = np.inf, ("", ""), []
-        for a, b in self.pairs:
+        for a, b in self.pairs if self_pairs else []:
             ga, gb = self.geom.geometryObjects[a], self.geom.geometryObjects[b]
             cres = coal.CollisionResult()
             coal.collide(ga.geometry, self._tf(a), gb.geometry, self._tf(b), coal.CollisionRequest(), cres)

@@ -34,6 +34,10 @@ import zoo_oracle as zo
 # agree to ~1e-9 on convex pairs; 1e-6 m leaves room for the mesh–sphere BVH traversal only.
 TOL = 1e-6
 WAYPOINTS = 101
+# Interior points checked on each straight joint-space segment between samples (SI-PoE's swept
+# check guarantees the continuous segment, README "SI-PoE…": "Continuous safety"); self pairs
+# are checked (collide) at the samples and the segments' midpoints.
+SUBSTEPS = 3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,6 +56,7 @@ class Arm:
     margin: float = 0.02
     sigma_r: float = 0.0  # SI-PoE's orientation weight (0: orientation free)
     duration: float = 10.0  # [s], 101 waypoints whatever the duration
+    lock: dict[str, float] = dataclasses.field(default_factory=dict)  # joints off the chain [rad or m]
     seed: int = 1
 
 
@@ -102,6 +107,29 @@ ARMS = [
         (0.0, 0.0, 0.0),
         ((50, "link4"), (80, "link4")),
     ),
+    Arm(
+        "ur10",
+        "ur_description/urdf/ur10_robot.urdf",
+        None,  # no SRDF for the UR10
+        "world",
+        "tool0",
+        (0.0, -1.3, 1.6, -1.87, -1.57, 0.0),
+        (35.0, 70.0, 100.0),
+        (0.0, 0.0, 0.0),
+        ((60, "forearm_link"),),
+        radius=0.08,
+    ),
+    Arm(
+        "baxter_left",
+        "baxter_description/urdf/baxter.urdf",
+        "baxter_description/srdf/baxter_manipulation.srdf",
+        "base",
+        "left_gripper",
+        (0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0),
+        (35.0, 70.0, 100.0),
+        (0.0, 0.0, 0.0),
+        ((60, "left_lower_elbow"),),
+    ),
 ]
 
 # One row per arm for the summary printed at the end of the session.
@@ -130,10 +158,10 @@ def load(arm: Arm, geometry: bool) -> tuple[poe_py.Robot, Path, Path | None]:
         # The robot's own shapes: package:// meshes from example-robot-data's share/ directory
         # (the package is named "example-robot-data"), its SRDF's allowed pairs.
         robot = poe_py.Robot.from_urdf(
-            urdf, base=arm.base, tip=arm.tip, package_paths=[robots.parent.parent], srdf=srdf
+            urdf, base=arm.base, tip=arm.tip, lock=arm.lock or None, package_paths=[robots.parent.parent], srdf=srdf
         )
     else:
-        robot = poe_py.Robot.from_urdf(urdf, base=arm.base, tip=arm.tip)
+        robot = poe_py.Robot.from_urdf(urdf, base=arm.base, tip=arm.tip, lock=arm.lock or None)
     return robot, urdf, srdf
 
 
@@ -168,7 +196,7 @@ def build(arm: Arm, tmp: Path) -> Scenario:
     obstacles = tmp / f"{arm.name}_obstacles.toml"
     obstacles.write_text(co.obstacles_toml(spheres, arm.margin))
     start_check = oracle.check(start)
-    nr_clear = min(oracle.check(q, self_distances=False).obstacle_clearance for q in nr.q)
+    nr_clear = min(oracle.check(q, self_pairs=False).obstacle_clearance for q in nr.q)
     return Scenario(arm, robot, oracle, path, obstacles, spheres, nr_clear, start_check.obstacle_clearance)
 
 
@@ -201,6 +229,15 @@ def test_si_poe_clear_by_coal(scenario: Scenario):
     worst = min(range(len(checks)), key=lambda i: checks[i].obstacle_clearance)
     self_clear = min(c.self_clearance for c in checks)
     self_hits = [(i, c.self_collisions) for i, c in enumerate(checks) if c.self_collisions]
+    sub_clear, sub_at = np.inf, None
+    for i in range(1, len(plan.q)):
+        for f in np.arange(1, SUBSTEPS + 1) / (SUBSTEPS + 1):
+            mid = SUBSTEPS % 2 == 1 and abs(f - 0.5) < 1e-12
+            c = o.check((1.0 - f) * plan.q[i - 1] + f * plan.q[i], self_distances=False, self_pairs=mid)
+            if c.obstacle_clearance < sub_clear:
+                sub_clear, sub_at = c.obstacle_clearance, (i - 1 + f, c.obstacle_at)
+            if c.self_collisions:
+                self_hits.append((i - 1 + f, c.self_collisions))
     # Tool path error by Pinocchio's FK (the tip link in poe's base frame) against the task.
     err = max(
         float(np.linalg.norm(o.frame_in_base(q, arm.tip)[:3, 3] - plan.desired_pose[i][:3, 3]))
@@ -214,6 +251,7 @@ def test_si_poe_clear_by_coal(scenario: Scenario):
             "nr": scenario.nr_clearance,
             "poe": m["min_clearance_m"],
             "coal": coal_clear,
+            "coal_sub": sub_clear,
             "self": self_clear,
             "err": err,
             "time": wall,
@@ -223,6 +261,9 @@ def test_si_poe_clear_by_coal(scenario: Scenario):
     assert coal_clear >= arm.margin - TOL, (
         f"{arm.name}: coal finds {checks[worst].obstacle_at} {coal_clear:.5f} m from sphere at sample {worst} "
         f"(margin {arm.margin}); poe reported {m['min_clearance_m']:.5f} m"
+    )
+    assert sub_clear >= arm.margin - TOL, (
+        f"{arm.name}: between samples coal finds {sub_at[1]} {sub_clear:.5f} m from a sphere at sample {sub_at[0]:.2f}"
     )
     assert not self_hits, f"{arm.name}: self-collision by coal at samples {self_hits[:3]}"
     assert self_clear > 0.0
@@ -245,10 +286,10 @@ def _summary(request):
     if tr is None:
         return
     tr.section("SI-PoE on real arms: clearance by poe (its shapes) and by coal (the meshes) [mm]")
-    tr.write_line(f"{'arm':16} {'dof':>3} {'sph':>3} {'NR coal':>8} {'poe':>7} {'coal':>7} {'gap':>6} {'self':>6} {'tool err':>9} {'time s':>7}  allowed pairs")
+    tr.write_line(f"{'arm':16} {'dof':>3} {'sph':>3} {'NR coal':>8} {'poe':>7} {'coal':>7} {'between':>7} {'gap':>6} {'self':>6} {'tool err':>9} {'time s':>7}  allowed pairs")
     for r in RESULTS:
         tr.write_line(
-            f"{r['arm']:16} {r['dof']:>3} {r['spheres']:>3} {1e3 * r['nr']:8.1f} {1e3 * r['poe']:7.1f} {1e3 * r['coal']:7.1f} "
+            f"{r['arm']:16} {r['dof']:>3} {r['spheres']:>3} {1e3 * r['nr']:8.1f} {1e3 * r['poe']:7.1f} {1e3 * r['coal']:7.1f} {1e3 * r['coal_sub']:7.1f} "
             f"{1e3 * (r['coal'] - r['poe']):6.1f} {1e3 * r['self']:6.1f} {r['err']:9.2e} {r['time']:7.3f}  {r['rule']}"
         )
 
