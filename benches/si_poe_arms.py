@@ -7,7 +7,7 @@ round three spheres, 101 waypoints, in at most 3× the time of the Sawyer's defa
   thesis_spheres.toml: three spheres, 101 waypoints, the official URDF's collision primitives).
 - Panda: tests/zoo/test_si_poe_arms.py's "panda" scenario (panda_link0 → panda_hand_tcp, three
   spheres above the NR plan's elbow, 101 waypoints), the robot loaded with its own collision
-  meshes and SRDF exactly as the test does. The scenario is built once (NR plan, coal) outside
+  meshes and SRDF and planned with self-collision avoidance on, exactly as the test does. The scenario is built once (NR plan, coal) outside
   the timing.
 
 Each repeat times one `poe_py.plan(..., method="si-poe")` call (wall clock, the GIL released
@@ -60,7 +60,9 @@ def main() -> None:
     panda_arm = next(a for a in arms.ARMS if a.name == "panda")
     with tempfile.TemporaryDirectory() as tmp:
         sc = arms.build(panda_arm, Path(tmp))
-        panda_task = dict(path=sc.path, obstacles=sc.obstacles, seed=panda_arm.seed)
+        panda_task = dict(
+            path=sc.path, obstacles=sc.obstacles, seed=panda_arm.seed, options=arms.si_poe_options(panda_arm)
+        )
         cases = {"sawyer": (sawyer, sawyer_task), "panda": (sc.robot, panda_task)}
         for robot, task in cases.values():  # warm-up (page faults, rayon pool)
             poe_py.plan(robot, "si-poe", **task)

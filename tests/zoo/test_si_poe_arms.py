@@ -165,6 +165,12 @@ def load(arm: Arm, geometry: bool) -> tuple[poe_py.Robot, Path, Path | None]:
     return robot, urdf, srdf
 
 
+def si_poe_options(arm: Arm) -> poe_py.SiPoeOptions:
+    """SI-PoE's default mode with self-collision avoidance on (opt-in, README "Self-collision")
+    and the arm's orientation weight."""
+    return poe_py.SiPoeOptions(self_collision=True, sigma_r=arm.sigma_r)
+
+
 @dataclasses.dataclass
 class Scenario:
     arm: Arm
@@ -219,7 +225,7 @@ def test_scenario_is_meaningful(scenario: Scenario):
 
 def test_si_poe_clear_by_coal(scenario: Scenario):
     arm, o, robot = scenario.arm, scenario.oracle, scenario.robot
-    opts = poe_py.SiPoeOptions(sigma_r=arm.sigma_r) if arm.sigma_r > 0 else None
+    opts = si_poe_options(arm)
     t0 = time.perf_counter()
     plan = poe_py.plan(robot, "si-poe", path=scenario.path, obstacles=scenario.obstacles, seed=arm.seed, options=opts)
     wall = time.perf_counter() - t0
@@ -253,6 +259,7 @@ def test_si_poe_clear_by_coal(scenario: Scenario):
             "coal": coal_clear,
             "coal_sub": sub_clear,
             "self": self_clear,
+            "poe_self": m.get("min_self_clearance_m"),
             "err": err,
             "time": wall,
             "rule": o.allowed_rule,
@@ -286,11 +293,11 @@ def _summary(request):
     if tr is None:
         return
     tr.section("SI-PoE on real arms: clearance by poe (its shapes) and by coal (the meshes) [mm]")
-    tr.write_line(f"{'arm':16} {'dof':>3} {'sph':>3} {'NR coal':>8} {'poe':>7} {'coal':>7} {'between':>7} {'gap':>6} {'self':>6} {'tool err':>9} {'time s':>7}  allowed pairs")
+    tr.write_line(f"{'arm':16} {'dof':>3} {'sph':>3} {'NR coal':>8} {'poe':>7} {'coal':>7} {'between':>7} {'gap':>6} {'self':>6} {'poe self':>8} {'tool err':>9} {'time s':>7}  allowed pairs")
     for r in RESULTS:
         tr.write_line(
             f"{r['arm']:16} {r['dof']:>3} {r['spheres']:>3} {1e3 * r['nr']:8.1f} {1e3 * r['poe']:7.1f} {1e3 * r['coal']:7.1f} {1e3 * r['coal_sub']:7.1f} "
-            f"{1e3 * (r['coal'] - r['poe']):6.1f} {1e3 * r['self']:6.1f} {r['err']:9.2e} {r['time']:7.3f}  {r['rule']}"
+            f"{1e3 * (r['coal'] - r['poe']):6.1f} {1e3 * r['self']:6.1f} {1e3 * (r['poe_self'] if r['poe_self'] is not None else np.nan):8.1f} {r['err']:9.2e} {r['time']:7.3f}  {r['rule']}"
         )
 
 
