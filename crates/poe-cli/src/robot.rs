@@ -124,7 +124,11 @@ impl RobotArgs {
 
     /// The library's URDF load options from the flags.
     pub fn load_options(&self) -> poe_io::robot::LoadOptions {
-        poe_io::robot::LoadOptions { lock: self.lock.clone(), package_paths: self.package_path.clone(), srdf: self.srdf.clone() }
+        poe_io::robot::LoadOptions {
+            lock: self.lock.clone(),
+            package_paths: self.package_path.clone(),
+            srdf: self.srdf.clone(),
+        }
     }
 
     /// Builds or loads the selected robot.

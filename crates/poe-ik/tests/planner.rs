@@ -106,7 +106,7 @@ fn the_facade_plans_what_the_planners_plan() {
     assert_eq!(planned.plan.trajectory, direct.trajectory);
     // This line never comes within the self margin plus a buffer of self-contact, so avoiding
     // self-collision leaves it as it was without.
-    let aware = SiPoeOptions { self_collision: true, ..opts.clone() };
+    let aware = SiPoeOptions { self_collision: Some(true), ..opts.clone() };
     let with = si_poe::plan_with_checker(&robot.model, &checker, &scene, traj, times, q0, &aware).unwrap();
     assert_eq!(with.trajectory, direct.trajectory);
     assert!(direct.report.min_self_clearance.as_ref().unwrap().distance_m > 0.02);

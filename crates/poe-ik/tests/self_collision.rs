@@ -149,8 +149,7 @@ fn si_poe_avoids_the_self_collision_that_the_plain_plan_runs_into() {
     let end = nalgebra::Vector3::new(0.15, 0.0, 0.0);
     let traj = CartesianTrajectory::line(&a, &Pose::new(a.rotation, end), 2.0, TimeScaling::Quintic);
     let times = sample_times(2.0, 0.05).unwrap();
-    let off = SiPoeOptions::default();
-    assert!(!off.self_collision);
+    let off = SiPoeOptions { self_collision: Some(false), ..SiPoeOptions::default() };
     let plain = plan_with_checker(&model, &checker, &Scene::default(), &traj, &times, &qs, &off).unwrap();
     let hit = plain.report.min_self_clearance.clone().unwrap();
     let nq = plain.trajectory.q.len();
@@ -158,7 +157,7 @@ fn si_poe_avoids_the_self_collision_that_the_plain_plan_runs_into() {
     assert!(hit.distance_m < 0.0, "the plain plan should self-collide, min {}", hit.distance_m);
     assert_eq!(hit.parts, ["link1".to_string(), "link3".to_string()]);
     assert_eq!(plain.report.self_margin_m, None);
-    let on = SiPoeOptions { self_collision: true, ..SiPoeOptions::default() };
+    let on = SiPoeOptions::default();
     let aware = plan_with_checker(&model, &checker, &Scene::default(), &traj, &times, &qs, &on).unwrap();
     let min = aware.report.min_self_clearance.clone().unwrap();
     assert_eq!(aware.report.self_margin_m, Some(on.self_margin));

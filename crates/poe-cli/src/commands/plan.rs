@@ -104,13 +104,14 @@ pub struct PlanCommand {
     #[arg(long, value_name = "M")]
     pub self_margin: Option<f64>,
 
-    /// With --method si-poe: keep the arm clear of itself by --self-margin (not yet the default:
-    /// the default scenario's Sawyer passes 3.9 mm from its head sphere).
+    /// With --method si-poe: keep the arm clear of itself by --self-margin (the default for URDF
+    /// robots; the built-in Sawyer's dissertation scenarios ignore self-collision unless this is
+    /// given).
     #[arg(long, conflicts_with = "no_self_collision")]
     pub self_collision: bool,
 
-    /// With --method si-poe: do not avoid self-collision (the default for now; every plan still
-    /// reports "min_self_clearance_m").
+    /// With --method si-poe: do not avoid self-collision (the built-in Sawyer's default; every
+    /// plan still reports "min_self_clearance_m").
     #[arg(long)]
     pub no_self_collision: bool,
 
@@ -234,7 +235,7 @@ fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Resu
                 o.self_margin = m;
             }
             if cmd.self_collision || cmd.no_self_collision {
-                o.self_collision = cmd.self_collision;
+                o.self_collision = Some(cmd.self_collision);
             }
             Ok(planner::Method::SiPoe(o))
         }

@@ -113,7 +113,10 @@ pub fn plan_observed(
             (track_task(model, "nr", names, task, env, &nr)?, MethodMetrics::Nr(NrMetrics {}))
         }
         Method::SiPoe(o) => {
-            let opts = si_poe::SiPoeOptions { seed, ..o.clone() };
+            // Self-collision avoidance: on unless asked otherwise, but for the built-in Sawyer,
+            // whose dissertation scenarios ignore it (SiPoeOptions::self_collision).
+            let self_collision = Some(o.self_collision.unwrap_or(robot.built_in_kind().is_none()));
+            let opts = si_poe::SiPoeOptions { seed, self_collision, ..o.clone() };
             let scene = request.scene.clone().unwrap_or_default();
             let (traj, times, q0) = (&task.trajectory, &task.times, &task.start_joints);
             let checker = robot.checker(&scene);

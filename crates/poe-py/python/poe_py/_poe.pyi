@@ -360,7 +360,7 @@ class SiPoeOptions:
         joint_reference: Optional[Literal["previous", "predictor"]] = ...,
         seed: int = ...,
         margin: Optional[float] = ...,
-        self_collision: bool = ...,
+        self_collision: Optional[bool] = ...,
         self_margin: float = ...,
         collision_penalty: float = ...,
         clearance_weight: float = ...,

@@ -117,15 +117,16 @@ pub struct SiPoeOptions {
     pub seed: u64,
     /// Required clearance \[m\]; `None` = the scene's margin.
     pub margin: Option<f64>,
-    /// Keep the arm clear of itself (default mode; false for now): the fitness, the refinement
-    /// and the swept checks include the self pairs of the checker
+    /// Keep the arm clear of itself (default mode): the fitness, the refinement and the swept
+    /// checks include the self pairs of the checker
     /// ([`crate::collision::CollisionChecker::with_self_collision`]). Either way every plan
-    /// reports its smallest self-clearance. Off by default because the dissertation's default
-    /// scenario brings the built-in Sawyer's head sphere within 3.9 mm of right_l2 (below the
-    /// self margin): with it on that plan changes (min self-clearance 15.0 mm) and its coarse
-    /// resamplings (`--dt 0.25`, `--dt 0.5`) find no posture at one waypoint (see README
-    /// "Self-collision").
-    pub self_collision: bool,
+    /// reports its smallest self-clearance. `None` (the default) = on, except for the built-in
+    /// Sawyer through the planner façade ([`crate::planner::plan`]): the dissertation's scenarios
+    /// ignore self-collision, and its default scenario brings the Sawyer's head sphere within
+    /// 3.9 mm of right_l2 (below the self margin) — with avoidance on that plan changes (min
+    /// self-clearance 15.0 mm) and its coarse resamplings (`--dt 0.25`, `--dt 0.5`) find no
+    /// posture at one waypoint (README "Self-collision"). `Some(b)` decides for any robot.
+    pub self_collision: Option<bool>,
     /// Required self-clearance between two parts that may collide \[m\]
     /// ([`crate::collision::DEFAULT_SELF_MARGIN`] = 0.01).
     pub self_margin: f64,
@@ -215,7 +216,7 @@ impl Default for SiPoeOptions {
             joint_reference: None,
             seed: 0x51_B0E5,
             margin: None,
-            self_collision: false,
+            self_collision: None,
             self_margin: crate::collision::DEFAULT_SELF_MARGIN,
             collision_penalty: 1.0,
             clearance_weight: 1000.0,

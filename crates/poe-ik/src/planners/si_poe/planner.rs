@@ -141,7 +141,7 @@ impl<'a> Planner<'a> {
     /// raised by one clearance buffer per retry, as the obstacle margin is), or `None` when
     /// self-collision is off or the checker has no self pairs.
     pub(super) fn self_required(&self, attempt: usize) -> Option<f64> {
-        (self.opts.self_collision && self.checker.num_self_pairs() > 0)
+        (self.opts.self_collision.unwrap_or(true) && self.checker.num_self_pairs() > 0)
             .then_some(self.opts.self_margin + attempt as f64 * self.opts.clearance_buffer)
     }
 
