@@ -2,13 +2,14 @@
 //! this boundary).
 
 use super::geometry::{PartShape, RobotGeometry};
+use super::hull_support::HullSupport;
 use super::narrow::{SCALE, Solid, pair};
 use super::self_collision::SelfPairs;
 use crate::collision::Scene;
 use crate::collision::Shape;
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::glamx::{DMat3, DPose3, DQuat, DVec3};
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, HalfSpace};
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace};
 use poe_core::{Data, JointKind, MAX_DOF, MAX_JOINTS, Model, Pose};
 use std::sync::Arc;
 
@@ -51,7 +52,7 @@ fn solid_of_part(shape: &PartShape) -> (Solid, Matrix3<f64>) {
     match *shape {
         PartShape::ConvexHull { ref vertices } => {
             let pts: Vec<DVec3> = vertices.iter().map(|v| dvec(v) * s).collect();
-            match ConvexPolyhedron::from_convex_hull(&pts) {
+            match HullSupport::from_points(&pts) {
                 Some(h) => (Solid::Hull(Arc::new(h)), Matrix3::identity()),
                 None => (Solid::Ball(Ball::new(shape.bounding_radius() * s)), Matrix3::identity()),
             }

@@ -29,12 +29,14 @@
 
 mod checker;
 mod geometry;
+mod hull_support;
 mod narrow;
 mod scene;
 mod self_collision;
 
 pub use checker::{Clearance, CollisionChecker, MAX_SWEEP_STEPS};
 pub use geometry::{HullPoints, MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
+pub use hull_support::{HullSupport, START_DIRECTIONS};
 pub use scene::{Obstacle, Scene, Shape};
 pub use self_collision::{
     AllowedCollisions, AllowedSource, CONTACT_TOLERANCE, DEFAULT_SELF_MARGIN, SelfClearance, reference_posture,

@@ -8,9 +8,11 @@
 //!   minus r, in every regime), so capsule × capsule is parry's closed-form segment × segment
 //!   and capsule × box is GJK on a polytope, which converges exactly; GJK then only iterates on
 //!   curved surfaces for cylinders (accurate to ~1e-6 m relative to the distance);
-//! - a convex hull (a URDF mesh's) is a polytope core of radius 0 with parry's brute-force
-//!   support map over its vertices (O(vertices) per support call): GJK/EPA like a box; against a
-//!   ball or a half-space the closed forms above (point projection, support point);
+//! - a convex hull (a URDF mesh's) is a polytope core of radius 0 whose support map climbs its
+//!   vertex graph ([`HullSupport`], `hull_support.rs`; exact, unlike parry's linear scan not
+//!   O(vertices) per call): GJK/EPA like a box, also against a ball (the ball is a point core of
+//!   its radius, instead of parry's point projection, which scans every vertex); against a
+//!   half-space the closed form: the signed height of the support point along the inward normal;
 //! - penetrating pairs without a closed form use EPA from a per-thread instance that keeps its
 //!   buffers, so no query allocates after a thread's first penetration.
 //!
@@ -21,11 +23,12 @@
 //! off; in centimetres ≤ 4e-9 m in the tests (against sampled exact SDFs). Closed forms are
 //! unaffected; [`pair`] takes and returns metres.
 
+use super::hull_support::HullSupport;
 use parry3d_f64::glamx::{DPose3, DVec3};
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{self, DefaultQueryDispatcher, QueryDispatcher};
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, HalfSpace, Segment, Shape, SupportMap};
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, HalfSpace, Segment, Shape, SupportMap};
 use std::cell::RefCell;
 use std::sync::Arc;
 
@@ -37,8 +40,8 @@ pub(crate) enum Solid {
     Cylinder(Cylinder),
     Cuboid(Cuboid),
     HalfSpace(HalfSpace),
-    /// A convex hull, shared between clones of a checker.
-    Hull(Arc<ConvexPolyhedron>),
+    /// A convex hull with its fast support map, shared between clones of a checker.
+    Hull(Arc<HullSupport>),
 }
 
 /// The result of one pair, in {s}: shape 1 is the obstacle, shape 2 the part.
@@ -56,7 +59,7 @@ enum Core<'a> {
     Segment(Segment, f64),
     Cuboid(&'a Cuboid),
     Cylinder(&'a Cylinder),
-    Hull(&'a ConvexPolyhedron),
+    Hull(&'a HullSupport),
 }
 
 impl Core<'_> {
@@ -84,7 +87,7 @@ impl Solid {
             Solid::Cylinder(s) => s,
             Solid::Cuboid(s) => s,
             Solid::HalfSpace(s) => s,
-            Solid::Hull(s) => &**s,
+            Solid::Hull(s) => s.polyhedron(),
         }
     }
     /// The core and radius, for the shapes without a closed form against each other.
@@ -95,6 +98,15 @@ impl Solid {
             Solid::Cylinder(c) => Some(Core::Cylinder(c)),
             Solid::Hull(c) => Some(Core::Hull(c)),
             Solid::Ball(_) | Solid::HalfSpace(_) => None,
+        }
+    }
+    /// The core against `other`: as [`Solid::core`], and a ball against a hull is its centre
+    /// (a zero-length segment) of its radius, so that the pair runs GJK on the hull's fast
+    /// support map rather than parry's point projection (a scan over the hull's vertices).
+    fn core_against(&self, other: &Solid) -> Option<Core<'_>> {
+        match (self, other) {
+            (Solid::Ball(b), Solid::Hull(_)) => Some(Core::Segment(Segment::new(DVec3::ZERO, DVec3::ZERO), b.radius)),
+            _ => self.core(),
         }
     }
 }
@@ -126,7 +138,22 @@ pub(crate) fn pair(pos_obs: &DPose3, obs: &Solid, pos_part: &DPose3, part: &Soli
 
 fn pair_scaled(pos_obs: &DPose3, obs: &Solid, pos_part: &DPose3, part: &Solid, prediction: f64) -> Option<Hit> {
     let pos12 = pos_obs.inv_mul(pos_part);
-    let (Some(c1), Some(c2)) = (obs.core(), part.core()) else {
+    if let (Solid::HalfSpace(h), Solid::Hull(hull)) = (obs, part) {
+        // The hull's deepest point along the inward normal and its signed height.
+        let n = h.normal;
+        let p = pos12 * hull.local_support_point(pos12.rotation.inverse() * -n);
+        let dist = n.dot(p);
+        if dist > prediction {
+            return None;
+        }
+        return Some(Hit {
+            dist,
+            point_obstacle: pos_obs * (p - n * dist),
+            point_part: pos_obs * p,
+            normal: pos_obs.rotation * n,
+        });
+    }
+    let (Some(c1), Some(c2)) = (obs.core_against(part), part.core_against(obs)) else {
         // A ball or a half-space is involved: parry's closed forms.
         let c = DefaultQueryDispatcher.contact(&pos12, obs.as_dyn(), part.as_dyn(), prediction).ok().flatten()?;
         return Some(Hit {
