@@ -10,7 +10,7 @@ use parry3d_f64::glamx::{DPose3, DQuat, DVec3};
 use parry3d_f64::query::epa::EPA;
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{self, PointQuery};
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SupportMap};
+use parry3d_f64::shape::{Capsule, ConvexPolyhedron, Cuboid, Cylinder, SupportMap};
 use poe_core::so3::exp3;
 use poe_core::{Data, Pose, robots};
 use poe_ik::collision::{
@@ -259,8 +259,7 @@ fn checker_hull_distances_match_parry_convex_polyhedron() {
         let want = match shape {
             Shape::Sphere { radius } => {
                 let proj = poly.project_local_point(DVec3::ZERO, false);
-                let d = (proj.point.length()) * if proj.is_inside { -1.0 } else { 1.0 };
-                let _ = Ball::new(radius);
+                let d = proj.point.length() * if proj.is_inside { -1.0 } else { 1.0 };
                 (d - radius * 100.0) / 100.0
             }
             Shape::Cuboid { half_extents: h } => {
