@@ -115,11 +115,16 @@ fn geometry(
                 let why = match ctx.map(|ctx| mesh::load_hull(filename, *scale, ctx)) {
                     Some(Ok(h)) => {
                         sources.push(PartSource { mesh: Some(h.path.display().to_string()), fallback: false });
+                        // The part frame is put at the centre of the hull's bounding box: the
+                        // checker's broad phase bounds a part by a ball about its frame origin,
+                        // and a mesh's own frame is its link's, often at one end of the link
+                        // (the Panda's SI-PoE plan of tests/zoo: 234 → 188 ms with this).
+                        let (centre, vertices) = centred(&h.vertices);
                         parts.push(Part {
                             name: c.name.clone(),
                             link: c.link,
-                            home: c.home,
-                            shape: PartShape::ConvexHull { vertices: h.vertices },
+                            home: c.home.mul(&poe_core::Pose::from_translation(centre)),
+                            shape: PartShape::ConvexHull { vertices },
                         });
                         continue;
                     }
@@ -155,4 +160,15 @@ fn geometry(
         sources.push(PartSource::default());
     }
     (RobotGeometry { parts }, notes, sources)
+}
+
+/// The centre of the bounding box of `v` and the points relative to it.
+fn centred(v: &[Vector3<f64>]) -> (Vector3<f64>, poe_ik::collision::HullPoints) {
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for p in v {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let c = if v.is_empty() { Vector3::zeros() } else { (lo + hi) * 0.5 };
+    (c, poe_ik::collision::HullPoints::new(v.iter().map(|p| p - c).collect()))
 }

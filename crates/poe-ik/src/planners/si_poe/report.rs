@@ -99,6 +99,13 @@ pub struct WaypointReport {
     pub swept_clearance_m: Option<f64>,
 }
 
+/// Below this self-clearance \[m\] the report resolves a segment's minimum exactly (to
+/// max_travel/2); above it a segment is only shown to stay above it − max_travel/2
+/// ([`crate::collision::CollisionChecker::swept_clearance_above`]'s floor). Resolving every
+/// segment's minimum at any distance took 70 % of the Panda's SI-PoE plan (callgrind), for
+/// figures no check uses; 5 cm is the obstacle push distance, far above any self margin.
+const SELF_REPORT_FLOOR: f64 = 0.05;
+
 /// What a plan achieved; see [`WaypointReport`] for the per-waypoint figures.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SiPoeReport {
@@ -256,7 +263,7 @@ impl Planner<'_> {
                     &q_all[(k - 1) * n..k * n],
                     q,
                     self.opts.max_travel,
-                    f64::INFINITY,
+                    SELF_REPORT_FLOOR,
                 )
             {
                 note_self(&c, k - 1, frac);
