@@ -87,6 +87,20 @@ impl Rng {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
     /// Uniform in [lo, hi).
+    /// `count` joint vectors of `model` uniform within its limits (±π where a bound is missing).
+    pub fn joints_within_limits(&mut self, model: &Model, count: usize) -> Vec<Vec<f64>> {
+        let bound = |x: f64, d: f64| if x.is_finite() { x } else { d };
+        (0..count)
+            .map(|_| {
+                model
+                    .joints()
+                    .iter()
+                    .map(|j| self.uniform(bound(j.limits.lower, -PI), bound(j.limits.upper, PI)))
+                    .collect()
+            })
+            .collect()
+    }
+
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
     }

@@ -46,22 +46,6 @@ const ARMS: &[(&str, &str, &str, &str)] = &[
     ("so101", "so_arm_description/urdf/so101.urdf", "base_link", "gripper_frame_link"),
 ];
 
-fn random_joints(model: &Model, count: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
-    (0..count)
-        .map(|_| {
-            model
-                .joints()
-                .iter()
-                .map(|j| {
-                    let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-                    let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-                    rng.uniform(lo, hi)
-                })
-                .collect()
-        })
-        .collect()
-}
-
 fn arg(args: &[String], name: &str) -> Option<String> {
     args.iter()
         .position(|a| a == name)
@@ -87,8 +71,8 @@ impl Case {
         let mut rng = Rng::new(seed);
         let mut data = Data::new(&model);
         let targets: Vec<Pose> =
-            random_joints(&model, count, &mut rng).iter().map(|q| model.fk_space(&mut data, q).unwrap()).collect();
-        let seeds = random_joints(&model, count, &mut rng);
+            rng.joints_within_limits(&model, count).iter().map(|q| model.fk_space(&mut data, q).unwrap()).collect();
+        let seeds = rng.joints_within_limits(&model, count);
         Case { name: name.into(), model, targets, seeds, times: vec![f64::INFINITY; count], batch_us: f64::INFINITY }
     }
 

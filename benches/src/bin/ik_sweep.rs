@@ -19,7 +19,7 @@
 //! `benches/ik_vs_mr.py`, which runs modern_robotics.IKinSpace on the same targets.
 
 use poe_benches::{Rng, sawyer};
-use poe_core::{Data, Model, Pose, so3};
+use poe_core::{Data, Pose, so3};
 use poe_ik::ik::{IkFrame, IkOptions, ik};
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -27,24 +27,6 @@ use std::time::Instant;
 
 /// Seed of the IK targets (shared with `benches/benches/ik.rs`).
 const IK_SEED: u64 = 0x1C_7A26E7;
-
-/// `count` joint vectors uniform within the limits (±π where a bound is missing).
-fn random_joints(model: &Model, count: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = Rng::new(seed);
-    (0..count)
-        .map(|_| {
-            model
-                .joints()
-                .iter()
-                .map(|j| {
-                    let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-                    let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-                    rng.uniform(lo, hi)
-                })
-                .collect()
-        })
-        .collect()
-}
 
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
     match args.iter().position(|a| a == name) {
@@ -73,7 +55,7 @@ fn main() {
     let model = sawyer().model;
     let n = model.dof();
     let mut data = Data::new(&model);
-    let joints = random_joints(&model, count, seed);
+    let joints = Rng::new(seed).joints_within_limits(&model, count);
     let targets: Vec<Pose> = joints.iter().map(|q| model.fk_space(&mut data, q).unwrap()).collect();
     let d = IkOptions::default();
     let opts = IkOptions {

@@ -513,28 +513,7 @@ impl CollisionChecker {
             return Some((Self::invalid(), 0.0));
         }
         let total = self.travel_bound(q0, q1);
-        let min_step = (max_travel / total).max(1.0 / MAX_SWEEP_STEPS as f64);
-        let mut q = [0.0; MAX_DOF];
-        let mut best = self.clearance(data, q0)?;
-        let mut best_s = 0.0;
-        let mut s = 0.0;
-        let mut d = best.distance;
-        while s < 1.0 {
-            // Advance by max_travel, or by the excess over the running minimum (or the floor,
-            // if lower) when larger: within that travel nothing can come closer.
-            let step = if total > 0.0 { min_step.max((d - best.distance.min(floor)) / total) } else { 1.0 };
-            s = (s + step).min(1.0);
-            for k in 0..n {
-                q[k] = if s >= 1.0 { q1[k] } else { q0[k] + s * (q1[k] - q0[k]) };
-            }
-            let c = self.clearance(data, &q[..n])?;
-            d = c.distance;
-            if d < best.distance {
-                best = c;
-                best_s = s;
-            }
-        }
-        Some((best, best_s))
+        advance(q0, q1, total, max_travel, floor, |q| self.clearance(data, q), |c| c.distance)
     }
 
     /// The part frames in {s} at `q` (for visualisation), in part order, written into `out`
@@ -546,4 +525,42 @@ impl CollisionChecker {
         }
         out.extend(self.parts.iter().map(|p| self.part_pose(data, p, false)));
     }
+}
+
+/// Conservative advancement along the joint-space segment q0 → q1 (q0, q1 of one length, finite;
+/// `total` the travel bound of the segment, `max_travel` > 0): the distance `at` gives is taken at
+/// s = 0, 1 and in between at steps of `max_travel` of travel, or of the excess of the last
+/// distance over min(running minimum, `floor`) when larger — within that travel nothing can come
+/// closer. Returns the smallest distance found and its s; `None` if `at` gives none. At most
+/// [`MAX_SWEEP_STEPS`] steps; never allocates. Shared by the obstacle and the self checks.
+pub(super) fn advance<C>(
+    q0: &[f64],
+    q1: &[f64],
+    total: f64,
+    max_travel: f64,
+    floor: f64,
+    mut at: impl FnMut(&[f64]) -> Option<C>,
+    distance: impl Fn(&C) -> f64,
+) -> Option<(C, f64)> {
+    let n = q0.len();
+    let min_step = (max_travel / total).max(1.0 / MAX_SWEEP_STEPS as f64);
+    let mut q = [0.0; MAX_DOF];
+    let mut best = at(q0)?;
+    let (mut best_d, mut best_s, mut s) = (distance(&best), 0.0, 0.0);
+    let mut d = best_d;
+    while s < 1.0 {
+        let step = if total > 0.0 { min_step.max((d - best_d.min(floor)) / total) } else { 1.0 };
+        s = (s + step).min(1.0);
+        for k in 0..n {
+            q[k] = if s >= 1.0 { q1[k] } else { q0[k] + s * (q1[k] - q0[k]) };
+        }
+        let c = at(&q[..n])?;
+        d = distance(&c);
+        if d < best_d {
+            best = c;
+            best_d = d;
+            best_s = s;
+        }
+    }
+    Some((best, best_s))
 }

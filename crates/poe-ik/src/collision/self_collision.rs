@@ -19,10 +19,9 @@
 use super::checker::{CollisionChecker, dpose, dvec, nvec};
 use super::geometry::RobotGeometry;
 use super::narrow::{SCALE, pair};
-use crate::collision::MAX_SWEEP_STEPS;
 use nalgebra::Vector3;
 use parry3d_f64::glamx::DPose3;
-use poe_core::{Data, MAX_DOF, Model};
+use poe_core::{Data, Model};
 use serde::{Deserialize, Serialize};
 
 /// Default smallest self-clearance SI-PoE keeps between two parts that may collide \[m\]
@@ -311,23 +310,6 @@ impl CollisionChecker {
             return Some((SelfClearance::invalid(), 0.0));
         }
         let total = self.self_travel_bound(q0, q1);
-        let min_step = (max_travel / total).max(1.0 / MAX_SWEEP_STEPS as f64);
-        let mut q = [0.0; MAX_DOF];
-        let mut best = self.self_clearance(data, q0)?;
-        let (mut best_s, mut s, mut d) = (0.0, 0.0, best.distance);
-        while s < 1.0 {
-            let step = if total > 0.0 { min_step.max((d - best.distance.min(floor)) / total) } else { 1.0 };
-            s = (s + step).min(1.0);
-            for k in 0..n {
-                q[k] = if s >= 1.0 { q1[k] } else { q0[k] + s * (q1[k] - q0[k]) };
-            }
-            let c = self.self_clearance(data, &q[..n])?;
-            d = c.distance;
-            if d < best.distance {
-                best = c;
-                best_s = s;
-            }
-        }
-        Some((best, best_s))
+        super::checker::advance(q0, q1, total, max_travel, floor, |q| self.self_clearance(data, q), |c| c.distance)
     }
 }
