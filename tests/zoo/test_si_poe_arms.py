@@ -55,6 +55,7 @@ class Arm:
     penetration: float = 0.015  # how far the NR plan's link support point is inside the sphere
     margin: float = 0.02
     sigma_r: float = 0.0  # SI-PoE's orientation weight (0: orientation free)
+    self_margin: float = 0.01  # SI-PoE's self margin [m] (its default)
     duration: float = 10.0  # [s], 101 waypoints whatever the duration
     lock: dict[str, float] = dataclasses.field(default_factory=dict)  # joints off the chain [rad or m]
     seed: int = 1
@@ -83,6 +84,10 @@ ARMS = [
         (35.0, 70.0, 100.0),
         (0.0, 0.0, 0.0),
         ((60, "forearm_link"),),
+        # ur5.srdf does not disable wrist_2_link–ee_link (ee_link's 1 cm box rides on wrist_3),
+        # 19.8 mm apart at the start: with the 1 cm default self margin SI-PoE finds no posture
+        # at waypoint 3; 5 mm plans (coal still requires > 0).
+        self_margin=0.005,
     ),
     Arm(
         "kinova_j2s6s200",
@@ -118,6 +123,8 @@ ARMS = [
         (0.0, 0.0, 0.0),
         ((60, "forearm_link"),),
         radius=0.08,
+        # As the UR5 (no SRDF here; wrist_2_link–ee_link is not adjacent): 5 mm self margin.
+        self_margin=0.005,
     ),
     Arm(
         "baxter_left",
@@ -166,9 +173,9 @@ def load(arm: Arm, geometry: bool) -> tuple[poe_py.Robot, Path, Path | None]:
 
 
 def si_poe_options(arm: Arm) -> poe_py.SiPoeOptions:
-    """SI-PoE's default mode with self-collision avoidance on (opt-in, README "Self-collision")
-    and the arm's orientation weight."""
-    return poe_py.SiPoeOptions(self_collision=True, sigma_r=arm.sigma_r)
+    """SI-PoE's default mode (self-collision avoidance on: the default for URDF robots, README
+    "Self-collision"), the arm's self margin and orientation weight."""
+    return poe_py.SiPoeOptions(self_margin=arm.self_margin, sigma_r=arm.sigma_r)
 
 
 @dataclasses.dataclass

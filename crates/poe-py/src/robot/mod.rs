@@ -67,26 +67,17 @@ impl Robot {
         guard(|| Ok(Robot::new(poe_ik::Robot::sawyer())))
     }
 
-    /// Loads the serial chain from link `base` (default: the root) to link `tip` (default: the
-    /// end of the longest chain) of a URDF file (poe_io::urdf::load_file). Fixed joints are
-    /// folded into their links; the tool frame is the tip link.
-    ///
-    /// Movable joints off the chain are locked (at 0, or at `lock={"joint": value}` [rad or m],
-    /// the CLI's `--lock`) and the mass of their subtrees merged onto the chain link they hang
-    /// from; `notes` says which and how many kg, `locked` lists every joint off the chain.
-    ///
-    /// Raises InvalidInputError for an unreadable or invalid file, an unknown link, or a bad
-    /// lock (unknown joint, a joint on the chain, a value outside the limits), and
-    /// InvalidModelError for a chain poe cannot represent. The file is read with the GIL
-    /// released (a FIFO's writer may be a Python thread). `<collision>` meshes become convex
-    /// hulls (cached); `package://PKG/…` URIs resolve from `package_paths` (the CLI's
-    /// `--package-path`), ROS_PACKAGE_PATH, then the URDF's directory tree; a mesh that cannot
-    /// be found or read becomes a capsule, with a note naming the file.
-    ///
-    /// `srdf`: an SRDF file whose <disable_collisions> pairs are the link pairs never checked
-    /// for self-collision (the CLI's `--srdf`); without it, adjacent links plus the pairs in
-    /// contact at θ = 0 clamped into the limits. `notes` lists the allowed pairs and their
-    /// source. An unreadable or malformed SRDF raises InvalidInputError naming the line.
+    /// Loads the chain from link `base` (default: the root) to `tip` (default: the end of the
+    /// longest chain) of a URDF file (poe_io::urdf::load_file); fixed joints are folded into
+    /// their links, the tool frame is the tip link. Joints off the chain are locked (at 0, or
+    /// `lock={"joint": value}`, the CLI's `--lock`), their subtrees' mass merged onto the chain.
+    /// `<collision>` meshes become convex hulls (cached); `package://PKG/…` URIs resolve from
+    /// `package_paths` (`--package-path`), ROS_PACKAGE_PATH, then the URDF's directory tree; a
+    /// mesh not found or unreadable becomes a capsule, with a note. `srdf` (`--srdf`): its
+    /// <disable_collisions> pairs are never checked for self-collision (default: adjacent links
+    /// and the pairs in contact at θ = 0 clamped into the limits). `notes` says all of this.
+    /// InvalidInputError: unreadable or invalid file or SRDF (naming the line), unknown link, bad
+    /// lock; InvalidModelError: a chain poe cannot represent. Read with the GIL released.
     #[staticmethod]
     #[pyo3(signature = (path, base=None, tip=None, lock=None, package_paths=None, srdf=None))]
     fn from_urdf(
