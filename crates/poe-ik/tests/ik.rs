@@ -538,6 +538,26 @@ fn limits_respected_even_from_a_seed_outside_them() {
 }
 
 #[test]
+fn joints_held_at_their_bounds_are_released_when_the_step_moves_them_inward() {
+    // A 7-DoF chain with ±1.2 rad limits (a range below 2π − max_step, so a joint at a bound
+    // starts each step held there), seeded with every joint at its upper bound, and targets
+    // that need every joint moved inward. Were a held joint never released, or released on
+    // the wrong sign, no joint could move and the first attempt would stall.
+    let model = random_chain(7, 41, 1.2);
+    let mut data = Data::new(&model);
+    let opts = IkOptions::default();
+    let seed = [1.2; 7];
+    let mut rng = Rng(43);
+    for _ in 0..20 {
+        let q: Vec<f64> = (0..7).map(|_| 1.2 - rng.uniform(0.05, 0.3)).collect();
+        let target = model.fk_space(&mut data, &q).unwrap();
+        let sol = ik(&model, &mut data, &target, &seed, &opts).unwrap();
+        assert_solves(&model, &sol, &target, &opts);
+        assert_eq!(sol.attempts, 1, "needed a restart from the seed at the bounds");
+    }
+}
+
+#[test]
 fn without_limits_solutions_may_leave_them() {
     // respect_limits = false is plain damped Newton: still converges, limits not enforced.
     let model = robots::sawyer();

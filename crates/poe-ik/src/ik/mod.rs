@@ -52,9 +52,23 @@
 //!    range but lands inside after ±2π is wrapped (same pose); any other joint that would cross
 //!    a bound is stopped exactly at it and locked for this iteration, its column is removed from
 //!    J, the error is reduced by its (truncated) motion J_i Δθ_i, and the step of the remaining
-//!    joints is solved again, up to n times. A joint at a bound that the step pushes outward
+//!    joints is solved again. A joint at a bound that the step pushes outward
 //!    therefore no longer takes part, and the others take over its share of the motion, which
-//!    keeps the iteration converging where plain clamping stalls.
+//!    keeps the iteration converging where plain clamping stalls. A stopped joint is set
+//!    exactly to its bound, and a joint at a bound it cannot wrap past within one step (a
+//!    finite range below 2π − `max_step`) starts the next step **held** there: its column is
+//!    taken out of J before the first solve, and it is released (and the step solved again)
+//!    only if the solution y of the others' system would move it inward, J_iᵀy pointing away
+//!    from the bound. For one held joint that is exactly the test the free solve would make
+//!    (by Sherman–Morrison, the free step of joint i is J_iᵀy / (1 + J_iᵀA⁻¹J_i), of the same
+//!    sign), so the common case — the same joint pushed outward again — costs one Cholesky
+//!    factorization instead of two; with several held joints it is the multiplier test of an
+//!    active-set method. JJᵀ is formed once per step and a locked or released column is a
+//!    rank-one down- or update. On the Panda (4 000 targets of `benches/src/bin/ik_arms.rs`)
+//!    this cut the factorizations per step from 1.67 to 1.49 and — with several joints held,
+//!    the active set differs from the free-solve test — the iterations by 3.3 % and the
+//!    attempts by 5.6 %; the Sawyer, whose ranges are all wider than 2π − `max_step`, holds
+//!    nothing (1.21 factorizations per step).
 //!
 //! Only iterates inside the limits are ever returned. Why two stages: the active set alone
 //! keeps iterates from crossing a bound on their way to a solution that lies inside, and then
@@ -97,7 +111,9 @@
 //! `max_iterations` steps, or when it stalls: the score max(‖p − p_d‖/ε_v, angle/ε_ω) has not
 //! fallen by [`STALL_DECREASE`] within [`STALL_ITERATIONS`] steps ([`STALL_ITERATIONS_LIMITED`] in
 //! the limited stage: a stall there is at a bound, and a restart is cheaper than waiting; on the
-//! arms above 5 instead of 10 cut the iterations by 4–13 % at the same success). Then up to `restarts` further
+//! arms above 5 instead of 10 cut the iterations by 4–13 % at the same success, and 4 instead
+//! of 5 by another 0.6–3.3 % at the same success on 4 000 targets per arm, where 3 would lose
+//! one target each on the Panda, the xArm7 and the z1). Then up to `restarts` further
 //! attempts start from θ drawn uniformly within the limits (a missing bound is replaced by one a
 //! turn, 2π, from the other, or by ±π; prismatic joints use ±[`RESTART_SPAN_PRISMATIC`] m) by a
 //! SplitMix64 generator seeded from `seed`, so a call is deterministic.
@@ -123,7 +139,7 @@ pub const STALL_DECREASE: f64 = 0.05;
 /// Steps an attempt may go without a [`STALL_DECREASE`] fall of its score before it is abandoned.
 pub const STALL_ITERATIONS: usize = 10;
 /// [`STALL_ITERATIONS`] of the limited stage (joint limits on, after or instead of the free stage).
-pub const STALL_ITERATIONS_LIMITED: usize = 5;
+pub const STALL_ITERATIONS_LIMITED: usize = 4;
 /// With a [`NullSpace`] objective, a converged attempt stops once ‖Δθ‖∞ is below this (rad or m).
 pub const NULLSPACE_STEP_TOL: f64 = 1.0e-4;
 /// Half-width (m) of the restart range of a prismatic joint with a missing bound.

@@ -46,6 +46,8 @@ struct Problem<'a> {
     nullspace: Option<(&'a [f64], f64)>,
     /// More joints than task rows (a 7-DoF arm on a full pose): the attempt skips the free stage.
     redundant: bool,
+    /// Joint i cannot wrap within one step: a finite range of less than 2π − `max_step`.
+    never_wraps: [bool; MAX_DOF],
 }
 
 /// The outcome of one attempt (or of the whole search).
@@ -128,11 +130,14 @@ pub(super) fn solve(
         revolute: [false; MAX_DOF],
         nullspace: opts.nullspace.as_ref().map(|ns| (ns.preferred.as_slice(), ns.gain)),
         redundant: n > if rows == Rows::Position { 3 } else { 6 },
+        never_wraps: [false; MAX_DOF],
     };
     for (i, j) in model.joints().iter().enumerate() {
         p.lower[i] = j.limits.lower;
         p.upper[i] = j.limits.upper;
         p.revolute[i] = j.kind == JointKind::Revolute;
+        let range = j.limits.upper - j.limits.lower;
+        p.never_wraps[i] = !p.revolute[i] || range + opts.max_step < TWO_PI;
     }
 
     let mut rng = SplitMix64(opts.seed);
@@ -338,7 +343,8 @@ impl Problem<'_> {
                 continue;
             }
             let constrained = self.limits && !free;
-            let dq = self.step(&q, &lin, converged, constrained);
+            let mut stop = [f64::NAN; MAX_DOF];
+            let dq = self.step(&q, &lin, converged, constrained, &mut stop);
             steps += 1;
             if converged {
                 // Null-space refinement: stop when the secondary motion has died out (or, above,
@@ -349,6 +355,11 @@ impl Problem<'_> {
                 }
             }
             for i in 0..self.n {
+                if !stop[i].is_nan() {
+                    // Exactly at the bound, so that the next step holds it there.
+                    q[i] = stop[i];
+                    continue;
+                }
                 q[i] += dq[i];
                 if constrained && !(q[i] >= self.lower[i] && q[i] <= self.upper[i]) {
                     // Only a wrapped revolute joint gets here (others were stopped at the bound).
@@ -373,10 +384,18 @@ impl Problem<'_> {
     #[inline]
     /// `refining`: the attempt has met the tolerances once (the null-space motion gets its full
     /// share of the step then, before only as much as the task step).
-    fn step(&self, q: &[f64; MAX_DOF], lin: &Linearization, refining: bool, limits: bool) -> [f64; MAX_DOF] {
+    /// `stop[i]` is set to the bound at which joint i was stopped (NaN otherwise).
+    fn step(
+        &self,
+        q: &[f64; MAX_DOF],
+        lin: &Linearization,
+        refining: bool,
+        limits: bool,
+        stop: &mut [f64; MAX_DOF],
+    ) -> [f64; MAX_DOF] {
         match self.rows {
-            Rows::Position => self.step_rows::<3>(q, lin, refining, limits),
-            _ => self.step_rows::<6>(q, lin, refining, limits),
+            Rows::Position => self.step_rows::<3>(q, lin, refining, limits, stop),
+            _ => self.step_rows::<6>(q, lin, refining, limits, stop),
         }
     }
 
@@ -386,6 +405,7 @@ impl Problem<'_> {
         lin: &Linearization,
         refining: bool,
         limits: bool,
+        stop: &mut [f64; MAX_DOF],
     ) -> [f64; MAX_DOF] {
         let n = self.n;
         let mut e = [0.0; M];
@@ -398,48 +418,113 @@ impl Problem<'_> {
                 z[i] = gain * (pref[i] - q[i]);
             }
         }
+        let null = self.nullspace.is_some();
         let mut locked = [false; MAX_DOF];
         let mut dq = [0.0; MAX_DOF];
         let mut dq_null = [0.0; MAX_DOF];
-        for _ in 0..=n {
-            // A = Σ_free J_i J_iᵀ and J z over the free joints; e is already reduced by the
-            // locked joints' motion.
-            let mut a = [[0.0; M]; M];
-            let mut jz = [0.0; M];
-            for i in 0..n {
-                if locked[i] {
-                    continue;
+        // A = Σ J_i J_iᵀ (lower triangle) and J z over all joints, formed once; a joint locked
+        // below is taken out by a rank-one downdate, as its motion is taken out of e.
+        let mut a = [[0.0; M]; M];
+        let mut jz = [0.0; M];
+        for i in 0..n {
+            let c = &lin.jac[i];
+            for row in 0..M {
+                for col in 0..=row {
+                    a[row][col] += c[row] * c[col];
                 }
-                let c = &lin.jac[i];
+            }
+            if null {
                 for row in 0..M {
                     jz[row] += c[row] * z[i];
-                    for col in 0..=row {
-                        a[row][col] += c[row] * c[col];
+                }
+            }
+        }
+        // A joint that an earlier step stopped at a bound it cannot wrap past starts this step
+        // held there (locked, no motion), and is released below if the step of the others
+        // would move it inward; so the common case — the same joint pushed outward again —
+        // costs one factorization, not two (module docs, "Joint limits").
+        let mut held = [false; MAX_DOF];
+        if limits {
+            for i in 0..n {
+                if (q[i] == self.upper[i] || q[i] == self.lower[i]) && self.never_wraps[i] {
+                    held[i] = true;
+                    locked[i] = true;
+                    let c = &lin.jac[i];
+                    for row in 0..M {
+                        for col in 0..=row {
+                            a[row][col] -= c[row] * c[col];
+                        }
+                        if null {
+                            jz[row] -= c[row] * z[i];
+                        }
                     }
                 }
             }
-            let Some(l) = Cholesky::<M>::factor_raising(&a, M, lambda2) else { return [0.0; MAX_DOF] };
+        }
+        // Each pass locks or releases at least one joint, and a released joint is never held
+        // again: at most 2n + 1 passes.
+        for _ in 0..=2 * n {
+            let Some(l) = Cholesky::<M>::factor_raising(&a, M, lambda2) else {
+                *stop = [f64::NAN; MAX_DOF];
+                return [0.0; MAX_DOF];
+            };
             // Task step J†e and null-space step (1 − J†J)z, from one factorization.
             let y_task = l.solve(e);
-            let y_null = if self.nullspace.is_some() { l.solve(jz) } else { [0.0; M] };
+            let y_null = if null { l.solve(jz) } else { [0.0; M] };
+            // A held joint's motion, were it free, has the sign of J_iᵀy (for one held joint
+            // exactly the sign of its motion in the step with it free, by Sherman–Morrison).
+            let mut released = false;
+            for i in 0..n {
+                if !held[i] {
+                    continue;
+                }
+                let c = &lin.jac[i];
+                let mut t = 0.0;
+                for row in 0..M {
+                    t += c[row] * y_task[row];
+                }
+                let outward = if q[i] == self.upper[i] { t > 0.0 } else { t < 0.0 };
+                if !outward {
+                    held[i] = false;
+                    locked[i] = false;
+                    released = true;
+                    for row in 0..M {
+                        for col in 0..=row {
+                            a[row][col] += c[row] * c[col];
+                        }
+                        if null {
+                            jz[row] += c[row] * z[i];
+                        }
+                    }
+                }
+            }
+            if released {
+                continue;
+            }
             let (mut big_task, mut big_null) = (0.0f64, 0.0f64);
             for i in 0..n {
                 if locked[i] {
                     continue;
                 }
                 let c = &lin.jac[i];
-                let (mut t, mut u) = (0.0, z[i]);
+                let mut t = 0.0;
                 for row in 0..M {
                     t += c[row] * y_task[row];
-                    u -= c[row] * y_null[row];
                 }
                 dq[i] = t;
-                dq_null[i] = u;
                 big_task = big_task.max(t.abs());
-                big_null = big_null.max(u.abs());
+                if null {
+                    let mut u = z[i];
+                    for row in 0..M {
+                        u -= c[row] * y_null[row];
+                    }
+                    dq_null[i] = u;
+                    big_null = big_null.max(u.abs());
+                }
             }
             if !(big_task.is_finite() && big_null.is_finite()) {
                 // Cannot happen for finite inputs; never step to NaN.
+                *stop = [f64::NAN; MAX_DOF];
                 return [0.0; MAX_DOF];
             }
             // Task first: it gets up to max_step, the null-space motion what is left of it, and
@@ -469,11 +554,18 @@ impl Problem<'_> {
                 // Stop at the bound and lock: the others take over the rest of the motion.
                 let bound = if x > self.upper[i] { self.upper[i] } else { self.lower[i] };
                 dq[i] = bound - q[i];
+                stop[i] = bound;
                 locked[i] = true;
                 violated = true;
                 let c = &lin.jac[i];
                 for row in 0..M {
                     e[row] -= c[row] * dq[i];
+                    for col in 0..=row {
+                        a[row][col] -= c[row] * c[col];
+                    }
+                    if null {
+                        jz[row] -= c[row] * z[i];
+                    }
                 }
             }
             if !violated {
