@@ -19,6 +19,11 @@
 #   MODEL=auto      auto: assets/sawyer.urdf through Pinocchio's URDF parser if it exists, else
 #                   the joint tree poe_timer writes from poe's numbers; or `urdf` / `poe`
 #   URDF=assets/sawyer.urdf   TOOL_FRAME=tool   the URDF and the name of poe's tool frame in it
+#   POE_MODEL=builtin   builtin: poe times its built-in Sawyer (against $URDF on Pinocchio's
+#                   side); urdf: poe loads $URDF itself, from $BASE (default: the URDF's root)
+#                   to the tip link $TOOL_FRAME, with every other joint locked at 0, and
+#                   Pinocchio's model of $URDF is reduced the same way (pin_dump_urdf.py
+#                   --reduce): any serial arm, e.g. benches/pinocchio_arms.sh's zoo
 #   PIN_VARIANT=header   header: Pinocchio's templates compiled into the timer with the flags
 #                   below (default); lib: call the wheel's precompiled libpinocchio_default.so
 #                   (its own flags; the timer then is built without -march=native, for ABI)
@@ -37,6 +42,8 @@ MS=${MS:-300}
 MODEL=${MODEL:-auto}
 URDF=${URDF:-$ROOT/assets/sawyer.urdf}
 TOOL_FRAME=${TOOL_FRAME:-tool}
+POE_MODEL=${POE_MODEL:-builtin}
+BASE=${BASE:-}
 PIN_VARIANT=${PIN_VARIANT:-header}
 PIN_VERSION=${PIN_VERSION:-4.1.0}
 EIGEN_VERSION=${EIGEN_VERSION:-3.4.1}
@@ -108,6 +115,18 @@ log "building poe_timer (cargo --release, RUSTFLAGS=$RUSTFLAGS_POE, target dir $
 POE_TIMER=$WORK/cargo/release/poe_timer
 
 # ---- 4. the same model and inputs on both sides, checked --------------------------------------
+REDUCE=()
+case $POE_MODEL in
+  builtin) unset POE_TIMER_URDF POE_TIMER_BASE POE_TIMER_TIP ;;
+  urdf)
+    [ -f "$URDF" ] || die "POE_MODEL=urdf needs URDF= a file (got $URDF)"
+    export POE_TIMER_URDF=$URDF POE_TIMER_BASE=$BASE POE_TIMER_TIP=$TOOL_FRAME
+    MODEL=urdf
+    REDUCE=(--reduce)
+    log "poe's model: $URDF from ${BASE:-its root} to $TOOL_FRAME"
+    ;;
+  *) die "POE_MODEL must be builtin or urdf" ;;
+esac
 "$POE_TIMER" dump "$RUN"
 "$POE_TIMER" check "$RUN"
 case $MODEL in
@@ -117,7 +136,7 @@ case $MODEL in
 esac
 if [ "$MODEL" = urdf ]; then
   [ -f "$URDF" ] || die "no URDF at $URDF"
-  "$PY" "$ROOT/benches/pin_dump_urdf.py" "$URDF" "$TOOL_FRAME" "$RUN/pin_model.txt"
+  "$PY" "$ROOT/benches/pin_dump_urdf.py" "$URDF" "$TOOL_FRAME" "$RUN/pin_model.txt" ${REDUCE[@]+"${REDUCE[@]}"}
   PIN_MODEL=$RUN/pin_model.txt
   log "model: $URDF through Pinocchio's URDF parser (tool frame '$TOOL_FRAME')"
 else

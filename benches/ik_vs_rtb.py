@@ -42,16 +42,11 @@ import numpy as np
 import poe_py
 
 POS_TOL, ROT_TOL = 1e-4, 1e-3
-# name, URDF under robots/, base, tip (as benches/src/bin/ik_arms.rs)
+# name, URDF under robots/, base, tip: the one list in benches/arms.tsv (also ik_arms.rs's)
 ARMS = [
-    ("panda_link8", "panda_description/urdf/panda.urdf", "panda_link0", "panda_link8"),
-    ("panda_hand_tcp", "panda_description/urdf/panda.urdf", "panda_link0", "panda_hand_tcp"),
-    ("xarm7", "xarm_description/urdf/xarm7.urdf", "world", "link_eef"),
-    ("ur5", "ur_description/urdf/ur5_robot.urdf", "world", "tool0"),
-    ("ur10_joint_limited", "ur_description/urdf/ur10_joint_limited_robot.urdf", "world", "tool0"),
-    ("kinova_j2s6s200", "kinova_description/robots/kinova.urdf", "base", "j2s6s200_end_effector"),
-    ("z1", "z1_description/urdf/z1.urdf", "world", "gripperStator"),
-    ("so101", "so_arm_description/urdf/so101.urdf", "base_link", "gripper_frame_link"),
+    tuple(line.split("\t"))
+    for line in (Path(__file__).resolve().parent / "arms.tsv").read_text().splitlines()
+    if line and not line.startswith("#")
 ]
 
 

@@ -2,7 +2,12 @@
 """Load a URDF with Pinocchio's own URDF parser and write the joint tree as a `pinmodel 1` text
 file for benches/cpp/pin_timer.cpp (format in that file's header).
 
-    python pin_dump_urdf.py URDF TOOL_FRAME OUT
+    python pin_dump_urdf.py URDF TOOL_FRAME OUT [--reduce]
+
+With --reduce, every joint that does not move the tool frame (a gripper's fingers, a second arm,
+a head) is locked at Pinocchio's neutral configuration by `pinocchio.buildReducedModel`, which
+merges the inertia it carries onto the body it hangs from: the model poe builds from the same
+URDF with that tip (off-chain joints locked at 0, subtrees merged), checked against it to 1e-9.
 
 Why a text file rather than calling the parser from the timer: the timer is compiled header-only
 with -march=native, which changes Eigen's alignment, while the wheel's libpinocchio_parsers.so
@@ -22,10 +27,25 @@ def fmt(xs):
 
 
 def main():
-    if len(sys.argv) != 4:
+    if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] != "--reduce"):
         sys.exit(__doc__)
-    urdf, tool, out = sys.argv[1:]
+    urdf, tool, out = sys.argv[1:4]
     model = pin.buildModelFromUrdf(urdf)
+    if len(sys.argv) == 5:
+        if not model.existFrame(tool):
+            sys.exit(f"pin_dump_urdf: no frame named {tool!r} in {urdf}")
+        j = model.frames[model.getFrameId(tool)].parentJoint
+        chain = set()
+        while j > 0:
+            chain.add(j)
+            j = model.parents[j]
+        lock = [j for j in range(1, model.njoints) if j not in chain]
+        if lock:
+            print(
+                f"pin_dump_urdf: locking {', '.join(model.names[j] for j in lock)} at neutral",
+                file=sys.stderr,
+            )
+            model = pin.buildReducedModel(model, lock, pin.neutral(model))
     lines = ["pinmodel 1"]
     for j in range(1, model.njoints):
         jm = model.joints[j]

@@ -34,17 +34,21 @@ use std::time::Instant;
 /// Seed of the targets and seeds (the arm's index is added).
 const SEED: u64 = 0x1C_A2A5;
 
-/// The arms: name, URDF under robots/, base link, tip link.
-const ARMS: &[(&str, &str, &str, &str)] = &[
-    ("panda_link8", "panda_description/urdf/panda.urdf", "panda_link0", "panda_link8"),
-    ("panda_hand_tcp", "panda_description/urdf/panda.urdf", "panda_link0", "panda_hand_tcp"),
-    ("xarm7", "xarm_description/urdf/xarm7.urdf", "world", "link_eef"),
-    ("ur5", "ur_description/urdf/ur5_robot.urdf", "world", "tool0"),
-    ("ur10_joint_limited", "ur_description/urdf/ur10_joint_limited_robot.urdf", "world", "tool0"),
-    ("kinova_j2s6s200", "kinova_description/robots/kinova.urdf", "base", "j2s6s200_end_effector"),
-    ("z1", "z1_description/urdf/z1.urdf", "world", "gripperStator"),
-    ("so101", "so_arm_description/urdf/so101.urdf", "base_link", "gripper_frame_link"),
-];
+/// The arms (benches/arms.tsv, shared with ik_vs_rtb.py and pinocchio_arms.sh): name, URDF
+/// under robots/, base link, tip link, one tab-separated line each; `#` lines are comments.
+const ARMS_TSV: &str = include_str!("../../arms.tsv");
+
+fn arms() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
+    ARMS_TSV
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            assert_eq!(f.len(), 4, "benches/arms.tsv: expected 4 tab-separated fields in {l:?}");
+            (f[0], f[1], f[2], f[3])
+        })
+        .collect()
+}
 
 fn arg(args: &[String], name: &str) -> Option<String> {
     args.iter()
@@ -140,7 +144,7 @@ fn main() {
     let wanted = |name: &str| only.as_ref().is_none_or(|o| o.iter().any(|x| x == name));
 
     let mut cases = vec![Case::new("sawyer", sawyer().model, count, seed)];
-    for (k, (name, urdf, base, tip)) in ARMS.iter().enumerate() {
+    for (k, (name, urdf, base, tip)) in arms().into_iter().enumerate() {
         if wanted(name) {
             let path: &Path = &robots.join(urdf);
             let robot = poe_io::robot::load_urdf_file(path, Some(base), Some(tip))

@@ -10,6 +10,10 @@
 //! poe_timer time  DIR MS     print `<op> <ns per call>` for each op, ~MS ms of timing per op
 //! ```
 //!
+//! The model is the built-in Sawyer, or with `POE_TIMER_URDF` (and `POE_TIMER_TIP`, optionally
+//! `POE_TIMER_BASE`) set, that URDF's chain from the base (default: its root) to the tip, every
+//! other joint locked at 0 (`benches/compare_pinocchio.sh` with `POE_MODEL=urdf`).
+//!
 //! Timing: per op, the batch size is doubled until one batch takes ≥ MS/`BATCHES` ms, then
 //! `BATCHES` batches are timed and the median ns per call is printed. Each call takes the next
 //! of the `N_TIME` timing inputs, cyclically, as the C++ timer does.
@@ -51,8 +55,23 @@ fn all_inputs(model: &Model) -> (Vec<State>, Vec<State>) {
     (check, states(model, N_TIME, SEED))
 }
 
+/// The model timed: the built-in Sawyer, or the URDF chain named by the environment.
+fn model() -> Model {
+    let Ok(urdf) = std::env::var("POE_TIMER_URDF") else {
+        let model = sawyer().model;
+        eprintln!("poe_timer: built-in Sawyer, dof {}", model.dof());
+        return model;
+    };
+    let tip = std::env::var("POE_TIMER_TIP").expect("POE_TIMER_TIP (the tip link) with POE_TIMER_URDF");
+    let base = std::env::var("POE_TIMER_BASE").ok().filter(|b| !b.is_empty());
+    let robot = poe_io::robot::load_urdf_file(Path::new(&urdf), base.as_deref(), Some(&tip))
+        .unwrap_or_else(|e| panic!("{urdf}: {e}"));
+    eprintln!("poe_timer: {urdf}, dof {}", robot.model.dof());
+    robot.model
+}
+
 fn dump(dir: &Path) {
-    let model = sawyer().model;
+    let model = model();
     let n = model.dof();
     let (check, time) = all_inputs(&model);
     let mut s = format!("inputs {n} {} {}\n", check.len(), time.len());
@@ -115,7 +134,7 @@ fn pinocchio_tree(model: &Model) -> String {
 }
 
 fn check(dir: &Path) {
-    let model = sawyer().model;
+    let model = model();
     let n = model.dof();
     let env = Environment::default();
     let mut d = Data::new(&model);
@@ -196,7 +215,7 @@ fn measure(target_ms: f64, xs: &[State], mut f: impl FnMut(&State)) -> f64 {
 }
 
 fn time(target_ms: f64) {
-    let model = sawyer().model;
+    let model = model();
     let env = Environment::default();
     let mut d = Data::new(&model);
     let (_, xs) = all_inputs(&model);
