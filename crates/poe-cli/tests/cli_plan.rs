@@ -276,14 +276,18 @@ fn plan_thesis_line_with_bezier_derivatives() {
     let maape = vector(&v["bezier_maape"]);
     assert_eq!(maape.len(), 7);
     assert!(maape.iter().all(|e| (0.0..0.2).contains(e)), "{maape:?}");
-    assert!(num(&v["max_position_error_m"]) <= 1e-6);
+    // The fitted curves are the stored positions (so that the rates are their derivatives): the
+    // tool is off the line by the fit's error, 0.24 mm at the default order 9, not the IK's 1e-6.
+    let err = num(&v["max_position_error_m"]);
+    assert!(err > 1e-6 && err <= 1e-3, "{err}");
+    assert_eq!(v["rates"]["source"], "bezier");
     assert_eq!(v["within_limits"], Value::Bool(true), "{v}");
-    // The line ends at T(t_f) of Eq. 3.17.
+    // The line ends at T(t_f) of Eq. 3.17, to the fit's error.
     let q = vector(&v["final_joints"]);
     let t = fk(&q);
     let want = [[-0.8192, 0.0, 0.5736, 0.6001], [0.0, -1.0, 0.0, 0.1517], [0.5736, 0.0, 0.8192, 1.0584]];
     let want: Vec<Vec<f64>> = want.iter().map(|r| r.to_vec()).collect();
-    assert!(max_abs_diff(&t[..3], &want) < 2e-4, "{t:?}");
+    assert!(max_abs_diff(&t[..3], &want) < 1e-3, "{t:?}");
 }
 
 #[test]

@@ -6,6 +6,7 @@
 use crate::ik::tracking::{TrackingError, TrackingOptions, track};
 use crate::path::bezier::BezierError;
 use crate::path::cartesian::TaskSample;
+use crate::path::consistent::{RatesReport, bezier_report, make_consistent};
 use crate::path::joint::JointTrajectory;
 use crate::path::profiles::bezier_rates;
 use crate::path::task::Task;
@@ -39,6 +40,11 @@ pub struct PlanMetrics {
     pub peak_torque_ratio: f64,
     /// Positions, speeds and torques all within the model's limits.
     pub within_limits: bool,
+    /// Per joint max |θ̈_k − θ̈_{k−1}| / (t_k − t_{k−1}) of the stored accelerations [rad/s³].
+    pub peak_jerk: Vec<f64>,
+    /// How the stored θ̇, θ̈ were made consistent with θ ([`crate::path::consistent`]); `null`
+    /// for a trajectory evaluated outside [`Solved::finish`].
+    pub rates: Option<RatesReport>,
     /// Wall-clock time spent planning [s].
     pub compute_time_s: f64,
 }
@@ -107,6 +113,7 @@ impl Plan {
         let mut peak_speed = vec![0.0f64; n];
         let mut peak_torque = vec![0.0f64; n];
         let mut margin: Option<f64> = None;
+        let mut peak_jerk = vec![0.0f64; n];
         for k in 0..samples {
             let (q, qd, qdd) = (trajectory.q(k), trajectory.qd(k), trajectory.qdd(k));
             let torques = match model.rnea(&mut data, q, qd, qdd, env) {
@@ -124,6 +131,13 @@ impl Plan {
             sum_p += ep;
             max_r = max_r.max(rotation_error(&t.rotation, &d.rotation));
             achieved.push(t);
+            if k > 0 {
+                let dt = trajectory.t[k] - trajectory.t[k - 1];
+                let before = trajectory.qdd(k - 1);
+                for i in 0..n {
+                    peak_jerk[i] = peak_jerk[i].max((qdd[i] - before[i]).abs() / dt);
+                }
+            }
             for i in 0..n {
                 let lim = &model.joints()[i].limits;
                 peak_speed[i] = peak_speed[i].max(qd[i].abs());
@@ -151,6 +165,8 @@ impl Plan {
             peak_torque,
             peak_torque_ratio,
             within_limits: margin.is_none_or(|m| m >= 0.0) && peak_speed_ratio <= 1.0 && peak_torque_ratio <= 1.0,
+            peak_jerk,
+            rates: None,
             compute_time_s,
         };
         Ok(Plan {
@@ -262,12 +278,19 @@ impl Solved {
         bezier_order: Option<usize>,
         started: Instant,
     ) -> Result<Finished, FinishError> {
-        let (trajectory, bezier_maape) = match bezier_order {
-            None => (self.trajectory, None),
+        let (trajectory, bezier_maape, rates) = match bezier_order {
+            None if self.trajectory.len() >= 2 && first_non_finite_positions(&self.trajectory).is_none() => {
+                let position_only = !self.orientation_tracked;
+                match make_consistent(model, self.trajectory.clone(), position_only) {
+                    Ok((t, report)) => (t, None, Some(report)),
+                    Err(_) => (self.trajectory, None, None),
+                }
+            }
+            None => (self.trajectory, None, None),
             Some(order) => {
                 let (t, m) =
                     bezier_rates(&self.trajectory, order).map_err(|source| FinishError::Bezier { order, source })?;
-                (t, Some(m))
+                (t, Some(m), Some(bezier_report()))
             }
         };
         let compute_time_s = started.elapsed().as_secs_f64();
@@ -282,7 +305,7 @@ impl Solved {
         }
         // RNEA refuses a non-finite result (velocity products overflowing to ±∞): that is the
         // non-finite torque of its sample, with the samples before it.
-        let plan = match Plan::evaluate_at(
+        let mut plan = match Plan::evaluate_at(
             model,
             Label { method, joint_names, compute_time_s },
             trajectory,
@@ -309,6 +332,7 @@ impl Solved {
                 partial: Box::new(prefix(&plan.trajectory, sample)),
             });
         }
+        plan.metrics.rates = rates;
         Ok(Finished { plan, bezier_maape, samples: self.samples })
     }
 }
@@ -359,6 +383,12 @@ pub fn first_non_finite(traj: &JointTrajectory, tau: Option<&[f64]>) -> Option<(
             None
         }
     })
+}
+
+/// Whether some stored position is NaN or ±∞ (then no spline is fitted; the finiteness check
+/// reports the sample).
+fn first_non_finite_positions(traj: &JointTrajectory) -> Option<usize> {
+    traj.q.iter().position(|x| !x.is_finite())
 }
 
 /// The first `k` samples of `traj`.

@@ -983,7 +983,7 @@ fn thesis_scenario_starts_clear_nr_collides_and_a_clear_solution_exists() {
         .unwrap();
     assert!(worst.distance < -0.03, "NR's min clearance {worst:?}");
     assert_eq!((geometry.parts[worst.part].name.as_str(), worst.obstacle), ("right_l4", 1));
-    assert!((traj.t[worst_k] - 4.9).abs() < 0.05, "at t = {}", traj.t[worst_k]);
+    assert!((traj.t[worst_k] - 4.8).abs() < 0.05, "at t = {}", traj.t[worst_k]);
     let first = clearances.iter().position(|c| c.distance < 0.0).unwrap();
     assert!((traj.t[first] - 4.1).abs() < 0.05, "first penetration at t = {}", traj.t[first]);
 

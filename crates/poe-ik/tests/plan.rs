@@ -127,6 +127,8 @@ fn plan_nr_is_tracking_then_rates_then_evaluation() {
     let mut plan = exact.plan;
     assert!(plan.metrics.compute_time_s > 0.0);
     plan.metrics.compute_time_s = 0.0;
+    // Away from singularities NR's exact rates are the positions' derivatives and are kept.
+    assert_eq!(plan.metrics.rates.take().map(|r| r.source), Some("method"));
     assert_eq!(plan, by_hand);
     assert!(plan.metrics.max_position_error_m <= 1e-6);
 
@@ -174,8 +176,10 @@ fn plan_nr_errors_say_what_failed_and_keep_the_partial_plan() {
     );
 }
 
-/// The checks after the rates: non-finite θ̇ (a singularity) and non-finite torques stop the plan
-/// at the first bad sample, with the samples before it.
+/// The checks after the rates. A method's non-finite or absurd θ̇ (a singularity) at a sample
+/// of a finite path is replaced by the derivatives of the positions, the report naming the
+/// sample; with no spline to fit (a single sample), non-finite θ̇ and non-finite torques stop
+/// the plan at the bad sample.
 #[test]
 fn non_finite_rates_and_torques_are_refused_at_their_sample() {
     let (model, task) = line_task([-0.2, 0.15, 0.2]);
@@ -184,21 +188,33 @@ fn non_finite_rates_and_torques_are_refused_at_their_sample() {
         track(&model, &task.trajectory, &task.times, &task.start_joints, &TrackingOptions::default()).unwrap();
     let solved = |jt: JointTrajectory| Solved { trajectory: jt, samples: samples.clone(), orientation_tracked: true };
 
-    let mut bad = jt.clone();
-    bad.qd[40 * 7 + 3] = f64::NAN;
-    let e = solved(bad).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
-    assert!(matches!(e, FinishError::NonFiniteRates { sample: 40, what: "θ̇", .. }), "{e:?}");
-    assert_eq!(e.partial().unwrap().len(), 40);
-    assert_eq!(e.partial().unwrap().q(39), jt.q(39));
-    assert_eq!(e.to_string(), "θ̇ is not finite at sample 40 (t = 0.400 s); the path passes through a singularity");
+    for bad_value in [f64::NAN, 1e200] {
+        let mut bad = jt.clone();
+        bad.qd[40 * 7 + 3] = bad_value;
+        let ok = solved(bad).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap();
+        let r = ok.plan.metrics.rates.as_ref().unwrap();
+        assert_eq!(r.source, "spline");
+        assert_eq!((r.mismatch_at.unwrap().sample, r.mismatch_at.unwrap().joint), (40, Some(4)), "{r:?}");
+        assert!(r.note.as_deref().unwrap().contains("sample 40"), "{r:?}");
+        assert!((ok.plan.trajectory.qd(40)[3] - jt.qd(40)[3]).abs() < 1e-3 * jt.qd(40)[3].abs().max(1e-3));
+    }
+
+    let one = |qd: f64| {
+        let mut t = JointTrajectory::new(7);
+        let mut rates = jt.qd(40).to_vec();
+        rates[3] = qd;
+        t.push(jt.t[40], jt.q(40), &rates, jt.qdd(40));
+        Solved { trajectory: t, samples: vec![samples[40].clone()], orientation_tracked: true }
+    };
+    let e = one(f64::NAN).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
+    assert!(matches!(e, FinishError::NonFiniteRates { sample: 0, what: "θ̇", .. }), "{e:?}");
+    assert_eq!(e.partial().unwrap().len(), 0);
+    assert_eq!(e.to_string(), "θ̇ is not finite at sample 0 (t = 0.400 s); the path passes through a singularity");
 
     // Finite but huge rates: RNEA's velocity products overflow to ±∞.
-    let mut huge = jt.clone();
-    huge.qd[55 * 7 + 1] = 1e200;
-    let e = solved(huge).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
-    assert!(matches!(e, FinishError::NonFiniteTorque { sample: 55, .. }), "{e:?}");
-    assert_eq!(e.partial().unwrap().len(), 55);
-    assert_eq!(e.to_string(), "the torque is not finite at sample 55 (t = 0.550 s)");
+    let e = one(1e200).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
+    assert!(matches!(e, FinishError::NonFiniteTorque { sample: 0, .. }), "{e:?}");
+    assert_eq!(e.to_string(), "the torque is not finite at sample 0 (t = 0.400 s)");
 
     // The good trajectory, under another method's label.
     let ok = solved(jt).finish(&model, "si-poe", names(&model), &env, None, Instant::now()).unwrap();

@@ -8,12 +8,22 @@
 //! θ̇ = J_s†V_s (J† = Jᵀ(JJᵀ)⁻¹, the minimum-norm pseudo-inverse) and θ̈ = d/dt(J_s†V_s)
 //! = J_s†(V̇_s − J̇_sθ̇) + (1 − J_s†J_s)J̇_sᵀ(J_sJ_sᵀ)⁻¹V_s, so that θ̈ is the true derivative of θ̇
 //! (position-only tasks use the 3×n point Jacobian J_p = J_v − [p]J_ω with ṗ and p̈).
+//!
+//! Each sample is solved [`POLISH`] times tighter than the IK tolerances asked for (≈ 1e-10 m
+//! and rad by default), and the tighter solve's best iterate is accepted when it meets the
+//! tolerances asked for (near a singularity the damped iteration may stall above the tighter
+//! ones): the positions are then precise enough to be differentiated — a cubic spline through
+//! them has θ̈ noise of the order of 6ε/Δt², 0.06 rad/s² at ε = 1e-6 and Δt = 10 ms, but 6e-6 at
+//! 1e-10 — which the consistent-rates stage of every plan does ([`crate::path::consistent`]).
 
 use crate::ik::rates::joint_rates;
 use crate::ik::{IkError, IkOptions, IkTask, ik};
 use crate::path::cartesian::{CartesianTrajectory, TaskSample};
 use crate::path::joint::JointTrajectory;
 use poe_core::{Data, Model};
+
+/// The factor by which [`track`] tightens the IK tolerances of each sample (module docs).
+pub const POLISH: f64 = 1e-4;
 
 /// Options of [`track`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -95,14 +105,23 @@ pub fn track(
     if position_only {
         ik_opts.task = IkTask::PositionOnly;
     }
+    let (eps_v, eps_omega) = (ik_opts.eps_v, ik_opts.eps_omega);
+    ik_opts.eps_v *= POLISH;
+    ik_opts.eps_omega *= POLISH;
     let mut out = JointTrajectory::new(n);
     let mut q_prev = q0.to_vec();
     let mut qd_prev = vec![0.0; n];
+    let mut qdd_prev = vec![0.0; n];
     for (k, sample) in samples.iter().enumerate() {
         let dt = if k == 0 { 0.0 } else { sample.t - samples[k - 1].t };
-        let seed: Vec<f64> = (0..n).map(|i| q_prev[i] + dt * qd_prev[i]).collect();
+        let seed = predict(&q_prev, &qd_prev, &qdd_prev, dt);
         let sol = match ik(model, &mut data, &sample.pose, &seed, &ik_opts) {
             Ok(s) => s,
+            Err(IkError::NotConverged { best })
+                if best.error_v <= eps_v && (position_only || best.error_omega <= eps_omega) =>
+            {
+                best
+            }
             Err(source) => {
                 return Err(TrackingError::Ik { step: k, t: sample.t, source, partial: Box::new(out) });
             }
@@ -129,6 +148,20 @@ pub fn track(
         out.push(sample.t, &sol.joints, &qd[..n], &qdd[..n]);
         q_prev.copy_from_slice(&sol.joints);
         qd_prev.copy_from_slice(&qd[..n]);
+        qdd_prev.copy_from_slice(&qdd[..n]);
     }
     Ok((out, samples))
+}
+
+/// The IK seed of the next sample: the second-order Taylor step θ + Δt θ̇ + Δt²/2 θ̈ of the
+/// minimum-norm motion, so that the solved posture stays on it to O(Δt³) per step (Newton's
+/// min-norm correction keeps the seed's null-space component; a first-order seed drifts from
+/// the minimum-norm path by O(Δt²) per step, and its rates then differ from the positions'
+/// derivatives by O(Δt)). Where the second-order term is not smaller than the first (near a
+/// singularity, where J†V̇ is ill-conditioned) the step is first order.
+fn predict(q: &[f64], qd: &[f64], qdd: &[f64], dt: f64) -> Vec<f64> {
+    let norm = |v: &[f64], s: f64| v.iter().fold(0.0f64, |m, x| m.max((x * s).abs()));
+    let (first, second) = (norm(qd, dt), norm(qdd, 0.5 * dt * dt));
+    let c = if second < first { 0.5 * dt * dt } else { 0.0 };
+    (0..q.len()).map(|i| q[i] + dt * qd[i] + c * qdd[i]).collect()
 }

@@ -2,11 +2,14 @@
 //! time scaling ([`time_scaling`], Eq. 3.13–3.15), Cartesian trajectories ([`cartesian`],
 //! Eq. 3.7–3.12), the [`task::Task`] every planner takes, the [`joint::JointTrajectory`] every
 //! stage passes along, and joint profiles ([`profiles`]: QPFJ, moving average, finite
-//! differences, Bézier-fitted rates).
+//! differences, Bézier-fitted rates), cubic splines and jerk smoothing ([`spline`]) and the
+//! consistent-rates stage ([`consistent`]).
 
 pub mod bezier;
 pub mod cartesian;
+pub mod consistent;
 pub mod joint;
 pub mod profiles;
+pub mod spline;
 pub mod task;
 pub mod time_scaling;

@@ -193,9 +193,11 @@ pub fn qpfj_sew(traj: &JointTrajectory, via: &[usize], sewing: Sewing) -> Result
 
 /// Joint rates by the dissertation's method (§3.2.4): each joint's θ_i(t) is fitted by a
 /// least-squares Bézier curve of `order` in u = t/t_f (Pastva 1998), and θ̇, θ̈ are the curve's
-/// derivatives (chain rule 1/t_f, 1/t_f²). Positions stay the IK solutions. Returns the
-/// trajectory with the fitted rates and the MAAPE of the fit per joint (Eq. 3.20, over samples
-/// k = 1..N as in Eq. 3.21, i.e. leaving out t₀).
+/// derivatives (chain rule 1/t_f, 1/t_f²). The fitted curves also become the positions, so that
+/// the stored θ̇, θ̈ are the derivatives of the stored θ (issue #17; the dissertation kept the IK
+/// solutions, whose rates the fit only approximates). Returns the fitted trajectory and the
+/// MAAPE of the fit to the IK solutions per joint (Eq. 3.20, over samples k = 1..N as in
+/// Eq. 3.21, i.e. leaving out t₀).
 pub fn bezier_rates(
     traj: &JointTrajectory,
     order: usize,
@@ -216,6 +218,7 @@ pub fn bezier_rates(
         errors.push(maape(&actual[1.min(len)..], &fitted[1.min(len)..])?);
         for k in 0..len {
             let (_, v, a) = curve.time_derivatives(params[k], duration);
+            out.q[k * n + i] = fitted[k];
             out.qd[k * n + i] = v[0];
             out.qdd[k * n + i] = a[0];
         }

@@ -1,0 +1,249 @@
+//! Cubic splines through sampled joint positions, and jerk-penalised smoothing of them: the
+//! stage that makes a plan's stored θ̇ and θ̈ the derivatives of its stored θ (issue #17).
+//!
+//! # Interpolation
+//! Through the knots (t_k, y_k), k = 0..N, a cubic spline s with second derivatives M_k at the
+//! knots is, on [t_k, t_{k+1}] with h_k = t_{k+1} − t_k and δ_k = (y_{k+1} − y_k)/h_k,
+//!
+//! ```text
+//! s'(t_k)   = δ_k − h_k (2 M_k + M_{k+1}) / 6,      s''(t_k) = M_k,
+//! s'''      = (M_{k+1} − M_k) / h_k                  (constant on the interval),
+//! ```
+//!
+//! and C² continuity gives the tridiagonal system h_{k−1} M_{k−1} + 2(h_{k−1} + h_k) M_k +
+//! h_k M_{k+1} = 6(δ_k − δ_{k−1}) at the interior knots (de Boor, *A Practical Guide to Splines*,
+//! ch. IV). The end rows set s'(t_0) and s'(t_N) (a **clamped** spline): 2h_0 M_0 + h_0 M_1 =
+//! 6(δ_0 − y'_0) and h_{N−1} M_{N−1} + 2h_{N−1} M_N = 6(y'_N − δ_{N−1}). The matrix is strictly
+//! diagonally dominant, so the Thomas algorithm (no pivoting) is stable. For data from a smooth
+//! function with exact end slopes the errors are O(h⁴) in s, O(h³) in s' and O(h²) in s''; so
+//! central differences of the positions agree with the stored velocities to O(h²).
+//!
+//! # Smoothing
+//! [`smooth_jerk`] returns values z close to noisy samples y with a small discrete jerk: it
+//! minimises h Σ_k (z_k − y_k)² + w⁶ Σ_k (Δ³z_k / h³)² h, where Δ³ is the third difference on a
+//! uniform grid of step h, with the first and last `hold` samples held (the plan's start and end
+//! postures, and with hold ≥ 3 their rates to O(h)) — Whittaker–Henderson graduation with a
+//! third-order penalty (Whittaker 1923), the
+//! discrete form of ∫ (z − y)² + w⁶ ∫ (z‴)². The window w [s] is the time scale below which
+//! motion is smoothed away, whatever the sampling. The normal equations (1 + (w/h)⁶ DᵀD) z = y
+//! are banded (bandwidth 3) and positive definite; a banded Cholesky solves them in O(N).
+
+/// Why a spline could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SplineError {
+    /// Fewer than two knots.
+    #[error("a spline needs at least 2 samples (got {0})")]
+    TooFew(usize),
+    /// The knot times do not increase strictly, or a value is not finite.
+    #[error("sample {0}: times must increase strictly and values be finite")]
+    BadKnot(usize),
+}
+
+/// A clamped cubic spline through (t_k, y_k).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubicSpline {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    /// s'' at the knots.
+    m: Vec<f64>,
+    /// The clamped end slopes s'(t_0), s'(t_N).
+    ends: (f64, f64),
+}
+
+impl CubicSpline {
+    /// The clamped spline with s'(t_0) = `d0` and s'(t_N) = `dn`.
+    ///
+    /// # Errors
+    /// [`SplineError`] for fewer than 2 knots, non-increasing times or non-finite values.
+    pub fn clamped(t: &[f64], y: &[f64], d0: f64, dn: f64) -> Result<CubicSpline, SplineError> {
+        let n = t.len();
+        if n < 2 || y.len() != n {
+            return Err(SplineError::TooFew(n.min(y.len())));
+        }
+        for k in 0..n {
+            if !y[k].is_finite() || !t[k].is_finite() || (k > 0 && !(t[k] > t[k - 1])) {
+                return Err(SplineError::BadKnot(k));
+            }
+        }
+        if !d0.is_finite() {
+            return Err(SplineError::BadKnot(0));
+        }
+        if !dn.is_finite() {
+            return Err(SplineError::BadKnot(n - 1));
+        }
+        // Tridiagonal rows: sub a, diagonal b, super c, right-hand side r.
+        let h: Vec<f64> = (0..n - 1).map(|k| t[k + 1] - t[k]).collect();
+        let delta: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / h[k]).collect();
+        let mut b = vec![0.0; n];
+        let mut c = vec![0.0; n];
+        let mut a = vec![0.0; n];
+        let mut r = vec![0.0; n];
+        b[0] = 2.0 * h[0];
+        c[0] = h[0];
+        r[0] = 6.0 * (delta[0] - d0);
+        for k in 1..n - 1 {
+            a[k] = h[k - 1];
+            b[k] = 2.0 * (h[k - 1] + h[k]);
+            c[k] = h[k];
+            r[k] = 6.0 * (delta[k] - delta[k - 1]);
+        }
+        a[n - 1] = h[n - 2];
+        b[n - 1] = 2.0 * h[n - 2];
+        r[n - 1] = 6.0 * (dn - delta[n - 2]);
+        // Thomas algorithm.
+        for k in 1..n {
+            let w = a[k] / b[k - 1];
+            b[k] -= w * c[k - 1];
+            r[k] -= w * r[k - 1];
+        }
+        let mut m = vec![0.0; n];
+        m[n - 1] = r[n - 1] / b[n - 1];
+        for k in (0..n - 1).rev() {
+            m[k] = (r[k] - c[k] * m[k + 1]) / b[k];
+        }
+        Ok(CubicSpline { t: t.to_vec(), y: y.to_vec(), m, ends: (d0, dn) })
+    }
+
+    /// Number of knots.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no knots (never: a spline has at least 2).
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// s'(t_k) at knot k (at the ends exactly the clamped slopes).
+    pub fn velocity(&self, k: usize) -> f64 {
+        let last = self.t.len() - 1;
+        if k == 0 {
+            self.ends.0
+        } else if k == last {
+            self.ends.1
+        } else {
+            let h = self.t[k + 1] - self.t[k];
+            (self.y[k + 1] - self.y[k]) / h - h * (2.0 * self.m[k] + self.m[k + 1]) / 6.0
+        }
+    }
+
+    /// s''(t_k) at knot k.
+    pub fn acceleration(&self, k: usize) -> f64 {
+        self.m[k]
+    }
+
+    /// s''' on [t_k, t_{k+1}] (k < N).
+    pub fn jerk(&self, k: usize) -> f64 {
+        (self.m[k + 1] - self.m[k]) / (self.t[k + 1] - self.t[k])
+    }
+
+    /// s(x), s'(x), s''(x) for x in [t_0, t_N] (clamped to it outside).
+    pub fn eval(&self, x: f64) -> (f64, f64, f64) {
+        let last = self.t.len() - 1;
+        let x = x.clamp(self.t[0], self.t[last]);
+        let k = match self.t.binary_search_by(|v| v.total_cmp(&x)) {
+            Ok(k) => k.min(last - 1),
+            Err(k) => k.saturating_sub(1).min(last - 1),
+        };
+        let h = self.t[k + 1] - self.t[k];
+        let (u, w) = ((self.t[k + 1] - x) / h, (x - self.t[k]) / h);
+        let (m0, m1) = (self.m[k], self.m[k + 1]);
+        let s = u * self.y[k] + w * self.y[k + 1] + h * h / 6.0 * ((u * u * u - u) * m0 + (w * w * w - w) * m1);
+        let ds = (self.y[k + 1] - self.y[k]) / h + h / 6.0 * (-(3.0 * u * u - 1.0) * m0 + (3.0 * w * w - 1.0) * m1);
+        let dds = u * m0 + w * m1;
+        (s, ds, dds)
+    }
+}
+
+/// Values z near `y` (uniform spacing `h` [s]) with a small discrete jerk, the ends held: the
+/// minimiser of Σ (z_k − y_k)² + (window/h)⁶ Σ (Δ³z_k)² with z_k = y_k for the first and last
+/// `hold` samples (at least 1; module docs). With `window` = 0, or fewer than 2·hold + 3
+/// samples, z = y.
+pub fn smooth_jerk(y: &[f64], h: f64, window: f64, hold: usize) -> Vec<f64> {
+    let n = y.len();
+    let hold = hold.max(1);
+    if !(window > 0.0 && window.is_finite() && h > 0.0) || n < 2 * hold + 3 {
+        return y.to_vec();
+    }
+    let w = (window / h).powi(6);
+    // A = 1 + w DᵀD (rows of D: the third differences (−1, 3, −3, 1) at k..k+3), banded with
+    // bandwidth 3; the held ends become identity rows, their values moved to the right side.
+    let stencil = [-1.0, 3.0, -3.0, 1.0];
+    // band[k][j] = A[k][k + j], j = 0..=3 (upper band; A is symmetric).
+    let mut band = vec![[0.0f64; 4]; n];
+    for row in &mut band {
+        row[0] = 1.0;
+    }
+    for k in 0..n - 3 {
+        for p in 0..4 {
+            for q in p..4 {
+                band[k + p][q - p] += w * stencil[p] * stencil[q];
+            }
+        }
+    }
+    let mut rhs = y.to_vec();
+    // Hold the end samples: move their columns to the right side, make their rows identity.
+    for fixed in (0..hold).chain(n - hold..n) {
+        let v = y[fixed];
+        for j in 1..4 {
+            if fixed >= j {
+                let i = fixed - j;
+                rhs[i] -= band[i][j] * v;
+                band[i][j] = 0.0;
+            }
+            if fixed + j < n {
+                rhs[fixed + j] -= band[fixed][j] * v;
+                band[fixed][j] = 0.0;
+            }
+        }
+        band[fixed][0] = 1.0;
+        rhs[fixed] = v;
+    }
+    // Banded Cholesky A = LLᵀ in place: l[k][j] = L[k + j][k]... stored as U = Lᵀ rows: u[k][j]
+    // = U[k][k + j].
+    let mut u = band;
+    for k in 0..n {
+        let mut d = u[k][0];
+        for j in 1..4 {
+            if k >= j {
+                d -= u[k - j][j] * u[k - j][j];
+            }
+        }
+        let d = d.sqrt();
+        u[k][0] = d;
+        for j in 1..4 {
+            if k + j >= n {
+                break;
+            }
+            let mut s = u[k][j];
+            // U[k][k+j] = (A[k][k+j] − Σ_i U[i][k] U[i][k+j]) / U[k][k], i < k.
+            for i in 1..4 {
+                if k >= i && i + j < 4 {
+                    s -= u[k - i][i] * u[k - i][i + j];
+                }
+            }
+            u[k][j] = s / d;
+        }
+    }
+    // Uᵀ x = rhs, then U z = x.
+    let mut x = rhs;
+    for k in 0..n {
+        let mut s = x[k];
+        for i in 1..4 {
+            if k >= i {
+                s -= u[k - i][i] * x[k - i];
+            }
+        }
+        x[k] = s / u[k][0];
+    }
+    for k in (0..n).rev() {
+        let mut s = x[k];
+        for j in 1..4 {
+            if k + j < n {
+                s -= u[k][j] * x[k + j];
+            }
+        }
+        x[k] = s / u[k][0];
+    }
+    x
+}
