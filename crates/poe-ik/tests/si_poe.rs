@@ -574,7 +574,9 @@ fn interpolated_virtual_points_close_the_gaps() {
     assert!((p.report.min_virtual_point_distance_m.unwrap() - gap_distance(&p, 4)).abs() < 1e-12);
 }
 
-/// θ̇ is the exact task rate (J_p θ̇ = ṗ_d) plus self-motion; θ̈ the true derivative of θ̇.
+/// Without the smoothing stage θ̇ is the exact task rate (J_p θ̇ = ṗ_d) plus self-motion, θ̈ the
+/// true derivative of θ̇; with it (the default) θ̇ is a cubic spline's through the smoothed
+/// postures, which are back on the path, so J_p θ̇ = ṗ_d to O(Δt²).
 #[test]
 fn default_mode_rates_reproduce_the_task_velocity() {
     let model = robots::sawyer();
@@ -582,18 +584,22 @@ fn default_mode_rates_reproduce_the_task_velocity() {
     let (q0, rest) = paths().remove(1);
     let traj = bezier_task(&model, &q0, &rest, 5.0);
     let times = sample_times(5.0, 0.02).unwrap();
-    let p = plan(&model, &geometry, &Scene::default(), &traj, &times, &q0, &SiPoeOptions::default()).unwrap();
+    let smoothed = plan(&model, &geometry, &Scene::default(), &traj, &times, &q0, &SiPoeOptions::default()).unwrap();
+    assert!(smoothed.report.smoothing.as_ref().unwrap().window_s.is_some());
+    let peak = smoothed.samples.iter().map(|s| s.p_dot.norm()).fold(0.0, f64::max);
+    let mut data = Data::new(&model);
+    for k in 0..smoothed.trajectory.len() {
+        let e = (tool_velocity(&model, &mut data, &smoothed.trajectory, k) - smoothed.samples[k].p_dot).norm();
+        // Largest near the end (2.3e-3 of the peak at sample 246 of 250), where the spline's end
+        // slopes are one-sided differences; O(Δt²) at Δt = 0.02 s.
+        assert!(e < 3e-3 * peak, "smoothed, sample {k}: {e} vs peak {peak}");
+    }
+    let raw = SiPoeOptions { smoothing_window: 0.0, ..SiPoeOptions::default() };
+    let p = plan(&model, &geometry, &Scene::default(), &traj, &times, &q0, &raw).unwrap();
     let j = &p.trajectory;
     let mut data = Data::new(&model);
     for k in 0..j.len() {
-        let js = model.jacobian_space(&mut data, j.q(k)).unwrap().into_owned();
-        let pt = data.tool_pose().translation;
-        let mut v = Vector3::zeros();
-        for i in 0..7 {
-            let w = Vector3::new(js[(0, i)], js[(1, i)], js[(2, i)]);
-            let lin = Vector3::new(js[(3, i)], js[(4, i)], js[(5, i)]);
-            v += (lin + w.cross(&pt)) * j.qd(k)[i];
-        }
+        let v = tool_velocity(&model, &mut data, j, k);
         assert!((v - p.samples[k].p_dot).norm() < 1e-6, "sample {k}: {}", (v - p.samples[k].p_dot).norm());
         if k > 0 && k + 1 < j.len() {
             for i in 0..7 {
@@ -604,6 +610,19 @@ fn default_mode_rates_reproduce_the_task_velocity() {
         }
     }
     assert!(j.qd(0).iter().all(|x| x.abs() < 1e-6));
+}
+
+/// ṗ of the tool point at sample k: J_p θ̇ with J_p = J_v − [p]J_ω.
+fn tool_velocity(model: &Model, data: &mut Data, j: &JointTrajectory, k: usize) -> Vector3<f64> {
+    let js = model.jacobian_space(data, j.q(k)).unwrap().into_owned();
+    let pt = data.tool_pose().translation;
+    let mut v = Vector3::zeros();
+    for i in 0..7 {
+        let w = Vector3::new(js[(0, i)], js[(1, i)], js[(2, i)]);
+        let lin = Vector3::new(js[(3, i)], js[(4, i)], js[(5, i)]);
+        v += (lin + w.cross(&pt)) * j.qd(k)[i];
+    }
+    v
 }
 
 // -------------------------------------------------------------------------------------------
@@ -847,6 +866,9 @@ fn refinement_and_swarm_iterations_do_not_allocate() {
             fitness_goal: 0.0,
             max_iterations: swarm_iterations,
             refine_max_iterations: refine_iterations,
+            // The smoothing stage runs once per plan after the waypoint loop (and allocates per
+            // sample for its projections); this test counts the loop's.
+            smoothing_window: 0.0,
             ..SiPoeOptions::default()
         };
         let run =

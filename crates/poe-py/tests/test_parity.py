@@ -156,6 +156,24 @@ def test_si_poe_built_in(sawyer, tmp_path, faithful):
     assert p.metrics["mode"] == ("faithful" if faithful else "default")
 
 
+# The SI-PoE smoothing stage (#17 item 2): --smoothing-window = SiPoeOptions(smoothing_window=).
+@pytest.mark.parametrize("window", [0.0, 0.1])
+def test_si_poe_smoothing_window(sawyer, tmp_path, window):
+    cli = ["plan", "--method", "si-poe", "--path", SCENE_PATH, "--obstacles", SPHERES, "--seed", "11",
+           "--smoothing-window", str(window)]  # fmt: skip
+    p = poe_py.plan(
+        sawyer, method="si-poe", path=SCENE_PATH, obstacles=SPHERES, seed=11,
+        options=poe_py.SiPoeOptions(smoothing_window=window),
+    )  # fmt: skip
+    check(cli, p, tmp_path)
+    if window == 0.0:
+        assert p.metrics["smoothing"] is None
+    else:
+        s = p.metrics["smoothing"]
+        assert s["window_s"] in (0.1, 0.05, 0.025, 0.0125), s
+        assert s["peak_jerk"] < s["peak_jerk_before"], s
+
+
 @pytest.mark.parametrize("faithful", [False, True])
 def test_si_poe_urdf_with_collisions(collision_urdf, tmp_path, faithful):
     robot = poe_py.Robot.from_urdf(collision_urdf)

@@ -59,7 +59,7 @@ use std::path::PathBuf;
 /// "min_clearance_m" (to the obstacles, null without), "min_self_clearance_m" and
 /// "min_self_clearance_at" {"distance_m", "sample", "fraction", "parts", "links"} (the closest
 /// pair of the arm's own parts that may collide; < 0 is a self-collision; null without such
-/// pairs), the method's own keys (si-poe: "mode", "margin_m", "self_margin_m", "min_clearance_at", "min_virtual_point_distance_m", "backtracks",
+/// pairs), the method's own keys (si-poe: "mode", "margin_m", "self_margin_m", "min_clearance_at", "min_virtual_point_distance_m", "backtracks", "smoothing" {"window_s", "rejected", "peak_jerk_before", "peak_jerk", "max_adjustment", "max_position_error_m"},
 /// "total_iterations", "total_evaluations", "max_step_speed_ratio"), "obstacles" (the file, or
 /// null) and "outputs" {"mcap", "mcap_bytes", "mcap_messages", "csv",
 /// "report", "report_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
@@ -114,6 +114,14 @@ pub struct PlanCommand {
     /// plan still reports "min_self_clearance_m").
     #[arg(long)]
     pub no_self_collision: bool,
+
+    /// With --method si-poe: the time scale [s] of the smoothing stage (default 0.2; 0 = off).
+    /// The solved postures are smoothed with a jerk penalty over this window, projected back onto
+    /// the path (to 1e-9 m), re-checked for clearance between samples and given cubic-spline
+    /// rates; a window that fails a check is halved up to 3 times, else the postures are kept.
+    /// The JSON's "smoothing" says which window was used and the peak jerk before and after.
+    #[arg(long, value_name = "S")]
+    pub smoothing_window: Option<f64>,
 
     /// Obstacle file (TOML) to draw in the MCAP file; --method nr does not avoid them.
     #[arg(long, value_name = "FILE")]
@@ -220,10 +228,10 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     .stdout_taken(cmd.output.to_stdout()))
 }
 
-/// Every flag as given (and the method), for the MCAP `poe` metadata.
-/// --self-margin and --no-self-collision into SI-PoE's options (refused for other methods).
+/// --self-margin, --(no-)self-collision and --smoothing-window into SI-PoE's options (refused for
+/// other methods).
 fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Result<planner::Method> {
-    if cmd.self_margin.is_none() && !cmd.no_self_collision && !cmd.self_collision {
+    if cmd.self_margin.is_none() && !cmd.no_self_collision && !cmd.self_collision && cmd.smoothing_window.is_none() {
         return Ok(method);
     }
     match method {
@@ -237,19 +245,27 @@ fn with_self_collision_flags(cmd: &PlanCommand, method: planner::Method) -> Resu
             if cmd.self_collision || cmd.no_self_collision {
                 o.self_collision = Some(cmd.self_collision);
             }
+            if let Some(w) = cmd.smoothing_window {
+                if !(w >= 0.0 && w.is_finite()) {
+                    bail!("--smoothing-window: must be non-negative and finite, got {w}");
+                }
+                o.smoothing_window = w;
+            }
             Ok(planner::Method::SiPoe(o))
         }
         other => {
-            let flag = match (cmd.self_margin, cmd.self_collision) {
-                (Some(_), _) => "--self-margin",
-                (None, true) => "--self-collision",
-                (None, false) => "--no-self-collision",
+            let flag = match (cmd.self_margin, cmd.self_collision, cmd.no_self_collision) {
+                (Some(_), _, _) => "--self-margin",
+                (None, true, _) => "--self-collision",
+                (None, false, true) => "--no-self-collision",
+                (None, false, false) => "--smoothing-window",
             };
             bail!("{flag}: applies to method si-poe only, not {}", other.name())
         }
     }
 }
 
+/// Every flag as given (and the method), for the MCAP `poe` metadata.
 fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     let mut o = Map::new();
     o.insert("command".into(), "plan".into());
@@ -261,6 +277,7 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     put(&mut o, "solver", cmd.solver.map(|s| Value::from(s.as_str())));
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     put(&mut o, "self_margin", cmd.self_margin.map(Value::from));
+    put(&mut o, "smoothing_window", cmd.smoothing_window.map(Value::from));
     if cmd.self_collision || cmd.no_self_collision {
         o.insert("self_collision".into(), cmd.self_collision.into());
     }

@@ -133,6 +133,9 @@ pub struct SiPoeMetrics {
     pub total_evaluations: usize,
     /// max over steps and joints of (|θ_k − θ_{k−1}|/Δt) / velocity limit.
     pub max_step_speed_ratio: f64,
+    /// The smoothing stage ([`crate::planners::si_poe::SmoothingReport`]: window used, windows
+    /// rejected and why, peak jerk before and after); `null` in the faithful mode or when off.
+    pub smoothing: Option<crate::planners::si_poe::SmoothingReport>,
 }
 
 impl From<&SiPoeReport> for SiPoeMetrics {
@@ -147,6 +150,7 @@ impl From<&SiPoeReport> for SiPoeMetrics {
             total_iterations: r.total_iterations,
             total_evaluations: r.total_evaluations,
             max_step_speed_ratio: r.max_step_speed_ratio,
+            smoothing: r.smoothing.clone(),
         }
     }
 }

@@ -384,6 +384,7 @@ class SiPoeOptions:
         swept_retries: int = ...,
         backtracks: int = ...,
         backtrack_window: int = ...,
+        smoothing_window: float = ...,
         rate_damping: float = ...,
         parallel: bool = ...,
         parallel_min_particles: int = ...,

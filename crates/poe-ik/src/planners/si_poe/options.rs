@@ -183,6 +183,12 @@ pub struct SiPoeOptions {
     pub backtracks: usize,
     /// Waypoints re-planned by one repair (20).
     pub backtrack_window: usize,
+    /// Time scale [s] of the default mode's smoothing stage (0.2; 0 = off): the solved postures
+    /// are smoothed with a third-difference (jerk) penalty over this window, projected back onto
+    /// the path, re-checked for clearance (swept) and given a cubic spline's rates; a window that
+    /// fails a check is halved up to 3 times, then the solved postures are kept
+    /// ([`super::SmoothingReport`] says which).
+    pub smoothing_window: f64,
     /// Damping of the pseudo-inverse of the task rates (1e-6, as [`crate::ik::tracking`]).
     pub rate_damping: f64,
     /// Evaluate particles in parallel with rayon (true). The result does not depend on it.
@@ -240,6 +246,7 @@ impl Default for SiPoeOptions {
             swept_retries: 2,
             backtracks: 4,
             backtrack_window: 20,
+            smoothing_window: 0.2,
             rate_damping: 1e-6,
             parallel: true,
             parallel_min_particles: 32,
@@ -278,6 +285,7 @@ impl SiPoeOptions {
             ("limit_buffer", self.limit_buffer),
             ("refine_damping", self.refine_damping),
             ("rate_damping", self.rate_damping),
+            ("smoothing_window", self.smoothing_window),
         ];
         for (name, x) in nonneg {
             if !(x >= 0.0 && x.is_finite()) {

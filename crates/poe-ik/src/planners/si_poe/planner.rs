@@ -344,7 +344,7 @@ impl<'a> Planner<'a> {
         self.pool.give(scratch.data);
         let mut out = self.finish_default(samples, &q_all, &rates, reports, &notes);
         out.report.backtracks = backtracks;
-        Ok(out)
+        Ok(self.smooth(out))
     }
 
     /// One waypoint with the swept check and its retries (the required clearance raised by one

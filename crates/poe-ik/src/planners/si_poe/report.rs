@@ -143,6 +143,9 @@ pub struct SiPoeReport {
     pub max_step_speed_at: Option<(usize, usize)>,
     /// Backtracking repairs used (default mode).
     pub backtracks: usize,
+    /// What the smoothing stage did (default mode with `smoothing_window` > 0;
+    /// [`super::SmoothingReport`]), `None` otherwise.
+    pub smoothing: Option<super::SmoothingReport>,
     /// Swarm updates over all waypoints.
     pub total_iterations: usize,
     /// Fitness evaluations over all waypoints.
@@ -201,6 +204,7 @@ impl Planner<'_> {
             max_step_speed_ratio: 0.0,
             max_step_speed_at: None,
             backtracks: 0,
+            smoothing: None,
             total_iterations: waypoints.iter().map(|w| w.iterations).sum(),
             total_evaluations: waypoints.iter().map(|w| w.evaluations).sum(),
             compute_time_s: 0.0,
