@@ -80,14 +80,43 @@ pub struct SimulationError {
 pub struct Simulation {
     /// Plant states (θ, θ̇) and θ̈ from the plant's forward dynamics under the applied torque.
     pub states: JointTrajectory,
-    /// Applied torque, N × n row-major [N·m].
+    /// Applied torque, N × n row-major [N·m] (after clipping, with actuator saturation).
     pub tau: Vec<f64>,
+    /// What the actuator saturation did, when the plant had one
+    /// ([`simulate_computed_torque_saturated`]).
+    pub saturation: Option<Saturation>,
+}
+
+/// What clipping the commanded torque to the actuators' effort limits did over a simulation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Saturation {
+    /// Samples at which at least one joint's torque was clipped.
+    pub samples: usize,
+    /// Per joint, the samples at which its torque was clipped.
+    pub per_joint: Vec<usize>,
+    /// Per joint, max |τ| the controller commanded (before clipping) [N·m].
+    pub max_commanded: Vec<f64>,
+}
+
+/// τ clipped to [−limit, limit] (a saturated actuator): unchanged, bit for bit, when within it or
+/// when the limit is infinite (no effort limit) or NaN. Returns whether it was clipped.
+fn saturate(tau: &mut f64, limit: f64) -> bool {
+    if *tau > limit {
+        *tau = limit;
+        true
+    } else if *tau < -limit {
+        *tau = -limit;
+        true
+    } else {
+        false
+    }
 }
 
 /// Computed-torque tracking of `reference` (positions, velocities, accelerations at its sample
 /// times) on the plant `model` in `env`, with the controller model `ctrl_model` and gravity
 /// `ctrl_gravity` (pass the plant's own for an exact model). The plant starts at the reference's
-/// first state; each control period is integrated with `substeps` RK4 steps.
+/// first state; each control period is integrated with `substeps` RK4 steps. The actuators
+/// apply any torque ([`simulate_computed_torque_saturated`] limits it).
 pub fn simulate_computed_torque(
     model: &Model,
     env: &Environment,
@@ -97,13 +126,47 @@ pub fn simulate_computed_torque(
     gains: &Gains,
     substeps: usize,
 ) -> Result<Simulation, SimulationError> {
+    simulate_ctc(model, env, ctrl_model, ctrl_gravity, reference, gains, substeps, false)
+}
+
+/// [`simulate_computed_torque`] with saturated actuators (#17 item 3): at every sample the
+/// commanded τ_i is clipped to [−τ_max,i, τ_max,i], τ_max,i the plant model's effort limit of
+/// joint i, and the clipped torque is what the plant integrates and what [`Simulation::tau`]
+/// records. A joint without an effort limit (∞) is not clipped. Within the limits the result is
+/// bit for bit that of [`simulate_computed_torque`]. [`Simulation::saturation`] counts the clipped
+/// samples. The integral term keeps integrating the error (no anti-windup), as the thesis's law.
+pub fn simulate_computed_torque_saturated(
+    model: &Model,
+    env: &Environment,
+    ctrl_model: &Model,
+    ctrl_gravity: &Vector3<f64>,
+    reference: &JointTrajectory,
+    gains: &Gains,
+    substeps: usize,
+) -> Result<Simulation, SimulationError> {
+    simulate_ctc(model, env, ctrl_model, ctrl_gravity, reference, gains, substeps, true)
+}
+
+#[allow(clippy::too_many_arguments)] // private: the two public entry points' arguments and the switch
+fn simulate_ctc(
+    model: &Model,
+    env: &Environment,
+    ctrl_model: &Model,
+    ctrl_gravity: &Vector3<f64>,
+    reference: &JointTrajectory,
+    gains: &Gains,
+    substeps: usize,
+    saturated: bool,
+) -> Result<Simulation, SimulationError> {
     let n = model.dof();
+    let mut saturation =
+        saturated.then(|| Saturation { samples: 0, per_joint: vec![0; n], max_commanded: vec![0.0; n] });
     let mut plant = Data::new(model);
     let mut ctrl = Data::new(ctrl_model);
     let ctrl_env = Environment { gravity: *ctrl_gravity, ..*env };
     let (mut q, mut qd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
     if reference.is_empty() {
-        return Ok(Simulation { states: JointTrajectory::new(n), tau: Vec::new() });
+        return Ok(Simulation { states: JointTrajectory::new(n), tau: Vec::new(), saturation });
     }
     q[..n].copy_from_slice(reference.q(0));
     qd[..n].copy_from_slice(reference.qd(0));
@@ -120,19 +183,35 @@ pub fn simulate_computed_torque(
             cmd[i] = qddr[i] + gains.kp * e + gains.ki * integral[i] + gains.kd * ed;
         }
         // τ = M̃ cmd + h̃ = RNEÃ(θ, θ̇, cmd).
-        let fail = |source, states: &JointTrajectory, taus: &Vec<f64>| SimulationError {
-            step: k,
-            t: reference.t[k],
-            source,
-            partial: Box::new(Simulation { states: states.clone(), tau: taus.clone() }),
-        };
-        let tau: Vec<f64> = match ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env) {
+        let fail =
+            |source, states: &JointTrajectory, taus: &Vec<f64>, saturation: &Option<Saturation>| SimulationError {
+                step: k,
+                t: reference.t[k],
+                source,
+                partial: Box::new(Simulation {
+                    states: states.clone(),
+                    tau: taus.clone(),
+                    saturation: saturation.clone(),
+                }),
+            };
+        let mut tau: Vec<f64> = match ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env) {
             Ok(t) => t.to_vec(),
-            Err(e) => return Err(fail(e, &states, &taus)),
+            Err(e) => return Err(fail(e, &states, &taus, &saturation)),
         };
+        if let Some(s) = &mut saturation {
+            let mut clipped = false;
+            for (i, joint) in model.joints().iter().enumerate().take(n) {
+                s.max_commanded[i] = s.max_commanded[i].max(tau[i].abs());
+                if saturate(&mut tau[i], joint.limits.effort) {
+                    s.per_joint[i] += 1;
+                    clipped = true;
+                }
+            }
+            s.samples += usize::from(clipped);
+        }
         let qdd = match model.forward_dynamics(&mut plant, &q[..n], &qd[..n], &tau, env) {
             Ok(a) => a.to_vec(),
-            Err(e) => return Err(fail(e, &states, &taus)),
+            Err(e) => return Err(fail(e, &states, &taus, &saturation)),
         };
         states.push(reference.t[k], &q[..n], &qd[..n], &qdd);
         taus.extend_from_slice(&tau);
@@ -144,12 +223,12 @@ pub fn simulate_computed_torque(
             let h = dt / substeps as f64;
             for _ in 0..substeps {
                 if let Err(e) = model.rk4_step(&mut plant, &mut q[..n], &mut qd[..n], &tau, env, h) {
-                    return Err(fail(e, &states, &taus));
+                    return Err(fail(e, &states, &taus, &saturation));
                 }
             }
         }
     }
-    Ok(Simulation { states, tau: taus })
+    Ok(Simulation { states, tau: taus, saturation })
 }
 
 /// Open-loop simulation with a constant torque `tau` (zero for the thesis's §3.1.2 experiment)
@@ -174,7 +253,7 @@ pub fn simulate_open_loop(
             step: k,
             t,
             source,
-            partial: Box::new(Simulation { states: states.clone(), tau: taus.clone() }),
+            partial: Box::new(Simulation { states: states.clone(), tau: taus.clone(), saturation: None }),
         };
         let qdd = match model.forward_dynamics(&mut data, &q, &qd, tau, env) {
             Ok(a) => a.to_vec(),
@@ -191,5 +270,5 @@ pub fn simulate_open_loop(
             }
         }
     }
-    Ok(Simulation { states, tau: taus })
+    Ok(Simulation { states, tau: taus, saturation: None })
 }

@@ -1,9 +1,10 @@
 //! Why [`super::plan`] stopped: an inconsistent request, or the method's own error.
 
 use super::request::RequestError;
+use super::strict::LimitViolation;
 use crate::ik::tracking::TrackingError;
 use crate::path::joint::JointTrajectory;
-use crate::plan::FinishError;
+use crate::plan::{FinishError, Plan};
 use crate::planners::csa::CsaPlanError;
 use crate::planners::dqn_ik::DqnIkError;
 use crate::planners::si_poe::SiPoeError;
@@ -26,6 +27,10 @@ pub enum PlanError {
     /// DQN-IK.
     #[error(transparent)]
     DqnIk(#[from] DqnIkError),
+    /// The request asked for `strict_limits` and the finished plan leaves the joint limits: the
+    /// first violation ([`super::first_violation`]) and the plan that was refused.
+    #[error("the plan is not executable as is: {violation} (strict limits)")]
+    LimitsExceeded { violation: LimitViolation, plan: Box<Plan> },
 }
 
 impl PlanError {
@@ -39,13 +44,14 @@ impl PlanError {
             PlanError::Csa(CsaPlanError::Plan(e)) => e.is_input(),
             PlanError::Csa(_) => true,
             PlanError::DqnIk(e) => !matches!(e, DqnIkError::NotConverged { .. }),
+            PlanError::LimitsExceeded { .. } => false,
         }
     }
 
     /// The failing sample (waypoint), its time [s], a short reason ("ik", "jump", "singular",
     /// "non_finite", "out_of_reach", "waypoint_in_obstacle", "no_collision_free_posture",
-    /// "velocity_limit", "swept_collision", "swept_self_collision", "not_converged") and the trajectory solved before it,
-    /// when the failure is at a sample.
+    /// "velocity_limit", "swept_collision", "swept_self_collision", "not_converged", "limits_exceeded") and the
+    /// trajectory solved before it, when the failure is at a sample ("limits_exceeded": the whole refused plan).
     pub fn at_sample(&self) -> Option<(usize, f64, &'static str, &JointTrajectory)> {
         match self {
             PlanError::Request(_) => None,
@@ -67,6 +73,9 @@ impl PlanError {
                 Some((*waypoint, *t, "not_converged", &partial.trajectory))
             }
             PlanError::DqnIk(_) => None,
+            PlanError::LimitsExceeded { violation, plan } => {
+                Some((violation.sample, violation.t, "limits_exceeded", &plan.trajectory))
+            }
         }
     }
 }

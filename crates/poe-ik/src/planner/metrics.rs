@@ -48,6 +48,9 @@ pub struct Metrics {
     pub min_self_clearance_m: Option<f64>,
     /// Where, and between which two parts.
     pub min_self_clearance_at: Option<SelfClearanceAt>,
+    /// The first sample at which the plan leaves the joint limits (position, velocity or effort;
+    /// [`super::first_violation`]), `null` when it is executable as is (`within_limits`).
+    pub first_limit_violation: Option<super::LimitViolation>,
     /// The method's own figures.
     #[serde(flatten)]
     pub method_metrics: MethodMetrics,
@@ -80,6 +83,7 @@ impl Metrics {
             min_clearance_m,
             min_self_clearance_m: None,
             min_self_clearance_at: None,
+            first_limit_violation: None,
             method_metrics,
         }
     }

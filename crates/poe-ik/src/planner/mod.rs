@@ -6,6 +6,8 @@
 //!   finishing stage ([`crate::plan::Solved::finish`]: optional Bézier-fitted rates, finiteness
 //!   checks of θ, θ̇, θ̈, RNEA torques, metrics, finiteness of τ) and reports typed
 //!   [`Metrics`], and the per-sample clearance to the request's obstacles.
+//! - [`first_violation`]: where a plan first leaves the joint limits (the metrics'
+//!   `first_limit_violation`; with the requests' `strict_limits`, an error).
 //! - [`simulate`]`(&Robot, &SimRequest)`: computed-torque or open-loop simulation (§3.1,
 //!   §3.2.5) of a task's NR plan, with its error metrics.
 //!
@@ -19,6 +21,7 @@ mod metrics;
 pub mod overrides;
 mod request;
 mod simulate;
+mod strict;
 
 pub use error::PlanError;
 pub use limits::{
@@ -32,6 +35,7 @@ pub use request::{
 pub use simulate::{
     Controller, ErrorAt, OPEN_LOOP_FRICTION, SimError, SimMetrics, SimReference, SimRequest, Simulated, simulate,
 };
+pub use strict::{LimitViolation, Quantity, first_violation};
 
 use crate::collision::CollisionChecker;
 use crate::ik::tracking::TrackingOptions;
@@ -169,6 +173,10 @@ pub fn plan_observed(
     let mut metrics = Metrics::new(&robot.name, &plan, derivatives, bezier_maape, min_clearance, method_metrics);
     metrics.min_self_clearance_m = min_self.as_ref().map(|c| c.distance_m);
     metrics.min_self_clearance_at = min_self;
+    metrics.first_limit_violation = first_violation(model, &plan);
+    if let (true, Some(violation)) = (request.strict_limits, &metrics.first_limit_violation) {
+        return Err(PlanError::LimitsExceeded { violation: violation.clone(), plan: Box::new(plan) });
+    }
     Ok(Planned { plan, metrics, samples, clearance, action_histogram: histogram })
 }
 

@@ -209,6 +209,12 @@ pub struct PlanRequest {
     /// Size limits (samples, obstacles, control points); defaults when absent.
     #[serde(default)]
     pub limits: super::Limits,
+    /// Refuse a plan that leaves the joint limits (position, velocity or effort, at any sample):
+    /// [`super::PlanError::LimitsExceeded`] names the first violation ([`super::first_violation`]).
+    /// `false` (the default, also when absent): such a plan is returned, its metrics'
+    /// `first_limit_violation` saying where it is not executable.
+    #[serde(default)]
+    pub strict_limits: bool,
 }
 
 impl PlanRequest {
@@ -224,6 +230,7 @@ impl PlanRequest {
             seed: 0,
             method,
             limits: super::Limits::default(),
+            strict_limits: false,
         }
     }
 

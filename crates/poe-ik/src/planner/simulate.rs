@@ -3,13 +3,17 @@
 //! zero torque (§3.1.2), and measures it against the reference. Both faces call it.
 
 use super::request::{Rates, RequestError, SCHEMA_VERSION};
+use super::strict::{LimitViolation, first_violation};
 use crate::path::cartesian::{CartesianTrajectory, TaskSample};
 use crate::path::joint::JointTrajectory;
 use crate::path::task::Task;
 use crate::path::time_scaling::TimeScaling;
 use crate::plan::{FinishError, Finished, Label, NrOptions, Plan, PlanMetrics, first_non_finite, track_task};
 use crate::robot::Robot;
-use crate::sim::{Gains, Simulation, perturbed_model, simulate_computed_torque, simulate_open_loop};
+use crate::sim::{
+    Gains, Simulation, perturbed_model, simulate_computed_torque, simulate_computed_torque_saturated,
+    simulate_open_loop,
+};
 use poe_core::{Data, Environment};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -75,6 +79,15 @@ pub struct SimRequest {
     /// Size limits (samples, control points of the task); defaults when absent.
     #[serde(default)]
     pub limits: super::Limits,
+    /// Saturated actuators (ctc only): the commanded torque is clipped per joint to ± the plant's
+    /// effort limit at every sample ([`crate::sim::simulate_computed_torque_saturated`]; joints
+    /// without an effort limit are not clipped). `false` (also when absent): any torque is applied.
+    #[serde(default)]
+    pub saturate: bool,
+    /// Refuse a reference plan that leaves the joint limits ([`SimError::LimitsExceeded`], as
+    /// [`super::PlanRequest::strict_limits`]); nothing is simulated. `false` when absent.
+    #[serde(default)]
+    pub strict_limits: bool,
 }
 
 impl SimRequest {
@@ -92,6 +105,8 @@ impl SimRequest {
             substeps: 2,
             gains: Gains::default(),
             limits: super::Limits::default(),
+            saturate: false,
+            strict_limits: false,
         }
     }
 
@@ -140,10 +155,22 @@ pub struct SimMetrics {
     /// max over samples of ‖p(θ_sim) − p_d‖ [m].
     pub max_position_error_m: f64,
     pub max_position_error_at: ErrorAt,
-    /// Per joint max |τ| applied [N·m].
+    /// Per joint max |τ| applied [N·m]: with `saturate`, the clipped torque the plant received.
     pub max_torque: Vec<f64>,
     /// max over joints of that / the effort limit.
     pub max_torque_ratio: f64,
+    /// Whether the actuators saturate at the effort limits (the request's `saturate`).
+    pub saturate: bool,
+    /// Per joint max |τ| the controller commanded, before any clipping [N·m] (= `max_torque`
+    /// without `saturate`).
+    pub max_commanded_torque: Vec<f64>,
+    /// Samples at which at least one joint's torque was clipped (0 without `saturate`).
+    pub saturated_samples: usize,
+    /// The joints (1-based) whose torque was clipped at some sample, in chain order.
+    pub saturated_joints: Vec<usize>,
+    /// The reference plan's first violation of the joint limits ([`super::first_violation`]), or
+    /// `null` (within the limits, or no reference plan).
+    pub reference_first_limit_violation: Option<LimitViolation>,
     pub final_joints: Vec<f64>,
     /// The reference plan's metrics (as `poe plan --json`), or `null`.
     pub plan: Option<PlanMetrics>,
@@ -182,6 +209,10 @@ pub enum SimError {
     /// The simulated motion could not be measured against its reference (a bug if it happens).
     #[error("cannot measure the simulation: {0}")]
     Measure(String),
+    /// `strict_limits` and the reference plan leaves the joint limits: its first violation and the
+    /// refused plan; nothing was simulated.
+    #[error("the reference plan is not executable as is: {violation} (strict limits)")]
+    LimitsExceeded { violation: LimitViolation, plan: Box<Plan> },
 }
 
 impl SimError {
@@ -190,7 +221,7 @@ impl SimError {
         match self {
             SimError::Request(_) => true,
             SimError::Reference(e) => e.is_input(),
-            SimError::Diverged(_) | SimError::Measure(_) => false,
+            SimError::Diverged(_) | SimError::Measure(_) | SimError::LimitsExceeded { .. } => false,
         }
     }
 }
@@ -200,15 +231,22 @@ impl SimError {
 /// # Errors
 /// [`SimError::Request`] for an inconsistent request (uncertainty or Bézier rates with
 /// controller none, a hold reference with ctc, substeps out of 1..=1000, bad friction or
-/// uncertainty); [`SimError::Reference`] when the task's NR plan fails; [`SimError::Diverged`]
-/// when the state stops being finite.
+/// uncertainty, saturate with controller none); [`SimError::Reference`] when the task's NR plan
+/// fails; [`SimError::LimitsExceeded`] with `strict_limits` when that plan leaves the joint
+/// limits; [`SimError::Diverged`] when the state stops being finite.
 pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimError> {
     check(request)?;
     let model = &robot.model;
     let env = Environment { friction: request.friction(), ..Environment::default() };
     let n = robot.dof();
     let reference = match &request.reference {
-        SimReference::Task { task } => Some((task, plan_reference(robot, task, request.rates)?)),
+        SimReference::Task { task } => {
+            let planned = plan_reference(robot, task, request.rates)?;
+            if let (true, Some(violation)) = (request.strict_limits, first_violation(model, &planned.plan)) {
+                return Err(SimError::LimitsExceeded { violation, plan: Box::new(planned.plan) });
+            }
+            Some((task, planned))
+        }
         SimReference::Hold { start_joints, .. } if start_joints.len() != n => {
             return Err(
                 RequestError::new("start_joints", format!("expected {n} values, got {}", start_joints.len())).into()
@@ -229,15 +267,8 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
                 (model.clone(), env.gravity)
             };
             let reference = &planned.plan.trajectory;
-            simulate_computed_torque(
-                model,
-                &env,
-                &ctrl_model,
-                &ctrl_gravity,
-                reference,
-                &request.gains,
-                request.substeps,
-            )
+            let run = if request.saturate { simulate_computed_torque_saturated } else { simulate_computed_torque };
+            run(model, &env, &ctrl_model, &ctrl_gravity, reference, &request.gains, request.substeps)
         }
         (Controller::Ctc, None) => return Err(RequestError::new("reference", "controller ctc tracks a task").into()),
         (Controller::None, _) => {
@@ -288,6 +319,12 @@ fn check(r: &SimRequest) -> Result<(), RequestError> {
             return Err(RequestError::new(
                 "derivatives",
                 "set the reference rates of controller ctc; none uses no rates",
+            ));
+        }
+        if r.saturate {
+            return Err(RequestError::new(
+                "saturate",
+                "clips the controller's torque; controller none applies zero torque",
             ));
         }
     }
@@ -420,6 +457,10 @@ fn sim_metrics(
     let (je, jk, ji) = e.joint;
     let (pe, pk) = e.position;
     let final_joints = if states.is_empty() { Vec::new() } else { states.q(states.len() - 1).to_vec() };
+    let sat = sim.saturation.as_ref();
+    let saturated_joints = sat
+        .map(|s| (0..s.per_joint.len()).filter(|&i| s.per_joint[i] > 0).map(|i| i + 1).collect())
+        .unwrap_or_default();
     SimMetrics {
         schema_version: SCHEMA_VERSION,
         controller: request.controller.as_str(),
@@ -438,6 +479,11 @@ fn sim_metrics(
         max_position_error_m: pe,
         max_position_error_at: ErrorAt { sample: pk, t: t(pk), joint: None },
         max_torque_ratio: torque_ratio(robot, &e.max_torque),
+        saturate: sat.is_some(),
+        max_commanded_torque: sat.map_or_else(|| e.max_torque.clone(), |s| s.max_commanded.clone()),
+        saturated_samples: sat.map_or(0, |s| s.samples),
+        saturated_joints,
+        reference_first_limit_violation: reference.and_then(|p| first_violation(&robot.model, &p.plan)),
         max_torque: e.max_torque,
         final_joints,
         plan: reference.map(|p| p.plan.metrics.clone()),
