@@ -2,7 +2,7 @@
 //! [`PlanRequest`], [`poe_ik::planner::plan`] plans it, and the outputs are written; the wheel's
 //! `poe_py.plan` builds the same request.
 
-use super::plan_view::{failure, json, text};
+use super::plan_view::{failure, json, strict_failed, text};
 use crate::args::{CsaSolverArg, Method};
 use crate::artifacts::{Artifacts, LIBRARY, OutputArgs, load_obstacles, path_value, put};
 use crate::cli::Context;
@@ -13,7 +13,7 @@ use crate::robot::{RobotArgs, RobotUx};
 use crate::task::TaskArgs;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
-use poe_ik::planner::{self, PlanRequest, RequestError};
+use poe_ik::planner::{self, PlanError, PlanRequest, RequestError};
 use poe_io::mcap::McapMeta;
 use serde_json::{Map, Value};
 use std::path::PathBuf;
@@ -55,7 +55,9 @@ use std::path::PathBuf;
 /// "mean_position_error_m", "max_orientation_error_rad" (null for position-only paths),
 /// "min_joint_limit_margin" (rad or m), "peak_joint_speed" [n] (rad/s), "peak_speed_ratio",
 /// "peak_torque" [n] (N·m), "peak_torque_ratio", "within_limits", "compute_time_s",
-/// "final_joints" [n], "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier,
+/// "final_joints" [n], "first_limit_violation" (the first sample outside the limits: {"sample", "t",
+/// "joint" (1-based), "joint_name", "quantity" ("position", "velocity" or "effort"), "value",
+/// "limit", "unit"}, or null when within them; see --strict-limits), "bezier_maape" [n] (Eq. 3.20, in [0, π/2]) with --derivatives bezier,
 /// "min_clearance_m" (to the obstacles, null without), "min_self_clearance_m" and
 /// "min_self_clearance_at" {"distance_m", "sample", "fraction", "parts", "links"} (the closest
 /// pair of the arm's own parts that may collide; < 0 is a self-collision; null without such
@@ -119,6 +121,13 @@ pub struct PlanCommand {
     #[arg(long, value_name = "FILE")]
     pub obstacles: Option<PathBuf>,
 
+    /// Refuse a plan that leaves the robot's limits (a position outside [lower, upper], |θ̇| above
+    /// the velocity limit or |τ| above the effort limit at any sample): exit code 1 naming the
+    /// first such sample, its time, the joint, the quantity, its value and the limit, and no
+    /// output file is written. Without it such a plan is written and reported NOT EXECUTABLE.
+    #[arg(long)]
+    pub strict_limits: bool,
+
     #[command(flatten)]
     pub task: TaskArgs,
 
@@ -174,6 +183,7 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     let mut request = PlanRequest::new(task.task.clone(), method).with_rates(rates).with_seed(cmd.seed.unwrap_or(0));
     request.scene = scene;
     request.limits = cmd.task.limits();
+    request.strict_limits = cmd.strict_limits;
     let planned = if choice == Method::Dqn {
         let bar = progress::Bar::start(ctx, request.task.times.len().saturating_sub(1) as u64, "planning (dqn)");
         let mut on_progress = |p: planner::Progress| bar.set(p.done as u64, p.status);
@@ -181,7 +191,12 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     } else {
         progress::run(ctx, &format!("planning ({})", choice.as_str()), || planner::plan(&robot, &request))
     }
-    .map_err(failure)?;
+    .map_err(|e| match e {
+        PlanError::LimitsExceeded { violation, .. } => {
+            strict_failed(ctx.json, "plan", &violation, robot.notes_for(ctx.json), cmd.output.to_stdout())
+        }
+        e => failure(e),
+    })?;
     let mut notes = robot.notes_for(ctx.json);
     if cmd.seed.is_some() && !request.method.is_stochastic() {
         notes.push(format!("--seed is ignored: --method {} is deterministic", choice.as_str()));
@@ -256,6 +271,9 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
     o.insert("method".into(), method.as_str().into());
     if cmd.faithful {
         o.insert("faithful".into(), true.into());
+    }
+    if cmd.strict_limits {
+        o.insert("strict_limits".into(), true.into());
     }
     put(&mut o, "seed", cmd.seed.map(Value::from));
     put(&mut o, "solver", cmd.solver.map(|s| Value::from(s.as_str())));

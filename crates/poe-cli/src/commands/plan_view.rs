@@ -2,7 +2,7 @@
 //! the CLI's "obstacles" and "outputs"), and how a planning failure is reported.
 
 use crate::artifacts::Written;
-use crate::output::{Failed, mm, num, sci, short, tuple};
+use crate::output::{Failed, Report, mm, num, sci, short, tuple};
 use crate::robot::Robot;
 use crate::task::{LoadedTask, describe_rates};
 use poe_ik::plan::{FinishError, Plan};
@@ -34,9 +34,55 @@ pub fn failure(e: PlanError) -> anyhow::Error {
             "--method csa: {e} (give a path file with a [bezier] section, or no task for the demo path)"
         ),
         PlanError::Csa(CsaPlanError::Csa(_)) => anyhow::anyhow!("--method csa: {e}"),
+        PlanError::LimitsExceeded { violation, .. } => strict_failed(false, "plan", violation, Vec::new(), false),
         _ if e.is_input() => anyhow::anyhow!("{e}"),
         _ => Failed::new(format!("planning failed: {e}")).into(),
     }
+}
+
+/// The message of `--strict-limits` refusing a plan: what, where, and that nothing was written.
+pub fn strict_refusal(what: &str, v: &planner::LimitViolation) -> String {
+    format!(
+        "--strict-limits: the {what} is not executable as is: {v}; nothing was written (without --strict-limits \
+         it is written and reported)"
+    )
+}
+
+/// `--strict-limits` refusing the `what` ("plan" or "reference plan"): [`Failed`] (exit code 1)
+/// with [`strict_refusal`]'s message and no file written. With --json, stdout carries
+/// {"schema_version", "error" (the message), "reason": "limits_exceeded", "first_limit_violation"
+/// (as in `poe plan --json`), "notes"} for scripts (on stderr when `-o -` took stdout).
+pub fn strict_failed(
+    json: bool,
+    what: &str,
+    v: &planner::LimitViolation,
+    notes: Vec<String>,
+    stdout_taken: bool,
+) -> anyhow::Error {
+    let message = strict_refusal(what, v);
+    let value = || {
+        serde_json::json!({
+            "schema_version": planner::SCHEMA_VERSION,
+            "error": message,
+            "reason": "limits_exceeded",
+            "first_limit_violation": v,
+        })
+    };
+    let report = Report::new(json, String::new, value, notes).stdout_taken(stdout_taken);
+    Failed { message, report }.into()
+}
+
+/// The plain statement that a plan is outside the limits, printed without --strict-limits.
+pub fn not_executable(v: &planner::LimitViolation, written: &Written, what: &str) -> String {
+    let written = if written.lines.is_empty() { String::new() } else { format!("the {what} was written anyway — ") };
+    format!("NOT EXECUTABLE AS IS: {v}; {written}rerun with --strict-limits to refuse it")
+}
+
+/// The plain statement that a simulation's reference plan is outside the limits.
+pub fn not_executable_reference(v: &planner::LimitViolation) -> String {
+    format!(
+        "NOT EXECUTABLE AS IS: the reference plan's {v}; it was simulated anyway — rerun with --strict-limits to refuse it"
+    )
 }
 
 /// One line naming the method and its mode, and the method's own result lines.
@@ -230,6 +276,9 @@ pub fn text(robot: &Robot, task: &LoadedTask, request: &PlanRequest, planned: &P
         )
     };
     let _ = writeln!(o, "\nWithin limits: {verdict}");
+    if let Some(v) = &planned.metrics.first_limit_violation {
+        let _ = writeln!(o, "{}", not_executable(v, written, "plan"));
+    }
     let unit = if robot.all_revolute() { "rad" } else { "rad or m" };
     let _ = writeln!(o, "Final θ = {} {unit}", tuple(final_joints(plan)));
     let _ = writeln!(o, "Compute time: {:.1} ms", m.compute_time_s * 1e3);

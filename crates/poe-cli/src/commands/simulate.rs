@@ -67,7 +67,10 @@ impl Controller {
 /// JSON: {"controller", "robot", "reference", "derivatives", "uncertainty", "seed", "friction",
 /// "substeps", "gains", "samples", "duration_s", "max_joint_error_deg", "max_joint_error_at"
 /// {sample, t, joint}, "max_position_error_m", "max_position_error_at" {sample, t}, "max_torque"
-/// [n] (N·m), "max_torque_ratio" (of the effort limits), "final_joints" [n], "plan" (the
+/// [n] (N·m, applied: clipped with --saturate), "max_torque_ratio" (of the effort limits),
+/// "saturate", "max_commanded_torque" [n] (before clipping), "saturated_samples",
+/// "saturated_joints" [1-based], "reference_first_limit_violation" (as `poe plan --json`'s
+/// "first_limit_violation", for the reference plan), "final_joints" [n], "plan" (the
 /// reference plan's metrics, as `poe plan --json`, or null), "bezier_maape",
 /// "simulation_time_s"}.
 ///
@@ -114,6 +117,19 @@ pub struct SimulateCommand {
     /// Obstacle file (TOML) to draw in the MCAP file; the simulation ignores obstacles.
     #[arg(long, value_name = "FILE")]
     pub obstacles: Option<PathBuf>,
+
+    /// Saturated actuators (ctc only): the commanded torque is clipped per joint to ± its effort
+    /// limit at every sample before the plant integrates it, as a real arm's drives would (joints
+    /// without an effort limit are not clipped). The errors, "max_torque" and the outputs are
+    /// then those of the clipped torque; "saturated_samples" and "saturated_joints" say where.
+    #[arg(long)]
+    pub saturate: bool,
+
+    /// Refuse a reference plan that leaves the robot's limits (position, velocity or effort, as
+    /// `poe plan --strict-limits`): exit code 1 naming the first violation, nothing simulated and
+    /// no output file written.
+    #[arg(long)]
+    pub strict_limits: bool,
 
     #[command(flatten)]
     pub task: TaskArgs,
@@ -163,6 +179,8 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     request.seed = cmd.seed;
     request.friction = cmd.friction;
     request.substeps = cmd.substeps;
+    request.saturate = cmd.saturate;
+    request.strict_limits = cmd.strict_limits;
     let label = match cmd.controller {
         Controller::Ctc => "planning the reference (nr) and simulating (computed torque)",
         Controller::None => "simulating (zero torque)",
@@ -170,6 +188,13 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     let out = progress::run(ctx, label, || planner::simulate(&robot, &request)).map_err(|e| match e {
         SimError::Request(r) => flag_error(&r),
         SimError::Reference(e) if e.is_input() => anyhow!("{e}"),
+        SimError::LimitsExceeded { violation, .. } => super::plan_view::strict_failed(
+            ctx.json,
+            "reference plan",
+            &violation,
+            robot.notes_for(ctx.json),
+            cmd.output.to_stdout(),
+        ),
         SimError::Diverged(_) => {
             Failed::new(format!("{e} (the integration blew up; try a smaller --dt or more --substeps)")).into()
         }
@@ -227,6 +252,12 @@ fn options(cmd: &SimulateCommand) -> Map<String, Value> {
     o.insert("seed".into(), cmd.seed.into());
     put(&mut o, "friction", cmd.friction.map(Value::from));
     o.insert("substeps".into(), cmd.substeps.into());
+    if cmd.saturate {
+        o.insert("saturate".into(), true.into());
+    }
+    if cmd.strict_limits {
+        o.insert("strict_limits".into(), true.into());
+    }
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     cmd.task.options(&mut o);
     cmd.robot.options(&mut o);
@@ -249,6 +280,9 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
                 p.compute_time_s * 1e3,
                 describe_rates(cmd.task.rates().unwrap_or_default())
             );
+            if let Some(v) = &m.reference_first_limit_violation {
+                let _ = writeln!(o, "{}", super::plan_view::not_executable_reference(v));
+            }
         }
         _ => {
             let _ = writeln!(
@@ -284,6 +318,9 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
             let _ = writeln!(o, "Controller: none (zero torque; the arm moves under gravity, §3.1.2)");
         }
     }
+    if cmd.controller == Controller::Ctc {
+        let _ = writeln!(o, "{}", describe_saturation(m));
+    }
     let gr = poe_core::Environment::default().gravity;
     let _ = writeln!(
         o,
@@ -315,14 +352,24 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
 
     let w = robot.joint_names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(5);
     let _ = writeln!(o, "\nPer joint:");
-    let _ = writeln!(o, "  {:>2}  {:<w$}  {:>12} {:>10}  {:>12}", "#", "joint", "max |τ|", "limit", "final θ");
+    let _ = writeln!(
+        o,
+        "  {:>2}  {:<w$}  {:>12} {:>10}  {:>12}{}",
+        "#",
+        "joint",
+        "max |τ|",
+        "limit",
+        "final θ",
+        if m.saturate { "  commanded |τ|" } else { "" }
+    );
     let last = &m.final_joints;
     for (i, name) in robot.joint_names.iter().enumerate() {
         let lim = robot.model.joints()[i].limits.effort;
         let lim = if lim.is_finite() { short(lim) } else { "none".to_string() };
+        let commanded = if m.saturate { format!("  {:>14.3}", m.max_commanded_torque[i]) } else { String::new() };
         let _ = writeln!(
             o,
-            "  {:>2}  {name:<w$}  {:>12} {lim:>10}  {:>12}",
+            "  {:>2}  {name:<w$}  {:>12} {lim:>10}  {:>12}{commanded}",
             i + 1,
             format!("{:.3}", m.max_torque[i]),
             format!("{:.4}", last[i])
@@ -335,4 +382,22 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
         let _ = writeln!(o, "{line}");
     }
     o
+}
+
+/// The actuator line of the text output: ideal, or saturated and where the torque was clipped.
+fn describe_saturation(m: &planner::SimMetrics) -> String {
+    if !m.saturate {
+        return "Actuators: ideal (any torque is applied; --saturate clips it to the effort limits)".to_string();
+    }
+    if m.saturated_samples == 0 {
+        return "Actuators: saturated at the effort limits (--saturate); the torque was never clipped".to_string();
+    }
+    let joints: Vec<String> = m.saturated_joints.iter().map(usize::to_string).collect();
+    format!(
+        "Actuators: saturated at the effort limits (--saturate): TORQUE CLIPPED at {} of {} samples (joints {}); \
+         max |τ| below is the applied, clipped torque",
+        m.saturated_samples,
+        m.samples,
+        joints.join(", ")
+    )
 }

@@ -324,7 +324,7 @@ fn check(r: &SimRequest) -> Result<(), RequestError> {
         if r.saturate {
             return Err(RequestError::new(
                 "saturate",
-                "clips the controller's torque; controller none applies zero torque",
+                "applies to controller ctc only: it clips the controller's torque, and controller none applies none",
             ));
         }
     }
