@@ -5,6 +5,8 @@
 //! ├── InvalidModelError                  a chain poe cannot represent or that fails validation
 //! ├── NotConvergedError                  IK missed its tolerances: .joints, .residual, .iterations
 //! ├── InfeasiblePlanError                planning stopped at a sample: .waypoint, .t, .reason, .partial
+//! │   └── LimitsExceededError            strict_limits=True refused a plan outside the joint limits:
+//! │                                      .sample, .joint, .joint_name, .quantity, .value, .limit, .unit
 //! └── InvalidInputError(PoeError, ValueError)   bad files and bad values (NaN, not in SE(3), …)
 //! ```
 //! Shapes and dtypes raise the builtin `ValueError` / `TypeError`. A Rust panic is caught at the
@@ -24,6 +26,7 @@ struct Classes {
     invalid_model: Py<PyType>,
     not_converged: Py<PyType>,
     infeasible_plan: Py<PyType>,
+    limits_exceeded: Py<PyType>,
     invalid_input: Py<PyType>,
 }
 
@@ -40,8 +43,17 @@ const INFEASIBLE_PLAN_DOC: &str = "Planning stopped at a sample (IK failure, con
 Jacobian, non-finite rates, or a planner that could not reach it).\n\nAttributes:\n    waypoint: index of the failing sample.\n    t: its time [s].\n    \
 reason: 'ik', 'jump', 'singular' or 'non_finite' (NR); 'waypoint_in_obstacle', 'out_of_reach', \
 'no_collision_free_posture', 'velocity_limit' or 'swept_collision' (SI-PoE); 'not_converged' (DQN-IK: the \
-waypoint was not reached within its action budget).\n    partial: the samples solved before it, a dict with 't' (k,), \
+waypoint was not reached within its action budget); 'limits_exceeded' (strict_limits=True: LimitsExceededError).\n    partial: the samples solved before it, a dict with 't' (k,), \
 'q', 'qd', 'qdd' (k, n).";
+const LIMITS_EXCEEDED_DOC: &str = "strict_limits=True refused a plan (or a simulation's reference plan) that \
+leaves the robot's joint limits: a position outside [lower, upper], |θ̇| above the velocity limit or |τ| above the \
+effort limit. Its attributes are the first such sample, as the metrics' 'first_limit_violation' of the same plan \
+without strict_limits.\n\nAttributes:\n    sample: the sample (0-based; also .waypoint).\n    t: its time [s].\n    \
+joint: the joint, 1-based.\n    joint_name: its name.\n    quantity: 'position', 'velocity' or 'effort'.\n    \
+value: θ_i (signed), |θ̇_i| or |τ_i| at that sample.\n    limit: the limit exceeded (the position limit passed, \
+or the velocity or effort limit).\n    unit: the unit of value and limit ('rad', 'rad/s', 'N·m'; 'm', 'm/s', 'N' \
+for a prismatic joint).\n    reason: 'limits_exceeded'.\n    partial: the whole refused plan, a dict with 't', \
+'q', 'qd', 'qdd'.";
 const INVALID_INPUT_DOC: &str = "A bad file or a bad value: an unreadable or invalid URDF, path or obstacle file, \
 NaN or infinity, a pose that is not in SE(3), inconsistent options. Also a ValueError.";
 
@@ -71,6 +83,31 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         let poe = make(py, "PoeError", vec![exc], POE_DOC, &[])?;
         let base = || poe.bind(py).clone();
         let none = || py.None();
+        let int0 = || 0i64.into_pyobject(py).map(|x| x.into_any().unbind());
+        let float0 = || 0.0f64.into_pyobject(py).map(|x| x.into_any().unbind());
+        let empty = || "".into_pyobject(py).map(|x| x.into_any().unbind());
+        let infeasible_plan = make(
+            py,
+            "InfeasiblePlanError",
+            vec![base()],
+            INFEASIBLE_PLAN_DOC,
+            &[("waypoint", int0()?), ("t", float0()?), ("reason", empty()?), ("partial", none())],
+        )?;
+        let limits_exceeded = make(
+            py,
+            "LimitsExceededError",
+            vec![infeasible_plan.bind(py).clone()],
+            LIMITS_EXCEEDED_DOC,
+            &[
+                ("sample", int0()?),
+                ("joint", int0()?),
+                ("joint_name", empty()?),
+                ("quantity", empty()?),
+                ("value", float0()?),
+                ("limit", float0()?),
+                ("unit", empty()?),
+            ],
+        )?;
         Ok(Classes {
             invalid_model: make(py, "InvalidModelError", vec![base()], INVALID_MODEL_DOC, &[])?,
             not_converged: make(
@@ -85,18 +122,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
                     ("result", none()),
                 ],
             )?,
-            infeasible_plan: make(
-                py,
-                "InfeasiblePlanError",
-                vec![base()],
-                INFEASIBLE_PLAN_DOC,
-                &[
-                    ("waypoint", 0i64.into_pyobject(py)?.into_any().unbind()),
-                    ("t", 0.0f64.into_pyobject(py)?.into_any().unbind()),
-                    ("reason", "".into_pyobject(py)?.into_any().unbind()),
-                    ("partial", none()),
-                ],
-            )?,
+            infeasible_plan,
+            limits_exceeded,
             invalid_input: make(
                 py,
                 "InvalidInputError",
@@ -111,6 +138,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidModelError", c.invalid_model.bind(py))?;
     m.add("NotConvergedError", c.not_converged.bind(py))?;
     m.add("InfeasiblePlanError", c.infeasible_plan.bind(py))?;
+    m.add("LimitsExceededError", c.limits_exceeded.bind(py))?;
     m.add("InvalidInputError", c.invalid_input.bind(py))?;
     Ok(())
 }
@@ -121,6 +149,7 @@ pub enum Kind {
     InvalidModel,
     NotConverged,
     InfeasiblePlan,
+    LimitsExceeded,
     InvalidInput,
 }
 
@@ -133,6 +162,7 @@ pub fn new(kind: Kind, msg: String) -> PyErr {
                 Kind::InvalidModel => &c.invalid_model,
                 Kind::NotConverged => &c.not_converged,
                 Kind::InfeasiblePlan => &c.infeasible_plan,
+                Kind::LimitsExceeded => &c.limits_exceeded,
                 Kind::InvalidInput => &c.invalid_input,
             };
             PyErr::from_type(ty.bind(py).clone(), msg)

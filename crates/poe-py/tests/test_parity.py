@@ -201,6 +201,53 @@ def test_simulate_none(sawyer, tmp_path):
     assert s.reference is None and s.metrics["reference"] == "start posture"
 
 
+# #17 items 3 and 4: --strict-limits = strict_limits=True, --saturate = saturate=True. The line
+# from a bent start is within the limits over 4 s and too fast over 0.5 s (and 0.3 s).
+LIMITS_LINE = ["--to", "0.6,0.3,0.6", "--start-joints", BENT_FLAG, "--dt", "0.01"]
+LIMITS_KW = dict(to=(0.6, 0.3, 0.6), start_joints=BENT, dt=0.01)
+VIOLATION = ("sample", "t", "joint", "joint_name", "quantity", "value", "limit", "unit")
+
+
+def test_strict_limits_within_the_limits_plans_the_same(sawyer, tmp_path):
+    cli = ["plan", "--method", "nr", *LIMITS_LINE, "--duration", "4", "--strict-limits"]
+    p = poe_py.plan(sawyer, method="nr", duration=4, strict_limits=True, **LIMITS_KW)
+    check(cli, p, tmp_path)
+    assert p.metrics["first_limit_violation"] is None
+
+
+@pytest.mark.parametrize("command", ["plan", "simulate"])
+def test_strict_limits_refusals_say_the_same(sawyer, tmp_path, command):
+    head = ["plan", "--method", "nr"] if command == "plan" else ["simulate", "--controller", "ctc"]
+    cli = [*head, *LIMITS_LINE, "--duration", "0.5", "--strict-limits", "--json", "--csv", str(tmp_path / "x.csv")]
+    proc = subprocess.run([poe_bin(), *cli], capture_output=True, text=True)
+    assert proc.returncode == 1, proc
+    assert not (tmp_path / "x.csv").exists()
+    doc = json.loads(proc.stdout)
+    assert doc["reason"] == "limits_exceeded" and proc.stderr.splitlines()[0] == f"error: {doc['error']}"
+    with pytest.raises(poe_py.LimitsExceededError) as e:
+        if command == "plan":
+            poe_py.plan(sawyer, method="nr", duration=0.5, strict_limits=True, **LIMITS_KW)
+        else:
+            poe_py.simulate(sawyer, "ctc", duration=0.5, strict_limits=True, **LIMITS_KW)
+    same(doc["first_limit_violation"], {k: getattr(e.value, k) for k in VIOLATION}, "first_limit_violation")
+    assert e.value.reason == doc["reason"]
+    # The same sentence after "not executable as is: ": the CLI adds that nothing was written.
+    what = "plan" if command == "plan" else "reference plan"
+    cli_says = doc["error"].split(f"the {what} is not executable as is: ", 1)[1].split("; nothing was written")[0]
+    wheel_says = str(e.value).split(f"the {what} is not executable as is: ", 1)[1]
+    assert cli_says == wheel_says and cli_says.startswith("joint "), (cli_says, wheel_says)
+
+
+@pytest.mark.parametrize("duration", ["0.3", "3"])
+def test_simulate_saturate(sawyer, tmp_path, duration):
+    # 0.3 s: the torque is clipped; 3 s: within the limits, nothing is.
+    cli = ["simulate", "--controller", "ctc", *LIMITS_LINE, "--duration", duration, "--saturate"]
+    s = poe_py.simulate(sawyer, "ctc", duration=float(duration), saturate=True, **LIMITS_KW)
+    check(cli, s, tmp_path)
+    assert s.metrics["saturate"] is True
+    assert (s.metrics["saturated_samples"] > 0) == (duration == "0.3")
+
+
 def test_raised_sample_limit_plans_the_same(sawyer, tmp_path):
     # 301 samples: over a limit of 300, planned once the limit is raised, in both faces.
     cli = ["plan", "--method", "nr", "--to", "0.85,0.25,0.45", "--duration", "3", "--dt", "0.01", "--max-samples", "301"]

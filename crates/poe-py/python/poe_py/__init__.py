@@ -16,8 +16,8 @@ comes out as float64 NumPy; joint-vector arguments of shape (n,) also take a bat
 Modules: ``poe_py.mr`` has Modern Robotics' function names and arguments (``FKinSpace``,
 ``InverseDynamics``, …) on top of the same Rust code.
 
-Errors: ``PoeError`` → ``InvalidModelError``, ``NotConvergedError``, ``InfeasiblePlanError``,
-``InvalidInputError`` (also a ``ValueError``); shapes and dtypes raise ``ValueError`` and
+Errors: ``PoeError`` → ``InvalidModelError``, ``NotConvergedError``, ``InfeasiblePlanError``
+(→ ``LimitsExceededError``), ``InvalidInputError`` (also a ``ValueError``); shapes and dtypes raise ``ValueError`` and
 ``TypeError``.
 """
 
@@ -30,6 +30,7 @@ from ._poe import (
     InfeasiblePlanError,
     InvalidInputError,
     InvalidModelError,
+    LimitsExceededError,
     NotConvergedError,
     CsaOptions,
     DqnIkOptions,
@@ -72,6 +73,7 @@ __all__ = [
     "InfeasiblePlanError",
     "InvalidInputError",
     "InvalidModelError",
+    "LimitsExceededError",
     "NotConvergedError",
     "CsaOptions",
     "DqnIkOptions",

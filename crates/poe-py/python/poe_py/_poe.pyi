@@ -23,6 +23,7 @@ __all__ = [
     "InfeasiblePlanError",
     "InvalidInputError",
     "InvalidModelError",
+    "LimitsExceededError",
     "NotConvergedError",
     "CsaOptions",
     "DqnIkOptions",
@@ -75,6 +76,15 @@ class InfeasiblePlanError(PoeError):
     t: float
     reason: str
     partial: Any
+
+class LimitsExceededError(InfeasiblePlanError):
+    sample: int
+    joint: int
+    joint_name: str
+    quantity: str
+    value: float
+    limit: float
+    unit: str
 
 class InvalidInputError(PoeError, ValueError): ...
 
@@ -444,6 +454,7 @@ def plan(
     options: Union[NrOptions, SiPoeOptions, CsaOptions, DqnIkOptions, None] = None,
     gravity: Optional[ArrayLike] = None,
     friction: float = 0.0,
+    strict_limits: bool = False,
     max_samples: Optional[int] = None,
     max_obstacles: Optional[int] = None,
     max_control_points: Optional[int] = None,
@@ -463,6 +474,8 @@ def simulate(
     seed: int = 1,
     friction: Optional[float] = None,
     substeps: int = 2,
+    saturate: bool = False,
+    strict_limits: bool = False,
     max_samples: Optional[int] = None,
     max_control_points: Optional[int] = None,
 ) -> Plan: ...

@@ -1,13 +1,15 @@
 //! The exceptions `plan()` raises: each planner's error as the typed exception of
-//! [`crate::errors`], with the waypoint, time, reason and partial trajectory as attributes.
+//! [`crate::errors`], with the waypoint, time, reason and partial trajectory as attributes; a
+//! `strict_limits=True` refusal as LimitsExceededError with the violation's fields.
 
 use crate::convert::{from_vec, vec1};
 use crate::errors::{self, Kind};
 use poe_ik::ik::tracking::TrackingError;
 use poe_ik::path::joint::JointTrajectory;
-use poe_ik::plan::FinishError;
-use poe_ik::planner::PlanError;
+use poe_ik::plan::{FinishError, Plan};
+use poe_ik::planner::{LimitViolation, PlanError};
 use poe_ik::planners::csa::CsaPlanError;
+use pyo3::BoundObject;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 pub(super) fn partial_dict<'py>(py: Python<'py>, t: &JointTrajectory) -> PyResult<Bound<'py, PyDict>> {
@@ -31,6 +33,33 @@ fn infeasible(py: Python<'_>, msg: String, waypoint: usize, t: f64, reason: &str
     errors::with_attrs(err, &attrs)
 }
 
+fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, x: T) -> Py<PyAny> {
+    x.into_pyobject(py).map(|x| x.into_any().unbind()).unwrap_or(py.None())
+}
+
+/// `strict_limits=True` refusing the `what` ("plan" or "reference plan"): LimitsExceededError (an
+/// InfeasiblePlanError) whose message names the violation as the CLI's `--strict-limits` does, with
+/// its fields as attributes, `waypoint` = `sample`, `reason` "limits_exceeded" and `partial` the
+/// whole refused plan.
+pub fn limits_exceeded(py: Python<'_>, what: &str, v: &LimitViolation, plan: &Plan) -> PyErr {
+    let err = errors::new(Kind::LimitsExceeded, format!("strict_limits=True: the {what} is not executable as is: {v}"));
+    let partial = partial_dict(py, &plan.trajectory).map(|x| x.into_any().unbind()).unwrap_or(py.None());
+    let attrs: Vec<(&str, Py<PyAny>)> = vec![
+        ("waypoint", obj(py, v.sample)),
+        ("sample", obj(py, v.sample)),
+        ("t", obj(py, v.t)),
+        ("reason", obj(py, "limits_exceeded")),
+        ("partial", partial),
+        ("joint", obj(py, v.joint)),
+        ("joint_name", obj(py, v.joint_name.as_str())),
+        ("quantity", obj(py, v.quantity.as_str())),
+        ("value", obj(py, v.value)),
+        ("limit", obj(py, v.limit)),
+        ("unit", obj(py, v.unit)),
+    ];
+    errors::with_attrs(err, &attrs)
+}
+
 /// A planner failure as the exception `plan()` documents: InfeasiblePlanError with the waypoint,
 /// time, reason and partial trajectory when it failed at a sample; InvalidInputError (a
 /// ValueError) for bad input; the poe-core error for a model that refused the plan.
@@ -47,6 +76,7 @@ pub fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
         | PlanError::Csa(CsaPlanError::Plan(FinishError::Bezier { order, source })) => {
             return errors::invalid_input(format!("bezier_order {order}: {source}"));
         }
+        PlanError::LimitsExceeded { violation, plan } => return limits_exceeded(py, "plan", violation, plan),
         PlanError::Csa(CsaPlanError::NotBezier(_)) => {
             return errors::invalid_input(format!(
                 "plan(method='csa'): {e} (give path= a path file with a [bezier] section)"

@@ -25,6 +25,7 @@ pub const PLAN: &[&str] = &[
     "options",
     "gravity",
     "friction",
+    "strict_limits",
     "max_samples",
     "max_obstacles",
     "max_control_points",
@@ -44,6 +45,8 @@ pub const SIMULATE: &[&str] = &[
     "seed",
     "friction",
     "substeps",
+    "saturate",
+    "strict_limits",
     "max_samples",
     "max_control_points",
 ];

@@ -128,14 +128,22 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 /// limits: a larger task or scene raises ValueError naming the limit (the CLI's --max-samples,
 /// --max-obstacles, --max-control-points; the README's "Limits" gives their cost).
 ///
+/// strict_limits=True refuses a plan that leaves the robot's joint limits (a position outside
+/// [lower, upper], |θ̇| above the velocity limit or |τ| above the effort limit at any sample):
+/// LimitsExceededError names the first such sample (`poe plan --strict-limits`). Without it
+/// such a plan is returned and its metrics' "first_limit_violation" says where ({"sample", "t",
+/// "joint" (1-based), "joint_name", "quantity", "value", "limit", "unit"}, None within them).
+///
 /// Raises InfeasiblePlanError when a sample cannot be followed (attributes waypoint, t, reason,
-/// partial), InvalidInputError (a ValueError) for bad files or values, ValueError for
+/// partial), LimitsExceededError (an InfeasiblePlanError) with strict_limits=True,
+/// InvalidInputError (a ValueError) for bad files or values, ValueError for
 /// inconsistent arguments and TypeError for an options object of another method.
 #[allow(clippy::too_many_arguments)] // the Python keyword signature
 #[pyfunction]
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, bezier_order=None, solver=None, faithful=false, options=None,
-    gravity=None, friction=0.0, max_samples=None, max_obstacles=None, max_control_points=None, **unknown))]
+    gravity=None, friction=0.0, strict_limits=false, max_samples=None, max_obstacles=None, max_control_points=None,
+    **unknown))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -154,6 +162,7 @@ pub fn plan(
     options: Option<&Bound<'_, PyAny>>,
     gravity: Option<&Bound<'_, PyAny>>,
     friction: f64,
+    strict_limits: bool,
     max_samples: Option<usize>,
     max_obstacles: Option<usize>,
     max_control_points: Option<usize>,
@@ -186,6 +195,7 @@ pub fn plan(
         request.scene = scene;
         request.environment = Environment { gravity, friction, ..Environment::default() };
         request.limits = limits(max_samples, max_obstacles, max_control_points);
+        request.strict_limits = strict_limits;
         let given = recorded(
             py,
             &[
@@ -204,6 +214,10 @@ pub fn plan(
                 ("bezier_order", bezier_order.into_pyobject(py)?.into_any().unbind()),
                 ("solver", solver.into_pyobject(py)?.into_any().unbind()),
                 ("faithful", (if faithful { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind()),
+                (
+                    "strict_limits",
+                    (if strict_limits { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind(),
+                ),
                 ("max_samples", max_samples.into_pyobject(py)?.into_any().unbind()),
                 ("max_obstacles", max_obstacles.into_pyobject(py)?.into_any().unbind()),
                 ("max_control_points", max_control_points.into_pyobject(py)?.into_any().unbind()),
@@ -236,16 +250,25 @@ pub fn plan(
 /// ±uncertainty (seeded by `seed`). controller "none": zero torque from the task's start (or
 /// from `start_joints` at rest over `duration`/`dt` without a task, §3.1.2).
 ///
+/// saturate=True (ctc only; with "none" a ValueError): saturated actuators, the commanded torque
+/// clipped per joint to ± its effort limit [N·m or N] before the plant integrates it (`poe
+/// simulate --saturate`); the metrics' "max_torque" and the Plan's τ are then the applied torque,
+/// "max_commanded_torque" the torque before clipping, "saturated_samples" and "saturated_joints"
+/// (1-based) where it was clipped. strict_limits=True refuses a reference plan that leaves the
+/// joint limits (LimitsExceededError, nothing simulated); without it the metrics'
+/// "reference_first_limit_violation" says where.
+///
 /// Returns the simulated motion as a `Plan` (method "simulate-ctc" or "simulate-none": the
 /// plant's θ, θ̇, θ̈ and the applied τ; `reference` is the NR plan) whose `metrics` are the keys
 /// of `poe simulate --json` without "obstacles" and "outputs". Raises InfeasiblePlanError when
-/// the reference cannot be planned or the simulation diverges, InvalidInputError for bad values
+/// the reference cannot be planned or the simulation diverges, LimitsExceededError (an
+/// InfeasiblePlanError) with strict_limits=True, InvalidInputError for bad values
 /// and ValueError for inconsistent arguments.
 #[allow(clippy::too_many_arguments)] // the Python keyword signature
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
-    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, max_samples=None,
-    max_control_points=None, **unknown))]
+    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, saturate=false,
+    strict_limits=false, max_samples=None, max_control_points=None, **unknown))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -261,6 +284,8 @@ pub fn simulate(
     seed: u64,
     friction: Option<f64>,
     substeps: usize,
+    saturate: bool,
+    strict_limits: bool,
     max_samples: Option<usize>,
     max_control_points: Option<usize>,
     unknown: Option<&Bound<'_, PyDict>>,
@@ -290,10 +315,15 @@ pub fn simulate(
         request.seed = seed;
         request.friction = friction;
         request.substeps = substeps;
+        request.saturate = saturate;
+        request.strict_limits = strict_limits;
         request.limits = limits(max_samples, None, max_control_points);
         let sim = py.detach(|| planner::simulate(&r.robot, &request)).map_err(|e| match e {
             SimError::Request(e) => errors::invalid_input(e.to_string()),
             SimError::Reference(e) => plan_error(py, planner::PlanError::Finish(e)),
+            SimError::LimitsExceeded { violation, plan } => {
+                failures::limits_exceeded(py, "reference plan", &violation, &plan)
+            }
             e @ SimError::Diverged(_) => errors::new(
                 errors::Kind::InfeasiblePlan,
                 format!("{e} (the integration blew up; try a smaller dt or more substeps)"),
