@@ -26,6 +26,13 @@ def fmt(xs):
     return " ".join(f"{float(x):.17e}" for x in np.asarray(xs).ravel())
 
 
+def frame_id(model, name):
+    """The URDF link `name`: its BODY frame (a joint may carry the same name, as in the Z1)."""
+    if model.existFrame(name, pin.FrameType.BODY):
+        return model.getFrameId(name, pin.FrameType.BODY)
+    return model.getFrameId(name)
+
+
 def main():
     if len(sys.argv) not in (4, 5) or (len(sys.argv) == 5 and sys.argv[4] != "--reduce"):
         sys.exit(__doc__)
@@ -34,7 +41,7 @@ def main():
     if len(sys.argv) == 5:
         if not model.existFrame(tool):
             sys.exit(f"pin_dump_urdf: no frame named {tool!r} in {urdf}")
-        j = model.frames[model.getFrameId(tool)].parentJoint
+        j = model.frames[frame_id(model, tool)].parentJoint
         chain = set()
         while j > 0:
             chain.add(j)
@@ -76,7 +83,7 @@ def main():
     if not model.existFrame(tool):
         names = ", ".join(f.name for f in model.frames)
         sys.exit(f"pin_dump_urdf: no frame named {tool!r} in {urdf}; frames: {names}")
-    f = model.frames[model.getFrameId(tool)]
+    f = model.frames[frame_id(model, tool)]
     lines.append(f"frame {tool} {f.parentJoint} {fmt(f.placement.rotation)} {fmt(f.placement.translation)}")
     with open(out, "w") as fh:
         fh.write("\n".join(lines) + "\n")
