@@ -10,6 +10,7 @@ use clap::{Args, ValueEnum};
 use poe_core::so3::rotation_to_rpy;
 use poe_ik::path::cartesian::OrientationLaw;
 use poe_ik::path::cartesian::PathLaw;
+use poe_ik::path::consistent::RatesReport;
 use poe_ik::path::task::Task;
 use poe_ik::path::time_scaling::TimeScaling;
 use poe_ik::path::time_scaling::{MAX_SAMPLES, sample_times};
@@ -44,10 +45,28 @@ pub enum Derivatives {
 pub use poe_ik::planner::Rates;
 
 /// The rate method for the text output.
-pub fn describe_rates(rates: Rates) -> String {
-    match rates {
+pub fn describe_rates(rates: Rates, report: Option<&RatesReport>) -> String {
+    let asked = match rates {
         Rates::Exact => "exact (θ̇ = J†V, θ̈ = d/dt(J†V) from V and V̇)".to_string(),
-        Rates::Bezier { order } => format!("Bézier fit of θ(t), order {order} (§3.2.4)"),
+        Rates::Bezier { order } => {
+            format!("Bézier fit of θ(t), order {order} (§3.2.4); the fitted curves are the stored positions")
+        }
+    };
+    match report {
+        Some(r) if r.source == "spline" => format!(
+            "a cubic spline through the solved positions, instead of the {}: {}",
+            if matches!(rates, Rates::Exact) { "method's own rates" } else { "asked ones" },
+            r.note.as_deref().unwrap_or("they are not the positions' derivatives")
+        ),
+        Some(r) if r.source == "method" => match (r.velocity_mismatch, r.acceleration_mismatch) {
+            (Some(v), Some(a)) => format!(
+                "{asked}; the derivatives of the positions to {:.2} % (θ̇) and {:.2} % (θ̈) of the peak",
+                100.0 * v,
+                100.0 * a
+            ),
+            _ => asked,
+        },
+        _ => asked,
     }
 }
 

@@ -91,7 +91,7 @@ fn nr_from_the_singular_home_posture_stores_the_positions_derivatives() {
     assert!(r.near_singular_samples > 0 && r.min_singular_value.unwrap() < SINGULAR_SIGMA);
     assert_eq!(r.min_singular_value_at.unwrap().sample, 0);
     let note = r.note.as_deref().unwrap();
-    assert!(note.contains("near-singular") && note.contains("t = 0.000 s"), "{note}");
+    assert!(note.contains("near-singular") && note.contains("t = 0.000–"), "{note}");
     // Consistent rates make the reference torques physical: within the effort limits.
     assert!(planned.plan.metrics.peak_torque_ratio < 1.0, "{}", planned.plan.metrics.peak_torque_ratio);
     assert!(planned.plan.metrics.max_position_error_m < 1e-6, "{}", planned.plan.metrics.max_position_error_m);

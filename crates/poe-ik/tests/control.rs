@@ -145,3 +145,29 @@ fn a_failing_simulation_names_the_sample_and_keeps_what_ran() {
     assert_eq!(err.partial.states.len(), 5);
     assert!(err.to_string().starts_with("at sample 5 (t = 0.050 s)"), "{err}");
 }
+
+/// #17 item 3: the dissertation's closed-loop case as `poe simulate --controller ctc` runs it with
+/// no flags — the NR plan of assets/paths/thesis_line.toml from the singular θ = 0, its rates made
+/// consistent by the plan's spline stage — tracks to the thesis's bounds (Fig. 3.11–3.12: joint
+/// errors ≤ 0.2°, tool ≤ 6 mm) with reference torques within the effort limits. Before the stage
+/// the references were the unbounded exact rates at θ = 0: 333° and 1.28 m.
+#[test]
+fn the_thesis_closed_loop_case_tracks_to_its_bounds_by_default() {
+    use poe_ik::Robot;
+    use poe_ik::planner::{self, Controller, SimReference, SimRequest};
+    let robot = Robot::sawyer();
+    let file = format!("{}/../../assets/paths/thesis_line.toml", env!("CARGO_MANIFEST_DIR"));
+    let task = poe_io::task::read(std::path::Path::new(&file), &robot.model).unwrap();
+    let s = planner::simulate(&robot, &SimRequest::new(Controller::Ctc, SimReference::Task { task })).unwrap();
+    let m = &s.metrics;
+    assert!(m.max_joint_error_deg <= 0.2, "{}", m.max_joint_error_deg);
+    assert!(m.max_position_error_m <= 6e-3, "{}", m.max_position_error_m);
+    let plan = m.plan.as_ref().unwrap();
+    assert_eq!(plan.rates.as_ref().unwrap().source, "spline");
+    assert!(
+        plan.peak_torque_ratio < 1.0 && m.max_torque_ratio < 1.0,
+        "{} {}",
+        plan.peak_torque_ratio,
+        m.max_torque_ratio
+    );
+}

@@ -146,13 +146,16 @@ fn bezier_fit_rates_approximate_the_exact_ones() {
     assert!(worst(&fit9) < worst(&fit5) + 1e-12);
     assert!(worst(&fit9) < 5e-3, "{}", worst(&fit9));
     // The fitted curves are the positions too (#17): near the IK solutions, and the rates are
-    // their derivatives (central differences at dt = 0.01 s).
+    // their derivatives: a central difference of a polynomial at dt = 0.01 s is off by
+    // dt²/6·θ⃛(ξ), θ⃛ bounded here by the stored θ̈'s differences (10 % for the O(dt⁴) rest).
     let off = (0..jt.q.len()).map(|j| (fit9.q[j] - jt.q[j]).abs()).fold(0.0f64, f64::max);
     assert!(off > 0.0 && off < 2e-3, "{off}");
-    for k in 1..fit9.len() - 1 {
-        for i in 0..7 {
+    for i in 0..7 {
+        let jerk = (1..fit9.len()).map(|k| (fit9.qdd(k)[i] - fit9.qdd(k - 1)[i]).abs() / 0.01).fold(0.0, f64::max);
+        for k in 1..fit9.len() - 1 {
             let cd = (fit9.q(k + 1)[i] - fit9.q(k - 1)[i]) / 0.02;
-            assert!((cd - fit9.qd(k)[i]).abs() < 1e-5, "sample {k} joint {i}");
+            let e = (cd - fit9.qd(k)[i]).abs();
+            assert!(e <= 1.1 * 1e-4 / 6.0 * jerk + 1e-12, "sample {k} joint {i}: {e} vs jerk {jerk}");
         }
     }
 }

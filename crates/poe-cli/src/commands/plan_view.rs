@@ -85,15 +85,39 @@ pub fn not_executable_reference(v: &planner::LimitViolation) -> String {
     )
 }
 
+/// SI-PoE's smoothing line: the window used (or that none passed) and the peak jerk.
+fn describe_smoothing(s: &poe_ik::planners::si_poe::SmoothingReport) -> String {
+    let rejected: Vec<String> = s.rejected.iter().map(|r| format!("{} s: {}", short(r.window_s), r.reason)).collect();
+    let rejected = if rejected.is_empty() { String::new() } else { format!("; rejected {}", rejected.join("; ")) };
+    match s.window_s {
+        Some(w) => format!(
+            "Smoothing: window {} s, peak jerk {} → {} rad/s³, postures moved ≤ {} rad, back on the path to {} mm{rejected}",
+            short(w),
+            short(s.peak_jerk_before),
+            short(s.peak_jerk),
+            short(s.max_adjustment),
+            mm(s.max_position_error_m)
+        ),
+        None => format!(
+            "Smoothing: no window passed the checks, the solved postures are kept (peak jerk {} rad/s³){rejected}",
+            short(s.peak_jerk_before)
+        ),
+    }
+}
+
 /// One line naming the method and its mode, and the method's own result lines.
 fn describe_method(method: &planner::Method, metrics: &MethodMetrics) -> (String, Vec<String>) {
     match (method, metrics) {
-        (planner::Method::SiPoe(o), _) => {
+        (planner::Method::SiPoe(o), m) => {
             let mode = match o.mode {
                 Mode::Faithful => "faithful mode, virtual points",
                 Mode::Default => "default mode, link geometry",
             };
-            (format!("si-poe (swarm-intelligence PoE IK, ch. 5; {mode})"), Vec::new())
+            let smoothing = match m {
+                MethodMetrics::SiPoe(p) => p.smoothing.as_ref().map(describe_smoothing),
+                _ => None,
+            };
+            (format!("si-poe (swarm-intelligence PoE IK, ch. 5; {mode})"), smoothing.into_iter().collect())
         }
         (planner::Method::Csa(_), MethodMetrics::Csa(c)) => {
             let a = c.csa_angles_rad.map(f64::to_degrees);
@@ -179,7 +203,14 @@ pub fn text(robot: &Robot, task: &LoadedTask, request: &PlanRequest, planned: &P
         let _ = writeln!(o, "{line}");
     }
     if !matches!(request.method, planner::Method::DqnIk(_)) {
-        let _ = writeln!(o, "Joint rates: {}", describe_rates(request.rates));
+        let smoothed = matches!(&planned.metrics.method_metrics,
+            MethodMetrics::SiPoe(p) if p.smoothing.as_ref().is_some_and(|s| s.window_s.is_some()));
+        if smoothed && matches!(request.rates, planner::Rates::Exact) {
+            let _ =
+                writeln!(o, "Joint rates: those of a cubic spline through the smoothed postures (their derivatives)");
+        } else {
+            let _ = writeln!(o, "Joint rates: {}", describe_rates(request.rates, m.rates.as_ref()));
+        }
     }
     if let Some(scene) = &request.scene {
         let avoided = if request.method.avoids_obstacles() { "" } else { "; drawn in the MCAP file, not avoided" };

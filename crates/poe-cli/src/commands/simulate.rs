@@ -278,7 +278,7 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
                 "Reference: NR plan (max position error {} mm, computed in {:.1} ms); joint rates: {}",
                 mm(p.max_position_error_m),
                 p.compute_time_s * 1e3,
-                describe_rates(cmd.task.rates().unwrap_or_default())
+                describe_rates(cmd.task.rates().unwrap_or_default(), p.rates.as_ref())
             );
             if let Some(v) = &m.reference_first_limit_violation {
                 let _ = writeln!(o, "{}", super::plan_view::not_executable_reference(v));

@@ -188,13 +188,11 @@ pub fn make_consistent(
                 smin.unwrap_or(f64::NAN)
             )
         } else {
-            let (a, b) = (singular[0], *singular.last().unwrap_or(&singular[0]));
             format!(
-                "J is near-singular (smallest singular value below {SINGULAR_SIGMA}) at {} samples between \
-                 t = {:.3} s and {:.3} s, where J†V and its derivative are ill-conditioned",
+                "J is near-singular (smallest singular value below {SINGULAR_SIGMA}) at {} samples ({}), where \
+                 J†V and its derivative are ill-conditioned",
                 singular.len(),
-                traj.t[a],
-                traj.t[b]
+                describe_runs(&singular, &traj.t)
             )
         };
         format!(
@@ -215,6 +213,27 @@ pub fn make_consistent(
         note,
     };
     Ok((if keep { traj } else { spline }, report))
+}
+
+/// The runs of consecutive samples in `ks` (sorted) as "t = 0.000–0.480 s, t = 6.900–7.030 s"
+/// (a single sample as "t = 1.000 s"); after 4 runs, "and N more".
+fn describe_runs(ks: &[usize], t: &[f64]) -> String {
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for &k in ks {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == k => *end = k,
+            _ => runs.push((k, k)),
+        }
+    }
+    let mut parts: Vec<String> = runs
+        .iter()
+        .take(4)
+        .map(|&(a, b)| if a == b { format!("t = {:.3} s", t[a]) } else { format!("t = {:.3}–{:.3} s", t[a], t[b]) })
+        .collect();
+    if runs.len() > 4 {
+        parts.push(format!("and {} more", runs.len() - 4));
+    }
+    parts.join(", ")
 }
 
 /// The report of a plan whose positions and rates are fitted Bézier curves.
