@@ -204,7 +204,7 @@ fn non_finite_rates_and_torques_are_refused_at_their_sample() {
         let mut rates = jt.qd(40).to_vec();
         rates[3] = qd;
         t.push(jt.t[40], jt.q(40), &rates, jt.qdd(40));
-        Solved { trajectory: t, samples: vec![samples[40].clone()], orientation_tracked: true }
+        Solved { trajectory: t, samples: vec![samples[40]], orientation_tracked: true }
     };
     let e = one(f64::NAN).finish(&model, "nr", names(&model), &env, None, Instant::now()).unwrap_err();
     assert!(matches!(e, FinishError::NonFiniteRates { sample: 0, what: "θ̇", .. }), "{e:?}");

@@ -61,7 +61,7 @@ impl CubicSpline {
             return Err(SplineError::TooFew(n.min(y.len())));
         }
         for k in 0..n {
-            if !y[k].is_finite() || !t[k].is_finite() || (k > 0 && !(t[k] > t[k - 1])) {
+            if !y[k].is_finite() || !t[k].is_finite() || (k > 0 && t[k] <= t[k - 1]) {
                 return Err(SplineError::BadKnot(k));
             }
         }
