@@ -43,9 +43,10 @@ use std::path::PathBuf;
 /// 3ⁿ-entry "action_histogram").
 ///
 /// The default start θ = 0 (the Sawyer's home posture) is singular: the arm is stretched out,
-/// and the exact accelerations of a path that starts there are unbounded in the first samples
-/// (so are the torques: see "within limits"). Start slightly bent, e.g. --start-joints
-/// 0,-0.3,0,0.6,0,-0.3,0, or use --derivatives bezier as the dissertation does.
+/// and the exact minimum-norm accelerations of a path that starts there are unbounded in the
+/// first samples. Every plan stores the derivatives of its own positions: there a cubic spline's
+/// ("rates": {"source": "spline", "note": where and why}); --derivatives bezier stores the
+/// dissertation's Bézier fit instead (positions included).
 ///
 /// --obstacles FILE reads an obstacle file (TOML: spheres, boxes, capsules, cylinders, half-spaces;
 /// see assets/scenarios/thesis_spheres.toml) and draws it on /obstacles in the MCAP file. --method

@@ -52,8 +52,10 @@ impl Controller {
 /// whose relative link frames M_{i−1,i} and gravity are randomly scaled by up to ±FRACTION
 /// (seeded by --seed), as in the dissertation. Without --to or --path it runs the dissertation's
 /// closed-loop case (assets/paths/thesis_line.toml, built in): the straight line from the home
-/// pose M_s7 to T(t_f) of Eq. 3.17; add --derivatives bezier as the dissertation does (the
-/// home posture is singular, so exact accelerations are unbounded at t = 0).
+/// pose M_s7 to T(t_f) of Eq. 3.17. The home posture is singular, so the exact minimum-norm
+/// accelerations are unbounded at t = 0; the plan's references are then those of a cubic spline
+/// through its positions (the JSON's "plan" → "rates" says so), or with --derivatives bezier the
+/// dissertation's Bézier fit.
 ///
 /// --controller none applies zero torque from --start-joints at rest over the sample times
 /// (the dissertation's §3.1.2 experiment: `poe simulate --controller none`, 10 s, dt 0.01 s,
@@ -206,7 +208,8 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     {
         notes.push(format!(
             "the reference is outside the robot's limits (peak speed {:.0} %, peak torque {:.0} % of the limits); \
-             if the path starts at a singular posture such as the home θ = 0, use --derivatives bezier or a bent start",
+             the rates are the derivatives of the planned positions (\"rates\" in the JSON), so the task itself \
+             is too fast or too heavy for the arm: a longer --duration lowers both",
             p.peak_speed_ratio * 100.0,
             p.peak_torque_ratio * 100.0
         ));
