@@ -136,7 +136,10 @@ def test_csa_solvers_and_seeds(csa_plan, sawyer_robot):
     # derivatives="bezier" applies to the screw's NR plan as for method="nr".
     b = poe_py.plan(r, method="csa", path=DEMO, derivatives="bezier", bezier_order=7)
     assert b.derivatives == "bezier" and b.metrics["bezier_maape"].shape == (7,)
-    assert np.array_equal(b.q, csa_plan.q)
+    # The fitted curves are the stored positions (#17 item 1), near the screw's NR positions.
+    assert b.metrics["rates"]["source"] == "bezier"
+    gap = np.max(np.abs(b.q - csa_plan.q))
+    assert 1e-6 < gap < 0.05 and b.metrics["max_position_error_m"] < 5e-3, gap
 
 
 def test_csa_refuses_what_it_cannot_fit(sawyer_robot, tmp_path):
@@ -202,8 +205,16 @@ def test_dqn_meets_the_goal_at_every_waypoint(dqn_plans, sawyer_robot):
         assert abs(err.max() - m["max_position_error_m"]) < 1e-9
         close(p.desired_pose, desired, tol=1e-9)
         close(p.tau, r.rnea(p.q, p.qd, p.qdd))
-        # θ̇: finite differences of θ (central, equal steps inside).
-        close(p.qd[1:-1], (p.q[2:] - p.q[:-2]) / (2 * 0.5), tol=1e-9)
+        # θ̇, θ̈: the plan's consistent-rates stage (#17 item 1) replaces DQN-IK's finite
+        # differences at 0.5 s by a clamped cubic spline through θ. Checked by the spline's own
+        # identities, with uniform knots h: m_{k-1} + 4 m_k + m_{k+1} = 3 (θ_{k+1} − θ_{k-1}) / h
+        # inside, and the second derivative at both ends of every interval from its Hermite cubic.
+        assert m["rates"]["source"] == "spline"
+        h, qd, q = 0.5, p.qd, p.q
+        close(qd[:-2] + 4 * qd[1:-1] + qd[2:], 3 * (q[2:] - q[:-2]) / h, tol=1e-9)
+        dy = (q[1:] - q[:-1]) / h
+        close(p.qdd[:-1], (6 * dy - 4 * qd[:-1] - 2 * qd[1:]) / h, tol=1e-9)
+        close(p.qdd[1:], (-6 * dy + 2 * qd[:-1] + 4 * qd[1:]) / h, tol=1e-9)
         lim = r.joint_limits
         assert np.all(p.q >= lim["lower"]) and np.all(p.q <= lim["upper"])
 

@@ -132,7 +132,13 @@ def test_path_file_and_bezier_rates():
     assert len(p) == 1001 and p.metrics["max_position_error_m"] < 1e-6
     pb = poe_py.plan(r, path=ASSETS / "paths" / "bezier_demo.toml", derivatives="bezier", bezier_order=7)
     assert pb.derivatives == "bezier" and pb.metrics["bezier_maape"].shape == (7,)
-    assert np.array_equal(pb.q, p.q)
+    # #17 item 1: the fitted curves are stored as the positions, so the rates are their
+    # derivatives (central differences of θ agree to O(Δt²)); they stay near the IK solutions.
+    assert pb.metrics["rates"]["source"] == "bezier"
+    gap = np.max(np.abs(pb.q - p.q))
+    assert 1e-6 < gap < 0.05 and pb.metrics["max_position_error_m"] < 5e-3, gap
+    dt = p.t[1] - p.t[0]
+    close(pb.qd[1:-1], (pb.q[2:] - pb.q[:-2]) / (2 * dt), tol=1e-5)
 
 
 def test_infeasible_plan_names_the_waypoint():
