@@ -11,7 +11,8 @@ use poe_ik::path::cartesian::CartesianTrajectory;
 use poe_ik::path::profiles::bezier_rates;
 use poe_ik::path::time_scaling::TimeScaling;
 use poe_ik::path::time_scaling::sample_times;
-use poe_ik::sim::Gains;
+use poe_ik::sim::CtcOptions;
+use poe_ik::sim::UncertaintyModel;
 use poe_ik::sim::perturbed_model;
 use poe_ik::sim::simulate_computed_torque;
 
@@ -40,10 +41,13 @@ fn main() {
     println!("Bezier order-9 rates, MAAPE per joint [rad]: {maape:.4?}");
     let g = Vector3::new(0.0, 0.0, -9.81);
     for (label, fraction) in [("exact model", 0.0), ("2 % uncertainty (seed 7)", 0.02)] {
-        let (ctrl, cg) =
-            if fraction > 0.0 { perturbed_model(&model, &g, fraction, 7).expect("model") } else { (model.clone(), g) };
+        let (ctrl, cg) = if fraction > 0.0 {
+            perturbed_model(&model, &g, fraction, 7, UncertaintyModel::PerLink).expect("model")
+        } else {
+            (model.clone(), g)
+        };
         let sim =
-            simulate_computed_torque(&model, &Environment::default(), &ctrl, &cg, &reference, &Gains::default(), 2)
+            simulate_computed_torque(&model, &Environment::default(), &ctrl, &cg, &reference, &CtcOptions::default())
                 .expect("sim");
         let mut data = Data::new(&model);
         let (mut ej, mut ep, mut tau) = (0.0f64, 0.0f64, [0.0f64; 7]);

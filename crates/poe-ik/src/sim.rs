@@ -5,7 +5,8 @@
 //! τ = M̃(θ)(θ̈_d + K_p e + K_i ∫e dt + K_d ė) + h̃(θ, θ̇), e = θ_d − θ, where M̃ and h̃ come from a
 //! controller model that may differ from the plant: [`perturbed_model`] reproduces the thesis's
 //! uncertainty, a random relative change of up to ±2 % in the position vectors of the relative
-//! link frames M_{i−1,i} and in the gravity vector, seeded.
+//! link frames M_{i−1,i} and in the gravity vector, seeded ([`UncertaintyModel`] says how the
+//! changed frames are composed).
 
 use crate::path::joint::JointTrajectory;
 use crate::rng::SplitMix64;
@@ -27,37 +28,134 @@ impl Default for Gains {
     }
 }
 
+/// How the perturbed relative CG frames M̃_{i−1,i} (§3.2.5) make the controller's model.
+///
+/// The thesis changes "the position vectors of the relative configuration matrices M_{i−1,i}" by
+/// up to 2 % and says no more. Composed as Modern Robotics' `Mlist` is (M̃_i = M̃_{i−1}·M̃_{i−1,i})
+/// while the screw axes stay where they are, every change moves all the CG frames after it: on
+/// the Sawyer (seeds 1–10) the link-7 CG then moves up to 8.9 mm off its true place, the size
+/// of its 8.6 mm offset from joint 7's axis that sets the wrist's gravity torque. Applied to each
+/// link alone, the error stays where the thesis puts it, in that link's CG location.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UncertaintyModel {
+    /// Each CG frame (and the tool frame) is its parent link's *true* CG frame times the
+    /// perturbed relative frame: CG i moves by at most the fraction of each component of its
+    /// offset from CG i−1, and no error is passed down the chain.
+    #[default]
+    PerLink,
+    /// The perturbed relative frames composed down the chain (MR's `Mlist` composition): the
+    /// errors accumulate towards the tool.
+    Chained,
+}
+
+impl UncertaintyModel {
+    /// "per-link" or "chained".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            UncertaintyModel::PerLink => "per-link",
+            UncertaintyModel::Chained => "chained",
+        }
+    }
+
+    /// The rule named by [`UncertaintyModel::as_str`]'s text, if it is one.
+    pub fn from_name(name: &str) -> Option<UncertaintyModel> {
+        [UncertaintyModel::PerLink, UncertaintyModel::Chained].into_iter().find(|m| m.as_str() == name)
+    }
+}
+
 /// The controller's model of the thesis's uncertainty experiment: every component of the position
 /// vectors of the relative CG frames M_{i−1,i} (i = 1..n, and the tool frame M_{n,n+1}) and of
-/// gravity scaled by (1 + u), u uniform in [−fraction, fraction]. Screw axes, masses and inertias
-/// are unchanged, as in the thesis. Returns the perturbed model and gravity.
+/// gravity scaled by (1 + u), u uniform in [−fraction, fraction], composed as `rule` says. Screw
+/// axes, masses and inertias are unchanged, as in the thesis. The same seed draws the same u for
+/// either rule. Returns the perturbed model and gravity.
 pub fn perturbed_model(
     model: &Model,
     gravity: &Vector3<f64>,
     fraction: f64,
     seed: u64,
+    rule: UncertaintyModel,
 ) -> Result<(Model, Vector3<f64>), poe_core::Error> {
     let nj = model.joint_count();
     let mut rng = SplitMix64::new(seed);
     let mut links: Vec<Link> = model.links().to_vec();
-    // On a tree each CG frame is perturbed relative to its parent link's (perturbed) CG frame;
-    // for a chain the parent is the previous link, as in the thesis.
+    // On a tree each CG frame hangs from its parent link's CG frame; for a chain the parent is
+    // the previous link, as in the thesis. Chained: the parent's perturbed frame; per link: its
+    // true one.
     let cg_of = |links: &[Link], link: usize| if link == 0 { Pose::IDENTITY } else { links[link - 1].cg_home };
+    let parent_frame = |links: &[Link], link: usize| match rule {
+        UncertaintyModel::Chained => cg_of(links, link),
+        UncertaintyModel::PerLink => cg_of(model.links(), link),
+    };
     for i in 0..nj {
         let mut rel = model.relative_cg_home(i);
         for c in 0..3 {
             rel.translation[c] *= 1.0 + rng.sym(fraction);
         }
-        links[i].cg_home = cg_of(&links, model.parent(i)).mul(&rel);
+        links[i].cg_home = parent_frame(&links, model.parent(i)).mul(&rel);
     }
     let mut rel_tool = model.relative_cg_home(nj);
     for c in 0..3 {
         rel_tool.translation[c] *= 1.0 + rng.sym(fraction);
     }
-    let tool = cg_of(&links, model.tool_link()).mul(&rel_tool);
+    let tool = parent_frame(&links, model.tool_link()).mul(&rel_tool);
     let g = gravity.map(|x| x * (1.0 + rng.sym(fraction)));
     let joints = model.all_joints().to_vec();
     Ok((Model::new_tree(&joints, model.parents(), &links, tool, model.tool_link())?, g))
+}
+
+/// Where the PID's integral term starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegralStart {
+    /// Settled: the integral starts at the value that makes the controller's first torque the
+    /// plant's inverse dynamics of the reference's first sample, k_i·∫e = M̃⁻¹(τ_plant − h̃) − θ̈_d
+    /// at (θ_d, θ̇_d, θ̈_d)(0). For a reference that starts at rest that is the equilibrium a
+    /// controller holding the start posture has integrated to (a real arm holds its start before
+    /// it moves); with an exact model it is zero. Without an integral gain (k_i = 0) it is zero.
+    #[default]
+    Settled,
+    /// Zero: the controller is switched on at t = 0, and a model error acts as a step there.
+    Zero,
+}
+
+impl IntegralStart {
+    /// "settled" or "zero".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            IntegralStart::Settled => "settled",
+            IntegralStart::Zero => "zero",
+        }
+    }
+
+    /// The start named by [`IntegralStart::as_str`]'s text, if it is one.
+    pub fn from_name(name: &str) -> Option<IntegralStart> {
+        [IntegralStart::Settled, IntegralStart::Zero].into_iter().find(|m| m.as_str() == name)
+    }
+}
+
+/// The computed-torque controller's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CtcOptions {
+    /// PID gains (the thesis's by default).
+    pub gains: Gains,
+    /// RK4 steps per control period (at least 1; default 2).
+    pub substeps: usize,
+    /// Saturated actuators (#17 item 3): at every sample the commanded τ_i is clipped to
+    /// [−τ_max,i, τ_max,i], τ_max,i the plant model's effort limit of joint i, and the clipped
+    /// torque is what the plant integrates and what [`Simulation::tau`] records. A joint without an
+    /// effort limit (∞) is not clipped. Within the limits the result is bit for bit that of the
+    /// unsaturated plant. [`Simulation::saturation`] counts the clipped samples. The integral term
+    /// keeps integrating the error (no anti-windup), as the thesis's law.
+    pub saturate: bool,
+    /// Where the integral term starts (settled by default).
+    pub integral_start: IntegralStart,
+}
+
+impl Default for CtcOptions {
+    fn default() -> Self {
+        CtcOptions { gains: Gains::default(), substeps: 2, saturate: false, integral_start: IntegralStart::Settled }
+    }
 }
 
 /// A simulation that could not continue: the inputs were invalid or the state became non-finite
@@ -83,7 +181,7 @@ pub struct Simulation {
     /// Applied torque, N × n row-major [N·m] (after clipping, with actuator saturation).
     pub tau: Vec<f64>,
     /// What the actuator saturation did, when the plant had one
-    /// ([`simulate_computed_torque_saturated`]).
+    /// ([`CtcOptions::saturate`]).
     pub saturation: Option<Saturation>,
 }
 
@@ -114,50 +212,18 @@ fn saturate(tau: &mut f64, limit: f64) -> bool {
 
 /// Computed-torque tracking of `reference` (positions, velocities, accelerations at its sample
 /// times) on the plant `model` in `env`, with the controller model `ctrl_model` and gravity
-/// `ctrl_gravity` (pass the plant's own for an exact model). The plant starts at the reference's
-/// first state; each control period is integrated with `substeps` RK4 steps. The actuators
-/// apply any torque ([`simulate_computed_torque_saturated`] limits it).
+/// `ctrl_gravity` (pass the plant's own for an exact model), as `options` say. The plant starts
+/// at the reference's first state; each control period is integrated with `options.substeps`
+/// RK4 steps.
 pub fn simulate_computed_torque(
     model: &Model,
     env: &Environment,
     ctrl_model: &Model,
     ctrl_gravity: &Vector3<f64>,
     reference: &JointTrajectory,
-    gains: &Gains,
-    substeps: usize,
+    options: &CtcOptions,
 ) -> Result<Simulation, SimulationError> {
-    simulate_ctc(model, env, ctrl_model, ctrl_gravity, reference, gains, substeps, false)
-}
-
-/// [`simulate_computed_torque`] with saturated actuators (#17 item 3): at every sample the
-/// commanded τ_i is clipped to [−τ_max,i, τ_max,i], τ_max,i the plant model's effort limit of
-/// joint i, and the clipped torque is what the plant integrates and what [`Simulation::tau`]
-/// records. A joint without an effort limit (∞) is not clipped. Within the limits the result is
-/// bit for bit that of [`simulate_computed_torque`]. [`Simulation::saturation`] counts the clipped
-/// samples. The integral term keeps integrating the error (no anti-windup), as the thesis's law.
-pub fn simulate_computed_torque_saturated(
-    model: &Model,
-    env: &Environment,
-    ctrl_model: &Model,
-    ctrl_gravity: &Vector3<f64>,
-    reference: &JointTrajectory,
-    gains: &Gains,
-    substeps: usize,
-) -> Result<Simulation, SimulationError> {
-    simulate_ctc(model, env, ctrl_model, ctrl_gravity, reference, gains, substeps, true)
-}
-
-#[allow(clippy::too_many_arguments)] // private: the two public entry points' arguments and the switch
-fn simulate_ctc(
-    model: &Model,
-    env: &Environment,
-    ctrl_model: &Model,
-    ctrl_gravity: &Vector3<f64>,
-    reference: &JointTrajectory,
-    gains: &Gains,
-    substeps: usize,
-    saturated: bool,
-) -> Result<Simulation, SimulationError> {
+    let (gains, saturated) = (&options.gains, options.saturate);
     let n = model.dof();
     let mut saturation =
         saturated.then(|| Saturation { samples: 0, per_joint: vec![0; n], max_commanded: vec![0.0; n] });
@@ -173,7 +239,17 @@ fn simulate_ctc(
     let mut integral = [0.0; MAX_DOF];
     let mut states = JointTrajectory::new(n);
     let mut taus = Vec::with_capacity(reference.len() * n);
-    let substeps = substeps.max(1);
+    let substeps = options.substeps.max(1);
+    if options.integral_start == IntegralStart::Settled && gains.ki != 0.0 {
+        let settled = settled_integral(model, env, ctrl_model, &ctrl_env, reference, gains.ki, &mut plant, &mut ctrl);
+        match settled {
+            Ok(s) => integral = s,
+            Err(e) => {
+                let partial = Box::new(Simulation { states, tau: taus, saturation });
+                return Err(SimulationError { step: 0, t: reference.t[0], source: e, partial });
+            }
+        }
+    }
     for k in 0..reference.len() {
         let (qr, qdr, qddr) = (reference.q(k), reference.qd(k), reference.qdd(k));
         let mut cmd = [0.0; MAX_DOF];
@@ -229,6 +305,32 @@ fn simulate_ctc(
         }
     }
     Ok(Simulation { states, tau: taus, saturation })
+}
+
+/// [`IntegralStart::Settled`]: ∫e = (FD̃(θ_d, θ̇_d, τ) − θ̈_d) / k_i at the reference's first sample,
+/// τ = RNEA(θ_d, θ̇_d, θ̈_d) of the plant and FD̃ the controller model's forward dynamics, so that
+/// τ̃ = M̃(θ̈_d + k_i∫e) + h̃ = τ there.
+#[allow(clippy::too_many_arguments)] // private: the pieces of one simulation
+fn settled_integral(
+    model: &Model,
+    env: &Environment,
+    ctrl_model: &Model,
+    ctrl_env: &Environment,
+    reference: &JointTrajectory,
+    ki: f64,
+    plant: &mut Data,
+    ctrl: &mut Data,
+) -> Result<[f64; MAX_DOF], poe_core::Error> {
+    let n = model.dof();
+    let (q, qd, qdd) = (reference.q(0), reference.qd(0), reference.qdd(0));
+    let mut tau = [0.0; MAX_DOF];
+    tau[..n].copy_from_slice(model.rnea(plant, q, qd, qdd, env)?);
+    let a = ctrl_model.forward_dynamics(ctrl, q, qd, &tau[..n], ctrl_env)?;
+    let mut integral = [0.0; MAX_DOF];
+    for i in 0..n {
+        integral[i] = (a[i] - qdd[i]) / ki;
+    }
+    Ok(integral)
 }
 
 /// Open-loop simulation with a constant torque `tau` (zero for the thesis's §3.1.2 experiment)

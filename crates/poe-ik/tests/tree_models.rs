@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 use poe_core::{Data, Environment, Joint, JointLimits, Link, Model, Pose, Twist};
 use poe_ik::collision::{CollisionChecker, Part, PartShape, RobotGeometry, Scene};
 use poe_ik::rng::SplitMix64;
-use poe_ik::sim::perturbed_model;
+use poe_ik::sim::{UncertaintyModel, perturbed_model};
 
 type Rng = SplitMix64;
 
@@ -156,10 +156,10 @@ fn the_perturbed_model_keeps_the_tree() {
     let mut rng = Rng::new(43);
     let model = tree(&mut rng);
     let g = Vector3::new(0.0, 0.0, -9.81);
-    let (same, g0) = perturbed_model(&model, &g, 0.0, 7).unwrap();
+    let (same, g0) = perturbed_model(&model, &g, 0.0, 7, UncertaintyModel::PerLink).unwrap();
     assert_eq!((same.dof(), same.joint_count(), same.parents(), same.tool_link()), (6, 8, model.parents(), 6));
     assert_eq!(g0, g);
-    let (pert, _) = perturbed_model(&model, &g, 0.02, 7).unwrap();
+    let (pert, _) = perturbed_model(&model, &g, 0.02, 7, UncertaintyModel::PerLink).unwrap();
     let n = model.dof();
     let q: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
     let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();

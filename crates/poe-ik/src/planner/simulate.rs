@@ -11,7 +11,7 @@ use crate::path::time_scaling::TimeScaling;
 use crate::plan::{FinishError, Finished, Label, NrOptions, Plan, PlanMetrics, first_non_finite, track_task};
 use crate::robot::Robot;
 use crate::sim::{
-    Gains, Simulation, perturbed_model, simulate_computed_torque, simulate_computed_torque_saturated,
+    CtcOptions, Gains, IntegralStart, Simulation, UncertaintyModel, perturbed_model, simulate_computed_torque,
     simulate_open_loop,
 };
 use poe_core::{Data, Environment};
@@ -70,6 +70,12 @@ pub struct SimRequest {
     pub uncertainty: f64,
     /// Seed of that perturbation.
     pub seed: u64,
+    /// How the perturbed relative frames are composed ([`UncertaintyModel`]; per link when absent).
+    #[serde(default)]
+    pub uncertainty_model: UncertaintyModel,
+    /// Where the PID's integral term starts ([`IntegralStart`]; settled when absent). ctc only.
+    #[serde(default)]
+    pub integral_start: IntegralStart,
     /// Viscous friction η of the plant [N·m·s/rad]; `None`: 0 for ctc, 0.05 for none.
     pub friction: Option<f64>,
     /// RK4 steps per sample period (1..=1000).
@@ -80,7 +86,7 @@ pub struct SimRequest {
     #[serde(default)]
     pub limits: super::Limits,
     /// Saturated actuators (ctc only): the commanded torque is clipped per joint to ± the plant's
-    /// effort limit at every sample ([`crate::sim::simulate_computed_torque_saturated`]; joints
+    /// effort limit at every sample ([`crate::sim::CtcOptions::saturate`]; joints
     /// without an effort limit are not clipped). `false` (also when absent): any torque is applied.
     #[serde(default)]
     pub saturate: bool,
@@ -91,8 +97,8 @@ pub struct SimRequest {
 }
 
 impl SimRequest {
-    /// A request with the CLI's defaults: exact rates, no uncertainty, seed 1, friction by
-    /// controller, 2 substeps, the thesis's gains.
+    /// A request with the CLI's defaults: exact rates, no uncertainty (seed 1, per-link when
+    /// set), a settled integral, friction by controller, 2 substeps, the thesis's gains.
     pub fn new(controller: Controller, reference: SimReference) -> SimRequest {
         SimRequest {
             schema_version: SCHEMA_VERSION,
@@ -101,6 +107,8 @@ impl SimRequest {
             rates: Rates::Exact,
             uncertainty: 0.0,
             seed: 1,
+            uncertainty_model: UncertaintyModel::PerLink,
+            integral_start: IntegralStart::Settled,
             friction: None,
             substeps: 2,
             gains: Gains::default(),
@@ -143,6 +151,10 @@ pub struct SimMetrics {
     pub uncertainty: f64,
     /// The perturbation seed (ctc), else `null`.
     pub seed: Option<u64>,
+    /// "per-link" or "chained" ([`UncertaintyModel`]) when the model is perturbed, else `null`.
+    pub uncertainty_model: Option<&'static str>,
+    /// "settled" or "zero" ([`IntegralStart`]) for ctc, else `null`.
+    pub integral_start: Option<&'static str>,
     pub friction: f64,
     pub substeps: usize,
     /// The PID gains (ctc), else `null`.
@@ -229,9 +241,9 @@ impl SimError {
 /// Simulates `request` on `robot`.
 ///
 /// # Errors
-/// [`SimError::Request`] for an inconsistent request (uncertainty or Bézier rates with
-/// controller none, a hold reference with ctc, substeps out of 1..=1000, bad friction or
-/// uncertainty, saturate with controller none); [`SimError::Reference`] when the task's NR plan
+/// [`SimError::Request`] for an inconsistent request (uncertainty, Bézier rates, saturate or a
+/// zero integral start with controller none, a chained uncertainty model without uncertainty, a
+/// hold reference with ctc, substeps out of 1..=1000, bad friction or uncertainty); [`SimError::Reference`] when the task's NR plan
 /// fails; [`SimError::LimitsExceeded`] with `strict_limits` when that plan leaves the joint
 /// limits; [`SimError::Diverged`] when the state stops being finite.
 pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimError> {
@@ -261,14 +273,19 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
     let sim = match (request.controller, &reference) {
         (Controller::Ctc, Some((_, planned))) => {
             let (ctrl_model, ctrl_gravity) = if request.uncertainty > 0.0 {
-                perturbed_model(model, &env.gravity, request.uncertainty, request.seed)
+                perturbed_model(model, &env.gravity, request.uncertainty, request.seed, request.uncertainty_model)
                     .map_err(|e| RequestError::new("uncertainty", format!("cannot perturb the model: {e}")))?
             } else {
                 (model.clone(), env.gravity)
             };
             let reference = &planned.plan.trajectory;
-            let run = if request.saturate { simulate_computed_torque_saturated } else { simulate_computed_torque };
-            run(model, &env, &ctrl_model, &ctrl_gravity, reference, &request.gains, request.substeps)
+            let options = CtcOptions {
+                gains: request.gains,
+                substeps: request.substeps,
+                saturate: request.saturate,
+                integral_start: request.integral_start,
+            };
+            simulate_computed_torque(model, &env, &ctrl_model, &ctrl_gravity, reference, &options)
         }
         (Controller::Ctc, None) => return Err(RequestError::new("reference", "controller ctc tracks a task").into()),
         (Controller::None, _) => {
@@ -308,7 +325,22 @@ fn check(r: &SimRequest) -> Result<(), RequestError> {
     if r.friction.is_some_and(|f| !(f >= 0.0 && f.is_finite())) {
         return Err(RequestError::new("friction", "must be non-negative and finite"));
     }
+    if r.uncertainty_model != UncertaintyModel::PerLink && r.uncertainty == 0.0 {
+        return Err(RequestError::new(
+            "uncertainty_model",
+            format!(
+                "{} composes a perturbed model; without uncertainty > 0 there is none",
+                r.uncertainty_model.as_str()
+            ),
+        ));
+    }
     if r.controller == Controller::None {
+        if r.integral_start != IntegralStart::Settled {
+            return Err(RequestError::new(
+                "integral_start",
+                "applies to controller ctc only: controller none has no integral term",
+            ));
+        }
         if r.uncertainty > 0.0 {
             return Err(RequestError::new(
                 "uncertainty",
@@ -469,6 +501,8 @@ fn sim_metrics(
         derivatives: (ctc && reference.is_some()).then(|| request.rates.as_str()),
         uncertainty: if ctc { request.uncertainty } else { 0.0 },
         seed: ctc.then_some(request.seed),
+        uncertainty_model: (ctc && request.uncertainty > 0.0).then(|| request.uncertainty_model.as_str()),
+        integral_start: ctc.then(|| request.integral_start.as_str()),
         friction: env.friction,
         substeps: request.substeps,
         gains: ctc.then_some(request.gains),
