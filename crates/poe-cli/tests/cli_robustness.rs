@@ -325,6 +325,21 @@ fn simulate_cases() -> Vec<Case> {
         case("negative friction", &["--friction", "-1"], &["'--friction <ETA>'", ">= 0"]),
         case("zero substeps", &["--substeps", "0"], &["'--substeps <K>'"]),
         case("timing without a task", &["--duration", "5"], &["--duration, --dt and --start-joints need --to"]),
+        case(
+            "unknown uncertainty model",
+            &["--uncertainty", "0.02", "--uncertainty-model", "mr"],
+            &["invalid value 'mr' for '--uncertainty-model <RULE>'"],
+        ),
+        case(
+            "chained without uncertainty",
+            &["--uncertainty-model", "chained"],
+            &["--uncertainty-model: chained composes a perturbed model; without uncertainty > 0 there is none"],
+        ),
+        case(
+            "unknown integral start",
+            &["--integral-start", "warm"],
+            &["invalid value 'warm' for '--integral-start <START>'"],
+        ),
     ]
 }
 
@@ -346,6 +361,11 @@ fn open_loop_cases() -> Vec<Case> {
             "uncertainty",
             &["--uncertainty", "0.02"],
             &["--uncertainty: perturbs the controller's model; controller none has no controller"],
+        ),
+        case(
+            "integral start",
+            &["--integral-start", "zero"],
+            &["--integral-start: applies to controller ctc only: controller none has no integral term"],
         ),
     ]
 }

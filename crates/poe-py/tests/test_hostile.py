@@ -647,6 +647,22 @@ KEYWORD_MISUSE = {
     "sim_uncertainty_nan": (lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), uncertainty=np.nan), IIE, ["uncertainty"]),
     "sim_friction_nan": (lambda: poe_py.simulate(R, "none", duration=0.1, dt=0.01, friction=np.nan), IIE, ["friction"]),
     "sim_controller": (lambda: poe_py.simulate(R, "pid", to=(0.8, 0.25, 0.5)), ValueError, ["controller: expected 'ctc' or 'none'"]),
+    "sim_uncertainty_model": (
+        lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), uncertainty=0.02, uncertainty_model="mr"),
+        ValueError,
+        ["uncertainty_model: expected 'per-link' or 'chained'"],
+    ),
+    "sim_chained_without_uncertainty": (
+        lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), uncertainty_model="chained"),
+        IIE,
+        ["uncertainty_model", "without uncertainty"],
+    ),
+    "sim_integral_start": (lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), integral_start="warm"), ValueError, ["integral_start: expected 'settled' or 'zero'"]),
+    "sim_integral_start_none": (
+        lambda: poe_py.simulate(R, "none", duration=0.1, dt=0.01, integral_start="zero"),
+        IIE,
+        ["integral_start", "ctc only"],
+    ),
     "sample_times_zero": (lambda: poe_py.sample_times(1.0, 0.0), IIE, ["dt must be positive"]),
     "sample_times_many": (lambda: poe_py.sample_times(1e3, 1e-6), IIE, ["more than the limit of 1000000"]),
     "time_scaling_kind": (lambda: poe_py.time_scaling(0.5, 1.0, "septic"), ValueError, ["scaling: expected"]),

@@ -212,6 +212,24 @@ def test_simulate_ctc(sawyer, tmp_path):
     assert s.method == "simulate-ctc" and s.reference is not None and s.reference.method == "nr"
 
 
+@pytest.mark.parametrize(
+    "flags,kwargs",
+    [
+        (["--uncertainty-model", "chained"], dict(uncertainty_model="chained")),
+        (["--integral-start", "zero"], dict(integral_start="zero")),
+        (["--uncertainty-model", "chained", "--integral-start", "zero"], dict(uncertainty_model="chained", integral_start="zero")),
+    ],
+)
+def test_simulate_uncertainty_model_and_integral_start(sawyer, tmp_path, flags, kwargs):
+    cli = ["simulate", "--controller", "ctc", "--path", BEZIER, "--uncertainty", "0.02", "--seed", "4", *flags]
+    s = poe_py.simulate(sawyer, "ctc", path=BEZIER, uncertainty=0.02, seed=4, **kwargs)
+    check(cli, s, tmp_path)
+    assert s.metrics["uncertainty_model"] == kwargs.get("uncertainty_model", "per-link")
+    assert s.metrics["integral_start"] == kwargs.get("integral_start", "settled")
+    default = poe_py.simulate(sawyer, "ctc", path=BEZIER, uncertainty=0.02, seed=4)
+    assert s.metrics["max_joint_error_deg"] != default.metrics["max_joint_error_deg"]
+
+
 def test_simulate_none(sawyer, tmp_path):
     cli = ["simulate", "--controller", "none", "--duration", "2", "--dt", "0.01"]
     s = poe_py.simulate(sawyer, "none", duration=2, dt=0.01)

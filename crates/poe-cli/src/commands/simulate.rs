@@ -12,7 +12,7 @@ use anyhow::{Result, anyhow, bail};
 use clap::builder::RangedU64ValueParser;
 use clap::{Args, ValueEnum};
 use poe_ik::planner::{self, SimError, SimReference, SimRequest, Simulated};
-use poe_ik::sim::Gains;
+use poe_ik::sim::{Gains, IntegralStart, UncertaintyModel};
 use poe_io::mcap::McapMeta;
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
@@ -36,6 +36,45 @@ impl Controller {
         match self {
             Controller::Ctc => planner::Controller::Ctc,
             Controller::None => planner::Controller::None,
+        }
+    }
+}
+
+/// How --uncertainty composes the perturbed relative frames (poe_ik::sim::UncertaintyModel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UncertaintyRule {
+    /// Each link's CG frame is its parent's true CG frame times the perturbed relative frame: the
+    /// error stays in that link's CG location.
+    PerLink,
+    /// The perturbed relative frames composed down the chain (Modern Robotics' Mlist): the
+    /// errors accumulate towards the tool.
+    Chained,
+}
+
+impl UncertaintyRule {
+    fn to_library(self) -> UncertaintyModel {
+        match self {
+            UncertaintyRule::PerLink => UncertaintyModel::PerLink,
+            UncertaintyRule::Chained => UncertaintyModel::Chained,
+        }
+    }
+}
+
+/// Where the PID's integral term starts (poe_ik::sim::IntegralStart).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Integral {
+    /// Where a controller that has held the start posture has integrated to: the first torque is
+    /// the plant's inverse dynamics of the first reference sample (zero with an exact model).
+    Settled,
+    /// Zero: the controller is switched on at t = 0.
+    Zero,
+}
+
+impl Integral {
+    fn to_library(self) -> IntegralStart {
+        match self {
+            Integral::Settled => IntegralStart::Settled,
+            Integral::Zero => IntegralStart::Zero,
         }
     }
 }
@@ -66,8 +105,9 @@ impl Controller {
 /// |θ_sim − θ_ref| and max over samples of ‖p(θ_sim) − p_d‖. A simulation whose state becomes
 /// NaN or infinite fails with "simulation diverged" and exit code 1; so does a plan that fails.
 ///
-/// JSON: {"controller", "robot", "reference", "derivatives", "uncertainty", "seed", "friction",
-/// "substeps", "gains", "samples", "duration_s", "max_joint_error_deg", "max_joint_error_at"
+/// JSON: {"controller", "robot", "reference", "derivatives", "uncertainty", "seed",
+/// "uncertainty_model" (per-link or chained; null without uncertainty), "integral_start"
+/// (settled or zero; null for none), "friction", "substeps", "gains", "samples", "duration_s", "max_joint_error_deg", "max_joint_error_at"
 /// {sample, t, joint}, "max_position_error_m", "max_position_error_at" {sample, t}, "max_torque"
 /// [n] (N·m, applied: clipped with --saturate), "max_torque_ratio" (of the effort limits),
 /// "saturate", "max_commanded_torque" [n] (before clipping), "saturated_samples",
@@ -106,6 +146,20 @@ pub struct SimulateCommand {
     /// Seed of the random perturbation of --uncertainty.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub seed: u64,
+
+    /// How --uncertainty composes the perturbed relative frames M_(i-1,i): per-link (each CG
+    /// frame from its parent's true CG frame, the error stays in that link) or chained (composed
+    /// down the chain as Modern Robotics' Mlist, so the errors accumulate towards the tool: on
+    /// the Sawyer the wrist's CG then moves as far as it is from joint 7's axis). Needs
+    /// --uncertainty.
+    #[arg(long, value_enum, value_name = "RULE", default_value = "per-link")]
+    pub uncertainty_model: UncertaintyRule,
+
+    /// Where the PID's integral term starts (ctc only): settled (where a controller that has held
+    /// the start posture has integrated to, so a model error does not act as a step at t = 0;
+    /// zero with an exact model) or zero (the controller switched on at t = 0).
+    #[arg(long, value_enum, value_name = "START", default_value = "settled")]
+    pub integral_start: Integral,
 
     /// Viscous friction coefficient η ≥ 0 of the plant at every joint (τ_fr = −η θ̇), in
     /// N·m·s/rad [default: 0 for ctc, 0.05 for none (§3.1.2)].
@@ -179,6 +233,8 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     request.limits = cmd.task.limits();
     request.uncertainty = cmd.uncertainty.unwrap_or(0.0);
     request.seed = cmd.seed;
+    request.uncertainty_model = cmd.uncertainty_model.to_library();
+    request.integral_start = cmd.integral_start.to_library();
     request.friction = cmd.friction;
     request.substeps = cmd.substeps;
     request.saturate = cmd.saturate;
@@ -255,6 +311,12 @@ fn options(cmd: &SimulateCommand) -> Map<String, Value> {
     o.insert("seed".into(), cmd.seed.into());
     put(&mut o, "friction", cmd.friction.map(Value::from));
     o.insert("substeps".into(), cmd.substeps.into());
+    if cmd.uncertainty_model != UncertaintyRule::PerLink {
+        o.insert("uncertainty_model".into(), "chained".into());
+    }
+    if cmd.integral_start != Integral::Settled {
+        o.insert("integral_start".into(), "zero".into());
+    }
     if cmd.saturate {
         o.insert("saturate".into(), true.into());
     }
@@ -309,13 +371,25 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
             if m.uncertainty > 0.0 {
                 let _ = writeln!(
                     o,
-                    "Controller model: relative link frames M_(i-1,i) and gravity scaled by up to ±{} % (seed {})",
+                    "Controller model: relative link frames M_(i-1,i) and gravity scaled by up to ±{} % (seed {}; {})",
                     short(m.uncertainty * 100.0),
-                    cmd.seed
+                    cmd.seed,
+                    match cmd.uncertainty_model {
+                        UncertaintyRule::PerLink => "per link: each CG frame from its parent's true one",
+                        UncertaintyRule::Chained => "chained: the errors accumulate down the chain",
+                    }
                 );
             } else {
                 let _ = writeln!(o, "Controller model: exact (the plant's)");
             }
+            let _ = writeln!(
+                o,
+                "Integral term: {}",
+                match cmd.integral_start {
+                    Integral::Settled => "starts settled (as after holding the start posture)",
+                    Integral::Zero => "starts at zero (the controller switched on at t = 0)",
+                }
+            );
         }
         Controller::None => {
             let _ = writeln!(o, "Controller: none (zero torque; the arm moves under gravity, §3.1.2)");

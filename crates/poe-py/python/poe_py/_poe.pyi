@@ -473,6 +473,8 @@ def simulate(
     bezier_order: Optional[int] = None,
     uncertainty: float = 0.0,
     seed: int = 1,
+    uncertainty_model: Literal["per-link", "chained"] = "per-link",
+    integral_start: Literal["settled", "zero"] = "settled",
     friction: Optional[float] = None,
     substeps: int = 2,
     saturate: bool = False,

@@ -43,6 +43,8 @@ pub const SIMULATE: &[&str] = &[
     "bezier_order",
     "uncertainty",
     "seed",
+    "uncertainty_model",
+    "integral_start",
     "friction",
     "substeps",
     "saturate",

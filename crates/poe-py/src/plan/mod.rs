@@ -22,6 +22,7 @@ use poe_ik::collision::Scene;
 use poe_ik::planner::{
     self, Limits, Method, NrMethod, PlanRequest, Rates, RequestError, SimError, SimReference, SimRequest,
 };
+use poe_ik::sim::{IntegralStart, UncertaintyModel};
 use pyo3::exceptions::{PyTypeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -247,8 +248,13 @@ pub fn plan(
 /// controller "ctc": computed torque (Eq. 3.22–3.23, k_p = 50, k_i = 20, k_d = 10) tracking the
 /// NR plan of the task (`to` or `path` as in `plan()`, `derivatives`/`bezier_order` its rates);
 /// `uncertainty` scales the controller model's relative link frames and gravity by up to
-/// ±uncertainty (seeded by `seed`). controller "none": zero torque from the task's start (or
-/// from `start_joints` at rest over `duration`/`dt` without a task, §3.1.2).
+/// ±uncertainty (seeded by `seed`), composed as `uncertainty_model` says ("per-link": each CG
+/// frame from its parent's true one; "chained": down the chain as Modern Robotics' Mlist, the
+/// errors accumulating towards the tool; `poe simulate --uncertainty-model`). `integral_start`
+/// "settled" starts the PID's integral where a controller holding the start posture has
+/// integrated to (zero with an exact model), "zero" at zero (`--integral-start`). controller
+/// "none": zero torque from the task's start (or from `start_joints` at rest over `duration`/`dt`
+/// without a task, §3.1.2).
 ///
 /// saturate=True (ctc only; with "none" a ValueError): saturated actuators, the commanded torque
 /// clipped per joint to ± its effort limit [N·m or N] before the plant integrates it (`poe
@@ -267,8 +273,8 @@ pub fn plan(
 #[allow(clippy::too_many_arguments)] // the Python keyword signature
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
-    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, friction=None, substeps=2, saturate=false,
-    strict_limits=false, max_samples=None, max_control_points=None, **unknown))]
+    derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, uncertainty_model="per-link",
+    integral_start="settled", friction=None, substeps=2, saturate=false, strict_limits=false, max_samples=None, max_control_points=None, **unknown))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -282,6 +288,8 @@ pub fn simulate(
     bezier_order: Option<usize>,
     uncertainty: f64,
     seed: u64,
+    uncertainty_model: &str,
+    integral_start: &str,
     friction: Option<f64>,
     substeps: usize,
     saturate: bool,
@@ -298,6 +306,14 @@ pub fn simulate(
             c => return Err(PyValueError::new_err(format!("controller: expected 'ctc' or 'none', got {c:?}"))),
         };
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
+        let uncertainty_model = UncertaintyModel::from_name(uncertainty_model).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "uncertainty_model: expected 'per-link' or 'chained', got {uncertainty_model:?}"
+            ))
+        })?;
+        let integral_start = IntegralStart::from_name(integral_start).ok_or_else(|| {
+            PyValueError::new_err(format!("integral_start: expected 'settled' or 'zero', got {integral_start:?}"))
+        })?;
         let r = robot.get();
         let args = TaskArgs { path: &path, to: &to, duration, dt, start_joints };
         let reference = match (args.task(py, &r.robot.model)?, controller) {
@@ -313,6 +329,8 @@ pub fn simulate(
         request.rates = rates;
         request.uncertainty = uncertainty;
         request.seed = seed;
+        request.uncertainty_model = uncertainty_model;
+        request.integral_start = integral_start;
         request.friction = friction;
         request.substeps = substeps;
         request.saturate = saturate;
