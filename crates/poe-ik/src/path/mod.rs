@@ -2,8 +2,8 @@
 //! time scaling ([`time_scaling`], Eq. 3.13–3.15), Cartesian trajectories ([`cartesian`],
 //! Eq. 3.7–3.12), the [`task::Task`] every planner takes, the [`joint::JointTrajectory`] every
 //! stage passes along, and joint profiles ([`profiles`]: QPFJ, moving average, finite
-//! differences, Bézier-fitted rates), cubic splines and jerk smoothing ([`spline`]) and the
-//! consistent-rates stage ([`consistent`]).
+//! differences, Bézier-fitted rates), cubic splines and jerk smoothing ([`spline`]), the
+//! consistent-rates stage ([`consistent`]) and time-optimal retiming ([`toppra`]).
 
 pub mod bezier;
 pub mod cartesian;
@@ -13,3 +13,4 @@ pub mod profiles;
 pub mod spline;
 pub mod task;
 pub mod time_scaling;
+pub mod toppra;

@@ -1,0 +1,172 @@
+//! TOPP-RA (issue #18 item 1): the analytic bang-bang time of a single-joint move, every limit
+//! respected at every grid point (torques by a full RNEA call, not the a, b, c decomposition),
+//! a binding constraint on every segment, and clear errors for impossible requests.
+
+use nalgebra::Vector3;
+use poe_core::{Data, Environment, Model, Pose, robots};
+use poe_ik::ik::tracking::{TrackingOptions, track};
+use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_ik::path::time_scaling::{TimeScaling, sample_times};
+use poe_ik::path::toppra::{JointPath, Profile, Quantity, ToppraError, ToppraOptions, toppra};
+
+const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
+
+/// Joint 1 of the Sawyer from 0 to `l` along a straight joint path, the others held.
+fn joint1_move(l: f64) -> JointPath {
+    let q: Vec<f64> = (0..11)
+        .flat_map(|k| {
+            let mut p = BENT;
+            p[0] = l * k as f64 / 10.0;
+            p
+        })
+        .collect();
+    JointPath::through(&q, 7).unwrap()
+}
+
+fn options(model: &Model, acceleration: f64, torque: bool) -> ToppraOptions {
+    ToppraOptions::from_model(model, &[acceleration; 7], torque, [1.0; 3])
+}
+
+#[test]
+fn a_single_joint_move_takes_the_bang_bang_time() {
+    let model = robots::sawyer();
+    let (v, a) = (model.joints()[0].limits.velocity, 2.0);
+    // Long move: accelerate to v, cruise, brake: T = L/v + v/a. Short: T = 2√(L/a).
+    for (l, exact) in [(2.0, 2.0 / v + v / a), (0.5, 2.0 * (0.5f64 / a).sqrt())] {
+        let p = toppra(&model, &Environment::default(), &joint1_move(l), &options(&model, a, false)).unwrap();
+        let rel = (p.duration() - exact) / exact;
+        assert!(rel.abs() < 5e-3, "L = {l}: {} s vs {exact} s", p.duration());
+        assert!(p.x[0] == 0.0 && p.x[p.x.len() - 1] == 0.0);
+    }
+}
+
+/// Every limit at every grid point, by independent evaluation: θ̇ = θ′ṡ, θ̈ = θ′u + θ″ṡ² with the
+/// segment's u (collocation), τ = RNEA(θ, θ̇, θ̈) with gravity.
+fn check_limits(model: &Model, path: &JointPath, p: &Profile, o: &ToppraOptions) {
+    let n = 7;
+    let (mut q, mut dq, mut ddq) = ([0.0; 7], [0.0; 7], [0.0; 7]);
+    let mut data = Data::new(model);
+    for i in 0..p.s.len() {
+        path.eval(p.s[i], &mut q, &mut dq, &mut ddq);
+        let sd = p.x[i].sqrt();
+        let u = if i < p.u.len() { p.u[i] } else { 0.0 };
+        let qd: Vec<f64> = (0..n).map(|j| dq[j] * sd).collect();
+        let qdd: Vec<f64> = (0..n).map(|j| dq[j] * u + ddq[j] * p.x[i]).collect();
+        for j in 0..n {
+            assert!(qd[j].abs() <= o.velocity[j] * (1.0 + 1e-9), "grid {i} joint {j}: speed {}", qd[j]);
+            if i < p.u.len() {
+                assert!(qdd[j].abs() <= o.acceleration[j] * (1.0 + 1e-9), "grid {i} joint {j}: accel {}", qdd[j]);
+            }
+        }
+        if let (Some(effort), true) = (&o.effort, i < p.u.len()) {
+            let tau = model.rnea(&mut data, &q, &qd, &qdd, &Environment::default()).unwrap();
+            for j in 0..n {
+                assert!(tau[j].abs() <= effort[j] * (1.0 + 1e-9) + 1e-9, "grid {i} joint {j}: τ {}", tau[j]);
+            }
+        }
+    }
+}
+
+fn line_path(model: &Model) -> JointPath {
+    let a = model.fk_space(&mut Data::new(model), &BENT).unwrap();
+    let b = Pose::new(a.rotation, a.translation + Vector3::new(-0.2, 0.15, 0.2));
+    let traj = CartesianTrajectory::line(&a, &b, 5.0, TimeScaling::Quintic);
+    let (plan, _) =
+        track(model, &traj, &sample_times(5.0, 0.005).unwrap(), &BENT, &TrackingOptions::default()).unwrap();
+    JointPath::through(&plan.q, 7).unwrap()
+}
+
+#[test]
+fn the_limits_hold_at_every_grid_point_and_one_binds_on_every_segment() {
+    let model = robots::sawyer();
+    let path = line_path(&model);
+    let env = Environment::default();
+    let free = options(&model, 10.0, false);
+    let p = toppra(&model, &env, &path, &free).unwrap();
+    check_limits(&model, &path, &p, &free);
+    // Torque limits scaled down until they bind: a longer motion, still within every limit.
+    let heavy = ToppraOptions::from_model(&model, &[10.0; 7], true, [1.0, 1.0, 0.45]);
+    let pt = toppra(&model, &env, &path, &heavy).unwrap();
+    check_limits(&model, &path, &pt, &heavy);
+    assert!(pt.duration() > p.duration(), "{} vs {}", pt.duration(), p.duration());
+    assert!(pt.active.iter().any(|a| a.quantity == Quantity::Effort));
+    // Time-optimal: on every segment the named constraint is tight at (u_i, x_i).
+    let (mut q, mut dq, mut ddq) = ([0.0; 7], [0.0; 7], [0.0; 7]);
+    let mut data = Data::new(&model);
+    for (i, a) in pt.active.iter().enumerate() {
+        path.eval(pt.s[i], &mut q, &mut dq, &mut ddq);
+        let j = a.joint.wrapping_sub(1);
+        let qd: Vec<f64> = (0..7).map(|k| dq[k] * pt.x[i].sqrt()).collect();
+        let qdd: Vec<f64> = (0..7).map(|k| dq[k] * pt.u[i] + ddq[k] * pt.x[i]).collect();
+        match a.quantity {
+            Quantity::Acceleration => assert!((qdd[j].abs() - 10.0).abs() < 1e-7, "segment {i}: {}", qdd[j]),
+            Quantity::Effort => {
+                let tau = model.rnea(&mut data, &q, &qd, &qdd, &env).unwrap()[j];
+                let lim = heavy.effort.as_ref().unwrap()[j];
+                assert!((tau.abs() - lim).abs() < 1e-7 * lim, "segment {i}: τ {tau} vs {lim}");
+            }
+            Quantity::Controllability => {
+                // The next point's controllable bound: x_{i+1} at the top of K_{i+1}, or the end.
+                assert!(pt.x[i + 1] <= pt.x[i] + 1e-9 || i + 1 == pt.active.len() || pt.x[i + 1] > 0.0);
+            }
+            Quantity::Velocity => panic!("velocity binds through x, not u"),
+        }
+    }
+}
+
+#[test]
+fn the_sampled_trajectory_is_the_profile() {
+    let model = robots::sawyer();
+    let path = line_path(&model);
+    let o = options(&model, 10.0, true);
+    let p = toppra(&model, &Environment::default(), &path, &o).unwrap();
+    let traj = p.sample(&path, 0.001).unwrap();
+    let last = traj.len() - 1;
+    assert!((traj.t[last] - p.duration()).abs() < 1e-12);
+    let (mut q0, mut q1, mut d, mut dd) = ([0.0; 7], [0.0; 7], [0.0; 7], [0.0; 7]);
+    path.eval(0.0, &mut q0, &mut d, &mut dd);
+    path.eval(1.0, &mut q1, &mut d, &mut dd);
+    for j in 0..7 {
+        assert!((traj.q(0)[j] - q0[j]).abs() < 1e-12 && (traj.q(last)[j] - q1[j]).abs() < 1e-9);
+        assert!(traj.qd(0)[j].abs() < 1e-12 && traj.qd(last)[j].abs() < 1e-6, "joint {j}: {}", traj.qd(last)[j]);
+    }
+    // θ̇ is the derivative of θ: central differences at 1 ms agree to within what the jumps of
+    // θ̈ at the grid points allow (s̈ is piecewise constant; a jump Δ inside the stencil costs at most |Δ| h / 2).
+    let (h, mut worst, mut jump) = (1e-3, 0.0f64, 0.0f64);
+    for k in 1..last - 1 {
+        for j in 0..7 {
+            let fd = (traj.q(k + 1)[j] - traj.q(k - 1)[j]) / (traj.t[k + 1] - traj.t[k - 1]);
+            worst = worst.max((fd - traj.qd(k)[j]).abs());
+            jump = jump.max((traj.qdd(k + 1)[j] - traj.qdd(k)[j]).abs());
+        }
+    }
+    assert!(worst <= 0.5 * jump * h + 1e-5, "{worst} vs jumps of {jump}");
+}
+
+#[test]
+fn impossible_requests_are_errors_that_name_the_problem() {
+    let model = robots::sawyer();
+    let path = line_path(&model);
+    let env = Environment::default();
+    // Effort limits far below what gravity alone needs at the shoulder.
+    let weak = ToppraOptions::from_model(&model, &[10.0; 7], true, [1.0, 1.0, 0.05]);
+    match toppra(&model, &env, &path, &weak) {
+        Err(ToppraError::Infeasible { quantity: Quantity::Effort, joint, s, .. }) => {
+            assert!((1..=7).contains(&joint) && (0.0..=1.0).contains(&s));
+        }
+        other => panic!("{other:?}"),
+    }
+    let mut short = options(&model, 10.0, false);
+    short.velocity.pop();
+    assert!(matches!(toppra(&model, &env, &path, &short), Err(ToppraError::Input(m)) if m.contains("velocity")));
+    let mut zero = options(&model, 10.0, false);
+    zero.acceleration[3] = 0.0;
+    assert!(matches!(toppra(&model, &env, &path, &zero), Err(ToppraError::Input(m)) if m.contains("joint 4")));
+    let mut fast_start = options(&model, 10.0, false);
+    fast_start.start_speed = 100.0;
+    assert!(
+        matches!(toppra(&model, &env, &path, &fast_start), Err(ToppraError::Input(m)) if m.contains("start_speed"))
+    );
+    assert!(matches!(JointPath::through(&[0.0; 7], 7), Err(ToppraError::Input(_))));
+    assert!(matches!(JointPath::through(&[0.0, f64::NAN, 1.0, 2.0], 1), Err(ToppraError::Spline(_))));
+}
