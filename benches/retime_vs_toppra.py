@@ -4,10 +4,10 @@ demo Bézier only).
     python benches/retime_vs_toppra.py        # needs numpy, scipy and toppra (pip install toppra)
 
 Runs `cargo run --release -p poe-ik --example retime_demo -- WAYPOINTS.csv`, which writes the NR
-plan of assets/paths/bezier_demo.toml (1001 joint positions) and prints poe's durations and median
-times. The same waypoints become the *same* path for toppra: a cubic spline in s ∈ [0, 1] clamped
-to the end slopes poe uses (the parabola through the three end waypoints), so both interpolate
-one cubic spline. Same grid (201 points), same limits (the Sawyer's velocity limits, 10 rad/s²),
+plan of assets/paths/bezier_demo.toml (1001 joint positions, each with the chord-length path
+parameter s poe gives it) and prints poe's durations and median times. The same knots become the
+*same* path for toppra: a cubic spline in s ∈ [0, 1] clamped to the end slopes poe uses (the
+parabola through the three end waypoints), so both interpolate one cubic spline. Same grid (201 points), same limits (the Sawyer's velocity limits, 10 rad/s²),
 the same discretization (collocation: the limits at each grid point on (s̈_i, ṡ_i²)). toppra's
 time is `compute_parameterization` (its two passes; the constraint setup is inside it too) with
 its default solver; poe's is `toppra()` (constraint rows and both passes). Prints both durations
@@ -53,8 +53,8 @@ def main() -> int:
             cwd=ROOT, check=True, capture_output=True, text=True,
         ).stdout
         poe = json.loads(out.strip().splitlines()[-1])
-        q = np.loadtxt(csv, delimiter=",")
-    s = np.linspace(0.0, 1.0, len(q))
+        knots = np.loadtxt(csv, delimiter=",")
+    s, q = knots[:, 0], knots[:, 1:]
     d0, dn = end_slopes(s, q)
     path = toppra.SplineInterpolator(s, q, bc_type=((1, d0), (1, dn)))
     n = q.shape[1]

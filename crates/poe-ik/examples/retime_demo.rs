@@ -1,7 +1,8 @@
 //! TOPP-RA (issue #18 item 1) on the NR plan of `assets/paths/bezier_demo.toml`: the plan's
 //! 1001 joint positions as a path in s ∈ [0, 1], 201 grid points, the Sawyer's velocity limits,
-//! 10 rad/s² on every joint, with and without its effort limits. Writes the waypoints to
-//! `OUT.csv` (one row per sample, n columns) for `benches/retime_vs_toppra.py`, and prints one
+//! 10 rad/s² on every joint, with and without its effort limits. Writes the path's knots to
+//! `OUT.csv` (one row per waypoint kept: its chord-length s, then its n joint positions) for
+//! `benches/retime_vs_toppra.py`, and prints one
 //! JSON line: the durations and the median time of `toppra()` (setup of the constraint rows,
 //! both passes; not the spline through the waypoints).
 //!
@@ -21,10 +22,16 @@ fn main() {
     let env = Environment::default();
     let plan = track_task(model, "nr", robot.joint_names.clone(), &task, &env, &NrOptions::default()).expect("plan");
     let (q, n) = (&plan.plan.trajectory.q, robot.dof());
-    let rows: Vec<String> =
-        q.chunks(n).map(|r| r.iter().map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(",")).collect();
-    std::fs::write(&out, rows.join("\n") + "\n").expect("write the waypoints");
     let path = JointPath::through(q, n).expect("path");
+    // The knots the path kept (all of them here: no waypoint repeats), each with its s.
+    assert_eq!(path.knots().len(), q.len() / n, "a waypoint was dropped");
+    let rows: Vec<String> = path
+        .knots()
+        .iter()
+        .zip(q.chunks(n))
+        .map(|(s, r)| std::iter::once(s).chain(r).map(|x| format!("{x:.17e}")).collect::<Vec<_>>().join(","))
+        .collect();
+    std::fs::write(&out, rows.join("\n") + "\n").expect("write the waypoints");
     let mut fields = vec![format!("\"waypoints\": {}", q.len() / n), format!("\"csv\": {out:?}")];
     for (name, torque) in [("velocity_acceleration", false), ("with_torque", true)] {
         let o = ToppraOptions::from_model(model, &vec![10.0; n], torque, [1.0; 3]);

@@ -168,5 +168,41 @@ fn impossible_requests_are_errors_that_name_the_problem() {
         matches!(toppra(&model, &env, &path, &fast_start), Err(ToppraError::Input(m)) if m.contains("start_speed"))
     );
     assert!(matches!(JointPath::through(&[0.0; 7], 7), Err(ToppraError::Input(_))));
-    assert!(matches!(JointPath::through(&[0.0, f64::NAN, 1.0, 2.0], 1), Err(ToppraError::Spline(_))));
+    assert!(
+        matches!(JointPath::through(&[0.0, f64::NAN, 1.0, 2.0], 1), Err(ToppraError::Input(m)) if m.contains("not finite"))
+    );
+    assert!(matches!(JointPath::through(&[0.5; 14], 7), Err(ToppraError::Input(m)) if m.contains("does not move")));
+}
+
+/// Between the grid points the limits hold to the collocation's O(1/m), not just at them: the
+/// path is placed by chord length, so a plan whose own samples crowd at its rest start (θ′ → 0
+/// in the plan's time, where an optimal s̈ blows up inside the first segment — 5× the
+/// acceleration limit on the demo Bézier's NR plan, measured before the change) is retimed
+/// within 4 % of every limit on 101 points and 2.5 % on 201, sampled every 0.1 ms.
+#[test]
+fn the_limits_hold_between_the_grid_points_to_the_discretization_error() {
+    let model = robots::sawyer();
+    let path = line_path(&model);
+    let env = Environment::default();
+    let mut over = Vec::new();
+    for grid in [101, 201] {
+        let mut o = options(&model, 10.0, true);
+        o.grid_points = grid;
+        let p = toppra(&model, &env, &path, &o).unwrap();
+        let tr = p.sample(&path, 1e-4).unwrap();
+        let mut data = Data::new(&model);
+        let mut worst = 0.0f64;
+        for k in 0..tr.len() {
+            let tau = model.rnea(&mut data, tr.q(k), tr.qd(k), tr.qdd(k), &env).unwrap().to_vec();
+            for j in 0..7 {
+                worst = worst
+                    .max(tr.qd(k)[j].abs() / o.velocity[j])
+                    .max(tr.qdd(k)[j].abs() / o.acceleration[j])
+                    .max(tau[j].abs() / o.effort.as_ref().unwrap()[j]);
+            }
+        }
+        over.push(worst - 1.0);
+    }
+    assert!(over[0] < 0.04 && over[1] < 0.025 && over[1] < over[0], "{over:?}");
+    assert!(path.knots().windows(2).all(|w| w[1] > w[0]) && path.knots()[path.knots().len() - 1] == 1.0);
 }

@@ -78,20 +78,25 @@ impl std::fmt::Display for Quantity {
     }
 }
 
-/// A joint path θ(s), s ∈ [0, 1]: one clamped cubic spline per joint through waypoints at
-/// s_k = k/(N − 1), with the end slopes of the parabola through the three end waypoints (exact
-/// for a path that is quadratic near its ends).
+/// A joint path θ(s), s ∈ [0, 1]: one clamped cubic spline per joint through waypoints placed by
+/// chord length, s_k = Σ_{l ≤ k} ‖θ_l − θ_{l−1}‖ / Σ ‖θ_l − θ_{l−1}‖ (waypoints that repeat the
+/// previous one are dropped), with the end slopes of the parabola through the three end
+/// waypoints. Chord length makes ‖θ′‖ ≈ the path's length everywhere: a plan's own samples are
+/// uniform in *its* time, so at a start at rest they crowd together and θ′ → 0 there, where a
+/// time-optimal profile would then take a huge s̈ that the limits checked at the grid points
+/// allow but the motion between them does not.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPath {
     splines: Vec<CubicSpline>,
+    knots: Vec<f64>,
 }
 
 impl JointPath {
-    /// The path through `q` (N × n row-major, N ≥ 2).
+    /// The path through `q` (N × n row-major, N ≥ 2, not all equal).
     ///
     /// # Errors
-    /// [`ToppraError::Input`] for sizes that do not fit, [`ToppraError::Spline`] for
-    /// non-finite positions.
+    /// [`ToppraError::Input`] for sizes that do not fit, non-finite positions or a path that
+    /// does not move; [`ToppraError::Spline`] if a spline cannot be built.
     pub fn through(q: &[f64], n: usize) -> Result<JointPath, ToppraError> {
         if n == 0 || n > MAX_DOF || !q.len().is_multiple_of(n) || q.len() / n < 2 {
             return Err(ToppraError::Input(format!(
@@ -99,11 +104,37 @@ impl JointPath {
                 q.len()
             )));
         }
-        let len = q.len() / n;
-        let s: Vec<f64> = (0..len).map(|k| k as f64 / (len - 1) as f64).collect();
+        if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+            return Err(ToppraError::Input(format!("waypoints: waypoint {} joint {} is not finite", k / n, k % n + 1)));
+        }
+        let rows: Vec<&[f64]> = q.chunks(n).collect();
+        let dist = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+        let total: f64 = rows.windows(2).map(|w| dist(w[0], w[1])).sum();
+        if !(total > 0.0 && total.is_finite()) {
+            return Err(ToppraError::Input("waypoints: the path does not move (every waypoint is the same)".into()));
+        }
+        // Keep the waypoints that move on from the last kept one (and always the last).
+        let mut kept: Vec<&[f64]> = vec![rows[0]];
+        let mut length = vec![0.0];
+        for (k, r) in rows.iter().enumerate().skip(1) {
+            let step = dist(kept[kept.len() - 1], r);
+            if step > 1e-12 * total {
+                kept.push(r);
+                length.push(length[length.len() - 1] + step);
+            } else if k == rows.len() - 1 {
+                let last = kept.len() - 1;
+                kept[last] = r;
+            }
+        }
+        if kept.len() < 2 {
+            return Err(ToppraError::Input("waypoints: the path does not move".into()));
+        }
+        let end = length[length.len() - 1];
+        let s: Vec<f64> = length.iter().map(|l| l / end).collect();
+        let len = s.len();
         let mut splines = Vec::with_capacity(n);
         for i in 0..n {
-            let y: Vec<f64> = (0..len).map(|k| q[k * n + i]).collect();
+            let y: Vec<f64> = kept.iter().map(|r| r[i]).collect();
             let slope = |k: usize, near: usize, far: usize| -> f64 {
                 let (h1, h2) = (s[near] - s[k], s[far] - s[k]);
                 if len < 3 {
@@ -114,7 +145,12 @@ impl JointPath {
             let (far0, farn) = if len >= 3 { (2, len - 3) } else { (1, 0) };
             splines.push(CubicSpline::clamped(&s, &y, slope(0, 1, far0), slope(len - 1, len - 2, farn))?);
         }
-        Ok(JointPath { splines })
+        Ok(JointPath { splines, knots: s })
+    }
+
+    /// The waypoints' path parameters s_k (those kept), from 0 to 1.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
     }
 
     /// Joint count.
