@@ -372,6 +372,13 @@ pub fn toppra(
             hi[0].sqrt()
         )));
     }
+    if x_start < lo[0] * (1.0 - 1e-12) - 1e-300 {
+        return Err(ToppraError::Input(format!(
+            "start_speed: {} is below the smallest ṡ at s = 0 from which the path can be followed, {}",
+            opts.start_speed,
+            lo[0].sqrt()
+        )));
+    }
     // Forward pass: the greatest admissible u that stays controllable.
     let mut x = vec![0.0; m + 1];
     let mut u = vec![0.0; m];
