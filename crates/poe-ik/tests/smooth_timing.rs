@@ -2,25 +2,14 @@
 //! sample, at rest with zero acceleration at both ends, θ̈ continuous, the slowdown stated (≈ w/T),
 //! and a jerk bound met by the smallest window that meets it.
 
-use nalgebra::Vector3;
-use poe_core::{Data, Environment, Pose, robots};
-use poe_ik::ik::tracking::{TrackingOptions, track};
-use poe_ik::path::cartesian::CartesianTrajectory;
+use poe_core::{Data, Environment, robots};
 use poe_ik::path::joint::JointTrajectory;
 use poe_ik::path::smooth_timing::{smooth_timing, with_max_jerk};
-use poe_ik::path::time_scaling::{TimeScaling, sample_times};
-use poe_ik::path::toppra::{JointPath, ToppraError, ToppraOptions, toppra};
+use poe_ik::path::toppra::{ToppraError, ToppraOptions, toppra};
 
-const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
-
-fn line_path(model: &poe_core::Model) -> JointPath {
-    let a = model.fk_space(&mut Data::new(model), &BENT).unwrap();
-    let b = Pose::new(a.rotation, a.translation + Vector3::new(-0.2, 0.15, 0.2));
-    let traj = CartesianTrajectory::line(&a, &b, 5.0, TimeScaling::Quintic);
-    let (plan, _) =
-        track(model, &traj, &sample_times(5.0, 0.005).unwrap(), &BENT, &TrackingOptions::default()).unwrap();
-    JointPath::through(&plan.q, 7).unwrap()
-}
+#[path = "support/sawyer_line.rs"]
+mod sawyer_line;
+use sawyer_line::line_path;
 
 fn largest_step(t: &JointTrajectory) -> f64 {
     (1..t.len()).flat_map(|k| (0..7).map(move |j| (t.qdd(k)[j] - t.qdd(k - 1)[j]).abs())).fold(0.0, f64::max)

@@ -2,14 +2,12 @@
 //! respected at every grid point (torques by a full RNEA call, not the a, b, c decomposition),
 //! a binding constraint on every segment, and clear errors for impossible requests.
 
-use nalgebra::Vector3;
-use poe_core::{Data, Environment, Model, Pose, robots};
-use poe_ik::ik::tracking::{TrackingOptions, track};
-use poe_ik::path::cartesian::CartesianTrajectory;
-use poe_ik::path::time_scaling::{TimeScaling, sample_times};
+use poe_core::{Data, Environment, Model, robots};
 use poe_ik::path::toppra::{JointPath, Profile, Quantity, ToppraError, ToppraOptions, toppra};
 
-const BENT: [f64; 7] = [0.0, -0.4, 0.0, 0.9, 0.0, -0.5, 0.0];
+#[path = "support/sawyer_line.rs"]
+mod sawyer_line;
+use sawyer_line::{BENT, line_path};
 
 /// Joint 1 of the Sawyer from 0 to `l` along a straight joint path, the others held.
 fn joint1_move(l: f64) -> JointPath {
@@ -67,15 +65,6 @@ fn check_limits(model: &Model, path: &JointPath, p: &Profile, o: &ToppraOptions)
     }
 }
 
-fn line_path(model: &Model) -> JointPath {
-    let a = model.fk_space(&mut Data::new(model), &BENT).unwrap();
-    let b = Pose::new(a.rotation, a.translation + Vector3::new(-0.2, 0.15, 0.2));
-    let traj = CartesianTrajectory::line(&a, &b, 5.0, TimeScaling::Quintic);
-    let (plan, _) =
-        track(model, &traj, &sample_times(5.0, 0.005).unwrap(), &BENT, &TrackingOptions::default()).unwrap();
-    JointPath::through(&plan.q, 7).unwrap()
-}
-
 #[test]
 fn the_limits_hold_at_every_grid_point_and_one_binds_on_every_segment() {
     let model = robots::sawyer();
@@ -106,8 +95,23 @@ fn the_limits_hold_at_every_grid_point_and_one_binds_on_every_segment() {
                 assert!((tau.abs() - lim).abs() < 1e-7 * lim, "segment {i}: τ {tau} vs {lim}");
             }
             Quantity::Controllability => {
-                // The next point's controllable bound: x_{i+1} at the top of K_{i+1}, or the end.
-                assert!(pt.x[i + 1] <= pt.x[i] + 1e-9 || i + 1 == pt.active.len() || pt.x[i + 1] > 0.0);
+                // Reaching K_{i+1} binds, not a limit: u_i is at most what the limits alone allow at
+                // x_i (θ̈ and τ are affine in u: the largest u with every |θ̈_k| ≤ α, |τ_k| ≤ τ_k).
+                let tau0 = model.rnea(&mut data, &q, &qd, &qdd, &env).unwrap().to_vec();
+                let qdd1: Vec<f64> = (0..7).map(|k| qdd[k] + dq[k]).collect();
+                let tau1 = model.rnea(&mut data, &q, &qd, &qdd1, &env).unwrap().to_vec();
+                let mut room = f64::INFINITY;
+                for k in 0..7 {
+                    let lim = heavy.effort.as_ref().unwrap()[k];
+                    let (da, dt) = (dq[k], tau1[k] - tau0[k]);
+                    if da != 0.0 {
+                        room = room.min(((if da > 0.0 { 10.0 } else { -10.0 }) - qdd[k]) / da);
+                    }
+                    if dt != 0.0 {
+                        room = room.min(((if dt > 0.0 { lim } else { -lim }) - tau0[k]) / dt);
+                    }
+                }
+                assert!(room >= -1e-9, "segment {i}: u exceeds the limits by {}", -room);
             }
             Quantity::Velocity => panic!("velocity binds through x, not u"),
         }
