@@ -19,7 +19,7 @@
 //! [`with_max_jerk`] picks the smallest window (from T/100, doubling) whose peak joint jerk —
 //! finite differences of θ̈ over the samples, as a plan's `peak_jerk` — is within a bound.
 
-use super::toppra::{JointPath, Profile, ToppraError, ToppraOptions};
+use super::toppra::{JointPath, Profile, ToppraError, ToppraOptions, torque_coefficients};
 use crate::path::joint::JointTrajectory;
 use poe_core::{Data, Environment, MAX_DOF, Model};
 
@@ -121,10 +121,8 @@ pub fn smooth_timing(
     }
     let integrated = Integrated::new(profile);
     let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
-    let zeros = [0.0; MAX_DOF];
     let mut data = Data::new(model);
-    let no_gravity = Environment { gravity: nalgebra::Vector3::zeros(), friction: 0.0, ..*env };
-    let with_gravity = Environment { friction: 0.0, ..*env };
+    let mut abc = [[0.0; MAX_DOF]; 3];
     // The λ² the smoothed motion needs at its time τ to meet every limit there.
     let mut need = |tau: f64| -> Result<f64, ToppraError> {
         let (s, sd, sdd) = integrated.smoothed(tau, window);
@@ -136,10 +134,7 @@ pub fn smooth_timing(
             l2 = l2.max(v * v).max(acc);
         }
         if let Some(effort) = &opts.effort {
-            let mut abc = [[0.0; MAX_DOF]; 3];
-            abc[0][..n].copy_from_slice(model.rnea(&mut data, &q[..n], &zeros[..n], &dq[..n], &no_gravity)?);
-            abc[1][..n].copy_from_slice(model.rnea(&mut data, &q[..n], &dq[..n], &ddq[..n], &no_gravity)?);
-            abc[2][..n].copy_from_slice(model.rnea(&mut data, &q[..n], &zeros[..n], &zeros[..n], &with_gravity)?);
+            torque_coefficients(model, &mut data, env, &q[..n], &dq[..n], &ddq[..n], &mut abc)?;
             for j in 0..n {
                 // (a s̈ + b ṡ²)/λ² + c within ±τ: λ² ≥ d/(τ − c) for d > 0, ≥ −d/(τ + c) for d < 0.
                 let d = abc[0][j] * sdd + abc[1][j] * sd * sd;

@@ -434,6 +434,28 @@ fn infeasible_velocity(path: &JointPath, s: &[f64], i: usize) -> ToppraError {
     ToppraError::Infeasible { s: s[i], grid_point: i, joint, quantity: Quantity::Velocity }
 }
 
+/// τ = a s̈ + b ṡ² + c along the path at θ with θ′, θ″ (module docs): a = RNEA(θ, 0, θ′) and
+/// b = RNEA(θ, θ′, θ″) without gravity, c = RNEA(θ, 0, 0) with `env`'s; friction is not modelled.
+/// Written to `abc[0..3][..n]`.
+pub(crate) fn torque_coefficients(
+    model: &Model,
+    data: &mut Data,
+    env: &Environment,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+    abc: &mut [[f64; MAX_DOF]; 3],
+) -> Result<(), poe_core::Error> {
+    let n = q.len();
+    let zeros = [0.0; MAX_DOF];
+    let no_gravity = Environment { gravity: nalgebra::Vector3::zeros(), friction: 0.0, ..*env };
+    let with_gravity = Environment { friction: 0.0, ..*env };
+    abc[0][..n].copy_from_slice(model.rnea(data, q, &zeros[..n], dq, &no_gravity)?);
+    abc[1][..n].copy_from_slice(model.rnea(data, q, dq, ddq, &no_gravity)?);
+    abc[2][..n].copy_from_slice(model.rnea(data, q, &zeros[..n], &zeros[..n], &with_gravity)?);
+    Ok(())
+}
+
 /// The rows (acceleration, then effort, per joint, both signs) at every grid point, and the
 /// velocity bound on x there.
 fn constraint_rows(
@@ -448,11 +470,8 @@ fn constraint_rows(
     let mut rows = Vec::with_capacity(per * s.len());
     let mut xmax = Vec::with_capacity(s.len());
     let mut data = Data::new(model);
-    let no_gravity = Environment { gravity: nalgebra::Vector3::zeros(), friction: 0.0, ..*env };
-    let with_gravity = Environment { friction: 0.0, ..*env };
     let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
-    let zeros = [0.0; MAX_DOF];
-    let (mut a, mut b, mut c) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
+    let mut abc = [[0.0; MAX_DOF]; 3];
     for &si in s {
         path.eval(si, &mut q, &mut dq, &mut ddq);
         let mut bound = f64::INFINITY;
@@ -469,9 +488,8 @@ fn constraint_rows(
             rows.push(Row { a: -dq[j], b: -ddq[j], c: lim, joint: jj, quantity: qa });
         }
         if let Some(effort) = &opts.effort {
-            a[..n].copy_from_slice(model.rnea(&mut data, &q[..n], &zeros[..n], &dq[..n], &no_gravity)?);
-            b[..n].copy_from_slice(model.rnea(&mut data, &q[..n], &dq[..n], &ddq[..n], &no_gravity)?);
-            c[..n].copy_from_slice(model.rnea(&mut data, &q[..n], &zeros[..n], &zeros[..n], &with_gravity)?);
+            torque_coefficients(model, &mut data, env, &q[..n], &dq[..n], &ddq[..n], &mut abc)?;
+            let [a, b, c] = &abc;
             for j in 0..n {
                 let (jj, qe) = (j + 1, Quantity::Effort);
                 rows.push(Row { a: a[j], b: b[j], c: effort[j] - c[j], joint: jj, quantity: qe });
