@@ -113,7 +113,12 @@ fn the_limits_hold_at_every_grid_point_and_one_binds_on_every_segment() {
                 }
                 assert!(room >= -1e-9, "segment {i}: u exceeds the limits by {}", -room);
             }
-            Quantity::Velocity => panic!("velocity binds through x, not u"),
+            Quantity::Velocity => {
+                // The segment ends on the velocity limit of the joint named.
+                path.eval(pt.s[i + 1], &mut q, &mut dq, &mut ddq);
+                let v = dq[j].abs() * pt.x[i + 1].sqrt();
+                assert!((v - heavy.velocity[j]).abs() < 1e-7 * heavy.velocity[j], "segment {i}: {v}");
+            }
         }
     }
 }
@@ -209,4 +214,36 @@ fn the_limits_hold_between_the_grid_points_to_the_discretization_error() {
     }
     assert!(over[0] < 0.04 && over[1] < 0.025 && over[1] < over[0], "{over:?}");
     assert!(path.knots().windows(2).all(|w| w[1] > w[0]) && path.knots()[path.knots().len() - 1] == 1.0);
+}
+
+#[test]
+fn a_tip_wrench_counts_once_in_the_torque_limits() {
+    // τ = a s̈ + b ṡ² + c with the wrench in c only: every grid point checked by a full RNEA call
+    // with the wrench, and an effort-bound segment is tight.
+    let model = robots::sawyer();
+    let path = line_path(&model);
+    let env = Environment { f_tip: poe_core::Wrench::new(0.0, 0.0, 0.0, 0.0, 0.0, 30.0), ..Environment::default() };
+    let o = ToppraOptions::from_model(&model, &[10.0; 7], true, [1.0, 1.0, 0.5]);
+    let p = toppra(&model, &env, &path, &o).unwrap();
+    let free = toppra(&model, &Environment::default(), &path, &o).unwrap();
+    assert!(p.duration() != free.duration(), "the wrench changes the optimum");
+    let effort = o.effort.as_ref().unwrap();
+    let (mut q, mut dq, mut ddq) = ([0.0; 7], [0.0; 7], [0.0; 7]);
+    let mut data = Data::new(&model);
+    let mut tight = 0;
+    for i in 0..p.u.len() {
+        path.eval(p.s[i], &mut q, &mut dq, &mut ddq);
+        let qd: Vec<f64> = (0..7).map(|j| dq[j] * p.x[i].sqrt()).collect();
+        let qdd: Vec<f64> = (0..7).map(|j| dq[j] * p.u[i] + ddq[j] * p.x[i]).collect();
+        let tau = model.rnea(&mut data, &q, &qd, &qdd, &env).unwrap();
+        for j in 0..7 {
+            assert!(tau[j].abs() <= effort[j] * (1.0 + 1e-9), "grid {i} joint {j}: {}", tau[j]);
+        }
+        if p.active[i].quantity == Quantity::Effort {
+            let j = p.active[i].joint - 1;
+            assert!((tau[j].abs() - effort[j]).abs() < 1e-7 * effort[j], "grid {i}: {} vs {}", tau[j], effort[j]);
+            tight += 1;
+        }
+    }
+    assert!(tight > 0, "an effort limit binds somewhere");
 }

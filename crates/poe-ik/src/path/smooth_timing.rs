@@ -11,28 +11,30 @@
 //!    the motion is slowed uniformly, s(t) = s_w(t/λ): θ̇ scales by 1/λ and θ′s̈ + θ″ṡ² by 1/λ²; for
 //!    every sample and joint the smallest λ that meets the velocity, acceleration and torque limits
 //!    (τ = (a s̈_w + b ṡ_w²)/λ² + c, the gravity torque c unscaled) is solved in closed form, and λ is
-//!    the largest of them over the samples the stretched motion is stored at (which move with λ:
-//!    repeated until no sample needs more, at most [`STRETCH_ROUNDS`] rounds).
+//!    the largest of them over the stored samples. These are fixed on the smoothed clock, τ_k =
+//!    min(k dt, T + w), and stored at t_k = λ τ_k (every λ dt), so their needs do not depend on λ
+//!    and one pass gives the λ that makes every stored sample exact.
 //!
 //! The stated slowdown is (λ(T + w) − T)/T: about w/T, since λ stays within a few 10⁻³ of 1 on
 //! a chord-length path (measured: T/10 → 10.4 %, T/80 → 1.4 % on a 0.55 s Sawyer line).
 //! [`with_max_jerk`] picks the smallest window (from T/100, doubling) whose peak joint jerk —
 //! finite differences of θ̈ over the samples, as a plan's `peak_jerk` — is within a bound.
 
-use super::toppra::{JointPath, Profile, ToppraError, ToppraOptions, torque_coefficients};
+use super::toppra::{JointPath, Profile, ToppraError, ToppraOptions};
 use crate::path::joint::JointTrajectory;
 use poe_core::{Data, Environment, MAX_DOF, Model};
 
 /// Doublings of the window [`with_max_jerk`] tries after T/100.
 pub const WINDOW_DOUBLINGS: usize = 10;
-/// Rounds of the stretch (module docs, step 2) at most.
-pub const STRETCH_ROUNDS: usize = 8;
 
 /// The smoothed, re-verified retiming.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SmoothTiming {
-    /// θ, θ̇, θ̈ every `dt` from 0 to the duration (the last sample at it).
+    /// θ, θ̇, θ̈ every λ·dt from 0 to the duration (the last sample at it).
     pub trajectory: JointTrajectory,
+    /// (s, ṡ, s̈, s⃛) of the path at each sample of `trajectory` (s⃛ one-sided at the grid
+    /// times, where it jumps).
+    pub path_state: Vec<[f64; 4]>,
     /// The window w [s].
     pub window_s: f64,
     /// The uniform time stretch λ ≥ 1 that restored the limits.
@@ -84,15 +86,15 @@ impl<'a> Integrated<'a> {
         (s, sd, sdd, self.area[i] + p.s[i] * h + p.x[i].sqrt() * h * h / 2.0 + p.u[i] * h * h * h / 6.0)
     }
 
-    /// s_w, ṡ_w, s̈_w at t ∈ [0, T + w].
-    fn smoothed(&self, t: f64, w: f64) -> (f64, f64, f64) {
+    /// s_w, ṡ_w, s̈_w, s⃛_w at t ∈ [0, T + w].
+    fn smoothed(&self, t: f64, w: f64) -> (f64, f64, f64, f64) {
         let (a, b) = (self.at(t - w), self.at(t));
-        (((b.3 - a.3) / w).clamp(0.0, 1.0), (b.0 - a.0) / w, (b.1 - a.1) / w)
+        (((b.3 - a.3) / w).clamp(0.0, 1.0), (b.0 - a.0) / w, (b.1 - a.1) / w, (b.2 - a.2) / w)
     }
 }
 
 /// The box-smoothed, stretched retiming of `profile` (module docs) with window `window` [s],
-/// sampled every `dt`, every limit of `opts` re-verified at every sample (torques with `model` in
+/// sampled every `dt` of the smoothed clock (λ dt of the stored one), every limit of `opts` re-verified at every sample (torques with `model` in
 /// `env`, friction not modelled).
 ///
 /// # Errors
@@ -120,66 +122,53 @@ pub fn smooth_timing(
         return Err(ToppraError::Input(format!("limits: expected {n} per quantity")));
     }
     let integrated = Integrated::new(profile);
-    let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
+    // The samples are fixed on the smoothed clock, τ_k = min(k dt, T + w), and stored at t_k = λ τ_k:
+    // the need of each is then independent of λ, so one pass gives the exact λ.
+    let steps = (span / dt).ceil().max(1.0) as usize;
+    let mut states: Vec<[f64; 4]> = Vec::with_capacity(steps + 1);
+    let mut joints: Vec<[[f64; MAX_DOF]; 3]> = Vec::with_capacity(steps + 1);
     let mut data = Data::new(model);
-    let mut abc = [[0.0; MAX_DOF]; 3];
-    // The λ² the smoothed motion needs at its time τ to meet every limit there.
-    let mut need = |tau: f64| -> Result<f64, ToppraError> {
-        let (s, sd, sdd) = integrated.smoothed(tau, window);
-        path.eval(s, &mut q, &mut dq, &mut ddq);
-        let mut l2 = 0.0f64;
+    let no_gravity =
+        Environment { gravity: nalgebra::Vector3::zeros(), f_tip: poe_core::Wrench::zeros(), friction: 0.0 };
+    let with_gravity = Environment { friction: 0.0, ..*env };
+    let zeros = [0.0; MAX_DOF];
+    let (mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
+    let mut lambda2 = 1.0f64;
+    for k in 0..=steps {
+        let tau = (k as f64 * dt).min(span);
+        let (s, sd, sdd, sddd) = integrated.smoothed(tau, window);
+        let mut j3 = [[0.0; MAX_DOF]; 3];
+        let [q, dq, ddq] = &mut j3;
+        path.eval(s, q, dq, ddq);
         for j in 0..n {
-            let v = (dq[j] * sd).abs() / opts.velocity[j];
-            let acc = (dq[j] * sdd + ddq[j] * sd * sd).abs() / opts.acceleration[j];
-            l2 = l2.max(v * v).max(acc);
+            qd[j] = dq[j] * sd;
+            qdd[j] = dq[j] * sdd + ddq[j] * sd * sd;
+            let v = qd[j].abs() / opts.velocity[j];
+            lambda2 = lambda2.max(v * v).max(qdd[j].abs() / opts.acceleration[j]);
         }
         if let Some(effort) = &opts.effort {
-            torque_coefficients(model, &mut data, env, &q[..n], &dq[..n], &ddq[..n], &mut abc)?;
+            // τ(λ) = d/λ² + c: d = a s̈ + b ṡ² = RNEA(θ, θ̇, θ̈) without gravity (M θ̈ + C θ̇), c the
+            // gravity torque. Within ±τ: λ² ≥ d/(τ − c) for d > 0, ≥ −d/(τ + c) for d < 0.
+            let d = model.rnea(&mut data, &q[..n], &qd[..n], &qdd[..n], &no_gravity)?.to_vec();
+            let c = model.rnea(&mut data, &q[..n], &zeros[..n], &zeros[..n], &with_gravity)?;
             for j in 0..n {
-                // (a s̈ + b ṡ²)/λ² + c within ±τ: λ² ≥ d/(τ − c) for d > 0, ≥ −d/(τ + c) for d < 0.
-                let d = abc[0][j] * sdd + abc[1][j] * sd * sd;
-                let room = if d > 0.0 { effort[j] - abc[2][j] } else { effort[j] + abc[2][j] };
-                if d != 0.0 && room > 0.0 {
-                    l2 = l2.max(d.abs() / room);
+                let room = if d[j] > 0.0 { effort[j] - c[j] } else { effort[j] + c[j] };
+                if d[j] != 0.0 && room > 0.0 {
+                    lambda2 = lambda2.max(d[j].abs() / room);
                 }
             }
         }
-        Ok(l2)
-    };
-    // The stretch: the largest need at the samples the stretched motion is stored at, which move
-    // with λ — so iterate (λ only grows; two or three rounds in practice).
-    let mut lambda2 = 1.0f64;
-    let mut settled = false;
-    for _ in 0..STRETCH_ROUNDS {
-        let duration = lambda2.sqrt() * span;
-        let steps = (duration / dt).ceil().max(1.0) as usize;
-        let mut worst = 0.0f64;
-        for k in 0..=steps {
-            worst = worst.max(need((k as f64 * dt).min(duration) / lambda2.sqrt())?);
-        }
-        if worst <= lambda2 {
-            settled = true;
-            break;
-        }
-        lambda2 = worst * (1.0 + 1e-12);
-    }
-    if !settled {
-        return Err(ToppraError::Input(format!(
-            "window: the time stretch did not settle in {STRETCH_ROUNDS} rounds (last λ = {}); try a smaller dt",
-            lambda2.sqrt()
-        )));
+        states.push([s, sd, sdd, sddd]);
+        joints.push(j3);
     }
     let stretch = lambda2.sqrt();
-    // The stretched motion, sampled every dt.
     let duration = stretch * span;
-    let steps = (duration / dt).ceil().max(1.0) as usize;
     let mut traj = JointTrajectory::new(n);
-    let (mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
-    for k in 0..=steps {
-        let t = (k as f64 * dt).min(duration);
-        let (s, sd, sdd) = integrated.smoothed(t / stretch, window);
-        let (sd, sdd) = (sd / stretch, sdd / lambda2);
-        path.eval(s, &mut q, &mut dq, &mut ddq);
+    let mut path_state = Vec::with_capacity(steps + 1);
+    for (k, ([s, sd, sdd, sddd], [q, dq, ddq])) in states.iter().zip(&joints).enumerate() {
+        let t = if k == steps { duration } else { stretch * (k as f64 * dt) };
+        let (sd, sdd, sddd) = (sd / stretch, sdd / lambda2, sddd / (lambda2 * stretch));
+        path_state.push([*s, sd, sdd, sddd]);
         for j in 0..n {
             qd[j] = dq[j] * sd;
             qdd[j] = dq[j] * sdd + ddq[j] * sd * sd;
@@ -197,6 +186,7 @@ pub fn smooth_timing(
     }
     Ok(SmoothTiming {
         trajectory: traj,
+        path_state,
         window_s: window,
         stretch,
         optimal_duration_s: t_opt,

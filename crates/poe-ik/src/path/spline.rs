@@ -247,3 +247,48 @@ pub fn smooth_jerk(y: &[f64], h: f64, window: f64, hold: usize) -> Vec<f64> {
     }
     x
 }
+
+/// A monotone C¹ cubic interpolant (Fritsch–Carlson, SIAM J. Numer. Anal. 17(2), 1980): cubic
+/// Hermite pieces whose slopes are the harmonic means of the neighbouring secants (0 where they
+/// change sign), so monotone data give a monotone curve with no overshoot — the input clock τ(s)
+/// of a retimed plan, which is steep where the input started slowly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonotoneCubic {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    slope: Vec<f64>,
+}
+
+impl MonotoneCubic {
+    /// Through (x_k, y_k), x strictly increasing (at least two points).
+    pub fn new(x: &[f64], y: &[f64]) -> MonotoneCubic {
+        let n = x.len();
+        let secant: Vec<f64> = (0..n - 1).map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k])).collect();
+        let mut slope = vec![0.0; n];
+        slope[0] = secant[0];
+        slope[n - 1] = secant[n - 2];
+        for k in 1..n - 1 {
+            let (a, b) = (secant[k - 1], secant[k]);
+            if a * b > 0.0 {
+                let (h0, h1) = (x[k] - x[k - 1], x[k + 1] - x[k]);
+                let (w0, w1) = (2.0 * h1 + h0, h1 + 2.0 * h0);
+                slope[k] = (w0 + w1) / (w0 / a + w1 / b);
+            }
+        }
+        MonotoneCubic { x: x.to_vec(), y: y.to_vec(), slope }
+    }
+
+    /// y, y′, y″, y‴ at `x` on the piece `i` (x_i ≤ x ≤ x_{i+1}).
+    pub fn eval_on(&self, i: usize, x: f64) -> [f64; 4] {
+        let h = self.x[i + 1] - self.x[i];
+        let u = (x - self.x[i]) / h;
+        let (y0, y1, m0, m1) = (self.y[i], self.y[i + 1], self.slope[i] * h, self.slope[i + 1] * h);
+        // y = y0 h00 + m0 h10 + y1 h01 + m1 h11 in u.
+        let c2 = -3.0 * y0 - 2.0 * m0 + 3.0 * y1 - m1;
+        let c3 = 2.0 * y0 + m0 - 2.0 * y1 + m1;
+        let y = y0 + u * (m0 + u * (c2 + u * c3));
+        let d1 = m0 + u * (2.0 * c2 + 3.0 * u * c3);
+        let d2 = 2.0 * c2 + 6.0 * u * c3;
+        [y, d1 / h, d2 / (h * h), 6.0 * c3 / (h * h * h)]
+    }
+}

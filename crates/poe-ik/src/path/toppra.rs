@@ -10,7 +10,7 @@
 //! ```
 //!
 //! (a, b and c from poe's RNEA along the path: a = RNEA(θ, 0, θ′) and b = RNEA(θ, θ′, θ″) without
-//! gravity, c = RNEA(θ, 0, 0) with it — no numeric differentiation of torques). On a grid
+//! gravity or tip wrench, c = RNEA(θ, 0, 0) with both — no numeric differentiation of torques). On a grid
 //! s_0 < … < s_m, x_{i+1} = x_i + 2Δ_i u_i (s̈ constant on each segment) and the limits are
 //! imposed at each grid point on (u_i, x_i) (collocation):
 //! |θ′_j| √x ≤ v_j, |θ′_j u + θ″_j x| ≤ α_j, |a_j u + b_j x + c_j| ≤ τ_j.
@@ -63,7 +63,9 @@ pub enum Quantity {
     Velocity,
     Acceleration,
     Effort,
-    /// Not a limit: reaching the next controllable set (the end state) binds.
+    /// Not a limit here: reaching the next controllable set binds — a limit further along (or
+    /// the end state) makes the motion brake or hold its speed. (A segment that ends on the
+    /// velocity limit is reported as `Velocity` of the joint that sets it.)
     Controllability,
 }
 
@@ -89,6 +91,7 @@ impl std::fmt::Display for Quantity {
 pub struct JointPath {
     splines: Vec<CubicSpline>,
     knots: Vec<f64>,
+    sources: Vec<usize>,
 }
 
 impl JointPath {
@@ -115,15 +118,18 @@ impl JointPath {
         }
         // Keep the waypoints that move on from the last kept one (and always the last).
         let mut kept: Vec<&[f64]> = vec![rows[0]];
+        let mut sources = vec![0];
         let mut length = vec![0.0];
         for (k, r) in rows.iter().enumerate().skip(1) {
             let step = dist(kept[kept.len() - 1], r);
             if step > 1e-12 * total {
                 kept.push(r);
+                sources.push(k);
                 length.push(length[length.len() - 1] + step);
             } else if k == rows.len() - 1 {
                 let last = kept.len() - 1;
                 kept[last] = r;
+                sources[last] = k;
             }
         }
         if kept.len() < 2 {
@@ -145,12 +151,24 @@ impl JointPath {
             let (far0, farn) = if len >= 3 { (2, len - 3) } else { (1, 0) };
             splines.push(CubicSpline::clamped(&s, &y, slope(0, 1, far0), slope(len - 1, len - 2, farn))?);
         }
-        Ok(JointPath { splines, knots: s })
+        Ok(JointPath { splines, knots: s, sources })
     }
 
     /// The waypoints' path parameters s_k (those kept), from 0 to 1.
     pub fn knots(&self) -> &[f64] {
         &self.knots
+    }
+
+    /// The index of each kept waypoint in the input (same length as [`JointPath::knots`]).
+    pub fn sources(&self) -> &[usize] {
+        &self.sources
+    }
+
+    /// Where s lies among the kept waypoints: (i, f) with s = (1 − f) s_i + f s_{i+1}, f ∈ [0, 1].
+    pub fn locate(&self, s: f64) -> (usize, f64) {
+        let k = &self.knots;
+        let i = k.partition_point(|&v| v <= s).saturating_sub(1).min(k.len() - 2);
+        (i, ((s - k[i]) / (k[i + 1] - k[i])).clamp(0.0, 1.0))
     }
 
     /// Joint count.
@@ -332,7 +350,7 @@ pub fn toppra(
     opts.check(n, model.check_dynamics().is_ok())?;
     let m = opts.grid_points - 1;
     let s: Vec<f64> = (0..=m).map(|i| i as f64 / m as f64).collect();
-    let (rows, xmax) = constraint_rows(model, env, path, opts, &s)?;
+    let Constraints { rows, xmax, xmax_joint } = constraint_rows(model, env, path, opts, &s)?;
     let per = rows.len() / (m + 1);
     let at = |i: usize| &rows[i * per..(i + 1) * per];
     // Backward pass: the controllable sets.
@@ -407,6 +425,10 @@ pub fn toppra(
         u[i] = if upper >= lower { upper } else { lower };
         x[i + 1] = (x[i] + 2.0 * d * u[i]).clamp(lo[i + 1], hi[i + 1]).max(0.0);
         u[i] = (x[i + 1] - x[i]) / (2.0 * d);
+        // Reaching the next set's top where that top is the velocity limit: the velocity binds.
+        if bind.quantity == Quantity::Controllability && x[i + 1] >= xmax[i + 1] * (1.0 - 1e-9) {
+            bind = Active { joint: xmax_joint[i + 1], quantity: Quantity::Velocity };
+        }
         active.push(bind);
     }
     let mut t = vec![0.0; m + 1];
@@ -435,9 +457,9 @@ fn infeasible_velocity(path: &JointPath, s: &[f64], i: usize) -> ToppraError {
 }
 
 /// τ = a s̈ + b ṡ² + c along the path at θ with θ′, θ″ (module docs): a = RNEA(θ, 0, θ′) and
-/// b = RNEA(θ, θ′, θ″) without gravity, c = RNEA(θ, 0, 0) with `env`'s; friction is not modelled.
+/// b = RNEA(θ, θ′, θ″) without gravity or tip wrench, c = RNEA(θ, 0, 0) with `env`'s; friction is not modelled.
 /// Written to `abc[0..3][..n]`.
-pub(crate) fn torque_coefficients(
+fn torque_coefficients(
     model: &Model,
     data: &mut Data,
     env: &Environment,
@@ -448,7 +470,9 @@ pub(crate) fn torque_coefficients(
 ) -> Result<(), poe_core::Error> {
     let n = q.len();
     let zeros = [0.0; MAX_DOF];
-    let no_gravity = Environment { gravity: nalgebra::Vector3::zeros(), friction: 0.0, ..*env };
+    // a and b are the parts that scale with s̈ and ṡ²: no gravity and no tip wrench (c has both).
+    let no_gravity =
+        Environment { gravity: nalgebra::Vector3::zeros(), f_tip: poe_core::Wrench::zeros(), friction: 0.0 };
     let with_gravity = Environment { friction: 0.0, ..*env };
     abc[0][..n].copy_from_slice(model.rnea(data, q, &zeros[..n], dq, &no_gravity)?);
     abc[1][..n].copy_from_slice(model.rnea(data, q, dq, ddq, &no_gravity)?);
@@ -456,31 +480,33 @@ pub(crate) fn torque_coefficients(
     Ok(())
 }
 
-/// The rows (acceleration, then effort, per joint, both signs) at every grid point, and the
-/// velocity bound on x there.
+/// The rows (acceleration, then effort, per joint, both signs) at every grid point, the
+/// velocity bound on x there and the (1-based) joint that sets it.
 fn constraint_rows(
     model: &Model,
     env: &Environment,
     path: &JointPath,
     opts: &ToppraOptions,
     s: &[f64],
-) -> Result<(Vec<Row>, Vec<f64>), ToppraError> {
+) -> Result<Constraints, ToppraError> {
     let n = path.dof();
     let per = 2 * n * (1 + usize::from(opts.effort.is_some()));
     let mut rows = Vec::with_capacity(per * s.len());
     let mut xmax = Vec::with_capacity(s.len());
+    let mut xmax_joint = Vec::with_capacity(s.len());
     let mut data = Data::new(model);
     let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
     let mut abc = [[0.0; MAX_DOF]; 3];
     for &si in s {
         path.eval(si, &mut q, &mut dq, &mut ddq);
-        let mut bound = f64::INFINITY;
+        let (mut bound, mut joint) = (f64::INFINITY, 0);
         for j in 0..n {
-            if dq[j] != 0.0 {
-                bound = bound.min((opts.velocity[j] / dq[j]).powi(2));
+            if dq[j] != 0.0 && (opts.velocity[j] / dq[j]).powi(2) < bound {
+                (bound, joint) = ((opts.velocity[j] / dq[j]).powi(2), j + 1);
             }
         }
         xmax.push(bound);
+        xmax_joint.push(joint);
         for j in 0..n {
             let lim = opts.acceleration[j];
             let (jj, qa) = (j + 1, Quantity::Acceleration);
@@ -497,7 +523,15 @@ fn constraint_rows(
             }
         }
     }
-    Ok((rows, xmax))
+    Ok(Constraints { rows, xmax, xmax_joint })
+}
+
+/// What [`constraint_rows`] gives: the rows, and per grid point the velocity bound on x and the
+/// (1-based) joint that sets it.
+struct Constraints {
+    rows: Vec<Row>,
+    xmax: Vec<f64>,
+    xmax_joint: Vec<usize>,
 }
 
 /// The largest (`maximize`) or smallest x in [xlo, xhi] for which some u satisfies every row,

@@ -27,6 +27,9 @@ pub enum PlanError {
     /// DQN-IK.
     #[error(transparent)]
     DqnIk(#[from] DqnIkError),
+    /// The time-optimal retiming (`timing` optimal, or a joint path's retiming).
+    #[error("retiming: {0}")]
+    Retime(#[from] super::RetimeError),
     /// The request asked for `strict_limits` and the finished plan leaves the joint limits: the
     /// first violation ([`super::first_violation`]) and the plan that was refused.
     #[error("the plan is not executable as is: {violation} (strict limits)")]
@@ -44,6 +47,7 @@ impl PlanError {
             PlanError::Csa(CsaPlanError::Plan(e)) => e.is_input(),
             PlanError::Csa(_) => true,
             PlanError::DqnIk(e) => !matches!(e, DqnIkError::NotConverged { .. }),
+            PlanError::Retime(e) => e.is_input(),
             PlanError::LimitsExceeded { .. } => false,
         }
     }
@@ -72,7 +76,7 @@ impl PlanError {
             PlanError::DqnIk(DqnIkError::NotConverged { waypoint, t, partial, .. }) => {
                 Some((*waypoint, *t, "not_converged", &partial.trajectory))
             }
-            PlanError::DqnIk(_) => None,
+            PlanError::DqnIk(_) | PlanError::Retime(_) => None,
             PlanError::LimitsExceeded { violation, plan } => {
                 Some((violation.sample, violation.t, "limits_exceeded", &plan.trajectory))
             }

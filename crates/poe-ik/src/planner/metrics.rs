@@ -48,6 +48,10 @@ pub struct Metrics {
     pub min_self_clearance_m: Option<f64>,
     /// Where, and between which two parts.
     pub min_self_clearance_at: Option<SelfClearanceAt>,
+    /// "fixed" (the task's clock) or "optimal" (retimed under the limits).
+    pub timing: &'static str,
+    /// What the retiming did and found (`null` with fixed timing).
+    pub retiming: Option<super::RetimeMetrics>,
     /// The first sample at which the plan leaves the joint limits (position, velocity or effort;
     /// [`super::first_violation`]), `null` when it is executable as is (`within_limits`).
     pub first_limit_violation: Option<super::LimitViolation>,
@@ -84,6 +88,8 @@ impl Metrics {
             min_self_clearance_m: None,
             min_self_clearance_at: None,
             first_limit_violation: None,
+            timing: "fixed",
+            retiming: None,
             method_metrics,
         }
     }
@@ -98,6 +104,8 @@ pub enum MethodMetrics {
     SiPoe(SiPoeMetrics),
     Csa(CsaMetrics),
     DqnIk(DqnIkMetrics),
+    /// A user's joint path retimed ([`super::retime`]): nothing beyond [`Metrics`].
+    Retime(RetimeInputMetrics),
 }
 
 impl MethodMetrics {
@@ -107,9 +115,14 @@ impl MethodMetrics {
             MethodMetrics::SiPoe(_) => "si-poe",
             MethodMetrics::Csa(_) => "csa",
             MethodMetrics::DqnIk(_) => "dqn",
+            MethodMetrics::Retime(_) => "retime",
         }
     }
 }
+
+/// A retimed joint path's metrics: none beyond the common ones.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct RetimeInputMetrics {}
 
 /// NR's metrics: none beyond the common ones.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]

@@ -20,22 +20,28 @@ mod limits;
 mod metrics;
 pub mod overrides;
 mod request;
+mod retime;
 mod simulate;
 mod strict;
+pub mod timing;
 
 pub use error::PlanError;
 pub use limits::{
     DEFAULT_MAX_CONTROL_POINTS, DEFAULT_MAX_OBSTACLES, DEFAULT_MAX_SAMPLES, Limits, MAX_CONTROL_POINTS, MAX_OBSTACLES,
 };
-pub use metrics::{CsaMetrics, DqnIkMetrics, MethodMetrics, Metrics, NrMetrics, SiPoeMetrics, TopAction};
+pub use metrics::{
+    CsaMetrics, DqnIkMetrics, MethodMetrics, Metrics, NrMetrics, RetimeInputMetrics, SiPoeMetrics, TopAction,
+};
 pub use request::{
     CsaMethod, DEFAULT_BEZIER_ORDER, METHOD_NAMES, Method, NrMethod, PlanRequest, Rates, RequestError, SCHEMA_VERSION,
     csa_solver,
 };
+pub use retime::{RetimeRequest, retime};
 pub use simulate::{
     Controller, ErrorAt, OPEN_LOOP_FRICTION, SimError, SimMetrics, SimReference, SimRequest, Simulated, simulate,
 };
 pub use strict::{LimitViolation, Quantity, first_violation};
+pub use timing::{RetimeChoice, RetimeError, RetimeMetrics, RetimeOptions, Timing};
 
 use crate::collision::CollisionChecker;
 use crate::ik::tracking::TrackingOptions;
@@ -161,6 +167,13 @@ pub fn plan_observed(
         }
     };
     let Finished { plan, bezier_maape, samples } = finished;
+    let (plan, samples, retiming) = match &request.timing {
+        Timing::Fixed => (plan, samples, None),
+        Timing::Optimal(o) => {
+            let (p, s, m) = retime::retime_plan(model, env, plan, &samples, o)?;
+            (p, s, Some(m))
+        }
+    };
     let clearance = clearance_per_sample(robot, request, &plan);
     if min_clearance.is_none() {
         min_clearance = clearance.as_ref().map(|c| c.iter().copied().fold(f64::INFINITY, f64::min));
@@ -174,6 +187,8 @@ pub fn plan_observed(
     metrics.min_self_clearance_m = min_self.as_ref().map(|c| c.distance_m);
     metrics.min_self_clearance_at = min_self;
     metrics.first_limit_violation = first_violation(model, &plan);
+    metrics.timing = request.timing.as_str();
+    metrics.retiming = retiming;
     if let (true, Some(violation)) = (request.strict_limits, &metrics.first_limit_violation) {
         return Err(PlanError::LimitsExceeded { violation: violation.clone(), plan: Box::new(plan) });
     }
@@ -225,13 +240,10 @@ fn check(robot: &Robot, request: &PlanRequest) -> Result<(), RequestError> {
         ));
     }
     check_start_joints(&robot.model, q0)?;
-    let env = &request.environment;
-    if !(env.gravity.iter().chain(env.f_tip.iter()).all(|x| x.is_finite())) {
-        return Err(RequestError::new("gravity", "gravity and the tip wrench must be finite"));
+    if let Timing::Optimal(o) = &request.timing {
+        o.check(n)?;
     }
-    if !(env.friction >= 0.0 && env.friction.is_finite()) {
-        return Err(RequestError::new("friction", format!("must be non-negative and finite, got {}", env.friction)));
-    }
+    check_environment(&request.environment)?;
     match &request.method {
         Method::Nr(o) => check_tracking(&o.tracking)?,
         Method::Csa(c) => check_tracking(&c.tracking)?,
@@ -242,6 +254,17 @@ fn check(robot: &Robot, request: &PlanRequest) -> Result<(), RequestError> {
             ));
         }
         Method::SiPoe(_) | Method::DqnIk(_) => {}
+    }
+    Ok(())
+}
+
+/// Gravity and the tip wrench finite, friction non-negative.
+fn check_environment(env: &poe_core::Environment) -> Result<(), RequestError> {
+    if !(env.gravity.iter().chain(env.f_tip.iter()).all(|x| x.is_finite())) {
+        return Err(RequestError::new("gravity", "gravity and the tip wrench must be finite"));
+    }
+    if !(env.friction >= 0.0 && env.friction.is_finite()) {
+        return Err(RequestError::new("friction", format!("must be non-negative and finite, got {}", env.friction)));
     }
     Ok(())
 }

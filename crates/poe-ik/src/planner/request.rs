@@ -215,6 +215,10 @@ pub struct PlanRequest {
     /// `first_limit_violation` saying where it is not executable.
     #[serde(default)]
     pub strict_limits: bool,
+    /// The task's own clock (the default, also when absent), or a time-optimal retiming of the
+    /// planned joint path under the limits ([`super::Timing`]).
+    #[serde(default)]
+    pub timing: super::Timing,
 }
 
 impl PlanRequest {
@@ -231,6 +235,7 @@ impl PlanRequest {
             method,
             limits: super::Limits::default(),
             strict_limits: false,
+            timing: super::Timing::Fixed,
         }
     }
 
