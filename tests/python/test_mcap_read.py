@@ -56,6 +56,20 @@ CASES = {
             "path": str(REPO / "assets/paths/bezier_demo.toml"),
         },
     },
+    # #18: the demo Bézier retimed under the limits — its own clock, about the task's sample count.
+    "nr-bezier-optimal": {
+        "args": ["plan", "--path", str(REPO / "assets/paths/bezier_demo.toml"), "--timing", "optimal"],
+        "method": "nr",
+        "samples": None,
+        "obstacles": None,
+        "options": {
+            "command": "plan",
+            "method": "nr",
+            "robot": "sawyer",
+            "path": str(REPO / "assets/paths/bezier_demo.toml"),
+            "timing": "optimal",
+        },
+    },
 }
 
 # How close FK of the planned positions must come to the desired tool path, per method [m]:
@@ -256,7 +270,7 @@ def test_message_counts(content):
     for topic in ONCE:
         if topic in ids:
             assert counts[ids[topic]] == 1 == len(content["by_topic"][topic]), topic
-    if content["case"]:
+    if content["case"] and content["case"]["samples"] is not None:
         assert n == content["case"]["samples"]
 
 
@@ -267,6 +281,10 @@ def test_timestamps_are_trajectory_time_and_monotonic(content):
     t0 = content["by_topic"]["/joint_trajectory"][0].log_time
     times = [t0 + p.time_from_start.sec * 1_000_000_000 + p.time_from_start.nanosec for p in traj.points]
     assert all(a < b for a, b in zip(times, times[1:]))
+    # The last point is at the plan's duration (a retimed plan: its own, not the task's).
+    last = traj.points[-1].time_from_start
+    if content["cli"] is not None:
+        assert abs(last.sec + last.nanosec * 1e-9 - content["cli"]["duration_s"]) <= 1e-9
     t0_s = json.loads(content["metadata"]["poe"]["t0_s"])
     assert t0 == round(t0_s * 1e9)
     for topic in PER_SAMPLE:
@@ -384,7 +402,12 @@ def test_metadata_and_obstacles(content):
         # The library request itself (poe_ik::planner::PlanRequest), replayable as it is.
         request = json.loads(poe["request"])
         assert request["schema_version"] == 1 and request["method"]["name"] == case["method"]
-        assert len(request["task"]["times"]) == int(poe["samples"])
+        if request["timing"]["kind"] == "fixed":
+            assert len(request["task"]["times"]) == int(poe["samples"])
+        else:
+            # Retimed: its own samples, about the task's count, on its own clock.
+            assert request["timing"]["kind"] == "optimal"
+            assert abs(int(poe["samples"]) - len(request["task"]["times"])) < 0.1 * len(request["task"]["times"])
         # SI-PoE is seeded (a default seed when --seed is not given); NR is deterministic.
         assert (json.loads(poe["seed"]) is not None) == (case["method"] == "si-poe")
         if case["obstacles"] is None:

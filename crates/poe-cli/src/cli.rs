@@ -2,7 +2,7 @@
 
 use crate::commands::{
     dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, inspect::InspectCommand, jacobian::JacobianCommand,
-    model::ModelCommand, plan::PlanCommand, simulate::SimulateCommand,
+    model::ModelCommand, plan::PlanCommand, retime::RetimeCommand, simulate::SimulateCommand,
 };
 use clap::{Parser, Subcommand};
 
@@ -81,6 +81,7 @@ pub enum Command {
     Dynamics(DynamicsCommand),
     Ik(IkCommand),
     Plan(PlanCommand),
+    Retime(RetimeCommand),
     Simulate(SimulateCommand),
     Inspect(InspectCommand),
 }

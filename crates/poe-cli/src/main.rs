@@ -19,6 +19,7 @@ mod progress;
 mod report;
 mod robot;
 mod task;
+mod timing;
 mod transaction;
 mod usage_error;
 

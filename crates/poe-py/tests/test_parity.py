@@ -30,8 +30,8 @@ BENT_FLAG = ",".join(str(x) for x in BENT)
 
 # Keys measured in wall-clock time: never equal between two runs.
 TIMINGS = {"compute_time_s", "fit_time_s", "simulation_time_s"}
-# Keys only the CLI has: the obstacle file as given and the files written.
-CLI_ONLY = {"obstacles", "outputs"}
+# Keys only the CLI has: the obstacle file or the joint-path file as given, and the files written.
+CLI_ONLY = {"obstacles", "input", "outputs"}
 
 
 def poe_bin() -> str:
@@ -90,8 +90,9 @@ def as_json(d):
 def check(cli_args, wheel, tmp_path):
     doc, (header, rows) = run_cli(cli_args, tmp_path)
     assert doc.pop("schema_version") == wheel.metrics["schema_version"] == 1
+    assert "outputs" in doc and ("obstacles" in doc or "input" in doc), sorted(doc)
     for k in CLI_ONLY:
-        doc.pop(k)
+        doc.pop(k, None)
     # The CLI's JSON carries the notes (the robot's, then the command's); the wheel has them as
     # Robot.notes, compared in test_lock_gives_the_same_robot_in_both_faces.
     notes = doc.pop("notes")
@@ -284,6 +285,56 @@ def test_simulate_saturate(sawyer, tmp_path, duration):
     assert (s.metrics["saturated_samples"] > 0) == (duration == "0.3")
 
 
+# #18: --timing optimal and its flags = timing="optimal" and its keywords; poe retime = retime().
+RETIME_CASES = [
+    ([], {}),
+    (["--max-acceleration", "4", "--max-jerk", "150"], dict(max_acceleration=4.0, max_jerk=150.0)),
+    (
+        ["--max-acceleration", "2,3,4,5,6,7,8", "--velocity-scale", "0.8", "--acceleration-scale", "0.9",
+         "--effort-scale", "0.7", "--grid-points", "101"],
+        dict(max_acceleration=[2, 3, 4, 5, 6, 7, 8], velocity_scale=0.8, acceleration_scale=0.9, effort_scale=0.7,
+             grid_points=101),
+    ),
+    (["--no-effort-limits"], dict(effort_limits=False)),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("flags, kwargs", RETIME_CASES)
+def test_optimal_timing_plans_the_same(sawyer, tmp_path, flags, kwargs):
+    cli = ["plan", "--method", "nr", *LIMITS_LINE, "--duration", "4", "--timing", "optimal", *flags]
+    p = poe_py.plan(sawyer, method="nr", duration=4, timing="optimal", **kwargs, **LIMITS_KW)
+    check(cli, p, tmp_path)
+    assert p.metrics["timing"] == "optimal" and p.metrics["duration_s"] < 4
+
+
+def test_optimal_si_poe_plans_the_same(sawyer, tmp_path):
+    cli = ["plan", "--method", "si-poe", "--path", SCENE_PATH, "--obstacles", SPHERES, "--seed", "11", "--timing", "optimal", "--max-jerk", "300"]
+    p = poe_py.plan(sawyer, method="si-poe", path=SCENE_PATH, obstacles=SPHERES, seed=11, timing="optimal", max_jerk=300.0)
+    check(cli, p, tmp_path)
+
+
+@pytest.mark.parametrize("with_times", [True, False])
+def test_retime_of_a_csv_is_retime_of_the_array(sawyer, tmp_path, with_times):
+    fixed = poe_py.plan(sawyer, method="nr", duration=4, **LIMITS_KW)
+    path = tmp_path / "joints.csv"
+    if with_times:
+        fixed.to_csv(path)  # the plan CSV as it is: t and q1..q7 are picked by name
+    else:
+        np.savetxt(path, fixed.q, delimiter=",", fmt="%.17g")
+    p = poe_py.retime(sawyer, fixed.q, fixed.t if with_times else None, max_jerk=200.0, effort_scale=0.9)
+    check(["retime", str(path), "--max-jerk", "200", "--effort-scale", "0.9"], p, tmp_path)
+
+
+def test_infeasible_retiming_says_the_same(sawyer, tmp_path):
+    cli = ["plan", "--method", "nr", *LIMITS_LINE, "--duration", "4", "--timing", "optimal", "--effort-scale", "0.05"]
+    proc = subprocess.run([poe_bin(), *cli], capture_output=True, text=True)
+    assert proc.returncode == 1 and "no admissible speed" in proc.stderr, proc
+    with pytest.raises(poe_py.InfeasiblePlanError) as e:
+        poe_py.plan(sawyer, method="nr", duration=4, timing="optimal", effort_scale=0.05, **LIMITS_KW)
+    cli_says = proc.stderr.splitlines()[0].split("no admissible speed", 1)[1]
+    assert cli_says == str(e.value).split("no admissible speed", 1)[1], (proc.stderr, str(e.value))
+
+
 def test_raised_sample_limit_plans_the_same(sawyer, tmp_path):
     # 301 samples: over a limit of 300, planned once the limit is raised, in both faces.
     cli = ["plan", "--method", "nr", "--to", "0.85,0.25,0.45", "--duration", "3", "--dt", "0.01", "--max-samples", "301"]
@@ -304,6 +355,8 @@ def cli_error(args):
     [
         (["--max-samples", "300"], {"max_samples": 300}, "the task has 301 samples, more than the limit of 300"),
         (["--start-joints", "0,0,0,0,0,0,9"], {"start_joints": [0, 0, 0, 0, 0, 0, 9]}, "joint 7 (right_j6) is 9, outside its position limits"),
+        (["--max-jerk", "10"], {"max_jerk": 10.0}, "needs timing 'optimal'"),
+        (["--timing", "optimal", "--velocity-scale", "1.5"], {"timing": "optimal", "velocity_scale": 1.5}, "must be in (0, 1], got 1.5"),
     ],
 )  # fmt: skip
 def test_refusals_say_the_same(sawyer, flag, kwargs, words):

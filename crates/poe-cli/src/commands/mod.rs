@@ -8,6 +8,7 @@ pub mod jacobian;
 pub mod model;
 pub mod plan;
 pub mod plan_view;
+pub mod retime;
 pub mod simulate;
 
 use crate::cli::{Command, Context};
@@ -24,6 +25,7 @@ pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
         Command::Dynamics(cmd) => dynamics::dispatch(ctx, &cmd),
         Command::Ik(cmd) => ik::dispatch(ctx, &cmd),
         Command::Plan(cmd) => plan::dispatch(ctx, &cmd),
+        Command::Retime(cmd) => retime::dispatch(ctx, &cmd),
         Command::Simulate(cmd) => simulate::dispatch(ctx, &cmd),
         Command::Inspect(cmd) => inspect::dispatch(ctx, &cmd),
     }

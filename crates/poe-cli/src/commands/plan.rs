@@ -11,6 +11,7 @@ use crate::output::{Report, short};
 use crate::progress;
 use crate::robot::{RobotArgs, RobotUx};
 use crate::task::TaskArgs;
+use crate::timing::RetimeArgs;
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
 use poe_ik::planner::{self, PlanError, PlanRequest, RequestError};
@@ -63,7 +64,13 @@ use std::path::PathBuf;
 /// "min_self_clearance_at" {"distance_m", "sample", "fraction", "parts", "links"} (the closest
 /// pair of the arm's own parts that may collide; < 0 is a self-collision; null without such
 /// pairs), the method's own keys (si-poe: "mode", "margin_m", "self_margin_m", "min_clearance_at", "min_virtual_point_distance_m", "backtracks", "smoothing" {"window_s", "rejected", "peak_jerk_before", "peak_jerk", "max_adjustment", "max_position_error_m"},
-/// "total_iterations", "total_evaluations", "max_step_speed_ratio"), "obstacles" (the file, or
+/// "total_iterations", "total_evaluations", "max_step_speed_ratio"),
+/// "timing" ("fixed" or "optimal"), "retiming" (null with fixed timing; else {"input_duration_s",
+/// "optimal_duration_s", "duration_s", "slowdown", "jerk_window_s", "stretch", "peak_jerk",
+/// "max_jerk", "grid_points", "limits" {"velocity", "acceleration", "effort"} (used, after the
+/// scales; null entries: none), "unconstrained", "peak_ratios" {"velocity", "acceleration",
+/// "effort"}, "active" [{"s_from", "s_to", "t_from", "t_to", "quantity", "joint", "joint_name"}]
+/// (the binding constraint along the path), "compute_time_s"}), "obstacles" (the file, or
 /// null) and "outputs" {"mcap", "mcap_bytes", "mcap_messages", "csv",
 /// "report", "report_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
 /// the limit).
@@ -137,6 +144,16 @@ pub struct PlanCommand {
     #[arg(long)]
     pub strict_limits: bool,
 
+    /// How the plan is timed: fixed (the task's --duration and --dt, as the dissertation) or
+    /// optimal (the planned joint path retimed as fast as the limits allow: TOPP-RA under the
+    /// velocity, acceleration and effort limits, then a jerk stage that makes the accelerations
+    /// continuous; the samples keep about the task's count) [default: fixed].
+    #[arg(long, value_enum, value_name = "TIMING")]
+    pub timing: Option<TimingArg>,
+
+    #[command(flatten)]
+    pub retime: RetimeArgs,
+
     #[command(flatten)]
     pub task: TaskArgs,
 
@@ -145,6 +162,24 @@ pub struct PlanCommand {
 
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+/// `--timing`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TimingArg {
+    /// The task's own clock.
+    Fixed,
+    /// Time-optimal under the limits, with bounded jerk.
+    Optimal,
+}
+
+impl TimingArg {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TimingArg::Fixed => "fixed",
+            TimingArg::Optimal => "optimal",
+        }
+    }
 }
 
 const PLAN_EXAMPLES: &str = "Examples:\n  poe plan --to 0.6,0.3,0.6\n  \
@@ -193,6 +228,8 @@ pub fn dispatch(ctx: &Context, cmd: &PlanCommand) -> Result<Report> {
     request.scene = scene;
     request.limits = cmd.task.limits();
     request.strict_limits = cmd.strict_limits;
+    request.timing = planner::Timing::from_choice(cmd.timing.map_or("fixed", TimingArg::as_str), &cmd.retime.choice())
+        .map_err(|e| flag_error(&e))?;
     let planned = if choice == Method::Dqn {
         let bar = progress::Bar::start(ctx, request.task.times.len().saturating_sub(1) as u64, "planning (dqn)");
         let mut on_progress = |p: planner::Progress| bar.set(p.done as u64, p.status);
@@ -293,6 +330,8 @@ fn options(cmd: &PlanCommand, method: Method) -> Map<String, Value> {
         o.insert("strict_limits".into(), true.into());
     }
     put(&mut o, "seed", cmd.seed.map(Value::from));
+    put(&mut o, "timing", cmd.timing.map(|t| Value::from(t.as_str())));
+    cmd.retime.options(&mut o);
     put(&mut o, "solver", cmd.solver.map(|s| Value::from(s.as_str())));
     put(&mut o, "obstacles", path_value(&cmd.obstacles));
     put(&mut o, "self_margin", cmd.self_margin.map(Value::from));

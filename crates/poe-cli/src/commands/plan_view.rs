@@ -212,6 +212,11 @@ pub fn text(robot: &Robot, task: &LoadedTask, request: &PlanRequest, planned: &P
             let _ = writeln!(o, "Joint rates: {}", describe_rates(request.rates, m.rates.as_ref()));
         }
     }
+    if let Some(r) = &planned.metrics.retiming {
+        for line in crate::timing::describe(r, &robot.joint_names) {
+            let _ = writeln!(o, "{line}");
+        }
+    }
     if let Some(scene) = &request.scene {
         let avoided = if request.method.avoids_obstacles() { "" } else { "; drawn in the MCAP file, not avoided" };
         let clearance =

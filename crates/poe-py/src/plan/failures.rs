@@ -7,7 +7,7 @@ use crate::errors::{self, Kind};
 use poe_ik::ik::tracking::TrackingError;
 use poe_ik::path::joint::JointTrajectory;
 use poe_ik::plan::{FinishError, Plan};
-use poe_ik::planner::{LimitViolation, PlanError};
+use poe_ik::planner::{LimitViolation, PlanError, RetimeError};
 use poe_ik::planners::csa::CsaPlanError;
 use pyo3::BoundObject;
 use pyo3::prelude::*;
@@ -77,6 +77,20 @@ pub fn plan_error(py: Python<'_>, e: PlanError) -> PyErr {
             return errors::invalid_input(format!("bezier_order {order}: {source}"));
         }
         PlanError::LimitsExceeded { violation, plan } => return limits_exceeded(py, "plan", violation, plan),
+        PlanError::Retime(RetimeError::Infeasible { s, t, joint, joint_name, quantity, .. }) => {
+            let err = errors::new(Kind::InfeasiblePlan, format!("planning failed: {e}"));
+            let attrs: Vec<(&str, Py<PyAny>)> = vec![
+                ("reason", obj(py, "retime_infeasible")),
+                ("s", obj(py, *s)),
+                ("t", obj(py, *t)),
+                ("joint", obj(py, *joint)),
+                ("joint_name", obj(py, joint_name.as_str())),
+                ("quantity", obj(py, quantity.to_string())),
+                ("waypoint", py.None()),
+                ("partial", py.None()),
+            ];
+            return errors::with_attrs(err, &attrs);
+        }
         PlanError::Csa(CsaPlanError::NotBezier(_)) => {
             return errors::invalid_input(format!(
                 "plan(method='csa'): {e} (give path= a path file with a [bezier] section)"

@@ -29,6 +29,31 @@ pub const PLAN: &[&str] = &[
     "max_samples",
     "max_obstacles",
     "max_control_points",
+    "timing",
+    "max_acceleration",
+    "velocity_scale",
+    "acceleration_scale",
+    "effort_scale",
+    "effort_limits",
+    "grid_points",
+    "max_jerk",
+];
+/// The keywords of `retime()`, in signature order.
+pub const RETIME: &[&str] = &[
+    "robot",
+    "q_path",
+    "times",
+    "max_acceleration",
+    "velocity_scale",
+    "acceleration_scale",
+    "effort_scale",
+    "effort_limits",
+    "grid_points",
+    "max_jerk",
+    "gravity",
+    "friction",
+    "strict_limits",
+    "max_samples",
 ];
 /// The keywords of `simulate()`, in signature order.
 pub const SIMULATE: &[&str] = &[

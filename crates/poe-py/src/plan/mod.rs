@@ -6,11 +6,13 @@ mod failures;
 mod keywords;
 mod object;
 mod options;
+mod retiming;
 mod task;
 mod values;
 
 pub use object::Plan;
 pub use options::{CsaOptions, DqnIkOptions, NrOptions, SiPoeOptions};
+pub use retiming::retime;
 
 use crate::convert::array;
 use crate::errors::{self, guard};
@@ -144,7 +146,8 @@ fn recorded(py: Python<'_>, args: &[(&str, Py<PyAny>)]) -> PyResult<Value> {
 #[pyo3(signature = (robot, method="nr", path=None, to=None, obstacles=None, seed=0, duration=None, dt=None,
     start_joints=None, derivatives="exact", *, bezier_order=None, solver=None, faithful=false, options=None,
     gravity=None, friction=0.0, strict_limits=false, max_samples=None, max_obstacles=None, max_control_points=None,
-    **unknown))]
+    timing="fixed", max_acceleration=None, velocity_scale=None, acceleration_scale=None, effort_scale=None,
+    effort_limits=None, grid_points=None, max_jerk=None, **unknown))]
 pub fn plan(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -167,10 +170,28 @@ pub fn plan(
     max_samples: Option<usize>,
     max_obstacles: Option<usize>,
     max_control_points: Option<usize>,
+    timing: &str,
+    max_acceleration: Option<&Bound<'_, PyAny>>,
+    velocity_scale: Option<f64>,
+    acceleration_scale: Option<f64>,
+    effort_scale: Option<f64>,
+    effort_limits: Option<bool>,
+    grid_points: Option<usize>,
+    max_jerk: Option<f64>,
     unknown: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Plan> {
     guard(|| {
         keywords::reject(py, "plan", unknown, keywords::PLAN)?;
+        let retiming = retiming::RetimeKeywords {
+            max_acceleration,
+            velocity_scale,
+            acceleration_scale,
+            effort_scale,
+            effort_limits,
+            grid_points,
+            max_jerk,
+        };
+        let timing = planner::Timing::from_choice(timing, &retiming.choice()?).map_err(value_error)?;
         let rates = Rates::from_choice(derivatives, bezier_order).map_err(value_error)?;
         let method = method_from(method, faithful, solver, options)?;
         let r = robot.get();
@@ -197,33 +218,29 @@ pub fn plan(
         request.environment = Environment { gravity, friction, ..Environment::default() };
         request.limits = limits(max_samples, max_obstacles, max_control_points);
         request.strict_limits = strict_limits;
-        let given = recorded(
-            py,
-            &[
-                ("method", request.method.name().into_pyobject(py)?.into_any().unbind()),
-                ("path", path.as_ref().map(|p| p.display().to_string()).into_pyobject(py)?.into_any().unbind()),
-                ("to", to.clone().into_pyobject(py)?.into_any().unbind()),
-                (
-                    "obstacles",
-                    obstacles.as_ref().map(|p| p.display().to_string()).into_pyobject(py)?.into_any().unbind(),
-                ),
-                ("seed", seed.into_pyobject(py)?.into_any().unbind()),
-                ("duration", duration.into_pyobject(py)?.into_any().unbind()),
-                ("dt", dt.into_pyobject(py)?.into_any().unbind()),
-                ("start_joints", start_joints.map_or(py.None(), |s| s.clone().unbind())),
-                ("derivatives", derivatives.into_pyobject(py)?.into_any().unbind()),
-                ("bezier_order", bezier_order.into_pyobject(py)?.into_any().unbind()),
-                ("solver", solver.into_pyobject(py)?.into_any().unbind()),
-                ("faithful", (if faithful { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind()),
-                (
-                    "strict_limits",
-                    (if strict_limits { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind(),
-                ),
-                ("max_samples", max_samples.into_pyobject(py)?.into_any().unbind()),
-                ("max_obstacles", max_obstacles.into_pyobject(py)?.into_any().unbind()),
-                ("max_control_points", max_control_points.into_pyobject(py)?.into_any().unbind()),
-            ],
-        )?;
+        request.timing = timing;
+        let timing_given = (request.timing != planner::Timing::Fixed).then(|| request.timing.as_str());
+        let mut given: Vec<(&str, Py<PyAny>)> = vec![
+            ("method", request.method.name().into_pyobject(py)?.into_any().unbind()),
+            ("path", path.as_ref().map(|p| p.display().to_string()).into_pyobject(py)?.into_any().unbind()),
+            ("to", to.clone().into_pyobject(py)?.into_any().unbind()),
+            ("obstacles", obstacles.as_ref().map(|p| p.display().to_string()).into_pyobject(py)?.into_any().unbind()),
+            ("seed", seed.into_pyobject(py)?.into_any().unbind()),
+            ("duration", duration.into_pyobject(py)?.into_any().unbind()),
+            ("dt", dt.into_pyobject(py)?.into_any().unbind()),
+            ("start_joints", start_joints.map_or(py.None(), |s| s.clone().unbind())),
+            ("derivatives", derivatives.into_pyobject(py)?.into_any().unbind()),
+            ("bezier_order", bezier_order.into_pyobject(py)?.into_any().unbind()),
+            ("solver", solver.into_pyobject(py)?.into_any().unbind()),
+            ("faithful", (if faithful { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind()),
+            ("strict_limits", (if strict_limits { Some(true) } else { None }).into_pyobject(py)?.into_any().unbind()),
+            ("max_samples", max_samples.into_pyobject(py)?.into_any().unbind()),
+            ("max_obstacles", max_obstacles.into_pyobject(py)?.into_any().unbind()),
+            ("max_control_points", max_control_points.into_pyobject(py)?.into_any().unbind()),
+            ("timing", timing_given.into_pyobject(py)?.into_any().unbind()),
+        ];
+        given.extend(retiming.recorded(py)?);
+        let given = recorded(py, &given)?;
         let planned = py.detach(|| planner::plan(&r.robot, &request)).map_err(|e| plan_error(py, e))?;
         Ok(Plan {
             mcap_metrics: planned.mcap_metrics(),
