@@ -145,6 +145,12 @@ impl CubicSpline {
             Ok(k) => k.min(last - 1),
             Err(k) => k.saturating_sub(1).min(last - 1),
         };
+        self.eval_on(k, x)
+    }
+
+    /// [`CubicSpline::eval`] on the piece k (t_k ≤ x ≤ t_{k+1}, not checked), for callers that
+    /// evaluate several splines on the same knots with one search.
+    pub(crate) fn eval_on(&self, k: usize, x: f64) -> (f64, f64, f64) {
         let h = self.t[k + 1] - self.t[k];
         let (u, w) = ((self.t[k + 1] - x) / h, (x - self.t[k]) / h);
         let (m0, m1) = (self.m[k], self.m[k + 1]);

@@ -178,8 +178,11 @@ impl JointPath {
 
     /// θ(s), θ′(s), θ″(s) into the first `dof()` entries of the slices.
     pub fn eval(&self, s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
+        // One search for every joint: the splines share the knots.
+        let s = s.clamp(0.0, 1.0);
+        let (k, _) = self.locate(s);
         for (i, sp) in self.splines.iter().enumerate() {
-            (q[i], dq[i], ddq[i]) = sp.eval(s);
+            (q[i], dq[i], ddq[i]) = sp.eval_on(k, s);
         }
     }
 }
