@@ -76,12 +76,8 @@ impl<'a> Integrated<'a> {
         if t >= d {
             return (1.0, 0.0, 0.0, self.area[self.area.len() - 1] + (t - d));
         }
-        let (s, sd, sdd) = p.state(t);
-        let m = p.u.len();
-        let i = match p.t.binary_search_by(|v| v.total_cmp(&t)) {
-            Ok(i) => i.min(m - 1),
-            Err(i) => i.saturating_sub(1).min(m - 1),
-        };
+        let i = p.segment(t);
+        let (s, sd, sdd) = p.state_on(i, t);
         let h = t - p.t[i];
         (s, sd, sdd, self.area[i] + p.s[i] * h + p.x[i].sqrt() * h * h / 2.0 + p.u[i] * h * h * h / 6.0)
     }
@@ -126,7 +122,8 @@ pub fn smooth_timing(
     // the need of each is then independent of λ, so one pass gives the exact λ.
     let steps = (span / dt).ceil().max(1.0) as usize;
     let mut states: Vec<[f64; 4]> = Vec::with_capacity(steps + 1);
-    let mut joints: Vec<[[f64; MAX_DOF]; 3]> = Vec::with_capacity(steps + 1);
+    // θ, θ′, θ″ of every sample, 3n values each.
+    let mut joints: Vec<f64> = Vec::with_capacity(3 * n * (steps + 1));
     let mut data = Data::new(model);
     let no_gravity =
         Environment { gravity: nalgebra::Vector3::zeros(), f_tip: poe_core::Wrench::zeros(), friction: 0.0 };
@@ -137,9 +134,8 @@ pub fn smooth_timing(
     for k in 0..=steps {
         let tau = (k as f64 * dt).min(span);
         let (s, sd, sdd, sddd) = integrated.smoothed(tau, window);
-        let mut j3 = [[0.0; MAX_DOF]; 3];
-        let [q, dq, ddq] = &mut j3;
-        path.eval(s, q, dq, ddq);
+        let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
+        path.eval(s, &mut q, &mut dq, &mut ddq);
         for j in 0..n {
             qd[j] = dq[j] * sd;
             qdd[j] = dq[j] * sdd + ddq[j] * sd * sd;
@@ -149,7 +145,8 @@ pub fn smooth_timing(
         if let Some(effort) = &opts.effort {
             // τ(λ) = d/λ² + c: d = a s̈ + b ṡ² = RNEA(θ, θ̇, θ̈) without gravity (M θ̈ + C θ̇), c the
             // gravity torque. Within ±τ: λ² ≥ d/(τ − c) for d > 0, ≥ −d/(τ + c) for d < 0.
-            let d = model.rnea(&mut data, &q[..n], &qd[..n], &qdd[..n], &no_gravity)?.to_vec();
+            let mut d = [0.0; MAX_DOF];
+            d[..n].copy_from_slice(model.rnea(&mut data, &q[..n], &qd[..n], &qdd[..n], &no_gravity)?);
             let c = model.rnea(&mut data, &q[..n], &zeros[..n], &zeros[..n], &with_gravity)?;
             for j in 0..n {
                 let room = if d[j] > 0.0 { effort[j] - c[j] } else { effort[j] + c[j] };
@@ -159,13 +156,16 @@ pub fn smooth_timing(
             }
         }
         states.push([s, sd, sdd, sddd]);
-        joints.push(j3);
+        joints.extend_from_slice(&q[..n]);
+        joints.extend_from_slice(&dq[..n]);
+        joints.extend_from_slice(&ddq[..n]);
     }
     let stretch = lambda2.sqrt();
     let duration = stretch * span;
     let mut traj = JointTrajectory::new(n);
     let mut path_state = Vec::with_capacity(steps + 1);
-    for (k, ([s, sd, sdd, sddd], [q, dq, ddq])) in states.iter().zip(&joints).enumerate() {
+    for (k, ([s, sd, sdd, sddd], j3)) in states.iter().zip(joints.chunks(3 * n)).enumerate() {
+        let (q, dq, ddq) = (&j3[..n], &j3[n..2 * n], &j3[2 * n..]);
         let t = if k == steps { duration } else { stretch * (k as f64 * dt) };
         let (sd, sdd, sddd) = (sd / stretch, sdd / lambda2, sddd / (lambda2 * stretch));
         path_state.push([*s, sd, sdd, sddd]);
@@ -173,7 +173,7 @@ pub fn smooth_timing(
             qd[j] = dq[j] * sd;
             qdd[j] = dq[j] * sdd + ddq[j] * sd * sd;
         }
-        traj.push(t, &q[..n], &qd[..n], &qdd[..n]);
+        traj.push(t, q, &qd[..n], &qdd[..n]);
     }
     let mut peak_jerk = 0.0f64;
     for k in 1..traj.len() {

@@ -293,12 +293,21 @@ impl Profile {
 
     /// s, ṡ, s̈ at time `t` (clamped to [0, duration]).
     pub fn state(&self, t: f64) -> (f64, f64, f64) {
-        let m = self.u.len();
         let t = t.clamp(0.0, self.duration());
-        let i = match self.t.binary_search_by(|v| v.total_cmp(&t)) {
+        self.state_on(self.segment(t), t)
+    }
+
+    /// The segment i (t_i ≤ t ≤ t_{i+1}) that holds time `t` in [0, duration].
+    pub(crate) fn segment(&self, t: f64) -> usize {
+        let m = self.u.len();
+        match self.t.binary_search_by(|v| v.total_cmp(&t)) {
             Ok(i) => i.min(m - 1),
             Err(i) => i.saturating_sub(1).min(m - 1),
-        };
+        }
+    }
+
+    /// [`Profile::state`] on segment i (from [`Profile::segment`]).
+    pub(crate) fn state_on(&self, i: usize, t: f64) -> (f64, f64, f64) {
         let (tau, v0, u) = (t - self.t[i], self.x[i].sqrt(), self.u[i]);
         let s = (self.s[i] + v0 * tau + 0.5 * u * tau * tau).clamp(self.s[i], self.s[i + 1]);
         (s, (v0 + u * tau).max(0.0), u)
