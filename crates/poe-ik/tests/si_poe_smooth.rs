@@ -9,7 +9,7 @@ use poe_ik::Robot;
 use poe_ik::collision::Scene;
 use poe_ik::path::joint::JointTrajectory;
 use poe_ik::path::task::Task;
-use poe_ik::planners::si_poe::{self, PROJECTION_TOLERANCE, SiPoeError, SiPoeOptions, SiPoePlan, peak_jerk};
+use poe_ik::planners::si_poe::{self, PROJECTION_TOLERANCE, SiPoeError, SiPoeOptions, SiPoePlan};
 
 fn asset(name: &str) -> String {
     std::fs::read_to_string(format!("{}/../../assets/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -43,6 +43,13 @@ fn swept_minimum(robot: &Robot, traj: &JointTrajectory) -> f64 {
     min
 }
 
+/// max |Δθ̈| / Δt over the samples and joints, computed here from the stored accelerations.
+fn jerk(t: &poe_ik::path::joint::JointTrajectory) -> f64 {
+    (1..t.len())
+        .flat_map(|k| (0..t.dof).map(move |j| (t.qdd(k)[j] - t.qdd(k - 1)[j]).abs() / (t.t[k] - t.t[k - 1])))
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn the_default_scenario_is_smoothed_to_a_tenth_of_its_jerk_and_stays_clear() {
     let robot = Robot::sawyer();
@@ -52,8 +59,8 @@ fn the_default_scenario_is_smoothed_to_a_tenth_of_its_jerk_and_stays_clear() {
     let s = smooth.report.smoothing.as_ref().expect("the default mode smooths");
     assert!(s.window_s.is_some(), "no window passed: {:?}", s.rejected);
     // The jerk before is that of the unsmoothed plan's stored rates.
-    assert_eq!(s.peak_jerk_before, peak_jerk(&raw.trajectory));
-    assert_eq!(s.peak_jerk, peak_jerk(&smooth.trajectory));
+    assert_eq!(s.peak_jerk_before, jerk(&raw.trajectory));
+    assert_eq!(s.peak_jerk, jerk(&smooth.trajectory));
     assert!(s.peak_jerk * 10.0 <= s.peak_jerk_before, "peak jerk {} vs {} before", s.peak_jerk, s.peak_jerk_before);
     // The first and last HOLD postures only projected onto the path (by less than the
     // refinement's tolerance allows); every posture moved by at most the reported adjustment.

@@ -20,7 +20,7 @@
 //! agree with the stored θ̇ to O(Δt²), and θ̈ is continuous in time.
 
 use crate::path::joint::JointTrajectory;
-use crate::path::spline::{CubicSpline, SplineError};
+use crate::path::spline::{CubicSpline, SplineError, end_slopes};
 use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
 use poe_core::{Data, Model};
 use serde::Serialize;
@@ -82,20 +82,11 @@ pub fn spline_rates(traj: &JointTrajectory) -> Result<JointTrajectory, SplineErr
         for (k, v) in y.iter_mut().enumerate() {
             *v = traj.q[k * n + i];
         }
-        let end = |k: usize, near: usize, far: usize| -> f64 {
-            if traj.qd(k).iter().all(|v| *v == 0.0) {
-                return 0.0;
-            }
-            let (t0, t1) = (traj.t[k], traj.t[near]);
-            if len < 3 {
-                return (y[near] - y[k]) / (t1 - t0);
-            }
-            // The slope at t0 of the parabola through the three samples.
-            let (h1, h2) = (t1 - t0, traj.t[far] - t0);
-            ((y[near] - y[k]) * h2 * h2 - (y[far] - y[k]) * h1 * h1) / (h1 * h2 * (h2 - h1))
-        };
-        let (far0, farn) = if len >= 3 { (2, len - 3) } else { (1, 0) };
-        let s = CubicSpline::clamped(&traj.t, &y, end(0, 1, far0), end(len - 1, len - 2, farn))?;
+        // 0 at an end at rest, else the slope there of the parabola through the three end samples.
+        let at_rest = |k: usize| traj.qd(k).iter().all(|v| *v == 0.0);
+        let (d0, dn) = end_slopes(&traj.t, &y);
+        let (d0, dn) = (if at_rest(0) { 0.0 } else { d0 }, if at_rest(len - 1) { 0.0 } else { dn });
+        let s = CubicSpline::clamped(&traj.t, &y, d0, dn)?;
         for k in 0..len {
             out.qd[k * n + i] = s.velocity(k);
             out.qdd[k * n + i] = s.acceleration(k);

@@ -72,6 +72,22 @@ impl JointTrajectory {
         &self.qdd[k * self.dof..(k + 1) * self.dof]
     }
     /// Appends a sample.
+    /// max over joints and sample steps of |θ̈_{k+1} − θ̈_k| / Δt (steps of zero length skipped)
+    /// [rad/s³ or m/s³]: the peak jerk of the stored accelerations.
+    pub fn peak_jerk(&self) -> f64 {
+        let n = self.dof;
+        let mut peak = 0.0f64;
+        for k in 1..self.len() {
+            let dt = self.t[k] - self.t[k - 1];
+            if dt > 0.0 {
+                for i in 0..n {
+                    peak = peak.max((self.qdd[k * n + i] - self.qdd[(k - 1) * n + i]).abs() / dt);
+                }
+            }
+        }
+        peak
+    }
+
     pub fn push(&mut self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64]) {
         self.t.push(t);
         self.q.extend_from_slice(q);

@@ -175,15 +175,7 @@ pub fn smooth_timing(
         }
         traj.push(t, q, &qd[..n], &qdd[..n]);
     }
-    let mut peak_jerk = 0.0f64;
-    for k in 1..traj.len() {
-        let h = traj.t[k] - traj.t[k - 1];
-        if h > 0.0 {
-            for j in 0..n {
-                peak_jerk = peak_jerk.max((traj.qdd(k)[j] - traj.qdd(k - 1)[j]).abs() / h);
-            }
-        }
-    }
+    let peak_jerk = traj.peak_jerk();
     Ok(SmoothTiming {
         trajectory: traj,
         path_state,

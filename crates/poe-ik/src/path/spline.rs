@@ -39,6 +39,23 @@ pub enum SplineError {
     BadKnot(usize),
 }
 
+/// The slopes at both ends of the data (x_k, y_k) (x increasing, at least two points) of the
+/// parabola through the three end points — one-sided second-order differences — or of the chord
+/// with two points: the end conditions of the clamped splines of [`crate::path::consistent`] and
+/// [`crate::path::toppra::JointPath`].
+pub fn end_slopes(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let len = x.len();
+    let slope = |k: usize, near: usize, far: usize| -> f64 {
+        let (h1, h2) = (x[near] - x[k], x[far] - x[k]);
+        if len < 3 {
+            return (y[near] - y[k]) / h1;
+        }
+        ((y[near] - y[k]) * h2 * h2 - (y[far] - y[k]) * h1 * h1) / (h1 * h2 * (h2 - h1))
+    };
+    let (far0, farn) = if len >= 3 { (2, len - 3) } else { (1, 0) };
+    (slope(0, 1, far0), slope(len - 1, len - 2, farn))
+}
+
 /// A clamped cubic spline through (t_k, y_k).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CubicSpline {

@@ -29,7 +29,7 @@
 //! monotone sequence (at most one step per row). Everything is allocated once, at setup.
 
 use crate::path::joint::JointTrajectory;
-use crate::path::spline::{CubicSpline, SplineError};
+use crate::path::spline::{CubicSpline, SplineError, end_slopes};
 use poe_core::{Data, Environment, MAX_DOF, Model};
 use serde::Serialize;
 
@@ -137,19 +137,11 @@ impl JointPath {
         }
         let end = length[length.len() - 1];
         let s: Vec<f64> = length.iter().map(|l| l / end).collect();
-        let len = s.len();
         let mut splines = Vec::with_capacity(n);
         for i in 0..n {
             let y: Vec<f64> = kept.iter().map(|r| r[i]).collect();
-            let slope = |k: usize, near: usize, far: usize| -> f64 {
-                let (h1, h2) = (s[near] - s[k], s[far] - s[k]);
-                if len < 3 {
-                    return (y[near] - y[k]) / h1;
-                }
-                ((y[near] - y[k]) * h2 * h2 - (y[far] - y[k]) * h1 * h1) / (h1 * h2 * (h2 - h1))
-            };
-            let (far0, farn) = if len >= 3 { (2, len - 3) } else { (1, 0) };
-            splines.push(CubicSpline::clamped(&s, &y, slope(0, 1, far0), slope(len - 1, len - 2, farn))?);
+            let (d0, dn) = end_slopes(&s, &y);
+            splines.push(CubicSpline::clamped(&s, &y, d0, dn)?);
         }
         Ok(JointPath { splines, knots: s, sources })
     }

@@ -132,7 +132,7 @@ pub use options::{
     Init, JointReference, Mode, SIGMA_J_FIRST, SIGMA_J_FLOOR, SIGMA_J_STEP, SiPoeOptions, default_sigma_j,
 };
 pub use report::{ClearanceAt, SelfClearanceAt, SiPoePlan, SiPoeReport, Source, WaypointReport};
-pub use smooth::{HALVINGS, HOLD, PROJECTION_TOLERANCE, RejectedWindow, SmoothingReport, peak_jerk};
+pub use smooth::{HALVINGS, HOLD, PROJECTION_TOLERANCE, RejectedWindow, SmoothingReport};
 
 use crate::collision::{CollisionChecker, RobotGeometry, Scene};
 use crate::path::cartesian::CartesianTrajectory;

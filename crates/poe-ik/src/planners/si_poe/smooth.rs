@@ -68,19 +68,6 @@ pub struct SmoothingReport {
     pub max_position_error_m: f64,
 }
 
-/// max over joints and steps of |θ̈_{k+1} − θ̈_k| / Δt.
-pub fn peak_jerk(traj: &JointTrajectory) -> f64 {
-    let n = traj.dof;
-    let mut peak = 0.0f64;
-    for k in 1..traj.len() {
-        let dt = traj.t[k] - traj.t[k - 1];
-        for i in 0..n {
-            peak = peak.max((traj.qdd[k * n + i] - traj.qdd[(k - 1) * n + i]).abs() / dt);
-        }
-    }
-    peak
-}
-
 impl Planner<'_> {
     /// The plan with smoothed postures and consistent rates and its re-measured report, or the
     /// plan unchanged, its report saying why (module docs). Off (`smoothing_window` 0) or with
@@ -92,7 +79,7 @@ impl Planner<'_> {
         if window <= 0.0 || len < 2 * HOLD + 3 || plan.samples.len() != len {
             return plan;
         }
-        let before = peak_jerk(raw);
+        let before = raw.peak_jerk();
         let mut smoothing = SmoothingReport {
             window_s: None,
             rejected: Vec::new(),
@@ -114,7 +101,7 @@ impl Planner<'_> {
                 match self.try_window(&plan, h, w) {
                     Ok((trajectory, mut report, adjustment)) => {
                         smoothing.window_s = Some(w);
-                        smoothing.peak_jerk = peak_jerk(&trajectory);
+                        smoothing.peak_jerk = trajectory.peak_jerk();
                         smoothing.max_adjustment = adjustment;
                         smoothing.max_position_error_m = report.max_position_error_m;
                         report.smoothing = Some(smoothing);
