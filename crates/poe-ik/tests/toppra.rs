@@ -247,3 +247,25 @@ fn a_tip_wrench_counts_once_in_the_torque_limits() {
     }
     assert!(tight > 0, "an effort limit binds somewhere");
 }
+
+#[test]
+fn a_start_speed_below_the_controllable_set_is_refused() {
+    // Joint 1 over 0.1 rad at 2 rad/s², asked to end at 1 rad/s (ṡ = 10): from rest it would need
+    // v²/2a = 0.25 rad of run-up, more than the path has.
+    let model = robots::sawyer();
+    let path = joint1_move(0.1);
+    let mut o = options(&model, 2.0, false);
+    o.end_speed = 10.0;
+    let from_rest = toppra(&model, &Environment::default(), &path, &o).unwrap_err();
+    assert!(
+        matches!(&from_rest, ToppraError::Input(m) if m.contains("start_speed") && m.contains("below the smallest")),
+        "{from_rest}"
+    );
+    // ẋ = 2 s̈ with |θ̈| = 0.1 |s̈| ≤ 2: x_end − x_0 ≤ 2·20·1, so ṡ₀ ≥ √(100 − 40) ≈ 7.75.
+    let bound = (100.0f64 - 40.0).sqrt();
+    o.start_speed = bound * 1.001;
+    let p = toppra(&model, &Environment::default(), &path, &o).unwrap();
+    assert!((p.x[p.x.len() - 1] - 100.0).abs() < 1e-6 * 100.0);
+    o.start_speed = bound * 0.99;
+    assert!(toppra(&model, &Environment::default(), &path, &o).is_err());
+}
