@@ -1,7 +1,11 @@
 //! Closed-loop and open-loop simulation (§3.1, §3.2.5).
 //!
 //! The plant is the model's forward dynamics integrated by RK4 (`Model::rk4_step`), the torque
-//! held over each control period. The computed-torque controller (Eq. 3.22–3.23) is
+//! held over each control period. The controller runs `control_steps` times per sample period of
+//! the reference (once: the thesis's and Modern Robotics' `SimulateControl`, the torque held over
+//! a whole sample); between two samples it follows the quintic Hermite curve through their θ, θ̇
+//! and θ̈ ([`reference_at`]), as a joint trajectory controller interpolates the points it is given.
+//! The computed-torque controller (Eq. 3.22–3.23) is
 //! τ = M̃(θ)(θ̈_d + K_p e + K_i ∫e dt + K_d ė) + h̃(θ, θ̇), e = θ_d − θ, where M̃ and h̃ come from a
 //! controller model that may differ from the plant: [`perturbed_model`] reproduces the thesis's
 //! uncertainty, a random relative change of up to ±2 % in the position vectors of the relative
@@ -141,6 +145,9 @@ pub struct CtcOptions {
     pub gains: Gains,
     /// RK4 steps per control period (at least 1; default 2).
     pub substeps: usize,
+    /// Control updates per sample period of the reference (at least 1; default 1, the torque
+    /// held over each sample as the thesis): the reference between samples is [`reference_at`].
+    pub control_steps: usize,
     /// Saturated actuators (#17 item 3): at every sample the commanded τ_i is clipped to
     /// [−τ_max,i, τ_max,i], τ_max,i the plant model's effort limit of joint i, and the clipped
     /// torque is what the plant integrates and what [`Simulation::tau`] records. A joint without an
@@ -154,7 +161,13 @@ pub struct CtcOptions {
 
 impl Default for CtcOptions {
     fn default() -> Self {
-        CtcOptions { gains: Gains::default(), substeps: 2, saturate: false, integral_start: IntegralStart::Settled }
+        CtcOptions {
+            gains: Gains::default(),
+            substeps: 2,
+            control_steps: 1,
+            saturate: false,
+            integral_start: IntegralStart::Settled,
+        }
     }
 }
 
@@ -250,61 +263,129 @@ pub fn simulate_computed_torque(
             }
         }
     }
+    let steps = options.control_steps.max(1);
+    let (mut qr, mut qdr, mut qddr) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
     for k in 0..reference.len() {
-        let (qr, qdr, qddr) = (reference.q(k), reference.qd(k), reference.qdd(k));
-        let mut cmd = [0.0; MAX_DOF];
-        for i in 0..n {
-            let e = qr[i] - q[i];
-            let ed = qdr[i] - qd[i];
-            cmd[i] = qddr[i] + gains.kp * e + gains.ki * integral[i] + gains.kd * ed;
-        }
-        // τ = M̃ cmd + h̃ = RNEÃ(θ, θ̇, cmd).
-        let fail =
-            |source, states: &JointTrajectory, taus: &Vec<f64>, saturation: &Option<Saturation>| SimulationError {
-                step: k,
-                t: reference.t[k],
-                source,
-                partial: Box::new(Simulation {
-                    states: states.clone(),
-                    tau: taus.clone(),
-                    saturation: saturation.clone(),
-                }),
-            };
-        let mut tau: Vec<f64> = match ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env) {
-            Ok(t) => t.to_vec(),
-            Err(e) => return Err(fail(e, &states, &taus, &saturation)),
-        };
-        if let Some(s) = &mut saturation {
-            let mut clipped = false;
-            for (i, joint) in model.joints().iter().enumerate().take(n) {
-                s.max_commanded[i] = s.max_commanded[i].max(tau[i].abs());
-                if saturate(&mut tau[i], joint.limits.effort) {
-                    s.per_joint[i] += 1;
-                    clipped = true;
-                }
+        let last = k + 1 == reference.len();
+        let mut clipped = [false; MAX_DOF];
+        // The control updates of sample period k: at the sample itself (its stored state, bit
+        // for bit), then at j/steps of the way to the next one on the Hermite curve.
+        for j in 0..if last { 1 } else { steps } {
+            if j == 0 {
+                qr[..n].copy_from_slice(reference.q(k));
+                qdr[..n].copy_from_slice(reference.qd(k));
+                qddr[..n].copy_from_slice(reference.qdd(k));
+            } else {
+                reference_at(reference, k, j as f64 / steps as f64, &mut qr[..n], &mut qdr[..n], &mut qddr[..n]);
             }
-            s.samples += usize::from(clipped);
-        }
-        let qdd = match model.forward_dynamics(&mut plant, &q[..n], &qd[..n], &tau, env) {
-            Ok(a) => a.to_vec(),
-            Err(e) => return Err(fail(e, &states, &taus, &saturation)),
-        };
-        states.push(reference.t[k], &q[..n], &qd[..n], &qdd);
-        taus.extend_from_slice(&tau);
-        if k + 1 < reference.len() {
-            let dt = reference.t[k + 1] - reference.t[k];
+            let mut cmd = [0.0; MAX_DOF];
             for i in 0..n {
-                integral[i] += (qr[i] - q[i]) * dt;
+                let e = qr[i] - q[i];
+                let ed = qdr[i] - qd[i];
+                cmd[i] = qddr[i] + gains.kp * e + gains.ki * integral[i] + gains.kd * ed;
             }
-            let h = dt / substeps as f64;
-            for _ in 0..substeps {
-                if let Err(e) = model.rk4_step(&mut plant, &mut q[..n], &mut qd[..n], &tau, env, h) {
-                    return Err(fail(e, &states, &taus, &saturation));
+            // τ = M̃ cmd + h̃ = RNEÃ(θ, θ̇, cmd).
+            let fail =
+                |source, states: &JointTrajectory, taus: &Vec<f64>, saturation: &Option<Saturation>| SimulationError {
+                    step: k,
+                    t: reference.t[k],
+                    source,
+                    partial: Box::new(Simulation {
+                        states: states.clone(),
+                        tau: taus.clone(),
+                        saturation: saturation.clone(),
+                    }),
+                };
+            let mut tau = [0.0; MAX_DOF];
+            match ctrl_model.rnea(&mut ctrl, &q[..n], &qd[..n], &cmd[..n], &ctrl_env) {
+                Ok(t) => tau[..n].copy_from_slice(t),
+                Err(e) => return Err(fail(e, &states, &taus, &saturation)),
+            }
+            if let Some(s) = &mut saturation {
+                for (i, joint) in model.joints().iter().enumerate().take(n) {
+                    s.max_commanded[i] = s.max_commanded[i].max(tau[i].abs());
+                    clipped[i] |= saturate(&mut tau[i], joint.limits.effort);
                 }
             }
+            if j == 0 {
+                let qdd = match model.forward_dynamics(&mut plant, &q[..n], &qd[..n], &tau[..n], env) {
+                    Ok(a) => a.to_vec(),
+                    Err(e) => return Err(fail(e, &states, &taus, &saturation)),
+                };
+                states.push(reference.t[k], &q[..n], &qd[..n], &qdd);
+                taus.extend_from_slice(&tau[..n]);
+            }
+            if !last {
+                let dt = (reference.t[k + 1] - reference.t[k]) / steps as f64;
+                for i in 0..n {
+                    integral[i] += (qr[i] - q[i]) * dt;
+                }
+                let h = dt / substeps as f64;
+                for _ in 0..substeps {
+                    if let Err(e) = model.rk4_step(&mut plant, &mut q[..n], &mut qd[..n], &tau[..n], env, h) {
+                        return Err(fail(e, &states, &taus, &saturation));
+                    }
+                }
+            }
+        }
+        // A sample period counts as clipped when any of its control updates was.
+        if let Some(s) = &mut saturation {
+            for (count, c) in s.per_joint.iter_mut().zip(&clipped) {
+                *count += usize::from(*c);
+            }
+            s.samples += usize::from(clipped.iter().any(|c| *c));
         }
     }
     Ok(Simulation { states, tau: taus, saturation })
+}
+
+/// The reference at fraction `u` ∈ [0, 1] of sample period k (k + 1 < len): the quintic Hermite
+/// curve through θ, θ̇, θ̈ of samples k and k + 1 — C², exact for a quintic, and the samples'
+/// own values at u = 0 and 1 — written to `q`, `qd`, `qdd`.
+pub fn reference_at(reference: &JointTrajectory, k: usize, u: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
+    let h = reference.t[k + 1] - reference.t[k];
+    let (u2, u3) = (u * u, u * u * u);
+    let (u4, u5) = (u3 * u, u3 * u2);
+    // Basis functions for y0, h·v0, h²·a0, y1, h·v1, h²·a1 and their first two derivatives in u.
+    let b = [
+        1.0 - 10.0 * u3 + 15.0 * u4 - 6.0 * u5,
+        u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5,
+        0.5 * (u2 - 3.0 * u3 + 3.0 * u4 - u5),
+        10.0 * u3 - 15.0 * u4 + 6.0 * u5,
+        -4.0 * u3 + 7.0 * u4 - 3.0 * u5,
+        0.5 * (u3 - 2.0 * u4 + u5),
+    ];
+    let d1 = [
+        -30.0 * u2 + 60.0 * u3 - 30.0 * u4,
+        1.0 - 18.0 * u2 + 32.0 * u3 - 15.0 * u4,
+        0.5 * (2.0 * u - 9.0 * u2 + 12.0 * u3 - 5.0 * u4),
+        30.0 * u2 - 60.0 * u3 + 30.0 * u4,
+        -12.0 * u2 + 28.0 * u3 - 15.0 * u4,
+        0.5 * (3.0 * u2 - 8.0 * u3 + 5.0 * u4),
+    ];
+    let d2 = [
+        -60.0 * u + 180.0 * u2 - 120.0 * u3,
+        -36.0 * u + 96.0 * u2 - 60.0 * u3,
+        0.5 * (2.0 - 18.0 * u + 36.0 * u2 - 20.0 * u3),
+        60.0 * u - 180.0 * u2 + 120.0 * u3,
+        -24.0 * u + 84.0 * u2 - 60.0 * u3,
+        0.5 * (6.0 * u - 24.0 * u2 + 20.0 * u3),
+    ];
+    let (a, z) = (k, k + 1);
+    for i in 0..q.len() {
+        let c = [
+            reference.q(a)[i],
+            h * reference.qd(a)[i],
+            h * h * reference.qdd(a)[i],
+            reference.q(z)[i],
+            h * reference.qd(z)[i],
+            h * h * reference.qdd(z)[i],
+        ];
+        let dot = |w: &[f64; 6]| w.iter().zip(&c).map(|(w, c)| w * c).sum::<f64>();
+        q[i] = dot(&b);
+        qd[i] = dot(&d1) / h;
+        qdd[i] = dot(&d2) / (h * h);
+    }
 }
 
 /// [`IntegralStart::Settled`]: ∫e = (FD̃(θ_d, θ̇_d, τ) − θ̈_d) / k_i at the reference's first sample,

@@ -646,6 +646,8 @@ KEYWORD_MISUSE = {
     "sim_substeps_negative": (lambda: poe_py.simulate(R, "none", duration=0.1, dt=0.01, substeps=-1), OverflowError, ["negative"]),
     "sim_uncertainty_nan": (lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), uncertainty=np.nan), IIE, ["uncertainty"]),
     "sim_friction_nan": (lambda: poe_py.simulate(R, "none", duration=0.1, dt=0.01, friction=np.nan), IIE, ["friction"]),
+    "sim_control_period_nan": (lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), duration=0.5, control_period=np.nan), IIE, ["control_period: must be 0 or a positive period"]),
+    "sim_control_period_negative": (lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), duration=0.5, control_period=-1e-3), IIE, ["control_period"]),
     "sim_controller": (lambda: poe_py.simulate(R, "pid", to=(0.8, 0.25, 0.5)), ValueError, ["controller: expected 'ctc' or 'none'"]),
     "sim_uncertainty_model": (
         lambda: poe_py.simulate(R, "ctc", to=(0.8, 0.25, 0.5), uncertainty=0.02, uncertainty_model="mr"),

@@ -231,6 +231,29 @@ def test_simulate_uncertainty_model_and_integral_start(sawyer, tmp_path, flags, 
     assert s.metrics["max_joint_error_deg"] != default.metrics["max_joint_error_deg"]
 
 
+# #17: --control-period = control_period= (0: once per sample, the thesis's sample-and-hold).
+@pytest.mark.parametrize("period, steps", [("0", 1), ("0.002", 5), ("0.003", 4)])
+def test_simulate_control_period(sawyer, tmp_path, period, steps):
+    cli = ["simulate", "--controller", "ctc", "--path", BEZIER, "--control-period", period]
+    s = poe_py.simulate(sawyer, "ctc", path=BEZIER, control_period=float(period))
+    check(cli, s, tmp_path)
+    assert s.metrics["control_steps"] == steps
+    assert s.metrics["control_period_s"] == pytest.approx(0.01 / steps, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "controller, period, words",
+    [("none", "0.01", "applies to controller ctc only"), ("ctc", "0.000001", "more than 1000 control updates")],
+)
+def test_control_period_refusals_say_the_same(sawyer, controller, period, words):
+    task = ["--to", "0.85,0.25,0.45"] if controller == "ctc" else []
+    line = cli_error(["simulate", "--controller", controller, *task, "--duration", "1", "--control-period", period])
+    with pytest.raises(ValueError) as e:
+        kwargs = dict(to=(0.85, 0.25, 0.45)) if controller == "ctc" else {}
+        poe_py.simulate(sawyer, controller, duration=1, control_period=float(period), **kwargs)
+    assert words in line and words in str(e.value), (line, str(e.value))
+
+
 def test_simulate_none(sawyer, tmp_path):
     cli = ["simulate", "--controller", "none", "--duration", "2", "--dt", "0.01"]
     s = poe_py.simulate(sawyer, "none", duration=2, dt=0.01)

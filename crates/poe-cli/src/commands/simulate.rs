@@ -82,8 +82,8 @@ impl Integral {
 /// Simulate the arm under computed-torque control of a planned task, or with zero torque
 ///
 /// The plant is the robot's forward dynamics (gravity −9.81 m/s² along z, viscous friction
-/// --friction, no joint limits), integrated by RK4 with --substeps steps per sample, the torque
-/// held over each sample period.
+/// --friction, no joint limits), integrated by RK4 with --substeps steps per control period, the
+/// torque held over each control period (--control-period, 1 ms by default; 0: each sample period).
 ///
 /// --controller ctc plans the task as `poe plan --method nr` does (same task flags) and tracks
 /// it with τ = M̃(θ)(θ̈_d + K_p e + K_i ∫e dt + K_d ė) + h̃(θ, θ̇), e = θ_d − θ (Eq. 3.22–3.23),
@@ -107,7 +107,8 @@ impl Integral {
 ///
 /// JSON: {"controller", "robot", "reference", "derivatives", "uncertainty", "seed",
 /// "uncertainty_model" (per-link or chained; null without uncertainty), "integral_start"
-/// (settled or zero; null for none), "friction", "substeps", "gains", "samples", "duration_s", "max_joint_error_deg", "max_joint_error_at"
+/// (settled or zero; null for none), "friction", "substeps", "control_period_s" and
+/// "control_steps" (the controller's period as run and its updates per sample; null for none), "gains", "samples", "duration_s", "max_joint_error_deg", "max_joint_error_at"
 /// {sample, t, joint}, "max_position_error_m", "max_position_error_at" {sample, t}, "max_torque"
 /// [n] (N·m, applied: clipped with --saturate), "max_torque_ratio" (of the effort limits),
 /// "saturate", "max_commanded_torque" [n] (before clipping), "saturated_samples",
@@ -166,9 +167,17 @@ pub struct SimulateCommand {
     #[arg(long, value_name = "ETA", value_parser = parse_non_negative, allow_hyphen_values = true)]
     pub friction: Option<f64>,
 
-    /// RK4 steps per sample period.
+    /// RK4 steps per control period.
     #[arg(long, value_name = "K", default_value_t = 2, value_parser = RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub substeps: usize,
+
+    /// With --controller ctc: the controller's period [s] [default: 0.001, the Sawyer's 1 kHz
+    /// joint control]. It runs ⌈dt / PERIOD⌉ times per sample period dt of the plan, following the
+    /// quintic Hermite curve through the samples' θ, θ̇, θ̈ between them; 0 runs it once per sample
+    /// with the torque held over the whole sample (the thesis's and Modern Robotics'
+    /// SimulateControl).
+    #[arg(long, value_name = "PERIOD", value_parser = parse_non_negative)]
+    pub control_period: Option<f64>,
 
     /// Obstacle file (TOML) to draw in the MCAP file; the simulation ignores obstacles.
     #[arg(long, value_name = "FILE")]
@@ -237,6 +246,8 @@ pub fn dispatch(ctx: &Context, cmd: &SimulateCommand) -> Result<Report> {
     request.integral_start = cmd.integral_start.to_library();
     request.friction = cmd.friction;
     request.substeps = cmd.substeps;
+    request.control_period =
+        planner::control_period_choice(request.controller, cmd.control_period).map_err(|e| flag_error(&e))?;
     request.saturate = cmd.saturate;
     request.strict_limits = cmd.strict_limits;
     let label = match cmd.controller {
@@ -311,6 +322,9 @@ fn options(cmd: &SimulateCommand) -> Map<String, Value> {
     o.insert("seed".into(), cmd.seed.into());
     put(&mut o, "friction", cmd.friction.map(Value::from));
     o.insert("substeps".into(), cmd.substeps.into());
+    if let Some(p) = cmd.control_period {
+        o.insert("control_period".into(), p.into());
+    }
     if cmd.uncertainty_model != UncertaintyRule::PerLink {
         o.insert("uncertainty_model".into(), "chained".into());
     }
@@ -368,6 +382,14 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
                 short(g.ki),
                 short(g.kd)
             );
+            if let (Some(period), Some(steps)) = (m.control_period_s, m.control_steps) {
+                let rate = if steps == 1 {
+                    "once per sample, the torque held over it (the thesis's sample-and-hold)".to_string()
+                } else {
+                    format!("{steps} updates per sample along the quintic Hermite reference between samples")
+                };
+                let _ = writeln!(o, "Control period: {} ms ({rate})", short(period * 1e3));
+            }
             if m.uncertainty > 0.0 {
                 let _ = writeln!(
                     o,
@@ -401,7 +423,7 @@ fn text(robot: &Robot, cmd: &SimulateCommand, task: Option<&LoadedTask>, out: &S
     let gr = poe_core::Environment::default().gravity;
     let _ = writeln!(
         o,
-        "Plant: RK4, {} substeps per sample; gravity {} m/s²; viscous friction η = {} N·m·s/rad",
+        "Plant: RK4, {} substeps per control period; gravity {} m/s²; viscous friction η = {} N·m·s/rad",
         cmd.substeps,
         tuple(&[gr.x, gr.y, gr.z]),
         short(m.friction)

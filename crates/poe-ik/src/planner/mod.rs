@@ -38,7 +38,8 @@ pub use request::{
 };
 pub use retime::{RetimeRequest, retime};
 pub use simulate::{
-    Controller, ErrorAt, OPEN_LOOP_FRICTION, SimError, SimMetrics, SimReference, SimRequest, Simulated, simulate,
+    Controller, DEFAULT_CONTROL_PERIOD, ErrorAt, MAX_CONTROL_STEPS, OPEN_LOOP_FRICTION, SimError, SimMetrics,
+    SimReference, SimRequest, Simulated, control_period_choice, control_steps, simulate,
 };
 pub use strict::{LimitViolation, Quantity, first_violation};
 pub use timing::{RetimeChoice, RetimeError, RetimeMetrics, RetimeOptions, Timing};

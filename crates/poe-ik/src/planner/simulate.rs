@@ -78,8 +78,15 @@ pub struct SimRequest {
     pub integral_start: IntegralStart,
     /// Viscous friction η of the plant [N·m·s/rad]; `None`: 0 for ctc, 0.05 for none.
     pub friction: Option<f64>,
-    /// RK4 steps per sample period (1..=1000).
+    /// RK4 steps per control period (1..=1000).
     pub substeps: usize,
+    /// The computed-torque controller's period [s] (ctc only): it runs ⌈dt / control_period⌉
+    /// times per sample period dt of the reference, following the quintic Hermite curve through
+    /// the samples between them ([`crate::sim::reference_at`]); 0: once per sample, the torque
+    /// held over the whole sample (the thesis's and Modern Robotics' `SimulateControl`).
+    /// [`DEFAULT_CONTROL_PERIOD`] (1 kHz, the Sawyer's joint control rate) when absent.
+    #[serde(default = "default_control_period")]
+    pub control_period: f64,
     /// PID gains of the computed-torque law.
     pub gains: Gains,
     /// Size limits (samples, control points of the task); defaults when absent.
@@ -94,6 +101,34 @@ pub struct SimRequest {
     /// [`super::PlanRequest::strict_limits`]); nothing is simulated. `false` when absent.
     #[serde(default)]
     pub strict_limits: bool,
+}
+
+/// The controller period when none is given [s]: 1 ms, the Sawyer's 1 kHz joint control rate.
+pub const DEFAULT_CONTROL_PERIOD: f64 = 0.001;
+/// Most control updates per sample period.
+pub const MAX_CONTROL_STEPS: usize = 1000;
+
+fn default_control_period() -> f64 {
+    DEFAULT_CONTROL_PERIOD
+}
+
+/// The controller period a face gives (`None`: [`DEFAULT_CONTROL_PERIOD`]); with controller
+/// "none", which has no controller, a given period is an error.
+///
+/// # Errors
+/// `control_period` given with controller none.
+pub fn control_period_choice(controller: Controller, given: Option<f64>) -> Result<f64, RequestError> {
+    match (controller, given) {
+        (Controller::None, Some(_)) => {
+            Err(RequestError::new("control_period", "applies to controller ctc only (none applies no torque)"))
+        }
+        (_, period) => Ok(period.unwrap_or(DEFAULT_CONTROL_PERIOD)),
+    }
+}
+
+/// Control updates per sample period `dt` for a controller period `period` (0: one).
+pub fn control_steps(dt: f64, period: f64) -> usize {
+    if period > 0.0 && dt > period { ((dt / period) * (1.0 - 1e-12)).ceil() as usize } else { 1 }
 }
 
 impl SimRequest {
@@ -111,6 +146,7 @@ impl SimRequest {
             integral_start: IntegralStart::Settled,
             friction: None,
             substeps: 2,
+            control_period: DEFAULT_CONTROL_PERIOD,
             gains: Gains::default(),
             limits: super::Limits::default(),
             saturate: false,
@@ -157,6 +193,10 @@ pub struct SimMetrics {
     pub integral_start: Option<&'static str>,
     pub friction: f64,
     pub substeps: usize,
+    /// The controller's period as run, dt / control_steps [s] (ctc), else `null`.
+    pub control_period_s: Option<f64>,
+    /// Control updates per sample period (ctc; 1: the torque held over each sample), else `null`.
+    pub control_steps: Option<usize>,
     /// The PID gains (ctc), else `null`.
     pub gains: Option<Gains>,
     pub samples: usize,
@@ -282,6 +322,7 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
             let options = CtcOptions {
                 gains: request.gains,
                 substeps: request.substeps,
+                control_steps: control_steps(sample_period(reference), request.control_period),
                 saturate: request.saturate,
                 integral_start: request.integral_start,
             };
@@ -307,6 +348,12 @@ pub fn simulate(robot: &Robot, request: &SimRequest) -> Result<Simulated, SimErr
     Ok(Simulated { plan, reference, simulation: sim, metrics })
 }
 
+/// The sample period of a reference (its first; poe's tasks are uniform), 0 for fewer than two
+/// samples.
+fn sample_period(reference: &JointTrajectory) -> f64 {
+    if reference.len() < 2 { 0.0 } else { reference.t[1] - reference.t[0] }
+}
+
 fn check(r: &SimRequest) -> Result<(), RequestError> {
     if r.schema_version != SCHEMA_VERSION {
         return Err(RequestError::new("schema_version", format!("{} is not supported", r.schema_version)));
@@ -318,6 +365,19 @@ fn check(r: &SimRequest) -> Result<(), RequestError> {
     }
     if !(1..=1000).contains(&r.substeps) {
         return Err(RequestError::new("substeps", format!("must be in 1..=1000, got {}", r.substeps)));
+    }
+    let cp = r.control_period;
+    if !(cp >= 0.0 && cp.is_finite()) {
+        return Err(RequestError::new("control_period", format!("must be 0 or a positive period in s, got {cp}")));
+    }
+    if let SimReference::Task { task } = &r.reference {
+        let dt = if task.times.len() < 2 { 0.0 } else { task.times[1] - task.times[0] };
+        if control_steps(dt, cp) > MAX_CONTROL_STEPS {
+            return Err(RequestError::new(
+                "control_period",
+                format!("{cp} s gives more than {MAX_CONTROL_STEPS} control updates per sample period of {dt} s"),
+            ));
+        }
     }
     if !(r.uncertainty >= 0.0 && r.uncertainty < 1.0) {
         return Err(RequestError::new("uncertainty", format!("must be in [0, 1), got {}", r.uncertainty)));
@@ -505,6 +565,9 @@ fn sim_metrics(
         integral_start: ctc.then(|| request.integral_start.as_str()),
         friction: env.friction,
         substeps: request.substeps,
+        control_period_s: ctc
+            .then(|| sample_period(states) / control_steps(sample_period(states), request.control_period) as f64),
+        control_steps: ctc.then(|| control_steps(sample_period(states), request.control_period)),
         gains: ctc.then_some(request.gains),
         samples: states.len(),
         duration_s: states.t.last().copied().unwrap_or(0.0) - states.t.first().copied().unwrap_or(0.0),

@@ -503,6 +503,7 @@ def simulate(
     integral_start: Literal["settled", "zero"] = "settled",
     friction: Optional[float] = None,
     substeps: int = 2,
+    control_period: Optional[float] = None,
     saturate: bool = False,
     strict_limits: bool = False,
     max_samples: Optional[int] = None,

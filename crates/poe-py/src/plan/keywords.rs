@@ -72,6 +72,7 @@ pub const SIMULATE: &[&str] = &[
     "integral_start",
     "friction",
     "substeps",
+    "control_period",
     "saturate",
     "strict_limits",
     "max_samples",

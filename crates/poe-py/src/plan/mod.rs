@@ -260,7 +260,12 @@ pub fn plan(
 /// Simulates the arm (poe_ik::planner::simulate, the pipeline of `poe simulate`: same
 /// arguments, same keys): the plant is the robot's forward dynamics (gravity −9.81 m/s² along z,
 /// viscous friction `friction`, default 0 for "ctc" and 0.05 for "none"), integrated by RK4 with
-/// `substeps` steps per sample, the torque held over each sample period.
+/// `substeps` steps per control period, the torque held over each control period. "ctc" runs
+/// every `control_period` seconds (default 0.001, the Sawyer's 1 kHz; `poe simulate
+/// --control-period`), ⌈dt / control_period⌉ times per sample period, following the quintic
+/// Hermite curve through the samples' θ, θ̇, θ̈ between them; 0: once per sample, the torque held
+/// over it (the thesis's sample-and-hold). The metrics' "control_period_s" and "control_steps"
+/// say what ran.
 ///
 /// controller "ctc": computed torque (Eq. 3.22–3.23, k_p = 50, k_i = 20, k_d = 10) tracking the
 /// NR plan of the task (`to` or `path` as in `plan()`, `derivatives`/`bezier_order` its rates);
@@ -291,7 +296,8 @@ pub fn plan(
 #[pyfunction]
 #[pyo3(signature = (robot, controller, path=None, to=None, duration=None, dt=None, start_joints=None,
     derivatives="exact", *, bezier_order=None, uncertainty=0.0, seed=1, uncertainty_model="per-link",
-    integral_start="settled", friction=None, substeps=2, saturate=false, strict_limits=false, max_samples=None, max_control_points=None, **unknown))]
+    integral_start="settled", friction=None, substeps=2, control_period=None, saturate=false, strict_limits=false,
+    max_samples=None, max_control_points=None, **unknown))]
 pub fn simulate(
     py: Python<'_>,
     robot: Bound<'_, Robot>,
@@ -309,6 +315,7 @@ pub fn simulate(
     integral_start: &str,
     friction: Option<f64>,
     substeps: usize,
+    control_period: Option<f64>,
     saturate: bool,
     strict_limits: bool,
     max_samples: Option<usize>,
@@ -350,6 +357,8 @@ pub fn simulate(
         request.integral_start = integral_start;
         request.friction = friction;
         request.substeps = substeps;
+        request.control_period =
+            planner::control_period_choice(request.controller, control_period).map_err(value_error)?;
         request.saturate = saturate;
         request.strict_limits = strict_limits;
         request.limits = limits(max_samples, None, max_control_points);
