@@ -73,9 +73,11 @@ fn an_optimal_plan_is_toppra_on_the_planned_path_then_the_stated_slowdown() {
     }
     assert!(t.qd(0).iter().chain(t.qd(t.len() - 1)).all(|v| v.abs() < 1e-12));
     assert!(planned.plan.metrics.max_position_error_m < fixed.plan.metrics.max_position_error_m + 1e-5);
-    // About the input's sample count (1001), every stored time increasing.
-    assert!((1001..=1030).contains(&t.len()), "{}", t.len());
-    assert!(t.t.windows(2).all(|w| w[1] > w[0]));
+    // The input's sample count (1001), uniform in time: no short last step (whose Δt would make
+    // finite-difference jerks and ROS time stamps meaningless).
+    assert_eq!(t.len(), 1001);
+    let h = d / 1000.0;
+    assert!(t.t.windows(2).all(|w| ((w[1] - w[0]) - h).abs() < 1e-9 * h), "not uniform");
     assert!(planned.metrics.within_limits_or_violation_is_position());
     // Something binds on every segment; runs cover s from 0 to 1 in order.
     assert_eq!(r.active.first().unwrap().s_from, 0.0);

@@ -11,9 +11,9 @@
 //!    the motion is slowed uniformly, s(t) = s_w(t/λ): θ̇ scales by 1/λ and θ′s̈ + θ″ṡ² by 1/λ²; for
 //!    every sample and joint the smallest λ that meets the velocity, acceleration and torque limits
 //!    (τ = (a s̈_w + b ṡ_w²)/λ² + c, the gravity torque c unscaled) is solved in closed form, and λ is
-//!    the largest of them over the stored samples. These are fixed on the smoothed clock, τ_k =
-//!    min(k dt, T + w), and stored at t_k = λ τ_k (every λ dt), so their needs do not depend on λ
-//!    and one pass gives the λ that makes every stored sample exact.
+//!    the largest of them over the stored samples. These are fixed on the smoothed clock, uniform
+//!    at the period h nearest `dt` that divides T + w, and stored at t_k = λ k h, so their needs do
+//!    not depend on λ and one pass gives the λ that makes every stored sample exact.
 //!
 //! The stated slowdown is (λ(T + w) − T)/T: about w/T, since λ stays within a few 10⁻³ of 1 on
 //! a chord-length path (measured: T/10 → 10.4 %, T/80 → 1.4 % on a 0.55 s Sawyer line).
@@ -30,7 +30,7 @@ pub const WINDOW_DOUBLINGS: usize = 10;
 /// The smoothed, re-verified retiming.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SmoothTiming {
-    /// θ, θ̇, θ̈ every λ·dt from 0 to the duration (the last sample at it).
+    /// θ, θ̇, θ̈ at uniform times from 0 to the duration (about λ·dt apart; the last at it).
     pub trajectory: JointTrajectory,
     /// (s, ṡ, s̈, s⃛) of the path at each sample of `trajectory` (s⃛ one-sided at the grid
     /// times, where it jumps).
@@ -90,7 +90,8 @@ impl<'a> Integrated<'a> {
 }
 
 /// The box-smoothed, stretched retiming of `profile` (module docs) with window `window` [s],
-/// sampled every `dt` of the smoothed clock (λ dt of the stored one), every limit of `opts` re-verified at every sample (torques with `model` in
+/// sampled at the period nearest `dt` that divides the smoothed span (× λ on the stored clock:
+/// uniform, no short last step), every limit of `opts` re-verified at every sample (torques with `model` in
 /// `env`, friction not modelled).
 ///
 /// # Errors
@@ -118,9 +119,11 @@ pub fn smooth_timing(
         return Err(ToppraError::Input(format!("limits: expected {n} per quantity")));
     }
     let integrated = Integrated::new(profile);
-    // The samples are fixed on the smoothed clock, τ_k = min(k dt, T + w), and stored at t_k = λ τ_k:
-    // the need of each is then independent of λ, so one pass gives the exact λ.
-    let steps = (span / dt).ceil().max(1.0) as usize;
+    // The samples are fixed on the smoothed clock, uniform: τ_k = k h with h = (T + w)/steps the
+    // period nearest dt that divides the span (no short last step), stored at t_k = λ τ_k. The
+    // need of each is then independent of λ, so one pass gives the exact λ.
+    let steps = (span / dt).round().max(1.0) as usize;
+    let h = span / steps as f64;
     let mut states: Vec<[f64; 4]> = Vec::with_capacity(steps + 1);
     // θ, θ′, θ″ of every sample, 3n values each.
     let mut joints: Vec<f64> = Vec::with_capacity(3 * n * (steps + 1));
@@ -132,7 +135,7 @@ pub fn smooth_timing(
     let (mut qd, mut qdd) = ([0.0; MAX_DOF], [0.0; MAX_DOF]);
     let mut lambda2 = 1.0f64;
     for k in 0..=steps {
-        let tau = (k as f64 * dt).min(span);
+        let tau = if k == steps { span } else { k as f64 * h };
         let (s, sd, sdd, sddd) = integrated.smoothed(tau, window);
         let (mut q, mut dq, mut ddq) = ([0.0; MAX_DOF], [0.0; MAX_DOF], [0.0; MAX_DOF]);
         path.eval(s, &mut q, &mut dq, &mut ddq);
@@ -166,7 +169,7 @@ pub fn smooth_timing(
     let mut path_state = Vec::with_capacity(steps + 1);
     for (k, ([s, sd, sdd, sddd], j3)) in states.iter().zip(joints.chunks(3 * n)).enumerate() {
         let (q, dq, ddq) = (&j3[..n], &j3[n..2 * n], &j3[2 * n..]);
-        let t = if k == steps { duration } else { stretch * (k as f64 * dt) };
+        let t = if k == steps { duration } else { stretch * (k as f64 * h) };
         let (sd, sdd, sddd) = (sd / stretch, sdd / lambda2, sddd / (lambda2 * stretch));
         path_state.push([*s, sd, sdd, sddd]);
         for j in 0..n {
