@@ -242,18 +242,9 @@ pub fn plan(
         given.extend(retiming.recorded(py)?);
         let given = recorded(py, &given)?;
         let planned = py.detach(|| planner::plan(&r.robot, &request)).map_err(|e| plan_error(py, e))?;
-        Ok(Plan {
-            mcap_metrics: planned.mcap_metrics(),
-            metrics: planned.metrics.to_json(),
-            plan: planned.plan,
-            robot: robot.clone().unbind(),
-            seed: request.method.is_stochastic().then_some(seed),
-            options: given,
-            request: serde_json::to_value(&request).unwrap_or(Value::Null),
-            clearance: planned.clearance,
-            scene: request.scene,
-            reference: None,
-        })
+        let document = serde_json::to_value(&request).unwrap_or(Value::Null);
+        let seed = request.method.is_stochastic().then_some(seed);
+        Ok(Plan::from_planned(planned, robot.clone().unbind(), given, document, seed, request.scene))
     })
 }
 

@@ -37,6 +37,33 @@ pub struct Plan {
     pub reference: Option<Py<Plan>>,
 }
 
+impl Plan {
+    /// The wheel's `Plan` of a planner result: `planned` for `robot`, with the arguments as given
+    /// (`options`), the library request serialized (`request`), the seed if the method used one
+    /// and the scene planned against.
+    pub fn from_planned(
+        planned: poe_ik::planner::Planned,
+        robot: Py<Robot>,
+        options: Value,
+        request: Value,
+        seed: Option<u64>,
+        scene: Option<Scene>,
+    ) -> Plan {
+        Plan {
+            mcap_metrics: planned.mcap_metrics(),
+            metrics: planned.metrics.to_json(),
+            plan: planned.plan,
+            robot,
+            seed,
+            options,
+            request,
+            clearance: planned.clearance,
+            scene,
+            reference: None,
+        }
+    }
+}
+
 #[pymethods]
 impl Plan {
     /// Sample times [s], (N,).

@@ -152,17 +152,7 @@ pub fn retime(
         given.push(("max_samples", max_samples.into_pyobject(py)?.into_any().unbind()));
         let given = recorded(py, &given)?;
         let planned = py.detach(|| planner::retime(&r.robot, &request)).map_err(|e| plan_error(py, e))?;
-        Ok(Plan {
-            mcap_metrics: planned.mcap_metrics(),
-            metrics: planned.metrics.to_json(),
-            plan: planned.plan,
-            robot: robot.clone().unbind(),
-            seed: None,
-            options: given,
-            request: serde_json::to_value(&request).unwrap_or(Value::Null),
-            clearance: None,
-            scene: None,
-            reference: None,
-        })
+        let document = serde_json::to_value(&request).unwrap_or(Value::Null);
+        Ok(Plan::from_planned(planned, robot.clone().unbind(), given, document, None, None))
     })
 }
