@@ -233,12 +233,20 @@ fn computed_torque_with_the_exact_model_tracks_its_reference() {
     let s = planner::simulate(&robot, &req).unwrap();
     let m = &s.metrics;
     assert_eq!((m.controller, m.reference, m.samples), ("ctc", "nr plan", 101));
-    // The exact model tracks to the error of holding τ over each sample period (ZOH): about a
-    // millimetre at dt = 10 ms, and it shrinks with the period.
-    assert!(m.max_position_error_m < 2e-3, "{}", m.max_position_error_m);
-    let fine = SimRequest::new(Controller::Ctc, SimReference::Task { task: line(&robot, 1.0, 0.0025) });
-    let e_fine = planner::simulate(&robot, &fine).unwrap().metrics.max_position_error_m;
-    assert!(e_fine < 0.5 * m.max_position_error_m, "{e_fine} vs {}", m.max_position_error_m);
+    // With the torque held over each sample period (control_period 0) the exact model tracks to
+    // that hold's error: about a millimetre at dt = 10 ms, shrinking with the period; the default
+    // 1 kHz controller along the Hermite reference does better than the 10 ms hold.
+    let held = |dt: f64| {
+        let r = SimRequest {
+            control_period: 0.0,
+            ..SimRequest::new(Controller::Ctc, SimReference::Task { task: line(&robot, 1.0, dt) })
+        };
+        planner::simulate(&robot, &r).unwrap().metrics.max_position_error_m
+    };
+    let (coarse, fine) = (held(0.01), held(0.0025));
+    assert!(coarse < 2e-3, "{coarse}");
+    assert!(fine < 0.5 * coarse, "{fine} vs {coarse}");
+    assert!(m.max_position_error_m < coarse, "{} vs {coarse}", m.max_position_error_m);
     assert_eq!(s.plan.method, "simulate-ctc");
     assert_eq!(s.plan.tau, s.simulation.tau, "the plan carries the applied torque");
     let reference = s.reference.as_ref().unwrap();
