@@ -78,22 +78,14 @@ fn an_optimal_plan_is_toppra_on_the_planned_path_then_the_stated_slowdown() {
     assert_eq!(t.len(), 1001);
     let h = d / 1000.0;
     assert!(t.t.windows(2).all(|w| ((w[1] - w[0]) - h).abs() < 1e-9 * h), "not uniform");
-    assert!(planned.metrics.within_limits_or_violation_is_position());
+    // Within the limits, or outside them only in position (which no timing changes).
+    let v = &planned.metrics.first_limit_violation;
+    assert!(v.as_ref().is_none_or(|v| v.quantity == planner::Quantity::Position), "{v:?}");
     // Something binds on every segment; runs cover s from 0 to 1 in order.
     assert_eq!(r.active.first().unwrap().s_from, 0.0);
     assert_eq!(r.active.last().unwrap().s_to, 1.0);
     assert!(r.active.windows(2).all(|w| w[0].s_to == w[1].s_from));
     assert_eq!(planned.plan.metrics.rates.as_ref().unwrap().source, "retimed");
-}
-
-trait ViolationKind {
-    fn within_limits_or_violation_is_position(&self) -> bool;
-}
-
-impl ViolationKind for planner::Metrics {
-    fn within_limits_or_violation_is_position(&self) -> bool {
-        self.first_limit_violation.as_ref().is_none_or(|v| v.quantity == planner::Quantity::Position)
-    }
 }
 
 #[test]
@@ -116,7 +108,7 @@ fn the_desired_states_follow_the_new_clock() {
         worst.1 = worst.1.max((a - d[k].p_ddot).norm() / peak_acc);
     }
     assert!(peak > 0.1, "the retimed line moves fast: {peak}");
-    // Measured: 1.8e-5 and 6.3e-3 (the input's samples are 10 ms apart; h² and h terms).
+    // Measured: 1.9e-5 and 1.2e-2 (the input's samples are 10 ms apart; h² and h terms).
     assert!(worst.0 < 1e-4 && worst.1 < 2e-2, "{worst:?}");
     // The achieved tool tracks the desired one sample by sample.
     for (s, a) in d.iter().zip(&planned.plan.achieved) {

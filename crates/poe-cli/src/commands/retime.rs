@@ -2,7 +2,6 @@
 //! (issue #18). The CSV becomes a [`RetimeRequest`], [`poe_ik::planner::retime`] retimes it, and
 //! the outputs are those of `poe plan`; the wheel's `poe_py.retime` builds the same request.
 
-use super::plan::flag_error;
 use super::plan_view::{failure, not_executable, strict_failed};
 use crate::artifacts::{Artifacts, LIBRARY, OutputArgs, path_value};
 use crate::cli::Context;
@@ -68,7 +67,7 @@ pub fn dispatch(ctx: &Context, cmd: &RetimeCommand) -> Result<Report> {
     let csv = poe_io::input::read_text(&cmd.joints).map_err(|e| anyhow!("{shown}: {e}"))?;
     let file = poe_io::csv::read_joint_path(&csv, &robot.joint_names).map_err(|e| anyhow!("{shown}: {e}"))?;
     let mut request = RetimeRequest::new(file.q, file.times);
-    request.options = cmd.retime.choice().options().map_err(|e| flag_error(&e))?;
+    request.options = cmd.retime.choice().options();
     request.strict_limits = cmd.strict_limits;
     let waypoints = request.q.len() / robot.dof();
     let planned = progress::run(ctx, "retiming", || planner::retime(&robot, &request)).map_err(|e| match e {

@@ -304,14 +304,22 @@ impl MonotoneCubic {
     /// y, y′, y″, y‴ at `x` on the piece `i` (x_i ≤ x ≤ x_{i+1}).
     pub fn eval_on(&self, i: usize, x: f64) -> [f64; 4] {
         let h = self.x[i + 1] - self.x[i];
-        let u = (x - self.x[i]) / h;
-        let (y0, y1, m0, m1) = (self.y[i], self.y[i + 1], self.slope[i] * h, self.slope[i + 1] * h);
-        // y = y0 h00 + m0 h10 + y1 h01 + m1 h11 in u.
-        let c2 = -3.0 * y0 - 2.0 * m0 + 3.0 * y1 - m1;
-        let c3 = 2.0 * y0 + m0 - 2.0 * y1 + m1;
-        let y = y0 + u * (m0 + u * (c2 + u * c3));
-        let d1 = m0 + u * (2.0 * c2 + 3.0 * u * c3);
-        let d2 = 2.0 * c2 + 6.0 * u * c3;
-        [y, d1 / h, d2 / (h * h), 6.0 * c3 / (h * h * h)]
+        cubic_hermite(self.y[i], self.slope[i], self.y[i + 1], self.slope[i + 1], (x - self.x[i]) / h, h)
     }
+}
+
+/// The cubic Hermite curve on an interval of length h through y0 and y1 with slopes m0 and m1
+/// (per unit of the interval's variable), at the fraction u ∈ [0, 1] of it: y and its first three
+/// derivatives.
+pub fn cubic_hermite(y0: f64, m0: f64, y1: f64, m1: f64, u: f64, h: f64) -> [f64; 4] {
+    let (m0, m1) = (m0 * h, m1 * h);
+    // y = y0 h00 + m0 h10 + y1 h01 + m1 h11 in u.
+    let c2 = -3.0 * y0 - 2.0 * m0 + 3.0 * y1 - m1;
+    let c3 = 2.0 * y0 + m0 - 2.0 * y1 + m1;
+    [
+        y0 + u * (m0 + u * (c2 + u * c3)),
+        (m0 + u * (2.0 * c2 + 3.0 * u * c3)) / h,
+        (2.0 * c2 + 6.0 * u * c3) / (h * h),
+        6.0 * c3 / (h * h * h),
+    ]
 }

@@ -158,9 +158,14 @@ impl JointPath {
 
     /// Where s lies among the kept waypoints: (i, f) with s = (1 − f) s_i + f s_{i+1}, f ∈ [0, 1].
     pub fn locate(&self, s: f64) -> (usize, f64) {
-        let k = &self.knots;
-        let i = k.partition_point(|&v| v <= s).saturating_sub(1).min(k.len() - 2);
+        let (k, i) = (&self.knots, self.piece(s));
         (i, ((s - k[i]) / (k[i + 1] - k[i])).clamp(0.0, 1.0))
+    }
+
+    /// The piece i (s_i ≤ s ≤ s_{i+1}) of the kept waypoints that holds s.
+    fn piece(&self, s: f64) -> usize {
+        let k = &self.knots;
+        k.partition_point(|&v| v <= s).saturating_sub(1).min(k.len() - 2)
     }
 
     /// Joint count.
@@ -172,7 +177,7 @@ impl JointPath {
     pub fn eval(&self, s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
         // One search for every joint: the splines share the knots.
         let s = s.clamp(0.0, 1.0);
-        let (k, _) = self.locate(s);
+        let k = self.piece(s);
         for (i, sp) in self.splines.iter().enumerate() {
             (q[i], dq[i], ddq[i]) = sp.eval_on(k, s);
         }

@@ -14,7 +14,7 @@
 use crate::path::cartesian::TaskSample;
 use crate::path::joint::JointTrajectory;
 use crate::path::smooth_timing::{SmoothTiming, smooth_timing, with_max_jerk};
-use crate::path::spline::MonotoneCubic;
+use crate::path::spline::{MonotoneCubic, cubic_hermite};
 use crate::path::time_scaling::ScalingSample;
 use crate::path::toppra::{DEFAULT_GRID_POINTS, JointPath, Profile, Quantity, ToppraError, ToppraOptions, toppra};
 use poe_core::so3::{exp3, log3};
@@ -63,7 +63,7 @@ impl Timing {
                 Some(name) => Err(RequestError::new(name, "needs timing 'optimal'")),
                 None => Ok(Timing::Fixed),
             },
-            "optimal" => Ok(Timing::Optimal(choice.options()?)),
+            "optimal" => Ok(Timing::Optimal(choice.options())),
             t => Err(RequestError::new("timing", format!("expected 'fixed' or 'optimal', got {t:?}"))),
         }
     }
@@ -179,14 +179,11 @@ impl RetimeChoice {
         .find_map(|(name, given)| given.then_some(name))
     }
 
-    /// The options: the defaults with the given ones replaced (not yet checked against a robot:
-    /// [`RetimeOptions::check`] is run by the planner, which knows the joint count).
-    ///
-    /// # Errors
-    /// None so far; kept fallible so that a face's conversion has one error path.
-    pub fn options(&self) -> Result<RetimeOptions, RequestError> {
+    /// The options: the defaults with the given ones replaced (not yet checked: the planner runs
+    /// [`RetimeOptions::check`], which needs the joint count).
+    pub fn options(&self) -> RetimeOptions {
         let d = RetimeOptions::default();
-        Ok(RetimeOptions {
+        RetimeOptions {
             max_acceleration: self.max_acceleration.clone().unwrap_or(d.max_acceleration),
             velocity_scale: self.velocity_scale.unwrap_or(d.velocity_scale),
             acceleration_scale: self.acceleration_scale.unwrap_or(d.acceleration_scale),
@@ -194,7 +191,7 @@ impl RetimeChoice {
             effort_limits: self.effort_limits.unwrap_or(d.effort_limits),
             grid_points: self.grid_points.unwrap_or(d.grid_points),
             max_jerk: self.max_jerk.or(d.max_jerk),
-        })
+        }
     }
 }
 
@@ -497,7 +494,7 @@ fn retimed_desired(
             let h = tb - ta;
             let g = ((tau - ta) / h).clamp(0.0, 1.0);
             let (da, db) = (&desired[j], &desired[j + 1]);
-            let cubic = |y0: f64, m0: f64, y1: f64, m1: f64| hermite(y0, m0 * h, y1, m1 * h, g, h);
+            let cubic = |y0: f64, m0: f64, y1: f64, m1: f64| cubic_hermite(y0, m0, y1, m1, g, h);
             let mut translation = nalgebra::Vector3::zeros();
             let (mut p1, mut p2) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros());
             for c in 0..3 {
@@ -528,19 +525,6 @@ fn retimed_desired(
             }
         })
         .collect()
-}
-
-/// The cubic Hermite curve through y0 and y1 with slopes m0, m1 (× the interval h) at g ∈ [0, 1]
-/// of the interval: y and its first three derivatives per unit of the interval's variable.
-fn hermite(y0: f64, m0: f64, y1: f64, m1: f64, g: f64, h: f64) -> [f64; 4] {
-    let c2 = -3.0 * y0 - 2.0 * m0 + 3.0 * y1 - m1;
-    let c3 = 2.0 * y0 + m0 - 2.0 * y1 + m1;
-    [
-        y0 + g * (m0 + g * (c2 + g * c3)),
-        (m0 + g * (2.0 * c2 + 3.0 * g * c3)) / h,
-        (2.0 * c2 + 6.0 * g * c3) / (h * h),
-        6.0 * c3 / (h * h * h),
-    ]
 }
 
 /// Limits as JSON numbers, ∞ as `null`.

@@ -3,7 +3,7 @@
 //! `poe retime`; `retime()` builds the `RetimeRequest` that `poe retime` builds from its CSV.
 
 use super::failures::plan_error;
-use super::{Plan, keywords, limits, recorded, value_error};
+use super::{Plan, keywords, limits, recorded};
 use crate::convert::array;
 use crate::errors::guard;
 use crate::robot::Robot;
@@ -136,7 +136,7 @@ pub fn retime(
             max_jerk,
         };
         let mut request = RetimeRequest::new(q.slice().to_vec(), times);
-        request.options = kw.choice()?.options().map_err(value_error)?;
+        request.options = kw.choice()?.options();
         let gravity = match gravity {
             Some(g) if !g.is_none() => Vector3::from_row_slice(array(g, "gravity")?.expect(&[3])?.slice()),
             _ => Environment::default().gravity,
