@@ -27,6 +27,7 @@
 //! Conventions are poe-core's: twist (ω, v), SI units, poses in the space frame {s}.
 
 pub mod collision;
+pub mod display;
 pub mod ik;
 pub mod learn;
 pub mod path;

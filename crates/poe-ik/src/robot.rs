@@ -6,6 +6,7 @@
 //! its resolved geometry and a `schema_version`, so a plan file or another process gets the
 //! exact robot that was planned for.
 
+use crate::display::RobotDisplay;
 use crate::collision::{AllowedCollisions, AllowedSource, CollisionChecker, MESH_CAPSULE_RADIUS, RobotGeometry, Scene};
 use poe_core::{JointKind, Model, robots};
 use serde::{Deserialize, Serialize};
@@ -110,6 +111,9 @@ pub struct Robot {
     /// The pairs of parts never checked for self-collision and where they came from (an SRDF,
     /// or [`AllowedCollisions::default_rule`]); a document without it gets the default rule.
     pub allowed_collisions: AllowedCollisions,
+    /// What a viewer draws for the links: the URDF's `<visual>` and `<collision>` elements as
+    /// written (empty for the built-in robots and models built in code, which draw `geometry`).
+    pub display: RobotDisplay,
 }
 
 /// Where one collision part of a [`Robot`] came from ([`Robot::part_sources`]).
@@ -141,6 +145,7 @@ impl Robot {
             locked: Vec::new(),
             part_sources: Vec::new(),
             allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+            display: RobotDisplay::default(),
         };
         // The built-in robot's rule is fixed (README "Self-collision" lists its 19 pairs): set
         // without a note, so that its commands print none.
@@ -169,6 +174,7 @@ impl Robot {
             locked: Vec::new(),
             part_sources: Vec::new(),
             allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+            display: RobotDisplay::default(),
         };
         robot.use_capsules(MESH_CAPSULE_RADIUS);
         robot.use_default_allowed_collisions();
@@ -295,6 +301,9 @@ struct RobotDocument {
     /// Absent in documents written before #16: the default rule is applied on load.
     #[serde(default)]
     allowed_collisions: Option<AllowedCollisions>,
+    /// Absent in documents written before #19 and for robots without shapes of their own.
+    #[serde(default, skip_serializing_if = "RobotDisplay::is_empty")]
+    display: RobotDisplay,
 }
 
 impl From<Robot> for RobotDocument {
@@ -312,6 +321,7 @@ impl From<Robot> for RobotDocument {
             notes: r.notes,
             locked: r.locked,
             allowed_collisions: Some(r.allowed_collisions),
+            display: r.display,
         }
     }
 }
@@ -334,6 +344,9 @@ impl TryFrom<RobotDocument> for Robot {
         if let Some(p) = d.geometry.parts.iter().find(|p| p.link > links || !p.shape.is_valid()) {
             return Err(format!("robot geometry part '{}' is invalid or on link {} of {links}", p.name, p.link));
         }
+        if let Some(s) = d.display.visuals.iter().chain(&d.display.collisions).find(|s| s.link > links) {
+            return Err(format!("robot display shape of link '{}' is on body {} of {links}", s.name, s.link));
+        }
         let mut robot = Robot {
             name: d.name,
             model: d.model,
@@ -347,6 +360,7 @@ impl TryFrom<RobotDocument> for Robot {
             locked: d.locked,
             part_sources: Vec::new(),
             allowed_collisions: AllowedCollisions::from_pairs::<&str>(AllowedSource::Srdf { path: None }, &[]),
+            display: d.display,
         };
         match d.allowed_collisions {
             Some(a) => robot.allowed_collisions = a,

@@ -100,6 +100,7 @@ pub fn from_loaded(l: LoadedUrdf, path: Option<String>, options: &LoadOptions) -
             AllowedSource::Default { contact_tolerance_m: 0.0 },
             &[],
         ),
+        display: l.display,
     };
     robot.notes.extend(geometry_notes);
     if robot.geometry.parts.is_empty() {

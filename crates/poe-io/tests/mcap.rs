@@ -216,6 +216,8 @@ fn a_written_plan_reads_back_with_its_layout_and_values() {
         (topic::TOOL_POSE, "foxglove.PoseInFrame", "jsonschema", "json", n_samples),
         (topic::DESIRED_PATH, "foxglove.PosesInFrame", "jsonschema", "json", 1),
         (topic::OBSTACLES, "foxglove.SceneUpdate", "jsonschema", "json", 1),
+        // The metadata has no geometry: an empty scene of link shapes, and no clearance.
+        (topic::ROBOT_GEOMETRY, "foxglove.SceneUpdate", "jsonschema", "json", 1),
     ];
     let stats = summary.stats.as_ref().unwrap();
     assert_eq!(summary.channels.len(), expected.len());
@@ -426,7 +428,7 @@ fn a_written_plan_reads_back_with_its_layout_and_values() {
     assert_eq!(s.metrics["max_position_error_m"], expected_metrics["max_position_error_m"]);
     assert_eq!(s.metrics["min_clearance_m"], json!(0.125));
     let counts: Vec<(&str, u64)> = s.channels.iter().map(|c| (c.topic.as_str(), c.message_count)).collect();
-    assert_eq!(counts.len(), 7);
+    assert_eq!(counts.len(), 8);
     assert!(counts.contains(&("/joint_states", 51)) && counts.contains(&("/desired_path", 1)));
     let text = s.to_string();
     for needle in ["sawyer", "right_j6", "51 over 1 s", "within limits yes", "clearance: 0.1250 m", "/obstacles"] {
@@ -452,8 +454,8 @@ fn without_a_scene_there_is_no_obstacle_channel_and_files_are_reproducible() {
     mcap_io::write_plan(&b, &model, &plan, None, &McapMeta::new("sawyer", "poe-test/0")).unwrap();
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "same plan, same bytes");
     let s = mcap_io::read_summary(&a).unwrap();
-    assert!(s.channels.iter().all(|c| c.topic != topic::OBSTACLES));
-    assert_eq!(s.channels.len(), 6);
+    assert!(s.channels.iter().all(|c| c.topic != topic::OBSTACLES && c.topic != topic::CLEARANCE));
+    assert_eq!(s.channels.len(), 7);
     assert_eq!((s.obstacles, s.margin_m, s.seed, s.options.clone()), (None, None, None, Value::Null));
     assert!(s.to_string().contains("no obstacles"));
 }
@@ -642,5 +644,81 @@ fn joint_states_carry_the_mimic_joints_at_their_coupled_values() {
         assert!((s.position[k][4] - (0.5 * q[1] + 0.1)).abs() < 1e-15);
         assert!((s.velocity[k][5] - (-1.5 * qd[3])).abs() < 1e-15);
         assert_eq!(s.effort[k].len(), 6);
+    }
+}
+
+/// The JSON channels of `buf`: topic → (schema bytes, messages).
+fn json_channels(buf: &[u8]) -> std::collections::BTreeMap<String, (Vec<u8>, Vec<Value>)> {
+    let mut out: std::collections::BTreeMap<String, (Vec<u8>, Vec<Value>)> = Default::default();
+    for m in mcap::MessageStream::new(buf).unwrap() {
+        let m = m.unwrap();
+        let Some(s) = m.channel.schema.as_ref() else { continue };
+        if s.encoding != "jsonschema" {
+            continue;
+        }
+        let e = out.entry(m.channel.topic.clone()).or_insert_with(|| (s.data.to_vec(), Vec::new()));
+        e.1.push(serde_json::from_slice(&m.data).unwrap());
+    }
+    out
+}
+
+#[test]
+fn the_robots_parts_clearance_and_closest_pair_are_written_with_the_official_schemas() {
+    let robot = poe_ik::Robot::sawyer();
+    let plan = demo_plan(&robot.model, 21);
+    let scene = all_shapes();
+    let dir = tmp_dir("geometry");
+    let path = dir.join("p.mcap");
+    let meta = McapMeta::for_robot(&robot, "poe-test/0");
+    mcap_io::write_plan(&path, &robot.model, &plan, Some(&scene), &meta).unwrap();
+    let channels = json_channels(&std::fs::read(&path).unwrap());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas");
+    for (topic, file) in [
+        (topic::TF, "foxglove/FrameTransforms.json"),
+        (topic::TOOL_POSE, "foxglove/PoseInFrame.json"),
+        (topic::DESIRED_PATH, "foxglove/PosesInFrame.json"),
+        (topic::OBSTACLES, "foxglove/SceneUpdate.json"),
+        (topic::ROBOT_GEOMETRY, "foxglove/SceneUpdate.json"),
+        (topic::CLOSEST_PAIR, "foxglove/SceneUpdate.json"),
+        (topic::CLEARANCE, "poe/Clearance.json"),
+    ] {
+        assert_eq!(channels[topic].0, std::fs::read(root.join(file)).unwrap(), "{topic} embeds {file} verbatim");
+    }
+    // One frame-locked entity per body with parts, on its /tf frame; every part drawn (a capsule
+    // as a cylinder and two spheres).
+    let update = &channels[topic::ROBOT_GEOMETRY].1[0];
+    let entities = update["entities"].as_array().unwrap();
+    let frames: Vec<&str> = channels[topic::TF].1[0]["transforms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["child_frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(entities.len(), 8);
+    let mut drawn = 0;
+    for e in entities {
+        assert!(frames.contains(&e["frame_id"].as_str().unwrap()) && e["frame_locked"] == true, "{}", e["id"]);
+        drawn += ["cubes", "spheres", "cylinders", "triangles"].iter().map(|k| e[k].as_array().unwrap().len()).sum::<usize>();
+    }
+    let capsules =
+        robot.geometry.parts.iter().filter(|p| matches!(p.shape, poe_ik::collision::PartShape::Capsule { .. })).count();
+    assert_eq!(drawn, robot.geometry.parts.len() + 2 * capsules);
+    // /clearance is the checker's at every sample, its pair on /closest_pair.
+    let checker = robot.checker(&scene);
+    let mut data = poe_core::Data::new(&robot.model);
+    let (clearance, pairs) = (&channels[topic::CLEARANCE].1, &channels[topic::CLOSEST_PAIR].1);
+    assert_eq!((clearance.len(), pairs.len()), (21, 21));
+    for (k, (c, pair)) in clearance.iter().zip(pairs).enumerate() {
+        let want = checker.clearance(&mut data, plan.trajectory.q(k)).unwrap();
+        assert_eq!(c["distance_m"].as_f64().unwrap(), want.distance, "sample {k}");
+        assert_eq!(c["margin_m"].as_f64().unwrap(), 0.02);
+        assert_eq!(c["part"], robot.geometry.parts[want.part].name.as_str());
+        assert_eq!(c["obstacle"], scene.obstacles[want.obstacle].name.as_str());
+        assert_eq!(stamp_ns(&c["timestamp"]), (plan.trajectory.t[k] * 1e9).round() as u64);
+        let line = &pair["entities"][0]["lines"][0]["points"];
+        assert_eq!(line[0]["x"].as_f64().unwrap(), want.point_on_link.x);
+        assert_eq!(line[1]["z"].as_f64().unwrap(), want.point_on_obstacle.z);
+        let label = pair["entities"][0]["texts"][0]["text"].as_str().unwrap();
+        assert!(label.starts_with(&format!("{:.1} mm", want.distance * 1e3)), "{label}");
     }
 }

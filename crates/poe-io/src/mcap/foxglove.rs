@@ -1,5 +1,5 @@
-//! Foxglove JSON schemas (the subset of the published schemas that these messages use) and the
-//! JSON of transforms, poses and obstacle scenes.
+//! Foxglove JSON schemas (the official files, embedded verbatim) and the JSON of transforms,
+//! poses and obstacle scenes.
 
 use super::*;
 use super::{HALF_SPACE_SIZE_M, HALF_SPACE_THICKNESS_M};
@@ -8,89 +8,21 @@ use poe_core::Pose;
 use poe_ik::collision::{Scene, Shape};
 use serde_json::{Value, json};
 
-pub(super) fn time_schema() -> Value {
-    json!({"type": "object", "title": "time", "properties": {
-        "sec": {"type": "integer", "minimum": 0},
-        "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}}})
-}
-
-pub(super) fn vector3_schema() -> Value {
-    json!({"title": "foxglove.Vector3", "type": "object", "properties": {
-        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
-        "required": ["x", "y", "z"]})
-}
-
-pub(super) fn pose_schema() -> Value {
-    json!({"title": "foxglove.Pose", "type": "object", "properties": {
-        "position": vector3_schema(),
-        "orientation": {"title": "foxglove.Quaternion", "type": "object", "properties": {
-            "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"}},
-            "required": ["x", "y", "z", "w"]}},
-        "required": ["position", "orientation"]})
-}
-
-pub(super) fn color_schema() -> Value {
-    json!({"title": "foxglove.Color", "type": "object", "properties": {
-        "r": {"type": "number"}, "g": {"type": "number"}, "b": {"type": "number"}, "a": {"type": "number"}},
-        "required": ["r", "g", "b", "a"]})
-}
-
-pub(super) fn frame_transforms_schema() -> Value {
-    json!({"title": "foxglove.FrameTransforms", "type": "object", "properties": {
-        "transforms": {"type": "array", "items": {"title": "foxglove.FrameTransform", "type": "object", "properties": {
-            "timestamp": time_schema(),
-            "parent_frame_id": {"type": "string"},
-            "child_frame_id": {"type": "string"},
-            "translation": vector3_schema(),
-            "rotation": pose_schema()["properties"]["orientation"].clone()},
-            "required": ["timestamp", "parent_frame_id", "child_frame_id", "translation", "rotation"]}}},
-        "required": ["transforms"]})
-}
-
-pub(super) fn pose_in_frame_schema() -> Value {
-    json!({"title": "foxglove.PoseInFrame", "type": "object", "properties": {
-        "timestamp": time_schema(), "frame_id": {"type": "string"}, "pose": pose_schema()},
-        "required": ["timestamp", "frame_id", "pose"]})
-}
-
-pub(super) fn poses_in_frame_schema() -> Value {
-    json!({"title": "foxglove.PosesInFrame", "type": "object", "properties": {
-        "timestamp": time_schema(), "frame_id": {"type": "string"},
-        "poses": {"type": "array", "items": pose_schema()}},
-        "required": ["timestamp", "frame_id", "poses"]})
-}
-
-pub(super) fn scene_update_schema() -> Value {
-    let primitive = |title: &str, extra: Value| {
-        let mut props = json!({"pose": pose_schema(), "size": vector3_schema(), "color": color_schema()});
-        if let (Some(p), Value::Object(e)) = (props.as_object_mut(), extra) {
-            p.extend(e);
-        }
-        json!({"type": "array", "items": {"title": title, "type": "object", "properties": props}})
-    };
-    let duration = json!({"type": "object", "title": "duration", "properties": {
-        "sec": {"type": "integer"}, "nsec": {"type": "integer", "minimum": 0, "maximum": 999_999_999}}});
-    let entity = json!({"title": "foxglove.SceneEntity", "type": "object", "properties": {
-        "timestamp": time_schema(),
-        "frame_id": {"type": "string"},
-        "id": {"type": "string"},
-        "lifetime": duration,
-        "frame_locked": {"type": "boolean"},
-        "metadata": {"type": "array", "items": {"title": "foxglove.KeyValuePair", "type": "object", "properties": {
-            "key": {"type": "string"}, "value": {"type": "string"}}, "required": ["key", "value"]}},
-        "arrows": {"type": "array"},
-        "cubes": primitive("foxglove.CubePrimitive", json!({})),
-        "spheres": primitive("foxglove.SpherePrimitive", json!({})),
-        "cylinders": primitive("foxglove.CylinderPrimitive",
-            json!({"bottom_scale": {"type": "number"}, "top_scale": {"type": "number"}})),
-        "lines": {"type": "array"},
-        "triangles": {"type": "array"},
-        "texts": {"type": "array"},
-        "models": {"type": "array"}}});
-    json!({"title": "foxglove.SceneUpdate", "type": "object", "properties": {
-        "deletions": {"type": "array"},
-        "entities": {"type": "array", "items": entity}},
-        "required": ["deletions", "entities"]})
+/// The official Foxglove JSON Schemas, copied unchanged from the `foxglove/foxglove-sdk`
+/// repository (`schemas/jsonschema/`; `crates/poe-io/schemas/foxglove/README.md` says which
+/// commit) and embedded byte for byte as the channels' schemas, so that every reader that knows
+/// them (Foxglove, Lichtblick) parses them as it parses its own.
+pub mod schema {
+    /// `foxglove.FrameTransforms` (`/tf`).
+    pub const FRAME_TRANSFORMS: &str = include_str!("../../schemas/foxglove/FrameTransforms.json");
+    /// `foxglove.PoseInFrame` (`/tool_pose`).
+    pub const POSE_IN_FRAME: &str = include_str!("../../schemas/foxglove/PoseInFrame.json");
+    /// `foxglove.PosesInFrame` (`/desired_path`).
+    pub const POSES_IN_FRAME: &str = include_str!("../../schemas/foxglove/PosesInFrame.json");
+    /// `foxglove.SceneUpdate` (`/obstacles`, `/robot_geometry`, `/closest_pair`).
+    pub const SCENE_UPDATE: &str = include_str!("../../schemas/foxglove/SceneUpdate.json");
+    /// `poe.Clearance` (`/clearance`): poe's own schema, written in the same style.
+    pub const CLEARANCE: &str = include_str!("../../schemas/poe/Clearance.json");
 }
 
 pub(super) fn stamp(ns: u64) -> Value {
@@ -132,17 +64,12 @@ pub(super) fn json_bytes(v: &Value) -> Vec<u8> {
 pub(super) fn scene_update(scene: &Scene, ns: u64) -> Value {
     let solid = color(0.85, 0.25, 0.2, 0.6);
     let plane = color(0.5, 0.5, 0.55, 0.35);
-    let mut used = HashSet::new();
+    let ids = super::robot_scene::obstacle_ids(scene);
     let entities: Vec<Value> = scene
         .obstacles
         .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            let mut id = o.name.clone();
-            if id.is_empty() || !used.insert(id.clone()) {
-                id = format!("{} #{}", o.name, i + 1);
-                used.insert(id.clone());
-            }
+        .zip(&ids)
+        .map(|(o, id)| {
             let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
             let at = |dz: f64| o.pose.mul(&Pose::from_translation(Vector3::new(0.0, 0.0, dz)));
             let size = |x: f64, y: f64, z: f64| json!({"x": x, "y": y, "z": z});

@@ -68,11 +68,11 @@
 
 use serde::Serialize;
 use serde_json::{Map, Value};
-use std::collections::HashSet;
 use std::path::PathBuf;
 
 mod foxglove;
 mod read;
+mod robot_scene;
 mod ros;
 mod verify;
 mod write;
@@ -84,7 +84,7 @@ pub use read::{
 pub use verify::{
     CHUNK_SLACK_BYTES, Integrity, MAGIC, MAX_INFLATED_BYTES, MAX_INFLATION_RATIO, read_file, verify_bytes,
 };
-pub use write::{write_plan, write_plan_to};
+pub use write::{plan_bytes, write_plan, write_plan_to};
 
 /// The layout written by this module (metadata `poe`, key `layout`).
 pub const LAYOUT: &str = "poe-mcap/1";
@@ -119,6 +119,12 @@ pub mod topic {
     pub const DESIRED_PATH: &str = "/desired_path";
     /// `foxglove.SceneUpdate`, once, when a scene is given (JSON).
     pub const OBSTACLES: &str = "/obstacles";
+    /// `foxglove.SceneUpdate`, once: the collision parts, frame-locked on the link frames (JSON).
+    pub const ROBOT_GEOMETRY: &str = "/robot_geometry";
+    /// `poe.Clearance` per sample, when a scene is given (JSON).
+    pub const CLEARANCE: &str = "/clearance";
+    /// `foxglove.SceneUpdate` per sample, when a scene is given: the closest pair (JSON).
+    pub const CLOSEST_PAIR: &str = "/closest_pair";
 }
 
 /// What the file records besides the plan itself.
@@ -142,6 +148,12 @@ pub struct McapMeta {
     /// chain ([`poe_ik::Robot::locked`]). `/joint_states` lists them after the chain's joints
     /// (velocity and effort 0), so a viewer places every link of the URDF.
     pub fixed_joints: Vec<(String, f64)>,
+    /// The robot's collision parts: drawn on `/robot_geometry`, and the geometry of
+    /// `/clearance` and `/closest_pair` (empty: nothing is drawn and no clearance is written).
+    pub geometry: poe_ik::collision::RobotGeometry,
+    /// The robot's own visual and collision elements for the robot description
+    /// ([`crate::urdf::to_urdf_display`]).
+    pub display: poe_ik::display::RobotDisplay,
 }
 
 impl McapMeta {
@@ -155,14 +167,18 @@ impl McapMeta {
             library: library.to_string(),
             extra_metrics: Map::new(),
             fixed_joints: Vec::new(),
+            geometry: poe_ik::collision::RobotGeometry::default(),
+            display: poe_ik::display::RobotDisplay::default(),
         }
     }
 
-    /// [`McapMeta::new`] for `robot`: its name, and its locked joints as
-    /// [`McapMeta::fixed_joints`].
+    /// [`McapMeta::new`] for `robot`: its name, its locked joints as
+    /// [`McapMeta::fixed_joints`], its geometry and its display shapes.
     pub fn for_robot(robot: &poe_ik::Robot, library: &str) -> McapMeta {
         let mut meta = McapMeta::new(&robot.name, library);
         meta.fixed_joints = robot.locked.iter().map(|l| (l.name.clone(), l.value)).collect();
+        meta.geometry = robot.geometry.clone();
+        meta.display = robot.display.clone();
         meta
     }
 }

@@ -1,10 +1,11 @@
 //! Writing a plan file ([`write_plan`]): checks, channels, messages, metadata, atomic rename.
 
 use super::foxglove::*;
+use super::robot_scene::*;
 use super::ros::*;
 use super::*;
 use poe_core::{Data, Model, Pose};
-use poe_ik::collision::Scene;
+use poe_ik::collision::{CollisionChecker, Scene};
 use poe_ik::plan::Plan;
 use serde::Serialize;
 use serde_json::{Map, Value, json};
@@ -131,6 +132,9 @@ pub(super) struct Channels {
     pub(super) tool_pose: u16,
     pub(super) desired_path: u16,
     pub(super) obstacles: Option<u16>,
+    pub(super) robot_geometry: u16,
+    /// `/clearance` and `/closest_pair`.
+    pub(super) clearance: Option<(u16, u16)>,
 }
 
 pub(super) struct Out<W: Write + Seek> {
@@ -155,15 +159,15 @@ pub(super) fn add_channel<W: Write + Seek>(
     topic: &str,
     schema: &str,
     ros: Option<&str>,
-    json_schema: Option<Value>,
+    json_schema: Option<&str>,
 ) -> Result<u16, mcap::McapError> {
     let no_metadata = BTreeMap::new();
     if let Some(def) = ros {
         let id = w.add_schema(schema, "ros2msg", def.as_bytes())?;
         w.add_channel(id, topic, "cdr", &no_metadata)
     } else {
-        let data = json_bytes(&json_schema.unwrap_or(Value::Null));
-        let id = w.add_schema(schema, "jsonschema", &data)?;
+        // The schema text exactly as the file holds it (the official files, verbatim).
+        let id = w.add_schema(schema, "jsonschema", json_schema.unwrap_or("{}").as_bytes())?;
         w.add_channel(id, topic, "json", &no_metadata)
     }
 }
@@ -238,20 +242,34 @@ pub(super) fn write_contents<W: Write + Seek>(
             Some(STRING_DEF),
             None,
         )?,
-        tf: add_channel(&mut w, topic::TF, "foxglove.FrameTransforms", None, Some(frame_transforms_schema()))?,
-        tool_pose: add_channel(&mut w, topic::TOOL_POSE, "foxglove.PoseInFrame", None, Some(pose_in_frame_schema()))?,
+        tf: add_channel(&mut w, topic::TF, "foxglove.FrameTransforms", None, Some(schema::FRAME_TRANSFORMS))?,
+        tool_pose: add_channel(&mut w, topic::TOOL_POSE, "foxglove.PoseInFrame", None, Some(schema::POSE_IN_FRAME))?,
         desired_path: add_channel(
             &mut w,
             topic::DESIRED_PATH,
             "foxglove.PosesInFrame",
             None,
-            Some(poses_in_frame_schema()),
+            Some(schema::POSES_IN_FRAME),
         )?,
         obstacles: match scene {
             Some(_) => {
-                Some(add_channel(&mut w, topic::OBSTACLES, "foxglove.SceneUpdate", None, Some(scene_update_schema()))?)
+                Some(add_channel(&mut w, topic::OBSTACLES, "foxglove.SceneUpdate", None, Some(schema::SCENE_UPDATE))?)
             }
             None => None,
+        },
+        robot_geometry: add_channel(
+            &mut w,
+            topic::ROBOT_GEOMETRY,
+            "foxglove.SceneUpdate",
+            None,
+            Some(schema::SCENE_UPDATE),
+        )?,
+        clearance: match scene {
+            Some(_) if !meta.geometry.parts.is_empty() => Some((
+                add_channel(&mut w, topic::CLEARANCE, "poe.Clearance", None, Some(schema::CLEARANCE))?,
+                add_channel(&mut w, topic::CLOSEST_PAIR, "foxglove.SceneUpdate", None, Some(schema::SCENE_UPDATE))?,
+            )),
+            _ => None,
         },
     };
     let mut out = Out { w, sequences: BTreeMap::new(), messages: 0 };
@@ -261,8 +279,13 @@ pub(super) fn write_contents<W: Write + Seek>(
     let times: Vec<u64> = tr.t.iter().map(|&t| seconds_to_ns(t)).collect();
     let t0 = times[0];
     let names = frame_names(model);
-    let urdf = crate::urdf::to_urdf(model, &meta.robot);
+    let urdf = crate::urdf::to_urdf_display(model, &meta.robot, &meta.geometry, &meta.display);
     let mut data = Data::new(model);
+    let checker = match (channels.clearance, scene) {
+        (Some(_), Some(scene)) => Some((CollisionChecker::new(model, &meta.geometry, scene), obstacle_ids(scene))),
+        _ => None,
+    };
+    let mut checker_data = Data::new(model);
 
     for k in 0..samples {
         let ns = times[k];
@@ -316,6 +339,17 @@ pub(super) fn write_contents<W: Write + Seek>(
             if let (Some(ch), Some(scene)) = (channels.obstacles, scene) {
                 out.send(ch, t0, &json_bytes(&scene_update(scene, t0)))?;
             }
+            let parts = robot_geometry_update(model, &meta.geometry, &names, t0);
+            out.send(channels.robot_geometry, t0, &json_bytes(&parts))?;
+        }
+        if let (Some((clearance, pair)), Some((checker, ids))) = (channels.clearance, &checker) {
+            let c = checker
+                .clearance(&mut checker_data, q)
+                .filter(|c| c.distance.is_finite())
+                .ok_or_else(|| WriteFailure::Plan(format!("no finite clearance at sample {k}")))?;
+            let margin = checker.margin();
+            out.send(clearance, ns, &json_bytes(&clearance_json(&c, margin, &meta.geometry, &names, ids, ns)))?;
+            out.send(pair, ns, &json_bytes(&closest_pair_update(&c, margin, ids, ns)))?;
         }
     }
 
@@ -451,4 +485,24 @@ pub fn write_plan_to(
     file.sync_all().map_err(|e| fail(e.to_string()))?;
     let bytes = file.metadata().map_err(|e| fail(e.to_string()))?.len();
     Ok(McapWritten { bytes, messages })
+}
+
+/// The plan file of [`write_plan`] in memory (for a page made from it, `poe plan --html`);
+/// `origin` names it in messages.
+///
+/// # Errors
+/// As [`write_plan`].
+pub fn plan_bytes(
+    origin: &Path,
+    model: &Model,
+    plan: &Plan,
+    scene: Option<&Scene>,
+    meta: &McapMeta,
+) -> Result<Vec<u8>, McapError> {
+    let (cursor, _) =
+            write_contents(std::io::Cursor::new(Vec::new()), model, plan, scene, meta).map_err(|e| match e {
+        WriteFailure::Plan(message) => McapError::InvalidPlan { path: origin.to_path_buf(), message },
+        WriteFailure::Mcap(e) => McapError::Write { path: origin.to_path_buf(), message: mcap_reason(&e) },
+    })?;
+    Ok(cursor.into_inner())
 }

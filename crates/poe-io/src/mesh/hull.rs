@@ -25,3 +25,16 @@ pub fn convex_hull(points: &[[f64; 3]]) -> Option<Vec<Vector3<f64>>> {
     let shape = poe_ik::collision::PartShape::ConvexHull { vertices: poe_ik::collision::HullPoints::new(hull.clone()) };
     shape.is_valid().then_some(hull)
 }
+
+/// The triangles of the convex hull of `points` (outward-facing, counter-clockwise seen from
+/// outside), for drawing a hull part; `None` as for [`convex_hull`].
+pub fn hull_triangles(points: &[Vector3<f64>]) -> Option<Vec<[Vector3<f64>; 3]>> {
+    if points.len() < 4 || points.iter().any(|p| !p.iter().all(|x| x.is_finite())) {
+        return None;
+    }
+    let dv: Vec<DVec3> = points.iter().map(|p| DVec3::new(p.x, p.y, p.z)).collect();
+    let (verts, faces) = std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&dv)).ok()?.ok()?;
+    let v = |i: u32| verts.get(i as usize).map(|p| Vector3::new(p.x, p.y, p.z));
+    let triangles: Option<Vec<_>> = faces.iter().map(|f| Some([v(f[0])?, v(f[1])?, v(f[2])?])).collect();
+    triangles.filter(|t| t.len() >= 4)
+}

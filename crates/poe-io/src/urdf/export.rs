@@ -6,7 +6,8 @@ use nalgebra::Vector3;
 use poe_core::se3::Pose;
 use poe_core::so3::rotation_to_rpy;
 use poe_core::{JointKind, Model};
-use poe_ik::collision::{PartShape, RobotGeometry};
+use poe_ik::collision::{Part, PartShape, RobotGeometry};
+use poe_ik::display::{LinkShape, RobotDisplay, ShapeGeometry};
 
 fn fmt_vec(v: &Vector3<f64>) -> String {
     format!("{} {} {}", v.x, v.y, v.z)
@@ -48,37 +49,120 @@ pub fn to_urdf(model: &Model, robot_name: &str) -> String {
 /// cylinders, capsules and boxes, origins in the link frames; a convex hull as its bounding box), so that loading the document with
 /// [`load_str`] and [`robot_geometry`] gives the same geometry back (to rounding).
 pub fn to_urdf_with_geometry(model: &Model, robot_name: &str, geometry: &RobotGeometry) -> String {
+    write_urdf(model, robot_name, geometry, &RobotDisplay::default(), false)
+}
+
+/// The robot description a viewer draws (the `/robot_description` and `robot.urdf` of a plan
+/// file): [`to_urdf`] with `<visual>` and `<collision>` elements on the links, in poe's link
+/// frames (the frames of `/tf`).
+///
+/// - Visuals: `display.visuals` as the user's URDF wrote them (meshes by the same URI, scale
+///   and colour); else its collision elements; else `geometry`'s parts (the built-in Sawyer's
+///   primitives from the official URDF, in Sawyer red and dark grey).
+/// - Collisions: `display.collisions` as written; else `geometry`'s parts.
+///
+/// A convex-hull part (read from a mesh) is written as its bounding box, as in
+/// [`to_urdf_with_geometry`]; the plan file also draws it exactly, as a triangle list.
+pub fn to_urdf_display(model: &Model, robot_name: &str, geometry: &RobotGeometry, display: &RobotDisplay) -> String {
+    write_urdf(model, robot_name, geometry, display, true)
+}
+
+/// The colour a part of `geometry` is drawn in when the robot has no visuals of its own: the
+/// fixed base and the head dark grey, the moving links Sawyer red (RGBA).
+pub fn part_color(part: &Part) -> [f64; 4] {
+    if part.link == 0 || part.name.contains("head") { [0.22, 0.23, 0.25, 1.0] } else { [0.72, 0.1, 0.1, 1.0] }
+}
+
+fn part_xml(p: &Part) -> (Pose, String) {
+    match p.shape {
+        // URDF has no hull primitive: its axis-aligned bounding box in the part frame, which
+        // contains it (a conservative stand-in).
+        PartShape::ConvexHull { ref vertices } => {
+            let (lo, hi) = vertices
+                .iter()
+                .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
+                    (lo.inf(v), hi.sup(v))
+                });
+            (p.home.mul(&Pose::from_translation((lo + hi) * 0.5)), format!("<box size=\"{}\"/>", fmt_vec(&(hi - lo))))
+        }
+        PartShape::Sphere { radius } => (p.home, format!("<sphere radius=\"{radius}\"/>")),
+        PartShape::Cylinder { radius, half_length } => {
+            (p.home, format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length))
+        }
+        PartShape::Capsule { radius, half_length } => {
+            (p.home, format!("<capsule radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length))
+        }
+        PartShape::Cuboid { half_extents } => (p.home, format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0)))),
+    }
+}
+
+fn shape_xml(g: &ShapeGeometry) -> String {
+    match g {
+        ShapeGeometry::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
+        ShapeGeometry::Box { half_extents } => format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0))),
+        ShapeGeometry::Cylinder { radius, length } => format!("<cylinder radius=\"{radius}\" length=\"{length}\"/>"),
+        ShapeGeometry::Capsule { radius, length } => format!("<capsule radius=\"{radius}\" length=\"{length}\"/>"),
+        ShapeGeometry::Mesh { filename, scale } => {
+            format!("<mesh filename=\"{}\" scale=\"{} {} {}\"/>", esc(filename), scale[0], scale[1], scale[2])
+        }
+    }
+}
+
+/// One `<visual>` or `<collision>` element (`tag`) at `origin` (in the link frame).
+fn element(tag: &str, name: &str, origin: &Pose, shape: &str, color: Option<[f64; 4]>, k: usize) -> String {
+    let material = match color {
+        Some([r, g, b, a]) if tag == "visual" => {
+            format!("      <material name=\"poe_color_{k}\"><color rgba=\"{r} {g} {b} {a}\"/></material>\n")
+        }
+        _ => String::new(),
+    };
+    format!(
+        "    <{tag} name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n{material}    </{tag}>\n",
+        esc(name),
+        fmt_origin(origin)
+    )
+}
+
+fn write_urdf(
+    model: &Model,
+    robot_name: &str,
+    geometry: &RobotGeometry,
+    display: &RobotDisplay,
+    visuals: bool,
+) -> String {
+    let counter = std::cell::Cell::new(0usize);
     let collisions = |link: usize| -> String {
         let frame = if link == 0 { Pose::IDENTITY } else { *model.joint_home(link - 1) };
         let mut out = String::new();
-        for p in geometry.parts.iter().filter(|p| p.link == link) {
-            let mut home = p.home;
-            let shape = match p.shape {
-                // URDF has no hull primitive: its axis-aligned bounding box in the part frame,
-                // which contains it (a conservative stand-in).
-                PartShape::ConvexHull { ref vertices } => {
-                    let (lo, hi) = vertices
-                        .iter()
-                        .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| {
-                            (lo.inf(v), hi.sup(v))
-                        });
-                    home = p.home.mul(&Pose::from_translation((lo + hi) * 0.5));
-                    format!("<box size=\"{}\"/>", fmt_vec(&(hi - lo)))
+        let mut push = |tag: &str, name: &str, home: &Pose, shape: String, color: Option<[f64; 4]>| {
+            let k = counter.get();
+            counter.set(k + 1);
+            out.push_str(&element(tag, name, &frame.inv_mul(home), &shape, color, k));
+        };
+        let shapes = |list: &[LinkShape]| list.iter().filter(|s| s.link == link).cloned().collect::<Vec<_>>();
+        let parts = || geometry.parts.iter().filter(|p| p.link == link);
+        if visuals {
+            let own = if display.visuals.is_empty() { &display.collisions } else { &display.visuals };
+            if own.is_empty() {
+                for p in parts() {
+                    let (home, shape) = part_xml(p);
+                    push("visual", &p.name, &home, shape, Some(part_color(p)));
                 }
-                PartShape::Sphere { radius } => format!("<sphere radius=\"{radius}\"/>"),
-                PartShape::Cylinder { radius, half_length } => {
-                    format!("<cylinder radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
+            } else {
+                for s in shapes(own) {
+                    push("visual", &s.name, &s.home, shape_xml(&s.geometry), s.color);
                 }
-                PartShape::Capsule { radius, half_length } => {
-                    format!("<capsule radius=\"{radius}\" length=\"{}\"/>", 2.0 * half_length)
-                }
-                PartShape::Cuboid { half_extents } => format!("<box size=\"{}\"/>", fmt_vec(&(half_extents * 2.0))),
-            };
-            out.push_str(&format!(
-                "    <collision name=\"{}\">\n      {}\n      <geometry>{shape}</geometry>\n    </collision>\n",
-                esc(&p.name),
-                fmt_origin(&frame.inv_mul(&home))
-            ));
+            }
+        }
+        if display.collisions.is_empty() || !visuals {
+            for p in parts() {
+                let (home, shape) = part_xml(p);
+                push("collision", &p.name, &home, shape, None);
+            }
+        } else {
+            for s in shapes(&display.collisions) {
+                push("collision", &s.name, &s.home, shape_xml(&s.geometry), None);
+            }
         }
         out
     };

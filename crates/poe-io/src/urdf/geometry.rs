@@ -7,22 +7,10 @@ use nalgebra::Vector3;
 use poe_ik::collision::{MESH_CAPSULE_RADIUS, Part, PartShape, RobotGeometry, chain_anchors, segment_part};
 use poe_ik::robot::PartSource;
 
-/// A URDF collision shape, centred on its frame (URDF conventions), sizes in metres.
-#[derive(Clone, Debug, PartialEq)]
-pub enum CollisionGeometry {
-    /// `<sphere radius>`.
-    Sphere { radius: f64 },
-    /// `<box size>`, given here as half the size along x, y, z.
-    Box { half_extents: Vector3<f64> },
-    /// `<cylinder radius length>`: the axis is the local z, |z| ≤ length / 2.
-    Cylinder { radius: f64, length: f64 },
-    /// `<capsule radius length>` (a URDF extension): the cylinder part of `length` along the local
-    /// z axis, capped by hemispheres of `radius`.
-    Capsule { radius: f64, length: f64 },
-    /// `<mesh filename scale>` (scale per axis, default 1): read by [`robot_geometry_meshes`]
-    /// (`crate::mesh`), a capsule in [`robot_geometry_with`].
-    Mesh { filename: String, scale: [f64; 3] },
-}
+/// A URDF collision (or visual) shape: [`poe_ik::display::ShapeGeometry`], which the robot's
+/// [`poe_ik::display::RobotDisplay`] keeps as written. A `<mesh>` is read by
+/// [`robot_geometry_meshes`] (`crate::mesh`), a capsule in [`robot_geometry_with`].
+pub use poe_ik::display::ShapeGeometry as CollisionGeometry;
 
 pub(crate) fn collision_geometry(link: &str, g: &urdf_rs::Geometry) -> Result<CollisionGeometry, UrdfError> {
     let check = |what: &str, xs: &[f64]| {

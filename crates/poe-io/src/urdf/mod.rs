@@ -86,7 +86,7 @@ mod notes;
 pub mod srdf;
 pub(crate) mod xml;
 
-pub use export::{to_urdf, to_urdf_with_geometry};
+pub use export::{part_color, to_urdf, to_urdf_display, to_urdf_with_geometry};
 use geometry::collision_geometry;
 pub use geometry::{CollisionGeometry, robot_geometry, robot_geometry_meshes, robot_geometry_with};
 use notes::{BranchInfo, branch_notes, inertia_problem};
@@ -291,6 +291,9 @@ pub struct LoadedUrdf {
     /// The collision primitives of every link on the chain and of its fixed children, in file
     /// order within each link (links in the loader's walk order).
     pub collisions: Vec<CollisionPrimitive>,
+    /// The `<visual>` and `<collision>` elements of the same links as written (meshes by their
+    /// URI, with their colours), for the robot description a viewer draws.
+    pub display: poe_ik::display::RobotDisplay,
 }
 
 /// One `<collision>` element of a link on the chain (or of a fixed child of one).
@@ -725,6 +728,43 @@ pub fn load_str_with(
             });
         }
     }
+    // What a viewer draws: the visual and collision elements of the same links as written.
+    let color_of = |m: &Option<urdf_rs::Material>| -> Option<[f64; 4]> {
+        let m = m.as_ref()?;
+        let rgba = match &m.color {
+            Some(c) => c.rgba.0,
+            None => robot.materials.iter().find(|r| r.name == m.name)?.color.as_ref()?.rgba.0,
+        };
+        poe_core::first_non_finite(&rgba).is_none().then_some(rgba)
+    };
+    let mut display = poe_ik::display::RobotDisplay::default();
+    for &l in &order {
+        let Some(b) = body_of[l] else { continue };
+        let at = |origin: &urdf_rs::Pose, what: &str| urdf_pose(&format!("link '{}' {what}", names[l]), origin);
+        for v in &robot.links[l].visual {
+            let shape = at(&v.origin, "visual").and_then(|o| Ok((o, collision_geometry(&names[l], &v.geometry)?)));
+            match shape {
+                Ok((origin, geometry)) => display.visuals.push(poe_ik::display::LinkShape {
+                    link: b,
+                    name: names[l].clone(),
+                    home: home[l].unwrap_or_default().mul(&origin),
+                    geometry,
+                    color: color_of(&v.material),
+                }),
+                Err(e) => notes.push(format!("link '{}': a <visual> is not drawn ({e})", names[l])),
+            }
+        }
+    }
+    display.collisions = collisions
+        .iter()
+        .map(|c| poe_ik::display::LinkShape {
+            link: c.link,
+            name: c.name.clone(),
+            home: c.home,
+            geometry: c.geometry.clone(),
+            color: None,
+        })
+        .collect();
     let locked = (0..robot.joints.len())
         .filter_map(|j| {
             let joint = &robot.joints[j];
@@ -742,5 +782,6 @@ pub fn load_str_with(
         joint_names,
         notes,
         collisions,
+        display,
     })
 }
