@@ -183,8 +183,9 @@ impl OutputArgs {
         let svg = match &self.report {
             Some(_) => Some(report::svg(&Figure {
                 title: a.title.clone(),
-                model: &a.robot.model,
+                robot: a.robot,
                 plan: a.plan,
+                scene: a.scene,
                 clearance: a.clearance.map(|c| (c, a.scene.map_or(0.0, |s| s.margin))),
             })?),
             None => None,

@@ -17,6 +17,7 @@ mod defaults;
 mod output;
 mod progress;
 mod report;
+mod report_views;
 mod robot;
 mod task;
 mod timing;

@@ -1,7 +1,9 @@
 //! `--report FILE.svg`: the figures a user checks a plan with, drawn by plotters' SVG backend
 //! (no system fonts: text is written as SVG `<text>` elements and the viewer picks the font).
 //!
-//! Panels, each against time t [s], one colour per joint (the legend is at the top):
+//! At the top, three orthographic views of the arm among the obstacles with the tool path
+//! ([`crate::report_views`]). Below them panels, each against time t [s], one colour per joint
+//! (the legend is at the top):
 //! - joint angles θ with the position limits as dashed lines,
 //! - joint velocities θ̇ with ± the velocity limits as dashed lines,
 //! - joint accelerations θ̈ (the models carry no acceleration limits),
@@ -13,10 +15,13 @@
 //! Limits that are infinite (a continuous joint, a URDF without `<limit>`) are not drawn. The y
 //! range covers the curves and the finite limits, so the margin to each limit is visible.
 
+use crate::report_views;
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use poe_core::{JointKind, Model};
+use poe_core::JointKind;
+use poe_ik::Robot;
+use poe_ik::collision::Scene;
 use poe_ik::plan::Plan;
 
 /// Width of the figure [px].
@@ -47,8 +52,11 @@ pub const TITLES: [&str; 6] = [
 pub struct Figure<'a> {
     /// The line above the panels, e.g. "poe plan: sawyer, method nr, 1001 samples".
     pub title: String,
-    pub model: &'a Model,
+    /// The robot: its model (limits) and collision geometry (the views).
+    pub robot: &'a Robot,
     pub plan: &'a Plan,
+    /// The obstacles the views draw (and the closest approach to them), when the plan has any.
+    pub scene: Option<&'a Scene>,
     /// Minimum clearance per sample [m] and the required margin [m], when the planner computed
     /// one.
     pub clearance: Option<(&'a [f64], f64)>,
@@ -91,13 +99,14 @@ pub fn svg(fig: &Figure) -> Result<String> {
     let legend_lines = legend_layout(&names).last().map_or(1, |e| e.line + 1);
     let header = TITLE_HEIGHT + LEGEND_LINE * legend_lines as u32 + 8;
     let rows = panels.len().div_ceil(2) as u32;
-    let height = header + rows * PANEL_HEIGHT;
+    let height = header + report_views::HEIGHT + rows * PANEL_HEIGHT;
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, (WIDTH, height)).into_drawing_area();
         let draw = |e: &dyn std::fmt::Display| anyhow!("cannot draw the report: {e}");
         root.fill(&WHITE).map_err(|e| draw(&e))?;
-        let (top, body) = root.split_vertically(header);
+        let (top, rest) = root.split_vertically(header);
+        let (_views, body) = rest.split_vertically(report_views::HEIGHT);
         draw_header(&top, &fig.title, &names).map_err(|e| draw(&e))?;
         let areas = body.split_evenly((rows as usize, 2));
         for (area, panel) in areas.iter().zip(&panels) {
@@ -105,6 +114,10 @@ pub fn svg(fig: &Figure) -> Result<String> {
         }
         root.present().map_err(|e| draw(&e))?;
     }
+    // The views are written by hand (with ids and data attributes plotters cannot emit), into
+    // the space left for them.
+    let end = out.rfind("</svg>").ok_or_else(|| anyhow!("cannot draw the report: no </svg>"))?;
+    out.insert_str(end, &report_views::svg(fig, header));
     Ok(out)
 }
 
@@ -112,7 +125,7 @@ fn panels(fig: &Figure) -> Vec<Panel> {
     let plan = fig.plan;
     let tr = &plan.trajectory;
     let n = tr.dof;
-    let joints = fig.model.joints();
+    let joints = fig.robot.model.joints();
     let all_revolute = joints.iter().all(|j| j.kind == JointKind::Revolute);
     let unit = |rev: &str, pri: &str| if all_revolute { rev.to_string() } else { format!("{rev} or {pri}") };
     let per_joint = |value: &dyn Fn(usize, usize) -> f64| -> Vec<Curve> {
@@ -187,7 +200,7 @@ struct LegendEntry {
 }
 
 /// Estimated width of `text` at `size` px (plotters' own estimate without a font backend).
-fn text_width(text: &str, size: f64) -> i32 {
+pub(crate) fn text_width(text: &str, size: f64) -> i32 {
     (size / 1.24 / 1.24 * 0.7 * text.chars().count() as f64).round() as i32
 }
 
@@ -271,6 +284,7 @@ fn draw_panel<DB: DrawingBackend>(
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .light_line_style(RGBColor(235, 235, 235))
+        .y_label_formatter(&|v| tick_label(*v, hi - lo))
         .draw()?;
     for limit in &panel.limits {
         chart.draw_series(DashedLineSeries::new(
@@ -287,6 +301,18 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// A y tick label of `v` on an axis spanning `span`: enough decimals to tell about ten ticks
+/// apart (at least one), or scientific notation below a span of 0.01 (e.g. a position error of
+/// nanometres); never "-0".
+fn tick_label(v: f64, span: f64) -> String {
+    if span < 1e-2 {
+        return if v == 0.0 { "0".to_string() } else { format!("{v:.1e}") };
+    }
+    let decimals = (-(span / 10.0).log10()).ceil().clamp(1.0, 4.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s }
 }
 
 /// The points of `points` (in time order) that draw the same curve at `buckets` time slices: the
@@ -343,6 +369,15 @@ mod tests {
     }
 
     #[test]
+    fn tick_labels_tell_ticks_apart() {
+        assert_eq!(tick_label(80.0, 180.0), "80.0");
+        assert_eq!(tick_label(0.25, 0.6), "0.25");
+        assert_eq!(tick_label(-0.0001, 0.6), "0.00");
+        assert_eq!(tick_label(2.5e-7, 1e-6), "2.5e-7");
+        assert_eq!(tick_label(0.0, 1e-6), "0");
+    }
+
+    #[test]
     fn decimation_keeps_the_ends_and_the_peaks() {
         let points: Vec<(f64, f64)> = (0..10_001).map(|k| (k as f64 * 1e-3, (k as f64 * 1e-2).sin())).collect();
         let d = decimate(&points, 100);
@@ -360,20 +395,21 @@ mod tests {
         use poe_ik::path::cartesian::CartesianTrajectory;
         use poe_ik::path::joint::JointTrajectory;
         use poe_ik::path::time_scaling::TimeScaling;
-        let model = poe_core::robots::sawyer();
+        let robot = Robot::sawyer();
+        let model = &robot.model;
         let mut traj = JointTrajectory::new(7);
         let times: Vec<f64> = (0..=50).map(|k| k as f64 * 0.02).collect();
         for &t in &times {
             let q = [0.3 * t, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0];
             traj.push(t, &q, &[0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], &[0.0; 7]);
         }
-        let mut data = poe_core::Data::new(&model);
+        let mut data = poe_core::Data::new(model);
         let start = model.fk_space(&mut data, traj.q(0)).unwrap();
         let hold = CartesianTrajectory::line(&start, &start, 1.0, TimeScaling::Quintic).sample_times(&times);
         let env = poe_core::Environment::default();
         let names = poe_core::robots::SAWYER_JOINT_NAMES.map(String::from).to_vec();
         let plan = Plan::evaluate(
-            &model,
+            model,
             poe_ik::plan::Label { method: "test", joint_names: names, compute_time_s: 0.0 },
             traj,
             &hold,
@@ -381,7 +417,7 @@ mod tests {
             true,
         )
         .unwrap();
-        svg(&Figure { title: "test".into(), model: &model, plan: &plan, clearance }).unwrap()
+        svg(&Figure { title: "test".into(), robot: &robot, plan: &plan, scene: None, clearance }).unwrap()
     }
 
     #[test]
