@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 
 echo "== Python oracle (modern-robotics) =="
 python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24" \
-    "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5"
+    "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5" "jsonschema>=4.18"
 python3 crates/poe-core/tests/golden/gen_mr_golden.py --check
 
 echo "== the house: file sizes and what the IK crate compiles =="
@@ -58,6 +58,17 @@ echo "== Python readers of poe's MCAP files (written by the poe binary) =="
 poe_bin="${CARGO_TARGET_DIR:-$PWD/target}/debug/poe"
 [ -x "$poe_bin" ] || { echo "error: $poe_bin missing: cargo test should have built it" >&2; exit 1; }
 POE_BIN="$poe_bin" python3 -m pytest -q tests/python
+
+echo "== the HTML viewer in a real browser (headless Chromium, WebGL by SwiftShader) =="
+# poe view's page of the default scenario, screenshotted at t = 0 and t = end: the canvas is not
+# blank, the arm moves between the two, the page reports no error (tests/browser). Debian's
+# chromium is installed here when missing.
+if ! command -v chromium >/dev/null 2>&1; then
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y -q chromium >/dev/null 2>&1 \
+        || { apt-get update -q >/dev/null && apt-get install -y -q chromium >/dev/null; }
+fi
+POE_BIN="$poe_bin" python3 -m pytest -q tests/browser
 
 echo "== Python wheel poe_py (built from source, stubtest, pytest) =="
 bash crates/poe-py/run_tests.sh

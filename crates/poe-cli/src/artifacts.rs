@@ -44,6 +44,14 @@ poe-cli/<version>; log time = trajectory time (t = 0 s is log time 0). Topics:
   /tool_pose          foxglove.PoseInFrame (jsonschema/json), one per sample: the tool pose reached
   /desired_path       foxglove.PosesInFrame (jsonschema/json), once: the desired tool path
   /obstacles          foxglove.SceneUpdate (jsonschema/json), once, with --obstacles
+  /robot_geometry     foxglove.SceneUpdate (jsonschema/json), once: the link collision shapes,
+                      frame-locked on the /tf link frames (the arm, even without meshes)
+  /clearance          poe.Clearance (jsonschema/json), one per sample, with --obstacles: the
+                      distance to the nearest obstacle, the margin, the closest pair of points
+  /closest_pair       foxglove.SceneUpdate (jsonschema/json), one per sample, with --obstacles:
+                      the closest pair as a line labelled with its distance
+The JSON schemas are Foxglove's official files, embedded unchanged; the URDF has <visual> and
+<collision> elements. A Foxglove layout for these topics: assets/foxglove/poe-plan.json.
 Attachment robot.urdf; metadata records 'poe' (robot, method, seed, options = the flags as given,
 joint names, samples, dt) and 'metrics' (errors, limits, compute time). `poe inspect FILE.mcap`
 prints them."
@@ -64,10 +72,19 @@ pub struct OutputArgs {
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
 
-    /// Draw joint angles, velocities, accelerations and torques against their limits and the tool
-    /// position error over time, as an SVG figure (no fonts needed).
+    /// Draw the plan as an SVG figure (no fonts needed): top, front and side views of the arm at
+    /// the start, the closest approach to an obstacle and the end, with the obstacles, the
+    /// desired and achieved tool paths and the closest pair marked with its distance; then joint
+    /// angles, velocities, accelerations and torques against their limits, the tool position
+    /// error and the clearance over time.
     #[arg(long, value_name = "FILE.svg")]
     pub report: Option<PathBuf>,
+
+    /// Write a self-contained HTML page that animates the plan in 3D (the arm, the obstacles,
+    /// the tool paths, the clearance) with plots of θ, θ̇, τ: the page `poe view FILE.mcap`
+    /// makes of the -o file, made here without one.
+    #[arg(long, value_name = "FILE.html")]
+    pub html: Option<PathBuf>,
 }
 
 /// What goes into the output files.
@@ -92,7 +109,7 @@ pub struct Written {
 
 impl OutputArgs {
     fn files(&self) -> impl Iterator<Item = (&'static str, &PathBuf)> {
-        [("-o", &self.out), ("--csv", &self.csv), ("--report", &self.report)]
+        [("-o", &self.out), ("--csv", &self.csv), ("--report", &self.report), ("--html", &self.html)]
             .into_iter()
             .filter_map(|(flag, p)| p.as_ref().map(|p| (flag, p)))
     }
@@ -190,6 +207,15 @@ impl OutputArgs {
             })?),
             None => None,
         };
+        // The page is made from the plan file's bytes, as `poe view` makes it from the file.
+        let html = match &self.html {
+            Some(path) => {
+                let bytes = poe_io::mcap::plan_bytes(path, &a.robot.model, a.plan, a.scene, &a.meta)
+                    .map_err(mcap_write_error)?;
+                Some(poe_io::view::html_of_bytes(&bytes, path).map_err(|e| Failed::new(format!("--html: {e}")))?)
+            }
+            None => None,
+        };
         // Stage every file, then move them all into place: a failure anywhere leaves every file
         // that was there before as it was (crate::transaction).
         let mut tx = Transaction::default();
@@ -208,6 +234,9 @@ impl OutputArgs {
         if let (Some(path), Some(svg)) = (&self.report, &svg) {
             tx.stage("--report", path, |f| write_synced("--report", path, f, |w| w.write_all(svg.as_bytes())))?;
         }
+        if let (Some(path), Some(html)) = (&self.html, &html) {
+            tx.stage("--html", path, |f| write_synced("--html", path, f, |w| w.write_all(html.as_bytes())))?;
+        }
         tx.commit()?;
         if let (Some(path), Some(w)) = (&self.out, &mcap) {
             let to = if self.to_stdout() { "standard output".to_string() } else { path.display().to_string() };
@@ -219,10 +248,16 @@ impl OutputArgs {
         if let (Some(path), Some(svg)) = (&self.report, &svg) {
             lines.push(format!("Report written to {} ({} bytes)", path.display(), svg.len()));
         }
-        Ok(Written { lines, json: self.json(mcap.map(|w| (w.bytes, w.messages)), svg.as_ref().map(String::len)) })
+        if let (Some(path), Some(html)) = (&self.html, &html) {
+            lines.push(format!("Page written to {} ({} bytes)", path.display(), html.len()));
+        }
+        let mut json = self.json(mcap.map(|w| (w.bytes, w.messages)), svg.as_ref().map(String::len));
+        json["html_bytes"] = json!(html.as_ref().map(String::len));
+        Ok(Written { lines, json })
     }
 
-    /// `{"mcap": path or null, "mcap_bytes", "mcap_messages", "csv", "report", "report_bytes"}`.
+    /// `{"mcap": path or null, "mcap_bytes", "mcap_messages", "csv", "report", "report_bytes",
+    /// "html", "html_bytes"}`.
     fn json(&self, mcap: Option<(u64, u64)>, svg: Option<usize>) -> Value {
         let path = |p: &Option<PathBuf>| p.as_ref().map_or(Value::Null, |p| Value::from(p.display().to_string()));
         json!({
@@ -232,6 +267,8 @@ impl OutputArgs {
             "csv": path(&self.csv),
             "report": path(&self.report),
             "report_bytes": svg,
+            "html": path(&self.html),
+            "html_bytes": null,
         })
     }
 }
@@ -251,7 +288,7 @@ fn writable(dir: &Path) -> std::io::Result<()> {
 
 /// Whether `a` and `b` are the same file: the same device and inode (after following links), or
 /// the same canonical path.
-fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     use std::os::unix::fs::MetadataExt;
     if let (Ok(x), Ok(y)) = (fs::metadata(a), fs::metadata(b)) {
         return x.dev() == y.dev() && x.ino() == y.ino();
@@ -317,6 +354,7 @@ mod tests {
             out: out.map(Path::to_path_buf),
             csv: csv.map(Path::to_path_buf),
             report: report.map(Path::to_path_buf),
+            html: None,
         }
     }
 

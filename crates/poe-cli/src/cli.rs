@@ -2,7 +2,7 @@
 
 use crate::commands::{
     dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, inspect::InspectCommand, jacobian::JacobianCommand,
-    model::ModelCommand, plan::PlanCommand, retime::RetimeCommand, simulate::SimulateCommand,
+    model::ModelCommand, plan::PlanCommand, retime::RetimeCommand, simulate::SimulateCommand, view::ViewCommand,
 };
 use clap::{Parser, Subcommand};
 
@@ -84,6 +84,7 @@ pub enum Command {
     Retime(RetimeCommand),
     Simulate(SimulateCommand),
     Inspect(InspectCommand),
+    View(ViewCommand),
 }
 
 #[cfg(test)]

@@ -67,10 +67,13 @@ fn layout() -> BTreeMap<&'static str, (&'static str, &'static str, &'static str)
         ("/tool_pose", ("foxglove.PoseInFrame", "jsonschema", "json")),
         ("/desired_path", ("foxglove.PosesInFrame", "jsonschema", "json")),
         ("/obstacles", ("foxglove.SceneUpdate", "jsonschema", "json")),
+        ("/robot_geometry", ("foxglove.SceneUpdate", "jsonschema", "json")),
+        ("/clearance", ("poe.Clearance", "jsonschema", "json")),
+        ("/closest_pair", ("foxglove.SceneUpdate", "jsonschema", "json")),
     ])
 }
 
-const PER_SAMPLE: [&str; 3] = ["/joint_states", "/tf", "/tool_pose"];
+const PER_SAMPLE: [&str; 5] = ["/joint_states", "/tf", "/tool_pose", "/clearance", "/closest_pair"];
 
 /// Every message of the file: topic, log time, publish time, payload.
 fn messages(path: &Path) -> Vec<(String, u64, u64, Vec<u8>)> {
@@ -97,7 +100,7 @@ fn check_layout_and_times(summary: &PlanSummary, mcap: &Path, samples: u64) -> V
         assert_eq!(c.message_count, count, "{}", c.topic);
     }
     let all = messages(mcap);
-    assert_eq!(all.len() as u64, 3 * samples + 4);
+    assert_eq!(all.len() as u64, 5 * samples + 5);
     assert!(all.windows(2).all(|w| w[0].1 <= w[1].1), "file order is log-time order");
     for (topic, log, publish, _) in &all {
         assert_eq!(log, publish, "{topic}");
@@ -344,7 +347,7 @@ fn inspect_prints_the_summary_as_text_and_json() {
     assert_eq!(v, expected);
     assert_eq!(v["samples"], 1001);
     assert_eq!(v["has_urdf"], true);
-    assert_eq!(v["channels"].as_array().unwrap().len(), 7);
+    assert_eq!(v["channels"].as_array().unwrap().len(), 10);
     let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
     assert_eq!(keys[..4], ["file", "file_bytes", "library", "profile"], "stable key order");
     let _ = fs::remove_dir_all(&dir);

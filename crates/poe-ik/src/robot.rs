@@ -6,8 +6,8 @@
 //! its resolved geometry and a `schema_version`, so a plan file or another process gets the
 //! exact robot that was planned for.
 
-use crate::display::RobotDisplay;
 use crate::collision::{AllowedCollisions, AllowedSource, CollisionChecker, MESH_CAPSULE_RADIUS, RobotGeometry, Scene};
+use crate::display::RobotDisplay;
 use poe_core::{JointKind, Model, robots};
 use serde::{Deserialize, Serialize};
 

@@ -27,3 +27,4 @@ pub mod shapes;
 pub mod task;
 pub mod toml_error;
 pub mod urdf;
+pub mod view;

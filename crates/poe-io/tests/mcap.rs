@@ -698,7 +698,10 @@ fn the_robots_parts_clearance_and_closest_pair_are_written_with_the_official_sch
     let mut drawn = 0;
     for e in entities {
         assert!(frames.contains(&e["frame_id"].as_str().unwrap()) && e["frame_locked"] == true, "{}", e["id"]);
-        drawn += ["cubes", "spheres", "cylinders", "triangles"].iter().map(|k| e[k].as_array().unwrap().len()).sum::<usize>();
+        drawn += ["cubes", "spheres", "cylinders", "triangles"]
+            .iter()
+            .map(|k| e[k].as_array().unwrap().len())
+            .sum::<usize>();
     }
     let capsules =
         robot.geometry.parts.iter().filter(|p| matches!(p.shape, poe_ik::collision::PartShape::Capsule { .. })).count();

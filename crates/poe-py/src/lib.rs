@@ -32,6 +32,7 @@ fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plan::retime, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::view, m)?)?;
     m.add_function(wrap_pyfunction!(plan::set_max_input_mib, m)?)?;
     lie::register(m)?;
     trajectory::register(m)?;

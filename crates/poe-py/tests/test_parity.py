@@ -556,3 +556,34 @@ def test_a_bad_srdf_says_the_same(collision_urdf, tmp_path):
         poe_py.Robot.from_urdf(collision_urdf, srdf=bad)
     words = "line 2: <disable_collisions> has no link2 attribute"
     assert words in line and words in str(e.value), (line, str(e.value))
+
+
+def page_data(html):
+    """The POE_DATA object of a page (#19)."""
+    start = html.index("const POE_DATA = ") + len("const POE_DATA = ")
+    end = html.index(";\n", start)
+    return json.loads(html[start:end].replace("<\\/", "</"))
+
+
+def test_view_of_one_file_is_the_same_page_in_both_faces(sawyer, tmp_path):
+    # One plan file, two faces: `poe view` and poe_py.view write the same bytes.
+    plan = poe_py.plan(sawyer, method="si-poe", path=SCENE_PATH, obstacles=SPHERES, seed=11)
+    mcap = tmp_path / "plan.mcap"
+    plan.to_mcap(mcap)
+    proc = subprocess.run([poe_bin(), "view", str(mcap), "-o", str(tmp_path / "cli.html")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    size = poe_py.view(mcap, tmp_path / "wheel.html")
+    cli = (tmp_path / "cli.html").read_bytes()
+    assert cli == (tmp_path / "wheel.html").read_bytes() and size == len(cli)
+
+
+def test_plan_html_is_the_page_of_the_plan_in_both_faces(sawyer, tmp_path):
+    # `poe plan --html` and Plan.to_html draw the same plan: equal POE_DATA but the title's file
+    # name and the MCAP's library (which the page does not show).
+    subprocess.run([poe_bin(), "plan", "--method", "nr", "--path", BEZIER, "--html", str(tmp_path / "cli.html")],
+                   check=True, capture_output=True)
+    plan = poe_py.plan(sawyer, method="nr", path=BEZIER)
+    plan.to_html(tmp_path / "wheel.html")
+    a, b = (page_data((tmp_path / f).read_text()) for f in ("cli.html", "wheel.html"))
+    a.pop("title"), b.pop("title")
+    same(a, b, "POE_DATA")

@@ -10,6 +10,7 @@ pub mod plan;
 pub mod plan_view;
 pub mod retime;
 pub mod simulate;
+pub mod view;
 
 use crate::cli::{Command, Context};
 use crate::output::Report;
@@ -28,6 +29,7 @@ pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
         Command::Retime(cmd) => retime::dispatch(ctx, &cmd),
         Command::Simulate(cmd) => simulate::dispatch(ctx, &cmd),
         Command::Inspect(cmd) => inspect::dispatch(ctx, &cmd),
+        Command::View(cmd) => view::dispatch(ctx, &cmd),
     }
 }
 

@@ -72,7 +72,7 @@ use std::path::PathBuf;
 /// "effort"}, "active" [{"s_from", "s_to", "t_from", "t_to", "quantity", "joint", "joint_name"}]
 /// (the binding constraint along the path), "compute_time_s"}), "obstacles" (the file, or
 /// null) and "outputs" {"mcap", "mcap_bytes", "mcap_messages", "csv",
-/// "report", "report_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
+/// "report", "report_bytes", "html", "html_bytes"} (null where not written)}. Ratios are peak / limit (≤ 1 is within
 /// the limit).
 ///
 /// --csv FILE writes every sample: t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z (SI units; x,y,z

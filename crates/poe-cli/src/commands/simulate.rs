@@ -118,7 +118,7 @@ impl Integral {
 /// "simulation_time_s"}.
 ///
 /// JSON also has "obstacles" (the file, or null) and "outputs" {"mcap", "mcap_bytes",
-/// "mcap_messages", "csv", "report", "report_bytes"} (null where not written).
+/// "mcap_messages", "csv", "report", "report_bytes", "html", "html_bytes"} (null where not written).
 ///
 /// --csv FILE writes the simulated samples with the header of `poe plan --csv`:
 /// t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun,x,y,z (the plant's θ, θ̇, θ̈, the applied torque and

@@ -15,8 +15,23 @@
 //! | `/tool_pose` | `foxglove.PoseInFrame` (`jsonschema` / `json`) | one per sample: the tool pose reached, in `base` |
 //! | `/desired_path` | `foxglove.PosesInFrame` (`jsonschema` / `json`) | once at t₀: the whole desired tool path, in `base` |
 //! | `/obstacles` | `foxglove.SceneUpdate` (`jsonschema` / `json`) | once at t₀, only when a scene is given: one entity per obstacle, in `base` |
+//! | `/robot_geometry` | `foxglove.SceneUpdate` (`jsonschema` / `json`) | once at t₀: one frame-locked entity per link with collision parts, on its `/tf` frame (spheres, boxes, cylinders; a capsule as a cylinder and two spheres; a convex hull as its triangles), so the arm is drawn where meshes cannot be resolved |
+//! | `/clearance` | `poe.Clearance` (`jsonschema` / `json`) | one per sample, when a scene is given and the robot has parts: the signed distance to the nearest obstacle, the margin, whether it holds, the part, its link frame, the obstacle, and the closest pair of points in `base` |
+//! | `/closest_pair` | `foxglove.SceneUpdate` (`jsonschema` / `json`) | one per sample, with `/clearance`: the closest pair as a line with a dot at each end and a label "12.3 mm to sphere 2", green while the margin holds, red when not |
 //!
-//! Plus the attachment `robot.urdf` (`application/xml`, from [`crate::urdf::to_urdf`]) and two
+//! **Schemas.** The Foxglove schemas are the official files of `foxglove/foxglove-sdk`
+//! (`schemas/jsonschema/`), kept in `crates/poe-io/schemas/foxglove` and embedded byte for byte
+//! ([`schema`]), so Foxglove and Lichtblick parse them as their own (their reader's schema
+//! parser throws on an array without `items`, which dropped `/obstacles` before #19).
+//! `poe.Clearance` is poe's own, in the same style (`crates/poe-io/schemas/poe`).
+//!
+//! **The robot description** (`/robot_description` and the attachment) is
+//! [`crate::urdf::to_urdf_display`]: poe's link frames, with `<visual>` and `<collision>`
+//! elements — the built-in Sawyer's collision primitives (from the official URDF) as visuals, a
+//! URDF robot's own visual and collision elements as its file wrote them (meshes by the same
+//! URI, so Foxglove finds them where it can resolve the user's `package://` paths).
+//!
+//! Plus the attachment `robot.urdf` (`application/xml`, from [`crate::urdf::to_urdf_display`]) and two
 //! metadata records, `poe` (robot, method, seed, options, dof, joint names, samples, dt, …; see
 //! [`PlanSummary`]) and `metrics` (each [`poe_ik::plan::PlanMetrics`] field, plus
 //! [`McapMeta::extra_metrics`]). Metadata values are strings: names are plain text, everything
@@ -77,6 +92,7 @@ mod ros;
 mod verify;
 mod write;
 
+pub use foxglove::schema;
 pub use read::{
     inspect_bytes, inspect_file, read_joint_states, read_joint_states_bytes, read_summary, read_summary_bytes,
     read_urdf, read_urdf_bytes,

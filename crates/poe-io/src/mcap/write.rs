@@ -500,9 +500,9 @@ pub fn plan_bytes(
     meta: &McapMeta,
 ) -> Result<Vec<u8>, McapError> {
     let (cursor, _) =
-            write_contents(std::io::Cursor::new(Vec::new()), model, plan, scene, meta).map_err(|e| match e {
-        WriteFailure::Plan(message) => McapError::InvalidPlan { path: origin.to_path_buf(), message },
-        WriteFailure::Mcap(e) => McapError::Write { path: origin.to_path_buf(), message: mcap_reason(&e) },
-    })?;
+        write_contents(std::io::Cursor::new(Vec::new()), model, plan, scene, meta).map_err(|e| match e {
+            WriteFailure::Plan(message) => McapError::InvalidPlan { path: origin.to_path_buf(), message },
+            WriteFailure::Mcap(e) => McapError::Write { path: origin.to_path_buf(), message: mcap_reason(&e) },
+        })?;
     Ok(cursor.into_inner())
 }

@@ -9,10 +9,12 @@ mod options;
 mod retiming;
 mod task;
 mod values;
+mod page;
 
 pub use object::Plan;
 pub use options::{CsaOptions, DqnIkOptions, NrOptions, SiPoeOptions};
 pub use retiming::retime;
+pub use page::view;
 
 use crate::convert::array;
 use crate::errors::{self, guard};

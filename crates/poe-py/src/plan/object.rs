@@ -37,7 +37,27 @@ pub struct Plan {
     pub reference: Option<Py<Plan>>,
 }
 
+/// The Python exception of a failed write: OSError for the file system, InvalidInputError for
+/// an inconsistent plan, PoeError otherwise.
+fn write_error(e: McapError) -> PyErr {
+    match e {
+        McapError::Write { .. } => PyIOError::new_err(e.to_string()),
+        McapError::InvalidPlan { .. } => errors::invalid_input(e.to_string()),
+        _ => errors::new(Kind::Poe, e.to_string()),
+    }
+}
+
 impl Plan {
+    /// The MCAP metadata of this plan: the robot's, the seed, the arguments and the metrics.
+    fn mcap_meta(&self, robot: &poe_ik::Robot) -> McapMeta {
+        let mut meta = McapMeta::for_robot(robot, LIBRARY);
+        meta.seed = self.seed;
+        meta.options = self.options.clone();
+        meta.request = self.request.clone();
+        meta.extra_metrics = self.mcap_metrics.clone();
+        meta
+    }
+
     /// The wheel's `Plan` of a planner result: `planned` for `robot`, with the arguments as given
     /// (`options`), the library request serialized (`request`), the seed if the method used one
     /// and the scene planned against.
@@ -208,19 +228,31 @@ impl Plan {
     fn to_mcap(&self, py: Python<'_>, path: PathBuf) -> PyResult<(u64, u64)> {
         guard(|| {
             let robot = self.robot.bind(py).get();
-            let mut meta = McapMeta::for_robot(&robot.robot, LIBRARY);
-            meta.seed = self.seed;
-            meta.options = self.options.clone();
-            meta.request = self.request.clone();
-            meta.extra_metrics = self.mcap_metrics.clone();
+            let meta = self.mcap_meta(&robot.robot);
             let written = py
                 .detach(|| write_plan(&path, &robot.robot.model, &self.plan, self.scene.as_ref(), &meta))
-                .map_err(|e| match e {
-                McapError::Write { .. } => PyIOError::new_err(e.to_string()),
-                McapError::InvalidPlan { .. } => errors::invalid_input(e.to_string()),
-                _ => errors::new(Kind::Poe, e.to_string()),
-            })?;
+                .map_err(write_error)?;
             Ok((written.bytes, written.messages))
+        })
+    }
+
+    /// Writes a self-contained HTML page that animates the plan in 3D (the arm's link shapes,
+    /// the obstacles, the desired and the actual tool path, the clearance) with plots of θ, θ̇, τ
+    /// and their limits: the page of `poe plan --html` and `poe view`, made from this plan's
+    /// MCAP file (written in memory), atomically. Returns the page's size in bytes. Raises
+    /// OSError when the file cannot be written.
+    fn to_html(&self, py: Python<'_>, path: PathBuf) -> PyResult<usize> {
+        guard(|| {
+            let robot = self.robot.bind(py).get();
+            let meta = self.mcap_meta(&robot.robot);
+            py.detach(|| -> Result<usize, McapError> {
+                let bytes =
+                    poe_io::mcap::plan_bytes(&path, &robot.robot.model, &self.plan, self.scene.as_ref(), &meta)?;
+                let html = poe_io::view::html_of_bytes(&bytes, &path)?;
+                poe_io::view::write_html(&path, &html)?;
+                Ok(html.len())
+            })
+            .map_err(write_error)
         })
     }
 
