@@ -45,6 +45,7 @@ __all__ = [
     "log6",
     "plan",
     "retime",
+    "view",
     "pose_inverse",
     "project_to_so3",
     "rotation_angle",
