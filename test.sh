@@ -79,6 +79,6 @@ echo "== the example-robot-data zoo against Pinocchio (tests/zoo, wheel venv) ==
 # relative); a robot poe refuses fails. The venv is run_tests.sh's (POE_PY_VENV, default .venv),
 # where the wheel just built is installed; POE_BIN is the CLI for the CLI check.
 zoo_py="${POE_PY_VENV:-$PWD/.venv}/bin/python"
-"$zoo_py" -m pip install --quiet --disable-pip-version-check "pin==4.1.0" "example-robot-data==6.0.0" \
+"$zoo_py" -m pip install --quiet --disable-pip-version-check "pin==4.1.0" "example-robot-data==6.0.0" "jsonschema>=4.18" "mcap>=1.2" \
     "tomli>=2; python_version < '3.11'"
 POE_BIN="$poe_bin" "$zoo_py" -m pytest -q -p no:cacheprovider tests/zoo

@@ -7,11 +7,17 @@ InvalidInputError, an unwritable or missing path OSError, and nothing is left be
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import poe_py
+
+ROOT = Path(__file__).resolve().parents[3]
+SCENE_PATH = str(ROOT / "assets" / "scenarios" / "thesis_path.toml")
+SPHERES = str(ROOT / "assets" / "scenarios" / "thesis_spheres.toml")
+LINE = dict(to=(0.8, 0.25, 0.5), start_joints=[0.0, -0.3, 0.0, 0.6, 0.0, -0.3, 0.0])
 
 
 def page_data(path):
@@ -26,11 +32,13 @@ def sawyer():
 
 
 def test_the_page_holds_the_plan_it_was_made_from(sawyer, tmp_path):
-    plan = poe_py.plan(sawyer, method="nr", duration=2.0, dt=0.01)
+    plan = poe_py.plan(sawyer, method="nr", duration=2.0, dt=0.01, **LINE)
     size = plan.to_html(tmp_path / "p.html")
     assert size == (tmp_path / "p.html").stat().st_size
     html = (tmp_path / "p.html").read_text()
-    assert "http://" not in html.replace("http://www.w3.org", "") and "https://" not in html
+    # Nothing is fetched (three.js names its authors' pages in comments, which is fine).
+    for needle in ("<script src", "<link ", 'src="http', 'href="http', "url(http", "@import"):
+        assert needle not in html, needle
     d = page_data(tmp_path / "p.html")
     assert d["format"] == "poe-view/1" and d["samples"] == len(plan) == 201 == len(d["t"])
     assert d["joint_names"] == sawyer.joint_names
@@ -48,7 +56,7 @@ def test_the_page_holds_the_plan_it_was_made_from(sawyer, tmp_path):
 
 
 def test_obstacles_and_clearance_reach_the_page(sawyer, tmp_path):
-    plan = poe_py.plan(sawyer, method="si-poe")  # the default scenario: three spheres
+    plan = poe_py.plan(sawyer, method="si-poe", path=SCENE_PATH, obstacles=SPHERES, seed=1)  # the thesis's spheres
     plan.to_mcap(tmp_path / "p.mcap")
     poe_py.view(tmp_path / "p.mcap", tmp_path / "p.html")
     d = page_data(tmp_path / "p.html")
@@ -59,7 +67,7 @@ def test_obstacles_and_clearance_reach_the_page(sawyer, tmp_path):
 
 
 def test_long_plans_are_decimated_to_the_cap(sawyer, tmp_path):
-    plan = poe_py.plan(sawyer, method="nr", duration=10.0, dt=0.005)  # 2001 samples
+    plan = poe_py.plan(sawyer, method="nr", duration=10.0, dt=0.005, **LINE)  # 2001 samples
     plan.to_html(tmp_path / "p.html")
     d = page_data(tmp_path / "p.html")
     assert d["samples"] == 2001 and len(d["t"]) == d["max_frames"] == 600
@@ -73,7 +81,7 @@ def test_bad_files_and_paths_raise_and_leave_nothing(sawyer, tmp_path):
         poe_py.view(junk, tmp_path / "a.html")
     with pytest.raises(OSError, match="missing.mcap"):
         poe_py.view(tmp_path / "missing.mcap", tmp_path / "b.html")
-    plan = poe_py.plan(sawyer, method="nr", duration=1.0)
+    plan = poe_py.plan(sawyer, method="nr", duration=1.0, **LINE)
     with pytest.raises(OSError, match="no_such_dir"):
         plan.to_html(tmp_path / "no_such_dir" / "p.html")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["junk.mcap"]
