@@ -6,15 +6,15 @@ mod failures;
 mod keywords;
 mod object;
 mod options;
+mod page;
 mod retiming;
 mod task;
 mod values;
-mod page;
 
 pub use object::Plan;
 pub use options::{CsaOptions, DqnIkOptions, NrOptions, SiPoeOptions};
-pub use retiming::retime;
 pub use page::view;
+pub use retiming::retime;
 
 use crate::convert::array;
 use crate::errors::{self, guard};
