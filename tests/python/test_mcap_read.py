@@ -89,6 +89,12 @@ ONCE = {
     "/robot_description": ("std_msgs/msg/String", "ros2msg", "cdr"),
     "/desired_path": ("foxglove.PosesInFrame", "jsonschema", "json"),
     "/obstacles": ("foxglove.SceneUpdate", "jsonschema", "json"),
+    "/robot_geometry": ("foxglove.SceneUpdate", "jsonschema", "json"),
+}
+# Per sample, only with obstacles (#19): the clearance and its closest pair.
+WITH_SCENE = {
+    "/clearance": ("poe.Clearance", "jsonschema", "json"),
+    "/closest_pair": ("foxglove.SceneUpdate", "jsonschema", "json"),
 }
 
 # Sawyer space screw axes (omega, v), Eq. 1.13-1.14, and tool home pose M, Eq. 1.15.
@@ -247,9 +253,10 @@ def test_header_and_channels_have_the_documented_schemas(content):
     assert content["header"].library  # poe-cli/<version>, poe_py/<version>, …
     summary = content["summary"]
     channels = {c.topic: c for c in summary.channels.values()}
-    expected = dict(PER_SAMPLE, **ONCE)
+    expected = dict(PER_SAMPLE, **ONCE, **WITH_SCENE)
     if json.loads(content["metadata"]["poe"]["obstacles"]) is None:
-        expected.pop("/obstacles")
+        for topic in ["/obstacles", *WITH_SCENE]:
+            expected.pop(topic)
     assert set(channels) == set(expected)
     for topic, (name, schema_encoding, encoding) in expected.items():
         c = channels[topic]
@@ -270,6 +277,9 @@ def test_message_counts(content):
     for topic in ONCE:
         if topic in ids:
             assert counts[ids[topic]] == 1 == len(content["by_topic"][topic]), topic
+    for topic in WITH_SCENE:
+        if topic in ids:
+            assert counts[ids[topic]] == n == len(content["by_topic"][topic]), topic
     if content["case"] and content["case"]["samples"] is not None:
         assert n == content["case"]["samples"]
 
