@@ -1,9 +1,21 @@
-"""Prints the zoo's summary table (entry, DoF, worst relative error per quantity, status) after
-the run; test_zoo.py fills zoo_oracle.RESULTS."""
+"""The hull-cache fixture of the mesh tests, and the zoo's summary table (entry, DoF, worst
+relative error per quantity, status) printed after the run; test_zoo.py fills
+zoo_oracle.RESULTS."""
 
+import pytest
 import zoo_oracle as zo
 
 QUANTITIES = ("fk", "J_s", "J_b", "rnea", "crba", "aba")
+
+
+@pytest.fixture(scope="module")
+def hull_cache(tmp_path_factory):
+    """poe's mesh-hull cache in a temporary directory for a test module (POE_CACHE_DIR), so the
+    meshes are read, not taken from an earlier run's cache."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("POE_CACHE_DIR", str(tmp_path_factory.mktemp("poe-cache")))
+    yield
+    mp.undo()
 
 
 def pytest_terminal_summary(terminalreporter):

@@ -39,12 +39,8 @@ ARMS = ["ur5", "panda_hand_tcp", "kinova_j2s6s200", "z1_gripper"]
 ENTRIES = {e.name: e for e in zo.load_manifest()}
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _cache_dir(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("POE_CACHE_DIR", str(tmp_path_factory.mktemp("poe-cache")))
-    yield
-    mp.undo()
+# Meshes read into a hull cache of their own (conftest.py).
+pytestmark = pytest.mark.usefixtures("hull_cache")
 
 
 def share() -> Path:

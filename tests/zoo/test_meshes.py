@@ -27,12 +27,8 @@ ENTRIES = zo.load_manifest()
 TOL = 1e-6
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _cache_dir(tmp_path_factory):
-    mp = pytest.MonkeyPatch()
-    mp.setenv("POE_CACHE_DIR", str(tmp_path_factory.mktemp("poe-cache")))
-    yield
-    mp.undo()
+# Meshes read into a hull cache of their own (conftest.py).
+pytestmark = pytest.mark.usefixtures("hull_cache")
 
 
 def _share() -> "zo.Path":
