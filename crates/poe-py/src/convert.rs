@@ -3,7 +3,10 @@
 //! Inputs: any object that `numpy.asarray` turns into an array of real numbers (bool, int,
 //! unsigned or float dtype) is accepted and converted to an aligned C-contiguous float64 array
 //! of the same shape (0-d stays 0-d); an aligned float64 C-contiguous `ndarray` is used in place
-//! without a copy. Other dtypes (complex, object, strings, structured, datetime) raise
+//! without a copy. Two common forms are read in Rust without calling NumPy (the per-call cost of
+//! a single call, #20): an aligned native float64 `ndarray` in another layout (a transpose, a
+//! Fortran-order or negative-stride view), and a list or tuple of Python floats, ints and bools
+//! (1-D) or of equally long such lists (2-D); anything else goes through `numpy.asarray`. Other dtypes (complex, object, strings, structured, datetime) raise
 //! `TypeError`; wrong shapes raise `ValueError`. A masked array with a masked entry, and an
 //! array with more than [`MAX_BATCH_ROWS`] rows (checked on the shape, before any copy), raise
 //! `InvalidInputError`. Outputs are fresh C-contiguous float64 arrays, row-major (a 4×4 pose is
@@ -18,7 +21,7 @@ use poe_core::{Data, Model, Pose};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyModule};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyModule, PyTuple};
 use rayon::prelude::*;
 
 /// Rows per rayon task in batch calls: below this a row is too cheap to be worth a split.
@@ -37,25 +40,44 @@ fn numpy_module(py: Python<'_>) -> PyResult<&Bound<'_, PyModule>> {
     Ok(NUMPY.get_or_try_init(py, || py.import("numpy").map(Bound::unbind))?.bind(py))
 }
 
-/// A C-contiguous float64 array borrowed from (or converted for) Python.
+/// A C-contiguous float64 array borrowed from (or converted for) Python: a NumPy array used in
+/// place, or the values of a list, a strided array or a default, read in Rust.
 pub struct In<'py> {
-    arr: Bound<'py, PyArrayDyn<f64>>,
+    src: Src<'py>,
     pub name: &'static str,
 }
 
+enum Src<'py> {
+    /// An aligned C-contiguous float64 `ndarray`, borrowed (no copy).
+    Array(Bound<'py, PyArrayDyn<f64>>),
+    /// Values read in Rust, C order, and their shape.
+    Owned(Vec<f64>, Vec<usize>),
+}
+
 impl<'py> In<'py> {
+    /// Values computed in Rust (a default), of `shape`.
+    pub fn owned(data: Vec<f64>, shape: &[usize], name: &'static str) -> In<'py> {
+        debug_assert_eq!(data.len(), shape.iter().product::<usize>());
+        In { src: Src::Owned(data, shape.to_vec()), name }
+    }
     pub fn shape(&self) -> &[usize] {
-        self.arr.shape()
+        match &self.src {
+            Src::Array(a) => a.shape(),
+            Src::Owned(_, s) => s,
+        }
     }
     pub fn ndim(&self) -> usize {
-        self.arr.ndim()
+        self.shape().len()
     }
     /// The elements in C order.
     pub fn slice(&self) -> &[f64] {
-        // SAFETY: the array is C-contiguous and aligned (checked on construction), we hold the
-        // GIL while the slice lives (callers copy before releasing it), and no Rust code holds a
-        // mutable view of it.
-        unsafe { self.arr.as_slice() }.unwrap_or(&[])
+        match &self.src {
+            // SAFETY: the array is C-contiguous and aligned (checked on construction), we hold
+            // the GIL while the slice lives (callers copy before releasing it), and no Rust code
+            // holds a mutable view of it.
+            Src::Array(a) => unsafe { a.as_slice() }.unwrap_or(&[]),
+            Src::Owned(v, _) => v,
+        }
     }
     /// ValueError naming the argument, the expected shape and the received one.
     pub fn shape_error(&self, expected: &str) -> PyErr {
@@ -97,11 +119,18 @@ pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'p
         check_rows(a.shape(), name)?;
     }
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
-        && a.is_c_contiguous()
-        && unsafe { a.as_slice() }.is_ok()
         && a.get_type().is(a.py().get_type::<PyArrayDyn<f64>>())
     {
-        return Ok(In { arr: a.clone(), name });
+        if a.is_c_contiguous() && a.is_aligned() && unsafe { a.as_slice() }.is_ok() {
+            return Ok(In { src: Src::Array(a.clone()), name });
+        }
+        if let Some(v) = strided_values(a) {
+            return Ok(In { src: Src::Owned(v, a.shape().to_vec()), name });
+        }
+    }
+    if let Some((v, shape)) = list_values(obj) {
+        check_rows(&shape, name)?;
+        return Ok(In { src: Src::Owned(v, shape), name });
     }
     let py = obj.py();
     let np = numpy_module(py)?;
@@ -134,7 +163,85 @@ pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'p
         a = np.call_method("array", (a,), Some(&kw))?;
     }
     let a = a.cast_into::<PyArrayDyn<f64>>().map_err(|e| PyTypeError::new_err(format!("{name}: {e}")))?;
-    Ok(In { arr: a, name })
+    Ok(In { src: Src::Array(a), name })
+}
+
+/// The values, in C order, of an aligned native-endian float64 ndarray that is not C-contiguous
+/// (a transpose, a Fortran-order or negative-stride view), read through its strides without
+/// calling NumPy; None for an unaligned one (NumPy copies it).
+fn strided_values(a: &Bound<'_, PyArrayDyn<f64>>) -> Option<Vec<f64>> {
+    if !a.is_aligned() {
+        return None;
+    }
+    // SAFETY: aligned float64 data (checked above), only read while we hold the GIL; the view
+    // follows the array's own strides, negative ones included.
+    let view = unsafe { a.as_array() };
+    Some(view.iter().copied().collect())
+}
+
+/// Most entries a list is read in Rust; a longer one goes through NumPy.
+const MAX_LIST_VALUES: usize = 1 << 16;
+
+/// One entry of a list read in Rust: a float (or subclass), an int that fits in i64, or a bool,
+/// the values NumPy would turn into a float64 array; None for anything else (NumPy decides).
+fn scalar(x: &Bound<'_, PyAny>) -> Option<f64> {
+    if let Ok(f) = x.cast::<PyFloat>() {
+        return Some(f.value());
+    }
+    if let Ok(b) = x.cast_exact::<PyBool>() {
+        return Some(if b.is_true() { 1.0 } else { 0.0 });
+    }
+    if x.is_exact_instance_of::<PyInt>() {
+        return x.extract::<i64>().ok().map(|i| i as f64);
+    }
+    None
+}
+
+fn scalars<'py>(items: impl ExactSizeIterator<Item = Bound<'py, PyAny>>, out: &mut Vec<f64>) -> Option<()> {
+    for x in items {
+        out.push(scalar(&x)?);
+    }
+    Some(())
+}
+
+fn seq_items<'py>(obj: &Bound<'py, PyAny>) -> Option<Vec<Bound<'py, PyAny>>> {
+    if let Ok(l) = obj.cast::<PyList>() {
+        Some(l.iter().collect())
+    } else if let Ok(t) = obj.cast::<PyTuple>() {
+        Some(t.iter().collect())
+    } else {
+        None
+    }
+}
+
+/// The values and shape of a non-empty list or tuple of numbers (1-D) or of equally long
+/// non-empty lists or tuples of numbers (2-D), read in Rust; None for anything else (deeper or
+/// ragged nesting, other element types, empty), which goes through NumPy.
+fn list_values(obj: &Bound<'_, PyAny>) -> Option<(Vec<f64>, Vec<usize>)> {
+    let rows = seq_items(obj)?;
+    let first = rows.first()?;
+    if scalar(first).is_some() {
+        if rows.len() > MAX_LIST_VALUES {
+            return None;
+        }
+        let mut v = Vec::with_capacity(rows.len());
+        let len = rows.len();
+        scalars(rows.into_iter(), &mut v)?;
+        return Some((v, vec![len]));
+    }
+    let cols = seq_items(first)?.len();
+    if cols == 0 || rows.len().saturating_mul(cols) > MAX_LIST_VALUES {
+        return None;
+    }
+    let mut v = Vec::with_capacity(rows.len() * cols);
+    for r in &rows {
+        let items = seq_items(r)?;
+        if items.len() != cols {
+            return None;
+        }
+        scalars(items.into_iter(), &mut v)?;
+    }
+    Some((v, vec![rows.len(), cols]))
 }
 
 /// InvalidInputError when an array has more than [`MAX_BATCH_ROWS`] rows.

@@ -124,10 +124,11 @@ pub(super) fn copy_into(out: &mut [f64], x: &[f64]) {
 }
 
 /// `f_tip` as an input of width 6 (zeros when None).
-pub(super) fn f_tip_input<'py>(py: Python<'py>, f_tip: Option<&Bound<'py, PyAny>>) -> PyResult<In<'py>> {
+pub(super) fn f_tip_input<'py>(f_tip: Option<&Bound<'py, PyAny>>) -> PyResult<In<'py>> {
     match opt_array(f_tip, "f_tip")? {
         Some(a) => Ok(a),
-        None => array(&vec1(py, &[0.0; 6]), "f_tip"),
+        // Made in Rust, not as a NumPy array: a default costs no allocation on the Python heap.
+        None => Ok(In::owned(vec![0.0; 6], &[6], "f_tip")),
     }
 }
 

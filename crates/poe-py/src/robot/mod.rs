@@ -10,7 +10,7 @@ use crate::ik::{self, IkBatchResult, IkResult};
 
 mod eval;
 mod mr;
-mod screws;
+pub(crate) mod screws;
 mod urdf;
 
 use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input, write_jacobian};
@@ -479,7 +479,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd, qdd) = (array(q, "q")?, array(qd, "qd")?, array(qdd, "qdd")?);
-            let ft = f_tip_input(py, f_tip)?;
+            let ft = f_tip_input(f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], "tau", |m, d, x, o| {
@@ -521,7 +521,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd) = (array(q, "q")?, array(qd, "qd")?);
-            let ft = f_tip_input(py, f_tip)?;
+            let ft = f_tip_input(f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&ft, 6)], &[n], "h (the bias torques)", |m, d, x, o| {
@@ -610,7 +610,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let (q, qd, tau) = (array(q, "q")?, array(qd, "qd")?, array(tau, "tau")?);
-            let ft = f_tip_input(py, f_tip)?;
+            let ft = f_tip_input(f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
             self.eval(py, &[(&q, n), (&qd, n), (&tau, n), (&ft, 6)], &[n], "qdd", |m, d, x, o| {

@@ -87,18 +87,7 @@ pub(super) fn from_screws(
                 let gl = gl.expect(&[n, 6, 6])?;
                 check_finite(&ml)?;
                 check_finite(&gl)?;
-                let mut links = Vec::with_capacity(n);
-                let mut t = Pose::IDENTITY;
-                for (i, mi) in ml.slice().chunks(16).enumerate() {
-                    let rel = pose_from_slice(mi, &format!("Mlist[{i}]"))
-                        .map_err(|e| errors::invalid_model(e.to_string()))?;
-                    t = t.mul(&rel);
-                    if i < n {
-                        let g = &gl.slice()[36 * i..36 * (i + 1)];
-                        let (mass, inertia) = cg_inertia(g, i)?;
-                        links.push(Link::new(&format!("link{}", i + 1), mass, t, inertia));
-                    }
-                }
+                let (links, t) = mr_links(ml.slice(), gl.slice(), n)?;
                 let tool = match given_tool {
                     None => t,
                     Some(tool) => {
@@ -120,6 +109,25 @@ pub(super) fn from_screws(
         r.joint_names = names;
         Ok(Robot::new(r))
     })
+}
+
+/// The links of Modern Robotics' Mlist (n + 1 relative frames M_{i-1,i}, row-major 4×4 each,
+/// finite) and Glist (n spatial inertias, row-major 6×6 each, finite): link i + 1's CG frame is
+/// M_01·…·M_{i,i+1} with the mass and inertia of Glist[i]; also returns the whole product, the
+/// tool home pose. InvalidModelError for a frame outside SE(3) or an inertia that is not
+/// diag(I_b, m·1).
+pub(crate) fn mr_links(ml: &[f64], gl: &[f64], n: usize) -> PyResult<(Vec<Link>, Pose)> {
+    let mut links = Vec::with_capacity(n);
+    let mut t = Pose::IDENTITY;
+    for (i, mi) in ml.chunks(16).enumerate() {
+        let rel = pose_from_slice(mi, &format!("Mlist[{i}]")).map_err(|e| errors::invalid_model(e.to_string()))?;
+        t = t.mul(&rel);
+        if i < n {
+            let (mass, inertia) = cg_inertia(&gl[36 * i..36 * (i + 1)], i)?;
+            links.push(Link::new(&format!("link{}", i + 1), mass, t, inertia));
+        }
+    }
+    Ok((links, t))
 }
 
 /// (m, I_b) of a 6×6 spatial inertia given in a CG frame, which must be diag(I_b, m·1).
