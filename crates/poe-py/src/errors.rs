@@ -190,6 +190,12 @@ pub fn invalid_model(msg: String) -> PyErr {
     new(Kind::InvalidModel, msg)
 }
 
+/// The same message as an InvalidModelError (a pose or value that is bad as part of a model).
+pub fn as_invalid_model(e: PyErr) -> PyErr {
+    let msg = Python::attach(|py| e.value(py).to_string());
+    invalid_model(msg)
+}
+
 pub fn internal(msg: String) -> PyErr {
     new(Kind::Poe, format!("internal error in poe (a bug; please report it): {msg}"))
 }

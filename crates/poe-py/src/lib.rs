@@ -4,13 +4,15 @@
 //!
 //! One file per area: [`robot`] (the `Robot` class: model, kinematics, dynamics, IK calls),
 //! [`ik`] (IK results and options), [`plan`] (`plan()`, `simulate()`, `Plan` and the option classes), [`trajectory`] (time
-//! scalings and point-to-point trajectories), [`lie`] (SO(3)/SE(3) functions), [`convert`]
+//! scalings and point-to-point trajectories), [`lie`] (SO(3)/SE(3) functions), [`mr`] (Modern Robotics' functions for
+//! `poe_py.mr`), [`convert`]
 //! (arrays, shapes, the rayon batch driver) and [`errors`] (the exception hierarchy).
 
 mod convert;
 mod errors;
 mod ik;
 mod lie;
+mod mr;
 mod plan;
 mod robot;
 mod trajectory;
@@ -36,6 +38,7 @@ fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::set_max_input_mib, m)?)?;
     lie::register(m)?;
     trajectory::register(m)?;
+    mr::register(m)?;
     m.add("MAX_DOF", poe_core::MAX_DOF)?;
     m.add("MAX_BATCH_ROWS", convert::MAX_BATCH_ROWS)?;
     m.add("MAX_BATCH_BYTES", convert::MAX_BATCH_BYTES)?;

@@ -15,6 +15,22 @@ _F64 = NDArray[np.float64]
 _Path = Union[str, "os.PathLike[str]"]
 
 __all__ = [
+    "ComputedTorque",
+    "EndEffectorForces",
+    "FKinBody",
+    "FKinSpace",
+    "ForwardDynamics",
+    "GravityForces",
+    "IKinBody",
+    "IKinSpace",
+    "InverseDynamics",
+    "InverseDynamicsTrajectory",
+    "JacobianBody",
+    "JacobianSpace",
+    "MR_CACHE_CAPACITY",
+    "MassMatrix",
+    "VelQuadraticForces",
+    "mr_clear_cache",
     "MAX_BATCH_BYTES",
     "MAX_BATCH_ROWS",
     "MAX_DOF",
@@ -545,3 +561,70 @@ def cartesian_trajectory(
     scaling: str = "quintic",
     path: str = "line",
 ) -> Tuple[_F64, _F64, _F64]: ...
+
+# Modern Robotics' functions (re-exported and documented by poe_py.mr; src/mr/ in the crate).
+MR_CACHE_CAPACITY: int
+def mr_clear_cache() -> int: ...
+def FKinSpace(M: ArrayLike, Slist: ArrayLike, thetalist: ArrayLike) -> _F64: ...
+def FKinBody(M: ArrayLike, Blist: ArrayLike, thetalist: ArrayLike) -> _F64: ...
+def JacobianSpace(Slist: ArrayLike, thetalist: ArrayLike) -> _F64: ...
+def JacobianBody(Blist: ArrayLike, thetalist: ArrayLike) -> _F64: ...
+def IKinSpace(
+    Slist: ArrayLike, M: ArrayLike, T: ArrayLike, thetalist0: ArrayLike, eomg: float, ev: float
+) -> Tuple[_F64, bool]: ...
+def IKinBody(
+    Blist: ArrayLike, M: ArrayLike, T: ArrayLike, thetalist0: ArrayLike, eomg: float, ev: float
+) -> Tuple[_F64, bool]: ...
+def InverseDynamics(
+    thetalist: ArrayLike,
+    dthetalist: ArrayLike,
+    ddthetalist: ArrayLike,
+    g: ArrayLike,
+    Ftip: ArrayLike,
+    Mlist: ArrayLike,
+    Glist: ArrayLike,
+    Slist: ArrayLike,
+) -> _F64: ...
+def MassMatrix(thetalist: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> _F64: ...
+def VelQuadraticForces(
+    thetalist: ArrayLike, dthetalist: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike
+) -> _F64: ...
+def GravityForces(thetalist: ArrayLike, g: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> _F64: ...
+def EndEffectorForces(
+    thetalist: ArrayLike, Ftip: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike
+) -> _F64: ...
+def ForwardDynamics(
+    thetalist: ArrayLike,
+    dthetalist: ArrayLike,
+    taulist: ArrayLike,
+    g: ArrayLike,
+    Ftip: ArrayLike,
+    Mlist: ArrayLike,
+    Glist: ArrayLike,
+    Slist: ArrayLike,
+) -> _F64: ...
+def InverseDynamicsTrajectory(
+    thetamat: ArrayLike,
+    dthetamat: ArrayLike,
+    ddthetamat: ArrayLike,
+    g: ArrayLike,
+    Ftipmat: ArrayLike,
+    Mlist: ArrayLike,
+    Glist: ArrayLike,
+    Slist: ArrayLike,
+) -> _F64: ...
+def ComputedTorque(
+    thetalist: ArrayLike,
+    dthetalist: ArrayLike,
+    eint: ArrayLike,
+    g: ArrayLike,
+    Mlist: ArrayLike,
+    Glist: ArrayLike,
+    Slist: ArrayLike,
+    thetalistd: ArrayLike,
+    dthetalistd: ArrayLike,
+    ddthetalistd: ArrayLike,
+    Kp: float,
+    Ki: float,
+    Kd: float,
+) -> _F64: ...

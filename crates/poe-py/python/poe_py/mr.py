@@ -37,6 +37,13 @@ Where poe differs from MR (each function's docstring repeats what applies to it)
   diag(I_b, m·1)-shaped and positive definite (``InvalidModelError``).
 * **Time scalings clamp t** to [0, Tf] (MR evaluates the polynomial outside it).
 
+**Speed.** The kinematics, IK and dynamics functions are compiled (poe's Rust extension): a
+call converts its arrays, checks their shapes and calls the library once, with nothing built
+in Python. The chain's validated model is kept for the next call with the same arrays (compared
+bit for bit, the last ``_poe.MR_CACHE_CAPACITY`` chains; ``clear_cache()`` empties it), so a
+loop over configurations of one robot pays the validation once (≈ 10 µs) and then ≈ 1–2 µs
+per call for a 7-joint arm.
+
 MR functions without a counterpart here (no poe function to call): ``NearZero``, ``Normalize``,
 ``AxisAng3``, ``AxisAng6``, ``ScrewToAxis``, ``DistanceToSO3``, ``DistanceToSE3``, ``TestIfSO3``,
 ``TestIfSE3`` and ``SimulateControl``.
@@ -44,13 +51,31 @@ MR functions without a counterpart here (no poe function to call): ``NearZero``,
 
 from __future__ import annotations
 
-from functools import lru_cache
-from typing import Any, List, Tuple
+from typing import List, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _poe
+
+# Computed in Rust (crates/poe-py/src/mr/): validation, the chain's model (cached by the exact
+# bits of its arrays, see ``clear_cache``) and the library call, with no Python per call.
+from ._poe import (
+    ComputedTorque,
+    EndEffectorForces,
+    FKinBody,
+    FKinSpace,
+    ForwardDynamics,
+    GravityForces,
+    IKinBody,
+    IKinSpace,
+    InverseDynamics,
+    InverseDynamicsTrajectory,
+    JacobianBody,
+    JacobianSpace,
+    MassMatrix,
+    VelQuadraticForces,
+)
 
 __all__ = [
     "RotInv",
@@ -94,10 +119,6 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-# ‖ω‖ at or below this makes a screw axis prismatic (MR's NearZero threshold, so that the same
-# axes are prismatic for both).
-_PRISMATIC_OMEGA = 1e-6
-
 
 def _f64(x: ArrayLike, name: str) -> Array:
     a = np.asarray(x)
@@ -106,69 +127,13 @@ def _f64(x: ArrayLike, name: str) -> Array:
     return np.ascontiguousarray(a, dtype=np.float64)
 
 
-def _screw_columns(slist: ArrayLike, name: str) -> Tuple[Array, Array]:
-    """(S rows (n, 6) normalised, scale k (n,)) from MR's (6, n) screw-axis columns."""
-    s = _f64(slist, name)
-    if s.ndim == 1 and s.shape[0] == 6:
-        s = s.reshape(6, 1)
-    if s.ndim != 2 or s.shape[0] != 6:
-        raise ValueError(f"{name}: expected shape (6, n), got {s.shape}")
-    rows = np.ascontiguousarray(s.T)
-    w = np.linalg.norm(rows[:, :3], axis=1)
-    v = np.linalg.norm(rows[:, 3:], axis=1)
-    k = np.where(w > _PRISMATIC_OMEGA, w, v)
-    if np.any(k == 0.0):
-        i = int(np.flatnonzero(k == 0.0)[0])
-        raise ValueError(f"{name}: screw axis {i} is zero")
-    return np.ascontiguousarray(rows / k[:, None]), np.ascontiguousarray(k)
-
-
-@lru_cache(maxsize=64)
-def _robot_cached(s: bytes, n: int, m: bytes, mlist: bytes, glist: bytes) -> _poe.Robot:
-    S = np.frombuffer(s).reshape(n, 6)
-    if mlist:
-        ML = np.frombuffer(mlist).reshape(n + 1, 4, 4)
-        GL = np.frombuffer(glist).reshape(n, 6, 6)
-        return _poe.Robot.from_screws(S, None, Mlist=ML, Glist=GL)
-    return _poe.Robot.from_screws(S, np.frombuffer(m).reshape(4, 4))
-
-
-def _kinematic(s_rows: Array, M: ArrayLike) -> _poe.Robot:
-    m = _f64(M, "M")
-    if m.shape != (4, 4):
-        raise ValueError(f"M: expected shape (4, 4), got {m.shape}")
-    return _robot_cached(s_rows.tobytes(), s_rows.shape[0], m.tobytes(), b"", b"")
-
-
-def _space(Slist: ArrayLike, M: ArrayLike) -> Tuple[_poe.Robot, Array]:
-    s, k = _screw_columns(Slist, "Slist")
-    return _kinematic(s, M), k
-
-
-def _body(Blist: ArrayLike, M: ArrayLike) -> Tuple[_poe.Robot, Array]:
-    """A model whose body screw axes are Blist: S_i = Ad_M B_i (a change of frame)."""
-    b, k = _screw_columns(Blist, "Blist")
-    s = b @ _poe.adjoint(_f64(M, "M")).T
-    return _kinematic(np.ascontiguousarray(s), M), k
-
-
-def _dynamic(Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> Tuple[_poe.Robot, Array]:
-    s, k = _screw_columns(Slist, "Slist")
-    n = s.shape[0]
-    ml = _f64(Mlist, "Mlist")
-    gl = _f64(Glist, "Glist")
-    if ml.shape != (n + 1, 4, 4):
-        raise ValueError(f"Mlist: expected {n + 1} frames of shape (4, 4) for {n} joints, got shape {ml.shape}")
-    if gl.shape != (n, 6, 6):
-        raise ValueError(f"Glist: expected {n} inertias of shape (6, 6), got shape {gl.shape}")
-    return _robot_cached(s.tobytes(), n, b"", ml.tobytes(), gl.tobytes()), k
-
-
-def _joints(x: ArrayLike, n: int, name: str) -> Array:
-    a = _f64(x, name)
-    if a.shape != (n,):
-        raise ValueError(f"{name}: expected shape ({n},), got {a.shape}")
-    return a
+def clear_cache() -> int:
+    """Forgets the validated chains kept for the functions above (poe extension, not in MR) and
+    returns how many there were. A call with (Slist, M) or (Mlist, Glist, Slist) arrays identical
+    bit for bit to those of a recent call reuses that call's validated model; any other arrays
+    are validated and built anew (≈ 10 µs for 7 joints), and up to ``_poe.MR_CACHE_CAPACITY``
+    chains are kept. Clearing is never needed for correctness."""
+    return int(_poe.mr_clear_cache())
 
 
 # ------------------------------------------------------------------------------- SO(3), SE(3)
@@ -276,156 +241,12 @@ def ad(V: ArrayLike) -> Array:
     return _poe.ad(V)
 
 
-# ------------------------------------------------------------------------------- kinematics
-
-
-def FKinSpace(M: ArrayLike, Slist: ArrayLike, thetalist: ArrayLike) -> Array:
-    """T = e^{[S_1]θ_1}⋯e^{[S_n]θ_n} M (4, 4) (poe: ``Robot.fk_space``). Slist (6, n) columns
-    (ω, v). Pitched screw joints raise InvalidModelError (poe has revolute and prismatic
-    joints only); non-unit axes are handled by scaling θ."""
-    robot, k = _space(Slist, M)
-    return robot.fk_space(k * _joints(thetalist, k.shape[0], "thetalist"))
-
-
-def FKinBody(M: ArrayLike, Blist: ArrayLike, thetalist: ArrayLike) -> Array:
-    """T = M e^{[B_1]θ_1}⋯e^{[B_n]θ_n} (4, 4) (poe: ``Robot.fk_body``, with S_i = Ad_M B_i).
-    Blist (6, n) columns (ω, v) in the end-effector frame. Pitched joints raise
-    InvalidModelError."""
-    robot, k = _body(Blist, M)
-    return robot.fk_body(k * _joints(thetalist, k.shape[0], "thetalist"))
-
-
-def JacobianSpace(Slist: ArrayLike, thetalist: ArrayLike) -> Array:
-    """Space Jacobian J_s(θ) (6, n), rows (ω, v) (poe: ``Robot.jacobian_space``). Pitched
-    joints raise InvalidModelError; non-unit axes scale their column."""
-    robot, k = _space(Slist, np.eye(4))
-    return robot.jacobian_space(k * _joints(thetalist, k.shape[0], "thetalist")) * k
-
-
-def JacobianBody(Blist: ArrayLike, thetalist: ArrayLike) -> Array:
-    """Body Jacobian J_b(θ) (6, n), rows (ω, v) (poe: ``Robot.jacobian_body``). Pitched joints
-    raise InvalidModelError; non-unit axes scale their column."""
-    robot, k = _space(Blist, np.eye(4))
-    return robot.jacobian_body(k * _joints(thetalist, k.shape[0], "thetalist")) * k
-
-
-def _ik(robot: _poe.Robot, k: Array, T: ArrayLike, thetalist0: ArrayLike, eomg: float, ev: float, frame: str) -> Tuple[Array, bool]:
-    seed = k * _joints(thetalist0, k.shape[0], "thetalist0")
-    r = robot.ik(
-        T,
-        seed,
-        eps_omega=float(eomg),
-        eps_v=float(ev),
-        restarts=0,
-        respect_limits=False,
-        frame=frame,
-        raise_on_failure=False,
-    )
-    return r.joints / k, bool(r.converged)
-
-
-def IKinBody(
-    Blist: ArrayLike, M: ArrayLike, T: ArrayLike, thetalist0: ArrayLike, eomg: float, ev: float
-) -> Tuple[Array, bool]:
-    """(θ, success) with M e^{[B_1]θ_1}⋯e^{[B_n]θ_n} = T, from the seed thetalist0 (poe:
-    ``Robot.ik(frame="body")``).
-
-    poe runs its own robust Newton–Raphson (damped least squares, step clamp, up to 100
-    iterations, no restarts, joint limits off) instead of MR's undamped pseudo-inverse with
-    ``maxiterations = 20`` hard-coded. success means the rotation angle of R_sbᵀR_sd is at most
-    eomg [rad] and the tool position error at most ev [m]. Pitched joints raise
-    InvalidModelError; T must be in SE(3) to 1e-6."""
-    robot, k = _body(Blist, M)
-    return _ik(robot, k, T, thetalist0, eomg, ev, "body")
-
-
-def IKinSpace(
-    Slist: ArrayLike, M: ArrayLike, T: ArrayLike, thetalist0: ArrayLike, eomg: float, ev: float
-) -> Tuple[Array, bool]:
-    """(θ, success) with e^{[S_1]θ_1}⋯e^{[S_n]θ_n} M = T, from the seed thetalist0 (poe:
-    ``Robot.ik(frame="space")``).
-
-    poe runs its own robust Newton–Raphson (damped least squares, step clamp, up to 100
-    iterations, no restarts, joint limits off) instead of MR's undamped pseudo-inverse with
-    ``maxiterations = 20`` hard-coded. success means the rotation angle of R_sbᵀR_sd is at most
-    eomg [rad] and the tool position error at most ev [m] (MR checks ‖ω_s‖ and ‖v_s‖ of the
-    space error twist; ‖v_s‖ is not a position error). Pitched joints raise InvalidModelError."""
-    robot, k = _space(Slist, M)
-    return _ik(robot, k, T, thetalist0, eomg, ev, "space")
-
-
-# ------------------------------------------------------------------------------- dynamics
-
-
-def InverseDynamics(
-    thetalist: ArrayLike,
-    dthetalist: ArrayLike,
-    ddthetalist: ArrayLike,
-    g: ArrayLike,
-    Ftip: ArrayLike,
-    Mlist: ArrayLike,
-    Glist: ArrayLike,
-    Slist: ArrayLike,
-) -> Array:
-    """τ = M(θ)θ̈ + c(θ, θ̇) + g(θ) + J_bᵀF_tip (n,) by recursive Newton–Euler (poe:
-    ``Robot.rnea``). Ftip = (m, f) applied by the end effector, in its frame."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    n = k.shape[0]
-    q = k * _joints(thetalist, n, "thetalist")
-    qd = k * _joints(dthetalist, n, "dthetalist")
-    qdd = k * _joints(ddthetalist, n, "ddthetalist")
-    return robot.rnea(q, qd, qdd, gravity=g, f_tip=Ftip) * k
-
-
-def MassMatrix(thetalist: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> Array:
-    """M(θ) (n, n), by the composite-rigid-body algorithm (poe: ``Robot.mass_matrix``; MR builds it
-    from n RNEA calls; the results agree to rounding)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    m = robot.mass_matrix(k * _joints(thetalist, k.shape[0], "thetalist"))
-    return m * k[:, None] * k[None, :]
-
-
-def VelQuadraticForces(
-    thetalist: ArrayLike, dthetalist: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike
-) -> Array:
-    """c(θ, θ̇) (n,): Coriolis and centripetal torques (poe: ``Robot.velocity_torques``)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    n = k.shape[0]
-    return robot.velocity_torques(k * _joints(thetalist, n, "thetalist"), k * _joints(dthetalist, n, "dthetalist")) * k
-
-
-def GravityForces(thetalist: ArrayLike, g: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> Array:
-    """g(θ) (n,): the torques that hold the arm against gravity g (3,) (poe:
-    ``Robot.gravity_torques``)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    return robot.gravity_torques(k * _joints(thetalist, k.shape[0], "thetalist"), g) * k
-
-
-def EndEffectorForces(thetalist: ArrayLike, Ftip: ArrayLike, Mlist: ArrayLike, Glist: ArrayLike, Slist: ArrayLike) -> Array:
-    """J_bᵀ(θ)F_tip (n,): the torques to apply the wrench Ftip = (m, f) at the end effector
-    (poe: ``Robot.tip_torques``)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    return robot.tip_torques(k * _joints(thetalist, k.shape[0], "thetalist"), Ftip) * k
-
-
-def ForwardDynamics(
-    thetalist: ArrayLike,
-    dthetalist: ArrayLike,
-    taulist: ArrayLike,
-    g: ArrayLike,
-    Ftip: ArrayLike,
-    Mlist: ArrayLike,
-    Glist: ArrayLike,
-    Slist: ArrayLike,
-) -> Array:
-    """θ̈ = M(θ)⁻¹(τ − h(θ, θ̇) − J_bᵀF_tip) (n,) (poe: ``Robot.forward_dynamics``, CRBA + Cholesky
-    instead of MR's explicit inverse)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    n = k.shape[0]
-    q = k * _joints(thetalist, n, "thetalist")
-    qd = k * _joints(dthetalist, n, "dthetalist")
-    tau = _joints(taulist, n, "taulist") / k
-    return robot.forward_dynamics(q, qd, tau, gravity=g, f_tip=Ftip) / k
+# ------------------------------------------------------------------------------- kinematics, dynamics
+#
+# FKinSpace, FKinBody, JacobianSpace, JacobianBody, IKinSpace, IKinBody, InverseDynamics,
+# MassMatrix, VelQuadraticForces, GravityForces, EndEffectorForces, ForwardDynamics,
+# InverseDynamicsTrajectory and ComputedTorque are the compiled functions imported above (their
+# docstrings say what poe computes and where it differs from MR).
 
 
 def EulerStep(thetalist: ArrayLike, dthetalist: ArrayLike, ddthetalist: ArrayLike, dt: float) -> Tuple[Array, Array]:
@@ -434,23 +255,6 @@ def EulerStep(thetalist: ArrayLike, dthetalist: ArrayLike, ddthetalist: ArrayLik
     runs unchanged."""
     q = _f64(thetalist, "thetalist")
     return q + dt * _f64(dthetalist, "dthetalist"), _f64(dthetalist, "dthetalist") + dt * _f64(ddthetalist, "ddthetalist")
-
-
-def InverseDynamicsTrajectory(
-    thetamat: ArrayLike,
-    dthetamat: ArrayLike,
-    ddthetamat: ArrayLike,
-    g: ArrayLike,
-    Ftipmat: ArrayLike,
-    Mlist: ArrayLike,
-    Glist: ArrayLike,
-    Slist: ArrayLike,
-) -> Array:
-    """τ (N, n) along a trajectory: one RNEA per row of thetamat, dthetamat, ddthetamat (N, n) and
-    Ftipmat (N, 6) (poe: the batch form of ``Robot.rnea``, in parallel)."""
-    robot, k = _dynamic(Mlist, Glist, Slist)
-    q, qd, qdd = _f64(thetamat, "thetamat"), _f64(dthetamat, "dthetamat"), _f64(ddthetamat, "ddthetamat")
-    return robot.rnea(q * k, qd * k, qdd * k, gravity=g, f_tip=_f64(Ftipmat, "Ftipmat")) * k
 
 
 def ForwardDynamicsTrajectory(
@@ -525,35 +329,3 @@ def CartesianTrajectory(Xstart: ArrayLike, Xend: ArrayLike, Tf: float, N: int, m
     exp(log(R_startᵀR_end)s) (poe: ``cartesian_trajectory(path="line")``)."""
     t, scaling = _times(Tf, N, method)
     return list(_poe.cartesian_trajectory(Xstart, Xend, t, float(Tf), scaling, "line")[0])
-
-
-# ------------------------------------------------------------------------------- control
-
-
-def ComputedTorque(
-    thetalist: ArrayLike,
-    dthetalist: ArrayLike,
-    eint: ArrayLike,
-    g: ArrayLike,
-    Mlist: ArrayLike,
-    Glist: ArrayLike,
-    Slist: ArrayLike,
-    thetalistd: ArrayLike,
-    dthetalistd: ArrayLike,
-    ddthetalistd: ArrayLike,
-    Kp: float,
-    Ki: float,
-    Kd: float,
-) -> Array:
-    """Computed-torque control (MR Eq. 11.35): τ = M(θ)(θ̈_d + K_p e + K_i(e_int + e) + K_d ė)
-    + h(θ, θ̇), e = θ_d − θ, evaluated as one RNEA with θ̈ = θ̈_d + K_p e + K_i(e_int + e) + K_d ė
-    (M θ̈ + h is exactly RNEA(θ, θ̇, θ̈)); no tip wrench."""
-    th = _f64(thetalist, "thetalist")
-    e = _f64(thetalistd, "thetalistd") - th
-    cmd = (
-        _f64(ddthetalistd, "ddthetalistd")
-        + Kp * e
-        + Ki * (_f64(eint, "eint") + e)
-        + Kd * (_f64(dthetalistd, "dthetalistd") - _f64(dthetalist, "dthetalist"))
-    )
-    return InverseDynamics(th, dthetalist, cmd, g, np.zeros(6), Mlist, Glist, Slist)

@@ -36,7 +36,7 @@ pub(super) fn from_screws(
             Some(m) => {
                 let m = m.expect(&[4, 4])?;
                 check_finite(&m)?;
-                Some(pose_from_slice(m.slice(), "M").map_err(|e| errors::invalid_model(e.to_string()))?)
+                Some(pose_from_slice(m.slice(), "M").map_err(errors::as_invalid_model)?)
             }
             None => None,
         };
@@ -120,7 +120,7 @@ pub(crate) fn mr_links(ml: &[f64], gl: &[f64], n: usize) -> PyResult<(Vec<Link>,
     let mut links = Vec::with_capacity(n);
     let mut t = Pose::IDENTITY;
     for (i, mi) in ml.chunks(16).enumerate() {
-        let rel = pose_from_slice(mi, &format!("Mlist[{i}]")).map_err(|e| errors::invalid_model(e.to_string()))?;
+        let rel = pose_from_slice(mi, &format!("Mlist[{i}]")).map_err(errors::as_invalid_model)?;
         t = t.mul(&rel);
         if i < n {
             let (mass, inertia) = cg_inertia(&gl[36 * i..36 * (i + 1)], i)?;
