@@ -115,10 +115,15 @@ pub fn fmt_shape(s: &[usize]) -> String {
 
 /// Reads `obj` as a float64 array (see the module docs for what is accepted).
 pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'py>> {
-    if let Ok(a) = obj.cast::<PyUntypedArray>() {
-        check_rows(a.shape(), name)?;
-    }
-    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
+    let is_array = match obj.cast::<PyUntypedArray>() {
+        Ok(a) => {
+            check_rows(a.shape(), name)?;
+            true
+        }
+        Err(_) => false,
+    };
+    if is_array
+        && let Ok(a) = obj.cast::<PyArrayDyn<f64>>()
         && a.get_type().is(a.py().get_type::<PyArrayDyn<f64>>())
     {
         if a.is_c_contiguous() && a.is_aligned() && unsafe { a.as_slice() }.is_ok() {
@@ -128,7 +133,7 @@ pub fn array<'py>(obj: &Bound<'py, PyAny>, name: &'static str) -> PyResult<In<'p
             return Ok(In { src: Src::Owned(v, a.shape().to_vec()), name });
         }
     }
-    if let Some((v, shape)) = list_values(obj) {
+    if !is_array && let Some((v, shape)) = list_values(obj) {
         check_rows(&shape, name)?;
         return Ok(In { src: Src::Owned(v, shape), name });
     }
@@ -332,9 +337,12 @@ pub fn opt_array<'py>(obj: Option<&Bound<'py, PyAny>>, name: &'static str) -> Py
 /// A fresh C-contiguous float64 array of `shape`, filled by `fill` (which must write every
 /// element).
 pub fn new_array<'py>(py: Python<'py>, shape: &[usize], fill: impl FnOnce(&mut [f64])) -> Bound<'py, PyAny> {
-    let arr = PyArray::<f64, _>::zeros(py, IxDyn(shape), false);
+    // SAFETY: f64 is plain data, so the uninitialised array is safe to drop; it is zeroed below
+    // before anything reads it (cheaper than PyArray::zeros, which goes through NumPy's calloc).
+    let arr = unsafe { PyArray::<f64, _>::new(py, IxDyn(shape), false) };
     // SAFETY: the array was just created and is not shared with Python or other Rust code yet.
     if let Ok(s) = unsafe { arr.as_slice_mut() } {
+        s.fill(0.0);
         fill(s);
     }
     arr.into_any()
