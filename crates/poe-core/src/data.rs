@@ -23,6 +23,9 @@ pub struct Data {
     pub(crate) nj: usize,
     /// T_{p,i}(θ): joint frame i seen from the joint frame of its parent link ({s} for the base).
     pub(crate) t_rel: [Pose; MAX_JOINTS],
+    /// sin θ_i and cos θ_i of every tree joint, from one vectorised pass per call.
+    pub(crate) sin: [f64; MAX_JOINTS],
+    pub(crate) cos: [f64; MAX_JOINTS],
     /// T_{s,j_i}(θ): joint frame i in {s}.
     pub(crate) t_sj: [Pose; MAX_JOINTS],
     /// Space Jacobian column of every tree joint (its current screw axis) from the last Jacobian.
@@ -53,6 +56,8 @@ impl Data {
             n: model.dof(),
             nj: model.joint_count(),
             t_rel: [Pose::IDENTITY; MAX_JOINTS],
+            sin: [0.0; MAX_JOINTS],
+            cos: [0.0; MAX_JOINTS],
             t_sj: [Pose::IDENTITY; MAX_JOINTS],
             jcol: [Twist::zeros(); MAX_JOINTS],
             vs: [Twist::zeros(); MAX_JOINTS],

@@ -5,17 +5,17 @@
 
 use crate::data::Data;
 use crate::error::{Result, check_vec};
-use crate::math::sin_cos;
-use crate::model::{JointKind, Model};
+use crate::lanes::sincos::sin_cos_slice;
+use crate::model::{JointKind, MAX_JOINTS, Model};
 use crate::se3::{Pose, exp6};
 use nalgebra::Matrix3;
 
-/// X·Rot_z(θ) (revolute) or X·Trans_z(θ) (prismatic): the joint-frame transform T_{i−1,i}(θ).
+/// X·Rot_z(θ) (revolute, from s = sin θ and c = cos θ) or X·Trans_z(θ) (prismatic): the
+/// joint-frame transform T_{i−1,i}(θ).
 #[inline(always)]
-pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64) -> Pose {
+pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64, s: f64, c: f64) -> Pose {
     match kind {
         JointKind::Revolute => {
-            let (s, c) = sin_cos(theta);
             let r = &x.rotation;
             // Columns: c0' = c·c0 + s·c1, c1' = −s·c0 + c·c1, c2' = c2.
             let rotation = Matrix3::new(
@@ -39,13 +39,39 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64) -> Pose {
     }
 }
 
+/// The expanded joint values of a call: θ itself on a serial chain (no copy), θ_full = Gθ +
+/// offset on a tree with mimic joints (copied to the stack).
+// A stack value that never moves: boxing the large variant would allocate on every call.
+#[allow(clippy::large_enum_variant)]
+pub(crate) enum Expanded<'a> {
+    Given(&'a [f64]),
+    Full([f64; MAX_JOINTS]),
+}
+
+impl<'a> Expanded<'a> {
+    #[inline(always)]
+    pub(crate) fn new(model: &Model, q: &'a [f64], positions: bool) -> Self {
+        if model.serial { Expanded::Given(q) } else { Expanded::Full(model.expand(q, positions)) }
+    }
+
+    #[inline(always)]
+    pub(crate) fn get(&self, nj: usize) -> &[f64] {
+        match self {
+            Expanded::Given(q) => &q[..nj],
+            Expanded::Full(f) => &f[..nj],
+        }
+    }
+}
+
 impl Model {
     /// Fills the relative joint-frame transforms T_{p,i}(θ_full) from the expanded positions
     /// `qf` (no input checks).
     #[inline]
     pub(crate) fn relative_transforms(&self, data: &mut Data, qf: &[f64]) {
-        for i in 0..self.nj {
-            data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i]);
+        let nj = self.nj;
+        sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
+        for i in 0..nj {
+            data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
         }
     }
 
@@ -53,8 +79,10 @@ impl Model {
     /// positions `qf` (no input checks).
     #[inline]
     pub(crate) fn forward_pass(&self, data: &mut Data, qf: &[f64]) {
-        for i in 0..self.nj {
-            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i]);
+        let nj = self.nj;
+        sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
+        for i in 0..nj {
+            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
             data.t_rel[i] = rel;
             let p = self.parents[i];
             data.t_sj[i] = if p == 0 { rel } else { data.t_sj[p - 1].mul(&rel) };
@@ -66,8 +94,8 @@ impl Model {
     /// [`Model::forward_pass`] from DoF positions `q`.
     #[inline]
     pub(crate) fn forward_pass_dof(&self, data: &mut Data, q: &[f64]) {
-        let qf = self.expand(q, true);
-        self.forward_pass(data, &qf[..self.nj]);
+        let qf = Expanded::new(self, q, true);
+        self.forward_pass(data, qf.get(self.nj));
     }
 
     /// Tool pose T_sb(θ) = e^{[S_1]θ_1} ⋯ e^{[S_n]θ_n} M (Eq. 1.7), in {s}.

@@ -44,24 +44,31 @@ impl SpatialInertia {
     }
 
     /// This inertia, given in frame b, expressed in frame a, where `t_ab` = (R, p) is b in a:
-    /// G_a = Ad_{T_ba}ᵀ G_b Ad_{T_ba}. No division: I_o' = R I_o Rᵀ − ([Rh][p] + [p][Rh]) − m[p]².
+    /// G_a = Ad_{T_ba}ᵀ G_b Ad_{T_ba}. No division: I_o' = R I_o Rᵀ − ([Rh][p] + [p][Rh]) − m[p]²,
+    /// with [a][b] + [b][a] = b aᵀ + a bᵀ − 2(a·b)1 and [p]² = p pᵀ − |p|² 1. I_o' is symmetric:
+    /// its upper triangle is computed and mirrored (exactly symmetric, a third fewer flops).
     #[inline]
     pub fn transformed(&self, t_ab: &Pose) -> SpatialInertia {
         let r = &t_ab.rotation;
         let p = t_ab.translation;
+        let m = self.mass;
         let rh = r * self.h;
-        let i_rot = r * self.i_o * r.transpose();
-        // [a][b] + [b][a] = b aᵀ + a bᵀ − 2(a·b)1 and [p]² = p pᵀ − |p|² 1.
-        let cross = rh * p.transpose() + p * rh.transpose();
+        let ri = r * self.i_o;
         let ab = rh.dot(&p);
-        let pp = p * p.transpose();
         let p2 = p.norm_squared();
-        let mut i_o = i_rot - cross - pp * self.mass;
-        let diag = 2.0 * ab + self.mass * p2;
-        i_o[(0, 0)] += diag;
-        i_o[(1, 1)] += diag;
-        i_o[(2, 2)] += diag;
-        SpatialInertia { mass: self.mass, h: rh + p * self.mass, i_o }
+        let diag = 2.0 * ab + m * p2;
+        let mut i_o = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let rot = ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)];
+                let cross = rh[i] * p[j] + p[i] * rh[j];
+                let v = rot - cross - p[i] * p[j] * m;
+                i_o[(i, j)] = v;
+                i_o[(j, i)] = v;
+            }
+            i_o[(i, i)] += diag;
+        }
+        SpatialInertia { mass: m, h: rh + p * m, i_o }
     }
 
     /// Sum of two inertias expressed in the same frame.

@@ -48,6 +48,7 @@ mod forward_dynamics;
 mod inertia;
 mod integrate;
 mod jacobian;
+pub mod lanes;
 mod mass_matrix;
 mod math;
 mod model;

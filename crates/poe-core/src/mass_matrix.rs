@@ -15,8 +15,8 @@ use nalgebra::Vector3;
 impl Model {
     #[inline]
     pub(crate) fn crba_unchecked(&self, data: &mut Data, q: &[f64]) {
-        let qf = self.expand(q, true);
-        self.relative_transforms(data, &qf[..self.nj]);
+        let qf = crate::fk::Expanded::new(self, q, true);
+        self.relative_transforms(data, qf.get(self.nj));
         self.crba_from_transforms(data);
     }
 
@@ -30,17 +30,7 @@ impl Model {
             for i in (0..n - 1).rev() {
                 data.ic[i] = self.inertia_j[i].add(&data.ic[i + 1].transformed(&data.t_rel[i + 1]));
             }
-            for i in 0..n {
-                let ic = &data.ic[i];
-                let mut f = composite_times_axis(self.joints[i].kind, ic);
-                data.mass[(i, i)] = select(self.joints[i].kind, &f);
-                for j in (0..i).rev() {
-                    f = data.t_rel[j + 1].act_wrench(&f);
-                    let mij = select(self.joints[j].kind, &f);
-                    data.mass[(i, j)] = mij;
-                    data.mass[(j, i)] = mij;
-                }
-            }
+            self.crba_serial_columns(data);
             return;
         }
         data.ic[..nj].copy_from_slice(&self.inertia_j[..nj]);
@@ -69,6 +59,54 @@ impl Model {
                 let mij = gi * gj * select(self.joints[cur].kind, &f);
                 data.mass[(ki, kj)] += mij;
                 data.mass[(kj, ki)] += mij;
+            }
+        }
+    }
+
+    /// M on a serial chain from the composite inertias: column i starts as F_i = I^c_i A_i
+    /// (M_ii = A_iᵀF_i) and is carried down the chain, F ← Ad_{T_{j+1,j}}ᵀ F, giving M_ij =
+    /// A_jᵀF for j < i. Every column still moving at level j takes the same transform T_{j,j+1},
+    /// so the columns travel together, four per lane set ([`crate::lanes::F4`]): n(n−1)/2 wrench
+    /// transforms become ≈ n²/8 lane-set ones. Each column sees exactly the operations of a
+    /// one-column walk, so the entries are those of the batch kernel bit for bit.
+    #[inline]
+    fn crba_serial_columns(&self, data: &mut Data) {
+        use crate::lanes::spatial::{PoseL, V6, V6_ZERO};
+        use crate::lanes::LANES;
+        const SETS: usize = crate::MAX_DOF.div_ceil(LANES);
+        // `min` tells the compiler n ≤ MAX_DOF, so the index checks below fold away.
+        let n = self.n.min(crate::MAX_DOF);
+        let mut f: [V6; SETS] = [V6_ZERO; SETS];
+        let put = |f: &mut [V6; SETS], i: usize, w: &Wrench| {
+            for r in 0..6 {
+                f[i / LANES][r].0[i % LANES] = w[r];
+            }
+        };
+        let w = composite_times_axis(self.joints[0].kind, &data.ic[0]);
+        data.mass[(0, 0)] = select(self.joints[0].kind, &w);
+        // Level j: column j + 1 starts (F = I^c A in its own frame), then columns i > j move
+        // from frame j + 1 to frame j. Lanes of columns ≤ j hold values that are never read:
+        // those columns start later, from their own I^c A.
+        for j in (0..n - 1).rev() {
+            let w = composite_times_axis(self.joints[j + 1].kind, &data.ic[j + 1]);
+            data.mass[(j + 1, j + 1)] = select(self.joints[j + 1].kind, &w);
+            put(&mut f, j + 1, &w);
+            let t = PoseL::splat(&data.t_rel[j + 1]);
+            for set in (j + 1) / LANES..n.div_ceil(LANES) {
+                f[set] = t.act_wrench(&f[set]);
+            }
+            let row = match self.joints[j].kind {
+                JointKind::Revolute => 2,
+                JointKind::Prismatic => 5,
+            };
+            // A_jᵀF of every column, lane by lane into one flat row, then M_ij = M_ji.
+            let mut sel = [0.0; SETS * LANES];
+            for set in 0..SETS {
+                sel[set * LANES..(set + 1) * LANES].copy_from_slice(&f[set][row].0);
+            }
+            for i in j + 1..n {
+                data.mass[(i, j)] = sel[i];
+                data.mass[(j, i)] = sel[i];
             }
         }
     }

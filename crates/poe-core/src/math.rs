@@ -26,8 +26,8 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     <f64 as nalgebra::RealField>::atan2(y, x)
 }
 
-/// (sin x, cos x).
+/// (sin x, cos x) in one branch-free pass ([`crate::lanes::sincos`]).
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    (sin(x), cos(x))
+    crate::lanes::sincos::sin_cos(x)
 }
