@@ -40,6 +40,7 @@
 #[cfg(feature = "serde")]
 extern crate alloc;
 
+pub mod batch;
 mod data;
 pub mod dls;
 mod error;

@@ -70,6 +70,21 @@ fn exercise(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) 
     model.jacobian_space(data, q).unwrap();
     acc += model.point_jacobian_column(data, 0, model.joint_count(), &nalgebra::Vector3::new(0.1, 0.2, 0.3)).x;
     acc += all[0];
+    // Batches of 5 configurations (a full lane set and one more), into caller-owned buffers.
+    let mut poses = [poe_core::Pose::IDENTITY; 5];
+    let (mut q5, mut v5, mut a5) = ([0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF]);
+    for k in 0..5 {
+        q5[k * n..(k + 1) * n].copy_from_slice(q);
+        v5[k * n..(k + 1) * n].copy_from_slice(qd);
+        a5[k * n..(k + 1) * n].copy_from_slice(qdd);
+    }
+    let (q5, v5, a5) = (&q5[..5 * n], &v5[..5 * n], &a5[..5 * n]);
+    model.fk_batch(q5, &mut poses).unwrap();
+    let mut big = [0.0; 5 * poe_core::MAX_DOF * poe_core::MAX_DOF];
+    model.jacobian_batch(q5, &mut big[..5 * 6 * n]).unwrap();
+    model.mass_matrix_batch(q5, &mut big[..5 * n * n]).unwrap();
+    model.rnea_batch(q5, v5, a5, &env, &mut big[..5 * n]).unwrap();
+    acc += poses[4].translation.x + big[0];
     // Error paths do not allocate either.
     assert!(model.rnea(data, &q[..n - 1], qd, qdd, &env).is_err());
     acc + qs[0]

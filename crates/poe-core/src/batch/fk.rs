@@ -1,0 +1,50 @@
+//! Batch forward kinematics (Eq. 1.7), four configurations per lane set: the lane form of
+//! [`crate::Model::fk_space`]'s forward pass (joint transforms, then T_s,i = T_s,p(i) T_p(i),i).
+
+use super::load_lanes;
+use crate::lanes::spatial::{PoseL, joint_transform};
+use crate::lanes::{F4, LANES};
+use crate::model::{MAX_JOINTS, Model};
+use crate::se3::Pose;
+
+/// Joint frames T_s,i of one lane set into `t_sj` and the tool pose, from θ_full lanes.
+#[inline(always)]
+pub(crate) fn forward_lanes(m: &Model, qf: &[F4; MAX_JOINTS], t_sj: &mut [PoseL; MAX_JOINTS]) -> PoseL {
+    for i in 0..m.nj {
+        let (s, c) = qf[i].sin_cos();
+        let rel = joint_transform(&m.x_rel[i], m.joints[i].kind, qf[i], s, c);
+        let p = m.parents[i];
+        t_sj[i] = if p == 0 { rel } else { t_sj[p - 1].mul(&rel) };
+    }
+    let l = m.tool_link;
+    let tool = PoseL::splat(&m.tool_in_joint);
+    if l == 0 { tool } else { t_sj[l - 1].mul(&tool) }
+}
+
+/// The tool pose of one lane set on a serial chain: the running product T ← T·X_i·Rot_z(θ_i)
+/// kept in registers (no joint frames stored). The same operations as [`forward_lanes`].
+#[inline(always)]
+fn serial_tool_lanes(m: &Model, qf: &[F4; MAX_JOINTS]) -> PoseL {
+    let (s, c) = qf[0].sin_cos();
+    let mut t = joint_transform(&m.x_rel[0], m.joints[0].kind, qf[0], s, c);
+    for i in 1..m.nj {
+        let (s, c) = qf[i].sin_cos();
+        let rel = joint_transform(&m.x_rel[i], m.joints[i].kind, qf[i], s, c);
+        t = t.mul(&rel);
+    }
+    t.mul(&PoseL::splat(&m.tool_in_joint))
+}
+
+#[inline(always)]
+pub(crate) fn fk_all_chunks(m: &Model, q: &[f64], out: &mut [Pose]) {
+    let mut qf = [F4::ZERO; MAX_JOINTS];
+    let mut t_sj = [PoseL::ZERO; MAX_JOINTS];
+    let count = out.len();
+    for k0 in (0..count).step_by(LANES) {
+        load_lanes(m, q, k0, true, &mut qf);
+        let tool = if m.serial { serial_tool_lanes(m, &qf) } else { forward_lanes(m, &qf, &mut t_sj) };
+        for l in 0..LANES.min(count - k0) {
+            out[k0 + l] = tool.lane(l);
+        }
+    }
+}
