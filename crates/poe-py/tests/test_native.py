@@ -162,7 +162,7 @@ def test_batch_equals_loop(robot):
     g = np.array([0.0, 0.1, -9.8])
 
     def loop(f, *args, **kw):
-        return np.array([f(*[a[k] for a in args], **kw) for k in range(q.shape[0])])
+        return np.array([f(*[a[k] for a in args], **kw) for k in range(len(args[0]))])
 
     for name in ("fk_space", "fk_body", "fk_all", "jacobian_space", "jacobian_body", "mass_matrix"):
         f = getattr(robot, name)
@@ -179,6 +179,15 @@ def test_batch_equals_loop(robot):
     # A (n,) argument next to (N, n) ones is shared by every row.
     assert np.array_equal(robot.rnea(q, qd[0], qdd[0]), loop(lambda x: robot.rnea(x, qd[0], qdd[0]), q))
     assert np.array_equal(robot.bias(q, qd, f_tip=F[0]), loop(lambda x, v: robot.bias(x, v, f_tip=F[0]), q, qd))
+    # One f_tip for all rows: the lane kernels of poe_core::batch (4 configurations per lane set,
+    # 256 rows per task: 300 rows make a full task and a partial one), bit for bit the scalar call.
+    assert np.array_equal(
+        robot.rnea(q, qd, qdd, gravity=g, f_tip=F[0], friction=0.2),
+        loop(lambda a, b, c: robot.rnea(a, b, c, gravity=g, f_tip=F[0], friction=0.2), q, qd, qdd),
+    )
+    for rows in (1, 3, 5, 257):  # single rows and partial lane sets
+        assert np.array_equal(robot.fk_space(q[:rows]), loop(robot.fk_space, q[:rows])), rows
+        assert np.array_equal(robot.mass_matrix(q[:rows]), loop(robot.mass_matrix, q[:rows])), rows
     tau = robot.rnea(q, qd, qdd)
     assert np.array_equal(robot.forward_dynamics(q, qd, tau), loop(robot.forward_dynamics, q, qd, tau))
     assert robot.fk_space(np.zeros((0, robot.dof))).shape == (0, 4, 4)

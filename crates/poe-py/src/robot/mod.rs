@@ -13,13 +13,13 @@ mod mr;
 pub(crate) mod screws;
 mod urdf;
 
-use eval::{check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input, write_jacobian};
+use eval::{Lanes, check_finite, copy_into, default_gravity, f_tip_input, kind_name, pose_input, write_jacobian};
 use nalgebra::Vector6;
 use poe_core::{Data, Environment, Pose};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::{Mutex, TryLockError};
+use std::sync::Mutex;
 
 /// A serial chain: screw axes, home poses, limits and inertias (a validated poe-core `Model`).
 ///
@@ -33,26 +33,6 @@ pub struct Robot {
     /// The library's robot: model, names, origin, collision geometry.
     pub robot: Box<poe_ik::Robot>,
     data: Mutex<Box<Data>>,
-}
-
-impl Robot {
-    pub fn new(robot: poe_ik::Robot) -> Robot {
-        let data = Mutex::new(Box::new(Data::new(&robot.model)));
-        Robot { robot: Box::new(robot), data }
-    }
-
-    /// Runs `f` with this robot's scratch `Data` (a fresh one if another thread holds it).
-    pub fn with_data<R>(&self, f: impl FnOnce(&mut Data) -> R) -> R {
-        match self.data.try_lock() {
-            Ok(mut d) => f(&mut d),
-            Err(TryLockError::Poisoned(p)) => {
-                let mut d = p.into_inner();
-                **d = Data::new(&self.robot.model);
-                f(&mut d)
-            }
-            Err(TryLockError::WouldBlock) => f(&mut Data::new(&self.robot.model)),
-        }
-    }
 }
 
 #[pymethods]
@@ -363,7 +343,8 @@ impl Robot {
     fn fk_space<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let q = array(q, "q")?;
-            self.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], "T_sb (the tool pose)", |m, d, x, o| {
+            let lanes = self.lanes(Lanes::Fk);
+            lanes.eval(py, &[(&q, self.robot.model.dof())], &[4, 4], "T_sb (the tool pose)", |m, d, x, o| {
                 write_pose(o, &m.fk_space(d, x[0])?);
                 Ok(())
             })
@@ -403,7 +384,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n)], &[6, n], "J_s", |m, d, x, o| {
+            self.lanes(Lanes::Jacobian).eval(py, &[(&q, n)], &[6, n], "J_s", |m, d, x, o| {
                 write_jacobian(o, &m.jacobian_space(d, x[0])?, n);
                 Ok(())
             })
@@ -482,7 +463,8 @@ impl Robot {
             let ft = f_tip_input(f_tip)?;
             let env = Robot::env(gravity, friction)?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], "tau", |m, d, x, o| {
+            let lanes = self.lanes(Lanes::Rnea(env));
+            lanes.eval(py, &[(&q, n), (&qd, n), (&qdd, n), (&ft, 6)], &[n], "tau", |m, d, x, o| {
                 let env = Environment { f_tip: Vector6::from_row_slice(x[3]), ..env };
                 copy_into(o, m.rnea(d, x[0], x[1], x[2], &env)?);
                 Ok(())
@@ -495,7 +477,7 @@ impl Robot {
         guard(|| {
             let q = array(q, "q")?;
             let n = self.robot.model.dof();
-            self.eval(py, &[(&q, n)], &[n, n], "M (the mass matrix)", |m, d, x, o| {
+            self.lanes(Lanes::Mass).eval(py, &[(&q, n)], &[n, n], "M (the mass matrix)", |m, d, x, o| {
                 let mm = m.mass_matrix(d, x[0])?;
                 for i in 0..n {
                     for j in 0..n {
