@@ -6,16 +6,22 @@
 # It installs Pinocchio's pip wheel (and the cmeel Eigen headers) into a venv, builds a C++ timer
 # against the wheel's headers and poe's timer in release, checks that both compute the same FK,
 # Jacobians, RNEA torques, CRBA mass matrix and ABA accelerations to 1e-9, then times them in
-# alternating rounds and prints, on stdout, exactly one line per operation:
+# alternating rounds and prints, on stdout, the machine and one line per operation:
 #
-#     ratio <op> <poe_ns> <pinocchio_ns> <poe/pin>      op in fk, jacobian, rnea, crba, aba
+#     cpu <lscpu model name> | <cores> cores | <date>
+#     ratio <op> <poe_ns> <pinocchio_ns> <poe/pin>
+#     instructions <op> <poe> <pinocchio> <poe/pin>        (with valgrind; COUNT=0 skips)
 #
-# Everything else (versions, flags, the check table, the extra ops) goes to stderr.
+# op in fk, jacobian, jacobian_body, rnea, crba, aba. `instructions` are per call, counted by
+# callgrind inside the timers' call_<op> functions only (`count` mode, N=COUNT_CALLS calls):
+# repeatable on a shared machine and independent of the CPU's clock, unlike the wall-clock
+# ratios. Everything else (versions, flags, the check table) goes to stderr.
 #
 # Settings (environment variables):
 #   ROUNDS=7        alternating rounds (poe first in odd rounds, Pinocchio first in even ones);
 #                   each figure is the median over rounds of each process's median
 #   MS=300          timing per op per process, in ms (21 batches)
+#   COUNT=1  COUNT_CALLS=1000   instruction counts with callgrind (skipped without valgrind)
 #   MODEL=auto      auto: assets/sawyer.urdf through Pinocchio's URDF parser if it exists, else
 #                   the joint tree poe_timer writes from poe's numbers; or `urdf` / `poe`
 #   URDF=assets/sawyer.urdf   TOOL_FRAME=tool   the URDF and the name of poe's tool frame in it
@@ -38,6 +44,8 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 WORK=${WORK:-$ROOT/target/compare-pinocchio}
 ROUNDS=${ROUNDS:-7}
+COUNT=${COUNT:-1}
+COUNT_CALLS=${COUNT_CALLS:-1000}
 MS=${MS:-300}
 MODEL=${MODEL:-auto}
 URDF=${URDF:-$ROOT/assets/sawyer.urdf}
@@ -172,13 +180,27 @@ med() { awk -v s="$1" -v o="$2" '$1==s && $3==o {print $4}' "$RUN/times.txt" | m
 rustv=$(rustc --version)
 cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 log "machine: $cpu, $(nproc) cores; $rustv; Pinocchio $PIN_VERSION ($PIN_VARIANT, $CXX $($CXX -dumpversion) $CXXFLAGS_PIN); poe RUSTFLAGS=$RUSTFLAGS_POE"
-for op in jacobian_body; do
-  a=$(med poe $op)
-  b=$(med pin $op)
-  awk -v o=$op -v a="$a" -v b="$b" 'BEGIN {printf "extra %s %.1f %.1f %.3f\n", o, a, b, a/b}' >&2
-done
-for op in fk jacobian rnea crba aba; do
+OPS="fk jacobian jacobian_body rnea crba aba"
+echo "cpu $cpu | $(nproc) cores | $(date -u +%F)"
+for op in $OPS; do
   a=$(med poe $op)
   b=$(med pin $op)
   awk -v o=$op -v a="$a" -v b="$b" 'BEGIN {printf "ratio %s %.1f %.1f %.3f\n", o, a, b, a/b}'
 done
+
+# ---- 6. instruction counts (callgrind) ---------------------------------------------------------
+if [ "$COUNT" = 1 ] && command -v valgrind >/dev/null; then
+  log "instruction counts: callgrind, $COUNT_CALLS calls per op, counted inside call_<op> only"
+  ir() { # ir <out-file> <command...>: instructions collected by callgrind
+    local out=$1; shift
+    valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect="*call_${OP}*" "$@" \
+      > /dev/null 2>&1 || die "callgrind failed on: $*"
+    sed -n 's/^summary: *//p; s/^totals: *//p' "$out" | head -1 | awk '{print $1}'
+  }
+  for OP in $OPS; do
+    a=$(ir "$RUN/cg.poe.$OP" "$POE_TIMER" count "$RUN" "$OP" "$COUNT_CALLS")
+    b=$(ir "$RUN/cg.pin.$OP" "$PIN_TIMER" count "$PIN_MODEL" "$RUN/inputs.txt" "$OP" "$COUNT_CALLS")
+    awk -v o="$OP" -v a="$a" -v b="$b" -v n="$COUNT_CALLS" \
+      'BEGIN {printf "instructions %s %.0f %.0f %.3f\n", o, a/n, b/n, a/b}'
+  done
+fi

@@ -2,11 +2,17 @@
 //! serially and with rayon on pools of 1 and 2 threads. Each rayon worker gets its own `Data`
 //! (`map_init`, at most one per job split of ≥ `MIN_LEN` items), as a caller would do.
 //!
-//! Bench ids: `batch_fk/{serial,rayon1,rayon2}`, `batch_rnea/{serial,rayon1,rayon2}`, with
-//! criterion's throughput in configurations per second. After criterion, the bench prints the
-//! 2-thread speedup measured separately from 51 interleaved whole-batch runs at 1 and 2 threads:
-//! `speedup <op> median <t1_ms> <t2_ms> <t1/t2> min <t1_ms> <t2_ms> <t1/t2>`. On a shared
-//! machine the second core is not always free; the ratio of minima is the uncontended figure.
+//! Bench ids: `batch_fk/{serial,rayon1,rayon2,simd,simd_rayon2}`, `batch_rnea/{…}`, with
+//! criterion's throughput in configurations per second: `serial` loops over the scalar call,
+//! `simd` is one `Model::fk_batch` / `rnea_batch` call on all of them (poe_core::batch, four
+//! configurations per lane set), `simd_rayon2` splits that call in chunks of `MIN_LEN` over 2
+//! threads. After criterion, the bench prints, from 51 interleaved whole-batch runs:
+//! - `speedup <op> median <t1_ms> <t2_ms> <t1/t2> min <t1_ms> <t2_ms> <t1/t2>`: the scalar loop on
+//!   1 and 2 threads (on a shared machine the second core is not always free; the ratio of minima
+//!   is the uncontended figure);
+//! - `lanes <op> <scalar_ns> <batch_ns> <scalar/batch> simd=<path>`: ns per configuration of the
+//!   scalar loop and of the batch call, one thread, for fk, jacobian, rnea and crba (issue #20's
+//!   target: ≥ 3 for fk and rnea).
 //!
 //! Run: `cargo bench -p poe-benches --bench batch`.
 
@@ -49,6 +55,72 @@ fn serial(op: Op, m: &Model, d: &mut Data, xs: &[State], env: &Environment) -> f
     xs.iter().map(|s| eval(op, m, d, s, env)).sum()
 }
 
+/// The batch's row-major inputs (N, n): θ, θ̇, θ̈.
+struct Rows {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    n: usize,
+}
+
+fn rows(xs: &[State]) -> Rows {
+    let n = xs[0].dof();
+    let flat = |f: fn(&State) -> &[f64]| xs.iter().flat_map(|s| f(s).iter().copied()).collect::<Vec<f64>>();
+    Rows { q: flat(State::q), qd: flat(State::qd), qdd: flat(State::qdd), n }
+}
+
+/// One batch call over `r` (or over its rows `lo..hi`), reduced to a number.
+fn simd(op: &str, m: &Model, r: &Rows, lo: usize, hi: usize, env: &Environment, out: &mut Vec<f64>) -> f64 {
+    let n = r.n;
+    let (q, qd, qdd) = (&r.q[lo * n..hi * n], &r.qd[lo * n..hi * n], &r.qdd[lo * n..hi * n]);
+    let count = hi - lo;
+    match op {
+        "fk" => {
+            let mut poses = vec![poe_core::Pose::IDENTITY; count];
+            m.fk_batch(q, &mut poses).unwrap();
+            poses.iter().map(|p| p.translation.x).sum()
+        }
+        "jacobian" => {
+            out.resize(count * 6 * n, 0.0);
+            m.jacobian_batch(q, out).unwrap();
+            out[0]
+        }
+        "rnea" => {
+            out.resize(count * n, 0.0);
+            m.rnea_batch(q, qd, qdd, env, out).unwrap();
+            out.iter().sum()
+        }
+        "crba" => {
+            out.resize(count * n * n, 0.0);
+            m.mass_matrix_batch(q, out).unwrap();
+            out[0]
+        }
+        _ => unreachable!(),
+    }
+}
+
+fn simd_parallel(op: &str, m: &Model, r: &Rows, env: &Environment) -> f64 {
+    let count = r.q.len() / r.n;
+    (0..count.div_ceil(MIN_LEN))
+        .into_par_iter()
+        .map_init(Vec::new, |out, c| simd(op, m, r, c * MIN_LEN, ((c + 1) * MIN_LEN).min(count), env, out))
+        .sum()
+}
+
+fn scalar_op(op: &str, m: &Model, d: &mut Data, xs: &[State], env: &Environment) -> f64 {
+    let mut acc = 0.0;
+    for s in xs {
+        acc += match op {
+            "fk" => m.fk_space(d, s.q()).unwrap().translation.x,
+            "jacobian" => m.jacobian_space(d, s.q()).unwrap()[(0, 0)],
+            "rnea" => m.rnea(d, s.q(), s.qd(), s.qdd(), env).unwrap()[0],
+            "crba" => m.mass_matrix(d, s.q()).unwrap()[(0, 0)],
+            _ => unreachable!(),
+        };
+    }
+    acc
+}
+
 fn parallel(op: Op, m: &Model, xs: &[State], env: &Environment) -> f64 {
     xs.par_iter().with_min_len(MIN_LEN).map_init(|| Data::new(m), |d, s| eval(op, m, d, s, env)).sum()
 }
@@ -75,6 +147,14 @@ fn batch(c: &mut Criterion) {
                 b.iter(|| p.install(|| black_box(parallel(op, m, black_box(&xs), &env))))
             });
         }
+        let r = rows(&xs);
+        let mut out = Vec::new();
+        g.bench_function(BenchmarkId::from_parameter("simd"), |b| {
+            b.iter(|| black_box(simd(op.name(), m, black_box(&r), 0, BATCH, &env, &mut out)))
+        });
+        g.bench_function(BenchmarkId::from_parameter("simd_rayon2"), |b| {
+            b.iter(|| pools[1].1.install(|| black_box(simd_parallel(op.name(), m, black_box(&r), &env))))
+        });
         g.finish();
     }
 }
@@ -107,6 +187,31 @@ fn print_speedups() {
     }
 }
 
+/// ns per configuration of the scalar loop and of one batch call, one thread, from 51
+/// interleaved whole-batch runs (medians).
+fn print_lanes() {
+    let robot = sawyer();
+    let m = &robot.model;
+    let xs = states(m, BATCH, BATCH_SEED);
+    let r = rows(&xs);
+    let env = Environment::default();
+    let mut d = Data::new(m);
+    let mut out = Vec::new();
+    for op in ["fk", "jacobian", "rnea", "crba"] {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..51 {
+            let start = Instant::now();
+            black_box(scalar_op(op, m, &mut d, black_box(&xs), &env));
+            a.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+            let start = Instant::now();
+            black_box(simd(op, m, black_box(&r), 0, BATCH, &env, &mut out));
+            b.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+        }
+        let (a, b) = (median(&mut a), median(&mut b));
+        println!("lanes {op} {a:.1} {b:.1} {:.2} simd={:?}", a / b, poe_core::batch::simd());
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
@@ -121,5 +226,6 @@ fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` does not (quick smoke run only).
     if std::env::args().any(|a| a == "--bench") {
         print_speedups();
+        print_lanes();
     }
 }

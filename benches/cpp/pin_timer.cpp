@@ -2,6 +2,7 @@
 //
 //   pin_timer check MODEL INPUTS POE_VALUES   compare with poe's results; exit 1 on disagreement
 //   pin_timer time  MODEL INPUTS MS           print "<op> <ns per call>" for each op
+//   pin_timer count MODEL INPUTS OP N         N calls of OP (for callgrind instruction counts)
 //
 // MODEL is a joint tree in the plain-text format written by benches/pin_dump_urdf.py (from
 // Pinocchio's own URDF parser) or by `poe_timer dump` (from poe's numbers):
@@ -183,6 +184,25 @@ double measure(double target_ms, int n_inputs, F f) {
   return ns[BATCHES / 2];
 }
 
+// `count OP N`: N calls of OP, inputs cycled, for valgrind --tool=callgrind with
+// --toggle-collect='*call_OP*' (benches/count_instructions.sh): instructions per call.
+int count_op(const Model & model, FrameIndex tool, const Inputs & x, const std::string & o, long n) {
+  Data data(model);
+  Data::Matrix6x J = Data::Matrix6x::Zero(6, model.nv);
+  const int off = x.n_check, nt = x.n_time;
+  for (long i = 0; i < n; ++i) {
+    const int k = off + int(i % nt);
+    if (o == "fk") call_fk(model, data, x.q[k], tool);
+    else if (o == "jacobian") call_jacobian(model, data, x.q[k], tool, J);
+    else if (o == "jacobian_body") call_jacobian_body(model, data, x.q[k], tool, J);
+    else if (o == "rnea") call_rnea(model, data, x.q[k], x.v[k], x.a[k]);
+    else if (o == "crba") call_crba(model, data, x.q[k]);
+    else if (o == "aba") call_aba(model, data, x.q[k], x.v[k], x.tau[k]);
+    else die("unknown op " + o);
+  }
+  return 0;
+}
+
 int time_ops(const Model & model, FrameIndex tool, const Inputs & x, double ms) {
   Data data(model);
   Data::Matrix6x J = Data::Matrix6x::Zero(6, model.nv);
@@ -289,8 +309,9 @@ int check(const Model & model, FrameIndex tool, const Inputs & x, const std::str
 }  // namespace
 
 int main(int argc, char ** argv) {
-  if (argc != 5) {
-    std::cerr << "usage: pin_timer check MODEL INPUTS POE_VALUES | time MODEL INPUTS MS\n";
+  if (argc != 5 && !(argc == 6 && std::string(argv[1]) == "count")) {
+    std::cerr << "usage: pin_timer check MODEL INPUTS POE_VALUES | time MODEL INPUTS MS | count "
+                 "MODEL INPUTS OP N\n";
     return 2;
   }
   const std::string mode = argv[1];
@@ -302,5 +323,6 @@ int main(int argc, char ** argv) {
         std::to_string(model.nq) + ", nv = " + std::to_string(model.nv));
   if (mode == "check") return check(model, tool, x, argv[4]);
   if (mode == "time") return time_ops(model, tool, x, std::atof(argv[4]));
+  if (mode == "count") return count_op(model, tool, x, argv[4], std::atol(argv[5]));
   die("unknown mode " + mode);
 }

@@ -8,6 +8,10 @@
 //! poe_timer check DIR        write DIR/poe_values.txt: FK, Jacobians, RNEA, M, FD at the
 //!                            check inputs, twists in (ω, v) order
 //! poe_timer time  DIR MS     print `<op> <ns per call>` for each op, ~MS ms of timing per op
+//! poe_timer count DIR OP N   N calls of OP, inputs cycled (for callgrind's instruction counts:
+//!                            benches/count_instructions.sh)
+//! poe_timer profile MS       print `profile <part> <ns per call>`: FK taken apart (benches/
+//!                            README.md, "Where the cycles go"), on the built-in Sawyer
 //! ```
 //!
 //! The model is the built-in Sawyer, or with `POE_TIMER_URDF` (and `POE_TIMER_TIP`, optionally
@@ -234,8 +238,122 @@ fn time(target_ms: f64) {
     }
 }
 
+/// FK taken apart: the trig alone (std's two calls per joint, poe's one branch-free pass), the
+/// chain of pose products alone (fixed sin/cos), the input check, and the whole call.
+fn profile(target_ms: f64) {
+    let model = sawyer().model;
+    let n = model.dof();
+    let mut d = Data::new(&model);
+    let (_, xs) = all_inputs(&model);
+    let m = &model;
+    let parts: [(&str, &mut dyn FnMut(&State)); 6] = [
+        ("sincos_std", &mut |s: &State| {
+            let mut acc = 0.0;
+            for &x in s.q() {
+                acc += black_box(x).sin() + black_box(x).cos();
+            }
+            black_box(acc);
+        }),
+        ("sincos_poe", &mut |s: &State| {
+            let mut acc = 0.0;
+            for &x in s.q() {
+                let (a, b) = poe_core::lanes::sincos::sin_cos(black_box(x));
+                acc += a + b;
+            }
+            black_box(acc);
+        }),
+        ("sincos_poe_slice", &mut |s: &State| {
+            let (mut a, mut b) = ([0.0; poe_core::MAX_DOF], [0.0; poe_core::MAX_DOF]);
+            poe_core::lanes::sincos::sin_cos_slice(black_box(s.q()), &mut a[..n], &mut b[..n]);
+            black_box((a, b));
+        }),
+        ("pose_chain", &mut |s: &State| {
+            // n dependent pose products T ← T·X_i with X_i the joint's home transform turned by
+            // a constant: the product chain FK runs, without any trig.
+            let mut t = Pose::IDENTITY;
+            let x = black_box(Pose::new(
+                nalgebra::Matrix3::new(0.6, -0.8, 0.0, 0.8, 0.6, 0.0, 0.0, 0.0, 1.0),
+                nalgebra::Vector3::new(s.q()[0], 0.1, 0.2),
+            ));
+            for _ in 0..n {
+                t = t.mul(&x);
+            }
+            black_box(t);
+        }),
+        ("input_check", &mut |s: &State| {
+            black_box(poe_core::first_non_finite(black_box(s.q())));
+        }),
+        ("fk", &mut |s: &State| call_fk(m, &mut d, s)),
+    ];
+    for (name, f) in parts {
+        let ns = measure(target_ms, &xs, f);
+        println!("profile {name} {ns:.2}");
+    }
+}
+
+/// One batch call over all the timing inputs (`count` mode: instructions per batch of 256).
+#[inline(never)]
+fn call_batch(m: &Model, op: &str, xs: &[State], env: &Environment) {
+    let n = m.dof();
+    let flat = |f: fn(&State) -> &[f64]| xs.iter().flat_map(|s| f(s).iter().copied()).collect::<Vec<f64>>();
+    let (q, qd, qdd) = (flat(State::q), flat(State::qd), flat(State::qdd));
+    let mut out = vec![0.0; xs.len() * 6 * n.max(6)];
+    let mut poses = vec![Pose::IDENTITY; xs.len()];
+    match op {
+        "fk_batch" => m.fk_batch(&q, &mut poses).unwrap(),
+        "jacobian_batch" => m.jacobian_batch(&q, &mut out[..xs.len() * 6 * n]).unwrap(),
+        "rnea_batch" => m.rnea_batch(&q, &qd, &qdd, env, &mut out[..xs.len() * n]).unwrap(),
+        _ => m.mass_matrix_batch(&q, &mut out[..xs.len() * n * n]).unwrap(),
+    }
+    black_box((out, poses));
+}
+
+#[inline(never)]
+fn call_sincos_std(s: &State) {
+    for &x in s.q() {
+        black_box((x.sin(), x.cos()));
+    }
+}
+#[inline(never)]
+fn call_sincos_poe(s: &State) {
+    for &x in s.q() {
+        black_box(poe_core::lanes::sincos::sin_cos(x));
+    }
+}
+
+/// N calls of one op, for `valgrind --tool=callgrind --toggle-collect='*call_OP*'`.
+fn count(op: &str, n: usize) {
+    let model = model();
+    let env = Environment::default();
+    let mut d = Data::new(&model);
+    let (_, xs) = all_inputs(&model);
+    let m = &model;
+    for i in 0..n {
+        let s = &xs[i % xs.len()];
+        match op {
+            "fk" => call_fk(m, &mut d, s),
+            "jacobian" => call_jacobian(m, &mut d, s),
+            "jacobian_body" => call_jacobian_body(m, &mut d, s),
+            "rnea" => call_rnea(m, &mut d, s, &env),
+            "crba" => call_crba(m, &mut d, s),
+            "aba" => call_aba(m, &mut d, s, &env),
+            "fk_batch" | "rnea_batch" | "jacobian_batch" | "crba_batch" => call_batch(m, op, &xs, &env),
+            "sincos_std" => call_sincos_std(s),
+            "sincos_poe" => call_sincos_poe(s),
+            _ => panic!("unknown op {op}"),
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("count") {
+        let n = args.get(4).and_then(|s| s.parse().ok()).expect("poe_timer count DIR OP N");
+        return count(&args[3], n);
+    }
+    if args.get(1).map(String::as_str) == Some("profile") {
+        return profile(args.get(2).and_then(|s| s.parse().ok()).unwrap_or(300.0));
+    }
     let usage = "usage: poe_timer dump DIR | check DIR | time DIR MS";
     let dir = PathBuf::from(args.get(2).expect(usage));
     match args.get(1).map(String::as_str) {
