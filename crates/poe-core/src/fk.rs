@@ -75,17 +75,18 @@ impl Model {
         }
     }
 
-    /// Fills T_{p,i}(θ_full), the joint frames in {s} and the tool pose from the expanded
-    /// positions `qf` (no input checks).
+    /// Fills the joint frames in {s} and the tool pose from the expanded positions `qf` (no
+    /// input checks).
     #[inline]
     pub(crate) fn forward_pass(&self, data: &mut Data, qf: &[f64]) {
         let nj = self.nj;
         sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
+        // T_s,i = (T_s,p · X_i) · Rot_z(θ_i): the constant placement first, then the turn, which
+        // changes two columns only.
         for i in 0..nj {
-            let rel = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
-            data.t_rel[i] = rel;
             let p = self.parents[i];
-            data.t_sj[i] = if p == 0 { rel } else { data.t_sj[p - 1].mul(&rel) };
+            let placed = if p == 0 { self.x_rel[i] } else { data.t_sj[p - 1].mul(&self.x_rel[i]) };
+            data.t_sj[i] = joint_transform(&placed, self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
         }
         let l = self.tool_link;
         data.tool = if l == 0 { self.tool_in_joint } else { data.t_sj[l - 1].mul(&self.tool_in_joint) };

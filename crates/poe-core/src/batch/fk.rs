@@ -2,37 +2,36 @@
 //! [`crate::Model::fk_space`]'s forward pass (joint transforms, then T_s,i = T_s,p(i) T_p(i),i).
 
 use super::load_lanes;
-use crate::lanes::spatial::{PoseL, joint_transform};
+use crate::lanes::spatial::PoseL;
 use crate::lanes::{F4, LANES};
 use crate::model::{MAX_JOINTS, Model};
 use crate::se3::Pose;
 
-/// Joint frames T_s,i of one lane set into `t_sj` and the tool pose, from θ_full lanes.
+/// Joint frames T_s,i = (T_s,p · X_i) · Rot_z(θ_i) of one lane set into `t_sj` and the tool
+/// pose, from θ_full lanes (the scalar forward pass's association).
 #[inline(always)]
 pub(crate) fn forward_lanes(m: &Model, qf: &[F4; MAX_JOINTS], t_sj: &mut [PoseL; MAX_JOINTS]) -> PoseL {
     for i in 0..m.nj {
         let (s, c) = qf[i].sin_cos();
-        let rel = joint_transform(&m.x_rel[i], m.joints[i].kind, qf[i], s, c);
         let p = m.parents[i];
-        t_sj[i] = if p == 0 { rel } else { t_sj[p - 1].mul(&rel) };
+        let placed = if p == 0 { PoseL::splat(&m.x_rel[i]) } else { t_sj[p - 1].mul_const(&m.x_rel[i]) };
+        t_sj[i] = placed.turn(m.joints[i].kind, qf[i], s, c);
     }
     let l = m.tool_link;
-    let tool = PoseL::splat(&m.tool_in_joint);
-    if l == 0 { tool } else { t_sj[l - 1].mul(&tool) }
+    if l == 0 { PoseL::splat(&m.tool_in_joint) } else { t_sj[l - 1].mul_const(&m.tool_in_joint) }
 }
 
-/// The tool pose of one lane set on a serial chain: the running product T ← T·X_i·Rot_z(θ_i)
-/// kept in registers (no joint frames stored). The same operations as [`forward_lanes`].
+/// The tool pose of one lane set on a serial chain: the running product kept in registers (no
+/// joint frames stored), the same operations as [`forward_lanes`].
 #[inline(always)]
 fn serial_tool_lanes(m: &Model, qf: &[F4; MAX_JOINTS]) -> PoseL {
     let (s, c) = qf[0].sin_cos();
-    let mut t = joint_transform(&m.x_rel[0], m.joints[0].kind, qf[0], s, c);
+    let mut t = PoseL::splat(&m.x_rel[0]).turn(m.joints[0].kind, qf[0], s, c);
     for i in 1..m.nj {
         let (s, c) = qf[i].sin_cos();
-        let rel = joint_transform(&m.x_rel[i], m.joints[i].kind, qf[i], s, c);
-        t = t.mul(&rel);
+        t = t.mul_const(&m.x_rel[i]).turn(m.joints[i].kind, qf[i], s, c);
     }
-    t.mul(&PoseL::splat(&m.tool_in_joint))
+    t.mul_const(&m.tool_in_joint)
 }
 
 #[inline(always)]

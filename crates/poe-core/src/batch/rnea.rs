@@ -69,12 +69,12 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
         // Backward: F_i = G_i V̇_i − ad_{V_i}ᵀ G_i V_i + Σ_children Ad_{T_c,i}ᵀ F_c.
         tau[..n].fill(F4::ZERO);
         for i in (0..nj).rev() {
-            let gi = InertiaL::splat(&m.inertia_j[i]);
+            let gi = &m.inertia_j[i];
             let v = &vel[i];
-            let p = gi.mul_twist(v);
+            let p = InertiaL::const_mul_twist(gi, v);
             let (w, l) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
             let (pm, pf) = ([p[0], p[1], p[2]], [p[3], p[4], p[5]]);
-            let mut f = gi.mul_twist(&acc[i]);
+            let mut f = InertiaL::const_mul_twist(gi, &acc[i]);
             let (wm, lf, wf) = (cross(&w, &pm), cross(&l, &pf), cross(&w, &pf));
             let bias = [wm[0] + lf[0], wm[1] + lf[1], wm[2] + lf[2], wf[0], wf[1], wf[2]];
             for r in 0..6 {

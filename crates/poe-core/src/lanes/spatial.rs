@@ -119,6 +119,43 @@ impl PoseL {
         PoseL { r, p: add3(&self.rotate(&o.p), &self.p) }
     }
 
+    /// T·X for a constant X (the scalar [`Pose::mul`], X's entries broadcast).
+    #[inline(always)]
+    pub(crate) fn mul_const(&self, x: &Pose) -> PoseL {
+        let a = &self.r;
+        let (b, bp) = (&x.rotation, &x.translation);
+        let mut r = [[F4::ZERO; 3]; 3];
+        let mut p = [F4::ZERO; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = a[i][0] * b[(0, j)] + a[i][1] * b[(1, j)] + a[i][2] * b[(2, j)];
+            }
+            p[i] = a[i][0] * bp.x + a[i][1] * bp.y + a[i][2] * bp.z + self.p[i];
+        }
+        PoseL { r, p }
+    }
+
+    /// T·Rot_z(θ) (revolute, from sin and cos) or T·Trans_z(θ) (prismatic): the lane form of
+    /// [`crate::fk`]'s `joint_transform` on a pose of lanes.
+    #[inline(always)]
+    pub(crate) fn turn(&self, kind: JointKind, theta: F4, s: F4, c: F4) -> PoseL {
+        let mut out = *self;
+        match kind {
+            JointKind::Revolute => {
+                for i in 0..3 {
+                    out.r[i][0] = c * self.r[i][0] + s * self.r[i][1];
+                    out.r[i][1] = c * self.r[i][1] - s * self.r[i][0];
+                }
+            }
+            JointKind::Prismatic => {
+                for i in 0..3 {
+                    out.p[i] = self.p[i] + self.r[i][2] * theta;
+                }
+            }
+        }
+        out
+    }
+
     /// Ad_{T⁻¹} V ([`Pose::inv_act_twist`]): ω' = Rᵀω, v' = Rᵀ(v − p × ω).
     #[inline(always)]
     pub(crate) fn inv_act_twist(&self, v: &V6) -> V6 {
@@ -200,6 +237,24 @@ impl InertiaL {
         let m = add3(&iw, &cross(&self.h, &l));
         let hw = cross(&self.h, &w);
         [m[0], m[1], m[2], l[0] * self.mass - hw[0], l[1] * self.mass - hw[1], l[2] * self.mass - hw[2]]
+    }
+
+    /// G V for a constant G (the same in every lane: its entries broadcast where used rather
+    /// than held in registers), the same operations as [`InertiaL::mul_twist`].
+    #[inline(always)]
+    pub(crate) fn const_mul_twist(g: &SpatialInertia, v: &V6) -> V6 {
+        let w = [v[0], v[1], v[2]];
+        let l = [v[3], v[4], v[5]];
+        let i = &g.i_o;
+        let h = splat3(&g.h);
+        let iw = [
+            w[0] * i[(0, 0)] + w[1] * i[(0, 1)] + w[2] * i[(0, 2)],
+            w[0] * i[(1, 0)] + w[1] * i[(1, 1)] + w[2] * i[(1, 2)],
+            w[0] * i[(2, 0)] + w[1] * i[(2, 1)] + w[2] * i[(2, 2)],
+        ];
+        let m = add3(&iw, &cross(&h, &l));
+        let hw = cross(&h, &w);
+        [m[0], m[1], m[2], l[0] * g.mass - hw[0], l[1] * g.mass - hw[1], l[2] * g.mass - hw[2]]
     }
 
     /// Sum of two inertias in one frame.
