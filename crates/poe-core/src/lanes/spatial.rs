@@ -106,19 +106,6 @@ impl PoseL {
         ]
     }
 
-    /// T₁·T₂ ([`Pose::mul`]).
-    #[inline(always)]
-    pub(crate) fn mul(&self, o: &PoseL) -> PoseL {
-        let (a, b) = (&self.r, &o.r);
-        let mut r = [[F4::ZERO; 3]; 3];
-        for i in 0..3 {
-            for j in 0..3 {
-                r[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-            }
-        }
-        PoseL { r, p: add3(&self.rotate(&o.p), &self.p) }
-    }
-
     /// T·X for a constant X (the scalar [`Pose::mul`], X's entries broadcast).
     #[inline(always)]
     pub(crate) fn mul_const(&self, x: &Pose) -> PoseL {
@@ -223,24 +210,8 @@ impl InertiaL {
         InertiaL { mass: F4::splat(g.mass), h: splat3(&g.h), i_o }
     }
 
-    /// G V ([`SpatialInertia::mul_twist`]): (I_o ω + h × v, m v − h × ω).
-    #[inline(always)]
-    pub(crate) fn mul_twist(&self, v: &V6) -> V6 {
-        let w = [v[0], v[1], v[2]];
-        let l = [v[3], v[4], v[5]];
-        let i = &self.i_o;
-        let iw = [
-            i[0][0] * w[0] + i[0][1] * w[1] + i[0][2] * w[2],
-            i[1][0] * w[0] + i[1][1] * w[1] + i[1][2] * w[2],
-            i[2][0] * w[0] + i[2][1] * w[1] + i[2][2] * w[2],
-        ];
-        let m = add3(&iw, &cross(&self.h, &l));
-        let hw = cross(&self.h, &w);
-        [m[0], m[1], m[2], l[0] * self.mass - hw[0], l[1] * self.mass - hw[1], l[2] * self.mass - hw[2]]
-    }
-
     /// G V for a constant G (the same in every lane: its entries broadcast where used rather
-    /// than held in registers), the same operations as [`InertiaL::mul_twist`].
+    /// than held in registers), the same operations as [`SpatialInertia::mul_twist`].
     #[inline(always)]
     pub(crate) fn const_mul_twist(g: &SpatialInertia, v: &V6) -> V6 {
         let w = [v[0], v[1], v[2]];
