@@ -44,31 +44,30 @@ impl SpatialInertia {
     }
 
     /// This inertia, given in frame b, expressed in frame a, where `t_ab` = (R, p) is b in a:
-    /// G_a = Ad_{T_ba}ᵀ G_b Ad_{T_ba}. No division: I_o' = R I_o Rᵀ − ([Rh][p] + [p][Rh]) − m[p]²,
-    /// with [a][b] + [b][a] = b aᵀ + a bᵀ − 2(a·b)1 and [p]² = p pᵀ − |p|² 1. I_o' is symmetric:
-    /// its upper triangle is computed and mirrored (exactly symmetric, a third fewer flops).
-    #[inline]
+    /// G_a = Ad_{T_ba}ᵀ G_b Ad_{T_ba}. No division: with h' = Rh + m p (the new first moment),
+    /// I_o' = R I_o Rᵀ − ([Rh][p] + [p][Rh]) − m[p]² = R I_o Rᵀ − Rh pᵀ − p h'ᵀ + (Rh·p + p·h') 1
+    /// (from [a][b] + [b][a] = b aᵀ + a bᵀ − 2(a·b)1 and [p]² = p pᵀ − |p|² 1). I_o' is
+    /// symmetric: its upper triangle is computed and mirrored (exactly symmetric).
+    #[inline(always)]
     pub fn transformed(&self, t_ab: &Pose) -> SpatialInertia {
         let r = &t_ab.rotation;
         let p = t_ab.translation;
         let m = self.mass;
         let rh = r * self.h;
+        let h = rh + p * m;
         let ri = r * self.i_o;
-        let ab = rh.dot(&p);
-        let p2 = p.norm_squared();
-        let diag = 2.0 * ab + m * p2;
+        let diag = rh.dot(&p) + p.dot(&h);
         let mut i_o = Matrix3::zeros();
         for i in 0..3 {
             for j in i..3 {
                 let rot = ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)];
-                let cross = rh[i] * p[j] + p[i] * rh[j];
-                let v = rot - cross - p[i] * p[j] * m;
+                let v = rot - rh[i] * p[j] - p[i] * h[j];
                 i_o[(i, j)] = v;
                 i_o[(j, i)] = v;
             }
             i_o[(i, i)] += diag;
         }
-        SpatialInertia { mass: m, h: rh + p * m, i_o }
+        SpatialInertia { mass: m, h, i_o }
     }
 
     /// Sum of two inertias expressed in the same frame.

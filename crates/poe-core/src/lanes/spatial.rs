@@ -241,12 +241,13 @@ impl InertiaL {
     }
 
     /// This inertia (in frame b) in frame a, `t` = T_ab ([`SpatialInertia::transformed`]):
-    /// I_o' = R I_o Rᵀ − (Rh pᵀ + p (Rh)ᵀ) − m p pᵀ + (2 Rh·p + m|p|²) 1 (upper triangle,
-    /// mirrored), h' = Rh + m p.
+    /// h' = Rh + m p, I_o' = R I_o Rᵀ − Rh pᵀ − p h'ᵀ + (Rh·p + p·h') 1 (upper triangle,
+    /// mirrored).
     #[inline(always)]
     pub(crate) fn transformed(&self, t: &PoseL) -> InertiaL {
         let (r, p, m) = (&t.r, &t.p, self.mass);
         let rh = t.rotate(&self.h);
+        let h = [rh[0] + p[0] * m, rh[1] + p[1] * m, rh[2] + p[2] * m];
         // R I_o, then (R I_o) Rᵀ.
         let mut ri = [[F4::ZERO; 3]; 3];
         for i in 0..3 {
@@ -254,20 +255,17 @@ impl InertiaL {
                 ri[i][j] = r[i][0] * self.i_o[0][j] + r[i][1] * self.i_o[1][j] + r[i][2] * self.i_o[2][j];
             }
         }
-        let ab = rh[0] * p[0] + rh[1] * p[1] + rh[2] * p[2];
-        let p2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-        let diag = F4::splat(2.0) * ab + m * p2;
+        let diag = (rh[0] * p[0] + rh[1] * p[1] + rh[2] * p[2]) + (p[0] * h[0] + p[1] * h[1] + p[2] * h[2]);
         let mut i_o = [[F4::ZERO; 3]; 3];
         for i in 0..3 {
             for j in i..3 {
                 let rot = ri[i][0] * r[j][0] + ri[i][1] * r[j][1] + ri[i][2] * r[j][2];
-                let cross = rh[i] * p[j] + p[i] * rh[j];
-                let v = rot - cross - p[i] * p[j] * m;
+                let v = rot - rh[i] * p[j] - p[i] * h[j];
                 i_o[i][j] = v;
                 i_o[j][i] = v;
             }
             i_o[i][i] += diag;
         }
-        InertiaL { mass: m, h: [rh[0] + p[0] * m, rh[1] + p[1] * m, rh[2] + p[2] * m], i_o }
+        InertiaL { mass: m, h, i_o }
     }
 }
