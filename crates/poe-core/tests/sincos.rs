@@ -2,6 +2,8 @@
 //! uniform in the joint range, dense around multiples of π/2 (where the reduction cancels), tiny
 //! angles, and up to the fast path's limit; and the fallback beyond it.
 
+mod common;
+use common::Rng;
 use poe_core::lanes::F4;
 use poe_core::lanes::sincos::{LIMIT, sin_cos, sin_cos_slice};
 
@@ -15,18 +17,6 @@ fn ulps(a: f64, b: f64) -> u64 {
         if i < 0 { i64::MIN - i } else { i }
     };
     key(a).abs_diff(key(b))
-}
-
-/// SplitMix64: seeded, no dependency.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 fn worst(xs: impl Iterator<Item = f64>) -> (u64, f64) {
@@ -45,7 +35,7 @@ fn worst(xs: impl Iterator<Item = f64>) -> (u64, f64) {
 #[test]
 fn within_one_ulp_of_std_in_the_joint_range() {
     let mut rng = Rng(1);
-    let (e, x) = worst((0..1_000_000).map(|_| (rng.next() * 2.0 - 1.0) * 4.0 * std::f64::consts::PI));
+    let (e, x) = worst((0..1_000_000).map(|_| (rng.unit() * 2.0 - 1.0) * 4.0 * std::f64::consts::PI));
     assert!(e <= 1, "{e} ulps at x = {x:e}");
 }
 
@@ -62,8 +52,8 @@ fn within_one_ulp_near_multiples_of_half_pi() {
             x = f64::from_bits(x.to_bits() + 1);
         }
         for _ in 0..4000 {
-            let scale = 10f64.powf(-15.0 * rng.next());
-            xs.push(centre + (rng.next() - 0.5) * scale);
+            let scale = 10f64.powf(-15.0 * rng.unit());
+            xs.push(centre + (rng.unit() - 0.5) * scale);
         }
     }
     let (e, x) = worst(xs.into_iter());
@@ -73,11 +63,11 @@ fn within_one_ulp_near_multiples_of_half_pi() {
 #[test]
 fn tiny_and_large_angles() {
     let mut rng = Rng(3);
-    let tiny = (0..200_000).map(|_| (rng.next() - 0.5) * 10f64.powf(-300.0 * rng.next()));
+    let tiny = (0..200_000).map(|_| (rng.unit() - 0.5) * 10f64.powf(-300.0 * rng.unit()));
     let (e, x) = worst(tiny);
     assert!(e <= 1, "{e} ulps at x = {x:e}");
     let mut rng = Rng(4);
-    let large = (0..300_000).map(|_| (rng.next() * 2.0 - 1.0) * LIMIT);
+    let large = (0..300_000).map(|_| (rng.unit() * 2.0 - 1.0) * LIMIT);
     let (e, x) = worst(large);
     assert!(e <= 1, "{e} ulps at x = {x:e}");
     assert_eq!(sin_cos(0.0), (0.0, 1.0));
@@ -98,7 +88,7 @@ fn beyond_the_limit_and_non_finite_fall_back_to_std() {
 #[test]
 fn lanes_and_slices_give_the_scalar_bits() {
     let mut rng = Rng(5);
-    let xs: Vec<f64> = (0..1003).map(|i| if i == 500 { 2.0e6 } else { (rng.next() - 0.5) * 20.0 }).collect();
+    let xs: Vec<f64> = (0..1003).map(|i| if i == 500 { 2.0e6 } else { (rng.unit() - 0.5) * 20.0 }).collect();
     let (mut s, mut c) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
     sin_cos_slice(&xs, &mut s, &mut c);
     for (i, &x) in xs.iter().enumerate() {
