@@ -238,6 +238,9 @@ fn time(target_ms: f64) {
     }
 }
 
+/// One timed part of [`profile`].
+type Part<'a> = dyn FnMut(&State) + 'a;
+
 /// FK taken apart: the trig alone (std's two calls per joint, poe's one branch-free pass), the
 /// chain of pose products alone (fixed sin/cos), the input check, and the whole call.
 fn profile(target_ms: f64) {
@@ -246,7 +249,7 @@ fn profile(target_ms: f64) {
     let mut d = Data::new(&model);
     let (_, xs) = all_inputs(&model);
     let m = &model;
-    let parts: [(&str, &mut dyn FnMut(&State)); 6] = [
+    let parts: [(&str, &mut Part<'_>); 6] = [
         ("sincos_std", &mut |s: &State| {
             let mut acc = 0.0;
             for &x in s.q() {

@@ -48,10 +48,9 @@ fn main() {
     let model = robots::sawyer();
     let n = model.dof();
     assert!(!rows.is_empty() && rows.iter().all(|r| r.len() == 3 * n), "each line needs {} numbers", 3 * n);
-    let (q, qd, qdd): (Vec<&[f64]>, Vec<&[f64]>, Vec<&[f64]>) =
-        (rows.iter().map(|r| &r[..n]).collect(), rows.iter().map(|r| &r[n..2 * n]).collect(), {
-            rows.iter().map(|r| &r[2 * n..]).collect()
-        });
+    let q: Vec<&[f64]> = rows.iter().map(|r| &r[..n]).collect();
+    let qd: Vec<&[f64]> = rows.iter().map(|r| &r[n..2 * n]).collect();
+    let qdd: Vec<&[f64]> = rows.iter().map(|r| &r[2 * n..]).collect();
     let k = rows.len();
     let calls = CYCLES * k;
     let mut d = Data::new(&model);

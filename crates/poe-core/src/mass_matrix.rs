@@ -71,8 +71,8 @@ impl Model {
     /// one-column walk, so the entries are those of the batch kernel bit for bit.
     #[inline]
     fn crba_serial_columns(&self, data: &mut Data) {
-        use crate::lanes::spatial::{PoseL, V6, V6_ZERO};
         use crate::lanes::LANES;
+        use crate::lanes::spatial::{PoseL, V6, V6_ZERO};
         const SETS: usize = crate::MAX_DOF.div_ceil(LANES);
         // `min` tells the compiler n ≤ MAX_DOF, so the index checks below fold away.
         let n = self.n.min(crate::MAX_DOF);

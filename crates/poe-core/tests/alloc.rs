@@ -72,7 +72,8 @@ fn exercise(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) 
     acc += all[0];
     // Batches of 5 configurations (a full lane set and one more), into caller-owned buffers.
     let mut poses = [poe_core::Pose::IDENTITY; 5];
-    let (mut q5, mut v5, mut a5) = ([0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF]);
+    let (mut q5, mut v5, mut a5) =
+        ([0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF], [0.0; 5 * poe_core::MAX_DOF]);
     for k in 0..5 {
         q5[k * n..(k + 1) * n].copy_from_slice(q);
         v5[k * n..(k + 1) * n].copy_from_slice(qd);
