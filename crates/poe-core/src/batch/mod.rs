@@ -31,7 +31,7 @@
 //! picks one per call (with `std`; without it the baseline runs). The wheel is an abi3 build for
 //! baseline x86-64 and still gets AVX2 where the CPU has it.
 //!
-//! **Cost.** No heap allocation; the scratch (per-joint lane poses, twists, inertias, ≈ 60 KiB
+//! **Cost.** No heap allocation; the scratch (per-joint lane poses, twists, inertias, at most ≈ 35 KiB
 //! for [`crate::MAX_JOINTS`] joints) lives on the stack of the call. Trees and mimic joints run
 //! in the same kernels (the tree's structure is the same in every lane).
 
