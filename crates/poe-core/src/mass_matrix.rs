@@ -66,8 +66,8 @@ impl Model {
     /// M on a serial chain from the composite inertias: column i starts as F_i = I^c_i A_i
     /// (M_ii = A_iᵀF_i) and is carried down the chain, F ← Ad_{T_{j+1,j}}ᵀ F, giving M_ij =
     /// A_jᵀF for j < i. Every column still moving at level j takes the same transform T_{j,j+1},
-    /// so the columns travel together, four per lane set ([`crate::lanes::F4`]): n(n−1)/2 wrench
-    /// transforms become ≈ n²/8 lane-set ones. Each column sees exactly the operations of a
+    /// so the columns travel together, eight per lane set ([`crate::lanes::F8`]): n(n−1)/2 wrench
+    /// transforms become ≈ n²/16 lane-set ones. Each column sees exactly the operations of a
     /// one-column walk, so the entries are those of the batch kernel bit for bit.
     #[inline]
     fn crba_serial_columns(&self, data: &mut Data) {

@@ -2,7 +2,7 @@
 //! contract of 1e-14 relative to the largest entry of each result, on the Sawyer, a chain with
 //! prismatic joints, and a tree with mimic joints on and off the tool's path (and the largest
 //! tree, 32 joints); bits independent of N, of the position in the batch and of the code path
-//! (AVX2 and baseline); size and finiteness errors.
+//! (AVX-512, AVX2 and baseline, where the CPU has them); size and finiteness errors.
 
 mod common;
 use common::{Rng, random_chain, random_tree};
@@ -122,15 +122,17 @@ fn bits_do_not_depend_on_the_code_path_or_on_the_other_configurations() {
     for (name, model) in models() {
         let n = model.dof();
         let x = inputs(&model, 13, &mut rng);
-        let a = batch(&model, Simd::Avx2, &x);
-        let b = batch(&model, Simd::Baseline, &x);
-        assert!(bits(&a) == bits(&b), "{name}: the AVX2 and the baseline code differ");
-        assert!(bits(&a) == bits(&batch(&model, Simd::Avx2, &x)), "{name}: two runs differ");
+        let a = batch(&model, Simd::Avx512, &x);
+        for other in [Simd::Avx2, Simd::Baseline] {
+            let b = batch(&model, other, &x);
+            assert!(bits(&a) == bits(&b), "{name}: the AVX-512 (if present) and the {other:?} code differ");
+        }
+        assert!(bits(&a) == bits(&batch(&model, Simd::Avx512, &x)), "{name}: two runs differ");
         // Configuration 6 alone, and in another lane position of a shifted batch.
         let one: [Vec<f64>; 3] = [0, 1, 2].map(|i| x[i][6 * n..7 * n].to_vec());
-        let alone = batch(&model, Simd::Avx2, &one);
+        let alone = batch(&model, poe_core::batch::simd(), &one);
         let shifted: [Vec<f64>; 3] = [0, 1, 2].map(|i| x[i][n..].to_vec());
-        let shifted = batch(&model, Simd::Avx2, &shifted);
+        let shifted = batch(&model, poe_core::batch::simd(), &shifted);
         for r in [&alone, &shifted] {
             let k = if std::ptr::eq(r, &alone) { 0 } else { 5 };
             assert_eq!(pose_numbers(&r.poses[k]), pose_numbers(&a.poses[6]), "{name}: fk");

@@ -4,8 +4,8 @@
 
 mod common;
 use common::Rng;
-use poe_core::lanes::F4;
 use poe_core::lanes::sincos::{LIMIT, sin_cos, sin_cos_slice};
+use poe_core::lanes::{F8, LANES};
 
 /// Distance in units in the last place between two finite doubles of the same sign region.
 fn ulps(a: f64, b: f64) -> u64 {
@@ -95,11 +95,11 @@ fn lanes_and_slices_give_the_scalar_bits() {
         let (si, ci) = sin_cos(x);
         assert_eq!((s[i].to_bits(), c[i].to_bits()), (si.to_bits(), ci.to_bits()), "x = {x}");
     }
-    for chunk in xs.chunks_exact(4) {
-        let (s4, c4) = F4([chunk[0], chunk[1], chunk[2], chunk[3]]).sin_cos();
-        for l in 0..4 {
-            assert_eq!(s4.0[l].to_bits(), sin_cos(chunk[l]).0.to_bits());
-            assert_eq!(c4.0[l].to_bits(), sin_cos(chunk[l]).1.to_bits());
+    for chunk in xs.chunks_exact(LANES) {
+        let (sl, cl) = F8(chunk.try_into().unwrap()).sin_cos();
+        for l in 0..LANES {
+            assert_eq!(sl.0[l].to_bits(), sin_cos(chunk[l]).0.to_bits());
+            assert_eq!(cl.0[l].to_bits(), sin_cos(chunk[l]).1.to_bits());
         }
     }
 }

@@ -1,16 +1,16 @@
-//! Batch forward kinematics (Eq. 1.7), four configurations per lane set: the lane form of
+//! Batch forward kinematics (Eq. 1.7), eight configurations per lane set: the lane form of
 //! [`crate::Model::fk_space`]'s forward pass (joint transforms, then T_s,i = T_s,p(i) T_p(i),i).
 
 use super::load_lanes;
 use crate::lanes::spatial::PoseL;
-use crate::lanes::{F4, LANES};
+use crate::lanes::{F8, LANES};
 use crate::model::{MAX_JOINTS, Model};
 use crate::se3::Pose;
 
 /// Joint frames T_s,i = (T_s,p · X_i) · Rot_z(θ_i) of one lane set into `t_sj` and the tool
 /// pose, from θ_full lanes (the scalar forward pass's association).
 #[inline(always)]
-pub(crate) fn forward_lanes(m: &Model, qf: &[F4; MAX_JOINTS], t_sj: &mut [PoseL; MAX_JOINTS]) -> PoseL {
+pub(crate) fn forward_lanes(m: &Model, qf: &[F8; MAX_JOINTS], t_sj: &mut [PoseL; MAX_JOINTS]) -> PoseL {
     for i in 0..m.nj {
         let (s, c) = qf[i].sin_cos();
         let p = m.parents[i];
@@ -24,7 +24,7 @@ pub(crate) fn forward_lanes(m: &Model, qf: &[F4; MAX_JOINTS], t_sj: &mut [PoseL;
 /// The tool pose of one lane set on a serial chain: the running product kept in registers (no
 /// joint frames stored), the same operations as [`forward_lanes`].
 #[inline(always)]
-fn serial_tool_lanes(m: &Model, qf: &[F4; MAX_JOINTS]) -> PoseL {
+fn serial_tool_lanes(m: &Model, qf: &[F8; MAX_JOINTS]) -> PoseL {
     let (s, c) = qf[0].sin_cos();
     let mut t = PoseL::splat(&m.x_rel[0]).turn(m.joints[0].kind, qf[0], s, c);
     for i in 1..m.nj {
@@ -36,7 +36,7 @@ fn serial_tool_lanes(m: &Model, qf: &[F4; MAX_JOINTS]) -> PoseL {
 
 #[inline(always)]
 pub(crate) fn fk_all_chunks(m: &Model, q: &[f64], out: &mut [Pose]) {
-    let mut qf = [F4::ZERO; MAX_JOINTS];
+    let mut qf = [F8::ZERO; MAX_JOINTS];
     let mut t_sj = [PoseL::ZERO; MAX_JOINTS];
     let count = out.len();
     for k0 in (0..count).step_by(LANES) {

@@ -1,5 +1,5 @@
-//! Batches: FK, space Jacobian, RNEA and mass matrix of N configurations in one call, four
-//! configurations per lane set ([`crate::lanes::F4`], structure of arrays), on the CPU's vector
+//! Batches: FK, space Jacobian, RNEA and mass matrix of N configurations in one call, eight
+//! configurations per lane set ([`crate::lanes::F8`], structure of arrays), on the CPU's vector
 //! units.
 //!
 //! ```
@@ -24,14 +24,18 @@
 //! lanes run the same formulas in the same order, the same branch-free sin/cos, no FMA. And the
 //! bits of a result depend only on its own configuration — not on N, on its position in the
 //! batch or on the other configurations in its lane set — so they are identical from run to run
-//! and between the AVX2 and the baseline code on one machine (a test compares the two).
+//! and between the AVX-512, the AVX2 and the baseline code on one machine (a test compares
+//! them).
 //!
-//! **Dispatch.** Each kernel is compiled twice: for the build's baseline target (SSE2 on x86-64)
-//! and inside a `#[target_feature(enable = "avx2")]` function; `is_x86_feature_detected!("avx2")`
-//! picks one per call (with `std`; without it the baseline runs). The wheel is an abi3 build for
-//! baseline x86-64 and still gets AVX2 where the CPU has it.
+//! **Dispatch.** Each kernel is compiled three times: for the build's baseline target (SSE2 on
+//! x86-64) and inside `#[target_feature(enable = "avx2")]` and `#[target_feature(enable =
+//! "avx512f")]` functions; `is_x86_feature_detected!` picks the widest one per call (with `std`;
+//! without it the baseline runs). A lane set is one AVX-512 register, two AVX2 or four SSE2
+//! ones. The wheel is an abi3 build for baseline x86-64 and still gets AVX-512 or AVX2 where the
+//! CPU has them; [`Model::fk_batch_with`] and its siblings take a narrower path on request (on
+//! CPUs that lower their clock for 512-bit work, for instance).
 //!
-//! **Cost.** No heap allocation; the scratch (per-joint lane poses, twists, inertias, at most ≈ 35 KiB
+//! **Cost.** No heap allocation; the scratch (per-joint lane poses, twists, inertias, at most ≈ 70 KiB
 //! for [`crate::MAX_JOINTS`] joints) lives on the stack of the call. Trees and mimic joints run
 //! in the same kernels (the tree's structure is the same in every lane).
 
@@ -41,7 +45,7 @@ mod jacobian;
 mod rnea;
 
 use crate::error::{Error, Result, first_non_finite};
-use crate::lanes::{F4, LANES};
+use crate::lanes::{F8, LANES};
 use crate::model::{MAX_JOINTS, Model};
 use crate::rnea::Environment;
 use crate::se3::Pose;
@@ -53,13 +57,20 @@ pub enum Simd {
     Baseline,
     /// x86-64 AVX2, detected at run time.
     Avx2,
+    /// x86-64 AVX-512F, detected at run time.
+    Avx512,
 }
 
 /// The code the batch calls take on this CPU.
 pub fn simd() -> Simd {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        return Simd::Avx2;
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            return Simd::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return Simd::Avx2;
+        }
     }
     Simd::Baseline
 }
@@ -75,7 +86,15 @@ macro_rules! multiversion {
                 fn avx2($($arg: $ty),*) {
                     $inner($($arg),*)
                 }
-                if simd == Simd::Avx2 && std::arch::is_x86_feature_detected!("avx2") {
+                #[target_feature(enable = "avx512f")]
+                fn avx512($($arg: $ty),*) {
+                    $inner($($arg),*)
+                }
+                if simd == Simd::Avx512 && std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F (checked on the line above).
+                    return unsafe { avx512($($arg),*) };
+                }
+                if simd != Simd::Baseline && std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU has AVX2 (checked on the line above).
                     return unsafe { avx2($($arg),*) };
                 }
@@ -94,7 +113,7 @@ multiversion!(crba_run => crba::crba_all_chunks; (m: &Model, q: &[f64], out: &mu
 /// The expanded joint values θ_full (positions with mimic offsets, or rates) of the lane set
 /// starting at configuration `k0`, lanes past the end repeating the last configuration.
 #[inline(always)]
-pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: &mut [F4; MAX_JOINTS]) {
+pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: &mut [F8; MAX_JOINTS]) {
     let n = m.dof();
     let count = x.len() / n;
     for l in 0..LANES {
@@ -142,8 +161,8 @@ impl Model {
         self.fk_batch_with(simd(), q, out)
     }
 
-    /// [`Model::fk_batch`] on the given code path ([`Simd::Avx2`] falls back to the baseline
-    /// when the CPU lacks AVX2): for tests and benchmarks that compare the two.
+    /// [`Model::fk_batch`] on the given code path ([`Simd::Avx512`] falls back to AVX2, and
+    /// AVX2 to the baseline, when the CPU lacks them): for tests and benchmarks that compare the two.
     pub fn fk_batch_with(&self, simd: Simd, q: &[f64], out: &mut [Pose]) -> Result<()> {
         let count = check_rows("joint positions (batch)", q, self.n)?;
         check_out("batch poses", out.len(), count)?;

@@ -1,26 +1,26 @@
-//! Batch inverse dynamics by recursive Newton–Euler (Eq. 1.1, §3.1.1), four states per lane
+//! Batch inverse dynamics by recursive Newton–Euler (Eq. 1.1, §3.1.1), eight states per lane
 //! set: the lane form of [`crate::Model::rnea`], on trees and mimic joints too (τ = Gᵀτ_full).
 
 use super::load_lanes;
 use crate::lanes::spatial::{InertiaL, PoseL, V6, V6_ZERO, cross, joint_transform, splat6};
-use crate::lanes::{F4, LANES};
+use crate::lanes::{F8, LANES};
 use crate::model::{JointKind, MAX_DOF, MAX_JOINTS, Model};
 use crate::rnea::Environment;
 
 #[inline(always)]
 pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env: &Environment, out: &mut [f64]) {
     let (n, nj) = (m.n, m.nj);
-    let (mut qf, mut qdf, mut qddf) = ([F4::ZERO; MAX_JOINTS], [F4::ZERO; MAX_JOINTS], [F4::ZERO; MAX_JOINTS]);
-    let mut qd_dof = [F4::ZERO; MAX_JOINTS];
+    let (mut qf, mut qdf, mut qddf) = ([F8::ZERO; MAX_JOINTS], [F8::ZERO; MAX_JOINTS], [F8::ZERO; MAX_JOINTS]);
+    let mut qd_dof = [F8::ZERO; MAX_JOINTS];
     let mut t_rel = [PoseL::ZERO; MAX_JOINTS];
     let mut vel: [V6; MAX_JOINTS] = [V6_ZERO; MAX_JOINTS];
     let mut acc: [V6; MAX_JOINTS] = [V6_ZERO; MAX_JOINTS];
     let mut f_child: [V6; MAX_JOINTS] = [V6_ZERO; MAX_JOINTS];
-    let mut tau = [F4::ZERO; MAX_DOF];
+    let mut tau = [F8::ZERO; MAX_DOF];
     let g = -env.gravity;
-    let a0: V6 = [F4::ZERO, F4::ZERO, F4::ZERO, F4::splat(g.x), F4::splat(g.y), F4::splat(g.z)];
+    let a0: V6 = [F8::ZERO, F8::ZERO, F8::ZERO, F8::splat(g.x), F8::splat(g.y), F8::splat(g.z)];
     let tip: V6 = splat6(&m.tool_in_joint.act_wrench(&env.f_tip));
-    let friction = F4::splat(env.friction);
+    let friction = F8::splat(env.friction);
     let count = out.len() / n;
     for k0 in (0..count).step_by(LANES) {
         load_lanes(m, q, k0, true, &mut qf);
@@ -67,7 +67,7 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
             f_child[m.tool_link - 1] = tip;
         }
         // Backward: F_i = G_i V̇_i − ad_{V_i}ᵀ G_i V_i + Σ_children Ad_{T_c,i}ᵀ F_c.
-        tau[..n].fill(F4::ZERO);
+        tau[..n].fill(F8::ZERO);
         for i in (0..nj).rev() {
             let gi = &m.inertia_j[i];
             let v = &vel[i];
@@ -85,7 +85,7 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
                 JointKind::Prismatic => f[5],
             };
             let k = m.dof_of[i];
-            tau[k] += if m.joints[i].mimic.is_some() { F4::splat(m.mult[i]) * ti } else { ti };
+            tau[k] += if m.joints[i].mimic.is_some() { F8::splat(m.mult[i]) * ti } else { ti };
             let parent = m.parents[i];
             if parent > 0 {
                 let up = t_rel[i].act_wrench(&f);

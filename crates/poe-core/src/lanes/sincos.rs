@@ -1,4 +1,4 @@
-//! sin and cos of one angle in one branch-free pass, written so that four (or eight) angles
+//! sin and cos of one angle in one branch-free pass, written so that eight angles
 //! vectorise: the joint angles of an FK or RNEA call are all known up front, and glibc's `sin`
 //! and `cos` are two opaque calls each (≈ 40 % of a 7-joint FK before this file existed; see
 //! benches/README.md, "Where the cycles go").
@@ -18,7 +18,7 @@
 // fdlibm's constants, digits as published (they round to the intended doubles).
 #![allow(clippy::excessive_precision)]
 
-use super::{F4, LANES};
+use super::{F8, LANES};
 use crate::math::{cos, sin};
 
 /// Largest |x| the branch-free path takes; beyond it (and for NaN or ±∞) std's sin/cos run.
@@ -98,16 +98,25 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= LIMIT { sin_cos_in_range(x) } else { (sin(x), cos(x)) }
 }
 
-/// sin and cos of every angle of `x` into `s` and `c` (same length), four at a time in
-/// [`F4`] lanes (the last set padded), compiled for AVX2 when the CPU has it. Never allocates.
+/// sin and cos of every angle of `x` into `s` and `c` (same length), eight at a time in
+/// [`F8`] lanes (the last set padded), compiled for AVX-512 or AVX2 when the CPU has it. Never
+/// allocates.
 /// Each result has the bits of [`sin_cos`] of its angle.
 #[inline]
 pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
+        #[target_feature(enable = "avx512f")]
+        fn avx512(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+            sin_cos_lanes(x, s, c)
+        }
         #[target_feature(enable = "avx2")]
         fn avx2(x: &[f64], s: &mut [f64], c: &mut [f64]) {
             sin_cos_lanes(x, s, c)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked on the line above).
+            return unsafe { avx512(x, s, c) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked on the line above).
@@ -123,7 +132,7 @@ fn sin_cos_lanes(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     let mut i = 0;
     while i < n {
         // Element by element (a variable-length copy would call memcpy).
-        let mut xs = F4::ZERO;
+        let mut xs = F8::ZERO;
         for l in 0..LANES {
             if i + l < n {
                 xs.0[l] = x[i + l];

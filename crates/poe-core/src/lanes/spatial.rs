@@ -1,29 +1,29 @@
-//! Poses, twists, wrenches and spatial inertias in [`F4`] lanes (four configurations of a batch,
-//! or four columns of one call):
+//! Poses, twists, wrenches and spatial inertias in [`F8`] lanes (eight configurations of a batch,
+//! or eight columns of one call):
 //! the lane forms of [`crate::se3`] and [`crate::inertia`], formula for formula and in the same
 //! order of operations, so that each lane matches the scalar result to rounding (the batch
 //! contract in [`crate::batch`]).
 
 use crate::inertia::SpatialInertia;
-use crate::lanes::F4;
+use crate::lanes::F8;
 use crate::model::JointKind;
 use crate::se3::Pose;
 
 /// A 3-vector of lanes.
-pub(crate) type V3 = [F4; 3];
+pub(crate) type V3 = [F8; 3];
 /// A twist (ω, v) or wrench (m, f) of lanes.
-pub(crate) type V6 = [F4; 6];
+pub(crate) type V6 = [F8; 6];
 
-pub(crate) const V6_ZERO: V6 = [F4::ZERO; 6];
+pub(crate) const V6_ZERO: V6 = [F8::ZERO; 6];
 
 #[inline(always)]
 pub(crate) fn splat3(v: &nalgebra::Vector3<f64>) -> V3 {
-    [F4::splat(v.x), F4::splat(v.y), F4::splat(v.z)]
+    [F8::splat(v.x), F8::splat(v.y), F8::splat(v.z)]
 }
 
 #[inline(always)]
 pub(crate) fn splat6(v: &nalgebra::Vector6<f64>) -> V6 {
-    [F4::splat(v[0]), F4::splat(v[1]), F4::splat(v[2]), F4::splat(v[3]), F4::splat(v[4]), F4::splat(v[5])]
+    [F8::splat(v[0]), F8::splat(v[1]), F8::splat(v[2]), F8::splat(v[3]), F8::splat(v[4]), F8::splat(v[5])]
 }
 
 #[inline(always)]
@@ -44,21 +44,21 @@ fn sub3(a: &V3, b: &V3) -> V3 {
 /// A rotation (rows `r[i][j]`) and translation of lanes.
 #[derive(Clone, Copy)]
 pub(crate) struct PoseL {
-    pub r: [[F4; 3]; 3],
+    pub r: [[F8; 3]; 3],
     pub p: V3,
 }
 
 impl PoseL {
-    pub(crate) const ZERO: PoseL = PoseL { r: [[F4::ZERO; 3]; 3], p: [F4::ZERO; 3] };
+    pub(crate) const ZERO: PoseL = PoseL { r: [[F8::ZERO; 3]; 3], p: [F8::ZERO; 3] };
 
     /// The same pose in every lane.
     #[inline(always)]
     pub(crate) fn splat(x: &Pose) -> PoseL {
         let m = &x.rotation;
-        let mut r = [[F4::ZERO; 3]; 3];
+        let mut r = [[F8::ZERO; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
-                r[i][j] = F4::splat(m[(i, j)]);
+                r[i][j] = F8::splat(m[(i, j)]);
             }
         }
         PoseL { r, p: splat3(&x.translation) }
@@ -111,8 +111,8 @@ impl PoseL {
     pub(crate) fn mul_const(&self, x: &Pose) -> PoseL {
         let a = &self.r;
         let (b, bp) = (&x.rotation, &x.translation);
-        let mut r = [[F4::ZERO; 3]; 3];
-        let mut p = [F4::ZERO; 3];
+        let mut r = [[F8::ZERO; 3]; 3];
+        let mut p = [F8::ZERO; 3];
         for i in 0..3 {
             for j in 0..3 {
                 r[i][j] = a[i][0] * b[(0, j)] + a[i][1] * b[(1, j)] + a[i][2] * b[(2, j)];
@@ -125,7 +125,7 @@ impl PoseL {
     /// T·Rot_z(θ) (revolute, from sin and cos) or T·Trans_z(θ) (prismatic): the lane form of
     /// [`crate::fk`]'s `joint_transform` on a pose of lanes.
     #[inline(always)]
-    pub(crate) fn turn(&self, kind: JointKind, theta: F4, s: F4, c: F4) -> PoseL {
+    pub(crate) fn turn(&self, kind: JointKind, theta: F8, s: F8, c: F8) -> PoseL {
         let mut out = *self;
         match kind {
             JointKind::Revolute => {
@@ -165,12 +165,12 @@ impl PoseL {
 /// X·Rot_z(θ) or X·Trans_z(θ) for a constant joint placement X ([`crate::fk`]'s
 /// `joint_transform`), from the lanes' sin θ and cos θ (revolute) or θ (prismatic).
 #[inline(always)]
-pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: F4, s: F4, c: F4) -> PoseL {
+pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: F8, s: F8, c: F8) -> PoseL {
     let r = &x.rotation;
-    let k = |i: usize, j: usize| F4::splat(r[(i, j)]);
+    let k = |i: usize, j: usize| F8::splat(r[(i, j)]);
     match kind {
         JointKind::Revolute => {
-            let mut out = PoseL { r: [[F4::ZERO; 3]; 3], p: splat3(&x.translation) };
+            let mut out = PoseL { r: [[F8::ZERO; 3]; 3], p: splat3(&x.translation) };
             for i in 0..3 {
                 out.r[i][0] = c * k(i, 0) + s * k(i, 1);
                 out.r[i][1] = c * k(i, 1) - s * k(i, 0);
@@ -181,7 +181,7 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: F4, s: F4, c: F4
         JointKind::Prismatic => {
             let mut out = PoseL::splat(x);
             for i in 0..3 {
-                out.p[i] = F4::splat(x.translation[i]) + k(i, 2) * theta;
+                out.p[i] = F8::splat(x.translation[i]) + k(i, 2) * theta;
             }
             out
         }
@@ -191,23 +191,23 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: F4, s: F4, c: F4
 /// A spatial inertia of lanes ([`SpatialInertia`]): mass, first moment h, I_o (rows).
 #[derive(Clone, Copy)]
 pub(crate) struct InertiaL {
-    pub mass: F4,
+    pub mass: F8,
     pub h: V3,
-    pub i_o: [[F4; 3]; 3],
+    pub i_o: [[F8; 3]; 3],
 }
 
 impl InertiaL {
-    pub(crate) const ZERO: InertiaL = InertiaL { mass: F4::ZERO, h: [F4::ZERO; 3], i_o: [[F4::ZERO; 3]; 3] };
+    pub(crate) const ZERO: InertiaL = InertiaL { mass: F8::ZERO, h: [F8::ZERO; 3], i_o: [[F8::ZERO; 3]; 3] };
 
     #[inline(always)]
     pub(crate) fn splat(g: &SpatialInertia) -> InertiaL {
-        let mut i_o = [[F4::ZERO; 3]; 3];
+        let mut i_o = [[F8::ZERO; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
-                i_o[i][j] = F4::splat(g.i_o[(i, j)]);
+                i_o[i][j] = F8::splat(g.i_o[(i, j)]);
             }
         }
-        InertiaL { mass: F4::splat(g.mass), h: splat3(&g.h), i_o }
+        InertiaL { mass: F8::splat(g.mass), h: splat3(&g.h), i_o }
     }
 
     /// G V for a constant G (the same in every lane: its entries broadcast where used rather
@@ -249,14 +249,14 @@ impl InertiaL {
         let rh = t.rotate(&self.h);
         let h = [rh[0] + p[0] * m, rh[1] + p[1] * m, rh[2] + p[2] * m];
         // R I_o, then (R I_o) Rᵀ.
-        let mut ri = [[F4::ZERO; 3]; 3];
+        let mut ri = [[F8::ZERO; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
                 ri[i][j] = r[i][0] * self.i_o[0][j] + r[i][1] * self.i_o[1][j] + r[i][2] * self.i_o[2][j];
             }
         }
         let diag = (rh[0] * p[0] + rh[1] * p[1] + rh[2] * p[2]) + (p[0] * h[0] + p[1] * h[1] + p[2] * h[2]);
-        let mut i_o = [[F4::ZERO; 3]; 3];
+        let mut i_o = [[F8::ZERO; 3]; 3];
         for i in 0..3 {
             for j in i..3 {
                 let rot = ri[i][0] * r[j][0] + ri[i][1] * r[j][1] + ri[i][2] * r[j][2];
