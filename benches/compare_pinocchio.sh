@@ -8,7 +8,7 @@
 # Jacobians, RNEA torques, CRBA mass matrix and ABA accelerations to 1e-9, then times them in
 # alternating rounds and prints, on stdout, the machine and one line per operation:
 #
-#     cpu <lscpu model name> | <cores> cores | <date>
+#     cpu <lscpu model name> (family F, model M, AVX-512|AVX2) | <cores> cores | <date>
 #     ratio <op> <poe_ns> <pinocchio_ns> <poe/pin>
 #     instructions <op> <poe> <pinocchio> <poe/pin>        (with valgrind; COUNT=0 skips)
 #
@@ -21,7 +21,8 @@
 #   ROUNDS=7        alternating rounds (poe first in odd rounds, Pinocchio first in even ones);
 #                   each figure is the median over rounds of each process's median
 #   MS=300          timing per op per process, in ms (21 batches)
-#   COUNT=1  COUNT_CALLS=1000   instruction counts with callgrind (skipped without valgrind)
+#   COUNT=1  COUNT_CALLS=1000   instruction counts with callgrind (skipped without valgrind; on
+#                   a CPU with AVX-512, which valgrind cannot decode, of x86-64-v3 builds)
 #   MODEL=auto      auto: assets/sawyer.urdf through Pinocchio's URDF parser if it exists, else
 #                   the joint tree poe_timer writes from poe's numbers; or `urdf` / `poe`
 #   URDF=assets/sawyer.urdf   TOOL_FRAME=tool   the URDF and the name of poe's tool frame in it
@@ -179,6 +180,12 @@ med() { awk -v s="$1" -v o="$2" '$1==s && $3==o {print $4}' "$RUN/times.txt" | m
 
 rustv=$(rustc --version)
 cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
+# The model name alone does not tell one EPYC generation from the next: add family and model,
+# and whether the CPU has AVX-512.
+fam=$(lscpu | sed -n 's/^CPU family: *//p' | head -1)
+mdl=$(lscpu | sed -n 's/^Model: *//p' | head -1)
+grep -qw avx512f /proc/cpuinfo 2>/dev/null && simd=AVX-512 || simd=AVX2
+[ -n "$fam" ] && cpu="$cpu (family $fam, model $mdl, $simd)"
 log "machine: $cpu, $(nproc) cores; $rustv; Pinocchio $PIN_VERSION ($PIN_VARIANT, $CXX $($CXX -dumpversion) $CXXFLAGS_PIN); poe RUSTFLAGS=$RUSTFLAGS_POE"
 OPS="fk jacobian jacobian_body rnea crba aba"
 echo "cpu $cpu | $(nproc) cores | $(date -u +%F)"
@@ -191,6 +198,27 @@ done
 # ---- 6. instruction counts (callgrind) ---------------------------------------------------------
 if [ "$COUNT" = 1 ] && command -v valgrind >/dev/null; then
   log "instruction counts: callgrind, $COUNT_CALLS calls per op, counted inside call_<op> only"
+  # valgrind (3.19 here) cannot decode AVX-512: on a CPU that has it, -march=native code would
+  # stop callgrind, so both timers are rebuilt for x86-64-v3 (AVX2 + FMA) just for the counts.
+  if grep -qw avx512f /proc/cpuinfo 2>/dev/null && [[ "$CXXFLAGS_PIN $RUSTFLAGS_POE" == *native* ]]; then
+    log "this CPU has AVX-512: counting x86-64-v3 builds of both timers (the timings above are native)"
+    if [ "$PIN_VARIANT" != lib ]; then
+      V3_CMD=("$CXX" ${CXXFLAGS_PIN/-march=native/-march=x86-64-v3} $PIN_DEFS -I"$PREFIX/include" -I"$EIGEN_INC"
+        "$SRC" -o "$WORK/pin_timer_v3")
+      V3_STAMP=$WORK/pin_timer_v3.cmd
+      V3_WANT="$(printf '%q ' "${V3_CMD[@]}") $(sha256sum "$SRC" | cut -c1-16)"
+      if ! [ -x "$WORK/pin_timer_v3" ] || [ "$(cat "$V3_STAMP" 2>/dev/null)" != "$V3_WANT" ]; then
+        log "building the x86-64-v3 Pinocchio timer for the counts (1-2 min)"
+        "${V3_CMD[@]}" > "$WORK/pin_timer_v3.log" 2>&1 || die "the x86-64-v3 Pinocchio timer did not build"
+        echo "$V3_WANT" > "$V3_STAMP"
+      fi
+      PIN_TIMER=$WORK/pin_timer_v3
+    fi
+    log "building the x86-64-v3 poe_timer for the counts (target dir $WORK/cargo-v3)"
+    (cd "$ROOT" && CARGO_TARGET_DIR=$WORK/cargo-v3 RUSTFLAGS="-C target-cpu=x86-64-v3" \
+      cargo build --quiet --release -p poe-benches --bin poe_timer) >&2
+    POE_TIMER=$WORK/cargo-v3/release/poe_timer
+  fi
   ir() { # ir <out-file> <command...>: instructions collected by callgrind
     local out=$1; shift
     valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect="*call_${OP}*" "$@" \

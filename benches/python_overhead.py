@@ -3,14 +3,17 @@
 
 Usage (a venv with poe_py built in release mode; cargo on PATH):
 
-    python benches/python_overhead.py [--repeat 7] [--rust-bin PATH]
+    python benches/python_overhead.py [--repeat 9] [--rust-bin PATH]
 
 Robot: the built-in Sawyer (7 joints). Inputs: 256 seeded (θ, θ̇, θ̈), θ within the joint limits,
 as contiguous float64 (7,) arrays (the common case). Python times each call in a loop cycling
-through the inputs (best of --repeat runs of 64 cycles). The Rust side is
-`benches/src/bin/py_overhead_rust.rs` (built here with `cargo build --release -p poe-benches
---bin py_overhead_rust` unless --rust-bin is given) on the same inputs, written to a temporary
-file: the same `Model` call with a reused `Data`, best of --repeat runs.
+through the inputs (64 cycles per run). The Rust side is `benches/src/bin/py_overhead_rust.rs`
+(built here with `cargo build --release -p poe-benches --bin py_overhead_rust` unless --rust-bin
+is given) on the same inputs, written to a temporary file: the same `Model` call with a reused
+`Data`. The two sides are interleaved — --repeat rounds, each one Rust run of every op then one
+Python run of every op — on one CPU (this process and the Rust child pinned to the last CPU
+where the OS allows it), and each side keeps its best round: on a shared machine whose speed
+drifts, both figures then come from the same minutes.
 
 The Python figure is net of the benchmark loop itself (`for i ...: f(i % K)` with a lambda that
 only indexes its input, printed as `harness`), so `diff` is what the wheel adds to the library
@@ -66,20 +69,34 @@ def best_ns(fn, repeat: int) -> float:
     return best * 1e9
 
 
-def rust_times(path: pathlib.Path, repeat: int, binary: str | None) -> dict[str, float]:
+def rust_binary(binary: str | None) -> str:
     if binary is None:
         subprocess.run(
             ["cargo", "build", "-q", "--release", "-p", "poe-benches", "--bin", "py_overhead_rust"], cwd=REPO, check=True
         )
         target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
         binary = str(target / "release" / "py_overhead_rust")
-    out = subprocess.run([binary, str(path), str(repeat)], capture_output=True, text=True, check=True).stdout
+    return binary
+
+
+def rust_times(binary: str, path: pathlib.Path) -> dict[str, float]:
+    """One Rust run of every op (the child inherits this process's CPU affinity)."""
+    out = subprocess.run([binary, str(path), "1"], capture_output=True, text=True, check=True).stdout
     return {op: float(ns) for op, ns in (line.split() for line in out.splitlines() if line.strip())}
+
+
+def pin_to_last_cpu() -> str:
+    try:
+        cpu = max(os.sched_getaffinity(0))
+        os.sched_setaffinity(0, {cpu})
+        return f"pinned to CPU {cpu}"
+    except (AttributeError, OSError):
+        return "not pinned"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeat", type=int, default=7, help="runs per timing; the best is kept (7)")
+    ap.add_argument("--repeat", type=int, default=9, help="interleaved rounds; each side keeps its best (9)")
     ap.add_argument("--seed", type=int, default=20)
     ap.add_argument("--rust-bin", default=None, help="a built py_overhead_rust (default: build it with cargo)")
     args = ap.parse_args()
@@ -92,13 +109,9 @@ def main() -> None:
     qd = [np.ascontiguousarray(r[7:14]) for r in x]
     qdd = [np.ascontiguousarray(r[14:]) for r in x]
 
-    with tempfile.TemporaryDirectory() as d:
-        path = pathlib.Path(d) / "inputs.txt"
-        np.savetxt(path, x, fmt="%.17g")
-        rust = rust_times(path, args.repeat, args.rust_bin)
-
+    binary = rust_binary(args.rust_bin)
+    pinned = pin_to_last_cpu()
     r = args.repeat
-    harness = best_ns(lambda i: q[i], r)
     ops = {
         "fk_space": lambda i: robot.fk_space(q[i]),
         "jacobian_space": lambda i: robot.jacobian_space(q[i]),
@@ -106,13 +119,25 @@ def main() -> None:
         "rnea": lambda i: robot.rnea(q[i], qd[i], qdd[i]),
         "mass_matrix": lambda i: robot.mass_matrix(q[i]),
     }
-    print(f"poe_py {poe_py.__version__}, Sawyer (7 DoF), single (7,) float64 inputs; best of {r} runs")
+    rust: dict[str, float] = {}
+    python: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as d:
+        path = pathlib.Path(d) / "inputs.txt"
+        np.savetxt(path, x, fmt="%.17g")
+        for _ in range(r):
+            for op, ns in rust_times(binary, path).items():
+                rust[op] = min(rust.get(op, float("inf")), ns)
+            for op, fn in [("harness", lambda i: q[i]), *ops.items()]:
+                python[op] = min(python.get(op, float("inf")), best_ns(fn, 1))
+    harness = python["harness"]
+
+    print(f"poe_py {poe_py.__version__}, Sawyer (7 DoF), single (7,) float64 inputs; best of {r} interleaved rounds, {pinned}")
     print(f"Python {platform.python_version()}, numpy {np.__version__}, {platform.machine()}, {os.cpu_count()} logical CPUs ({cpu_model()})")
     print(f"harness {harness:.1f} ns per loop iteration (subtracted from every Python figure)")
     print(f"model_build {rust.get('model_build', float('nan')):.1f} ns (Rust: Model::new + Data::new, what poe_py.mr's cache saves)")
     ok = True
-    for op, fn in ops.items():
-        py_ns = best_ns(fn, r) - harness
+    for op in ops:
+        py_ns = python[op] - harness
         diff = py_ns - rust[op]
         ok &= diff <= LIMIT_NS
         print(f"overhead {op} {py_ns:.1f} {rust[op]:.1f} {diff:.1f}")
