@@ -69,6 +69,9 @@ pub enum TrackingError {
     /// The start joints are not valid for the model.
     #[error("start joints: {0}")]
     Input(poe_core::Error),
+    /// The time budget ([`crate::budget`]) ran out.
+    #[error(transparent)]
+    TimedOut(#[from] crate::budget::TimedOut),
 }
 
 impl TrackingError {
@@ -78,7 +81,7 @@ impl TrackingError {
             TrackingError::Ik { partial, .. }
             | TrackingError::Jump { partial, .. }
             | TrackingError::Singular { partial, .. } => Some(partial),
-            TrackingError::Input(_) => None,
+            TrackingError::Input(_) | TrackingError::TimedOut(_) => None,
         }
     }
 }
@@ -113,6 +116,7 @@ pub fn track(
     let mut qd_prev = vec![0.0; n];
     let mut qdd_prev = vec![0.0; n];
     for (k, sample) in samples.iter().enumerate() {
+        crate::budget::check()?;
         let dt = if k == 0 { 0.0 } else { sample.t - samples[k - 1].t };
         let seed = predict(&q_prev, &qd_prev, &qdd_prev, dt);
         let sol = match ik(model, &mut data, &sample.pose, &seed, &ik_opts) {

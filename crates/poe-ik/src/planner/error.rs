@@ -5,7 +5,7 @@ use super::strict::LimitViolation;
 use crate::ik::tracking::TrackingError;
 use crate::path::joint::JointTrajectory;
 use crate::plan::{FinishError, Plan};
-use crate::planners::csa::CsaPlanError;
+use crate::planners::csa::{CsaError, CsaPlanError};
 use crate::planners::dqn_ik::DqnIkError;
 use crate::planners::si_poe::SiPoeError;
 
@@ -45,10 +45,23 @@ impl PlanError {
             PlanError::Finish(e) => e.is_input(),
             PlanError::SiPoe(e) => matches!(e, SiPoeError::InvalidInput(_)),
             PlanError::Csa(CsaPlanError::Plan(e)) => e.is_input(),
+            PlanError::Csa(CsaPlanError::Csa(CsaError::TimedOut(_))) => false,
             PlanError::Csa(_) => true,
-            PlanError::DqnIk(e) => !matches!(e, DqnIkError::NotConverged { .. }),
+            PlanError::DqnIk(e) => !matches!(e, DqnIkError::NotConverged { .. } | DqnIkError::TimedOut(_)),
             PlanError::Retime(e) => e.is_input(),
             PlanError::LimitsExceeded { .. } => false,
+        }
+    }
+
+    /// The time budget that ran out ([`crate::budget`]), when that is why the plan stopped.
+    pub fn timed_out(&self) -> Option<crate::budget::TimedOut> {
+        match self {
+            PlanError::Finish(FinishError::Tracking(TrackingError::TimedOut(t)))
+            | PlanError::Csa(CsaPlanError::Plan(FinishError::Tracking(TrackingError::TimedOut(t))))
+            | PlanError::Csa(CsaPlanError::Csa(CsaError::TimedOut(t)))
+            | PlanError::SiPoe(SiPoeError::TimedOut(t))
+            | PlanError::DqnIk(DqnIkError::TimedOut(t)) => Some(*t),
+            _ => None,
         }
     }
 
@@ -69,7 +82,7 @@ impl PlanError {
                     SiPoeError::VelocityLimit { t, .. } => ("velocity_limit", *t),
                     SiPoeError::SweptCollision { t, .. } => ("swept_collision", *t),
                     SiPoeError::SweptSelfCollision { t, .. } => ("swept_self_collision", *t),
-                    SiPoeError::InvalidInput(_) => return None,
+                    SiPoeError::InvalidInput(_) | SiPoeError::TimedOut(_) => return None,
                 };
                 Some((e.waypoint()?, t, reason, &e.partial()?.trajectory))
             }

@@ -345,6 +345,9 @@ pub enum DqnIkError {
     Learner(LearnError),
     #[error("invalid DQN-IK input: {0}")]
     Input(String),
+    /// The time budget ([`crate::budget`]) ran out.
+    #[error(transparent)]
+    TimedOut(#[from] crate::budget::TimedOut),
     /// The step budget ran out at a waypoint; `partial` holds the waypoints solved before it.
     #[error(
         "waypoint {waypoint} (t = {t:.3} s): DQN-IK did not reach the goal fitness {goal} in {steps} actions (best fitness {best:.5}, position error {position_error_m:.4} m)"
@@ -459,6 +462,7 @@ pub fn plan(
         let mut best = (f, q.clone());
         let mut steps = 0usize;
         while f > opts.goal_fitness {
+            crate::budget::check()?;
             if steps == opts.max_steps_per_waypoint {
                 let (bf, bq) = best;
                 let tb = fk(&mut data, &bq);

@@ -56,6 +56,7 @@ pub fn fit_dqn(problem: &CsaProblem, options: &DqnOptions, seed: u64) -> Result<
     let mut iterations = 0;
     let mut converged = false;
     while iterations < o.run.max_iterations {
+        crate::budget::check()?;
         iterations += 1;
         let a = agent.act(&s);
         let st = env.step(a);

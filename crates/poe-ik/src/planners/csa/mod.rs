@@ -102,4 +102,7 @@ pub enum CsaError {
     /// The learner refused its configuration.
     #[error(transparent)]
     Learner(#[from] LearnError),
+    /// The time budget ([`crate::budget`]) ran out.
+    #[error(transparent)]
+    TimedOut(#[from] crate::budget::TimedOut),
 }

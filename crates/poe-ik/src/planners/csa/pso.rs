@@ -133,6 +133,7 @@ pub fn fit_pso(problem: &CsaProblem, options: &PsoOptions, seed: u64) -> Result<
     let mut iterations = 0;
     let mut converged = false;
     while iterations < o.max_iterations {
+        crate::budget::check()?;
         iterations += 1;
         // r₁, r₂ (three of each with `random_per_dimension`), drawn in particle order.
         for p in swarm.iter_mut() {

@@ -64,6 +64,7 @@ pub fn fit_q_learning(problem: &CsaProblem, options: &QLearningOptions, seed: u6
     let mut iterations = 0;
     let mut converged = false;
     while iterations < o.run.max_iterations {
+        crate::budget::check()?;
         iterations += 1;
         let s = env.state_index();
         let a = q.epsilon_greedy(s, eps, &mut rng);

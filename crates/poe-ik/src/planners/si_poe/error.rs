@@ -77,6 +77,9 @@ pub enum SiPoeError {
     /// Bad start joints, times or options.
     #[error("invalid SI-PoE input: {0}")]
     InvalidInput(String),
+    /// The time budget ([`crate::budget`]) ran out.
+    #[error(transparent)]
+    TimedOut(#[from] crate::budget::TimedOut),
 }
 
 impl SiPoeError {
@@ -89,7 +92,7 @@ impl SiPoeError {
             | SiPoeError::VelocityLimit { partial, .. }
             | SiPoeError::SweptCollision { partial, .. }
             | SiPoeError::SweptSelfCollision { partial, .. } => Some(partial),
-            SiPoeError::InvalidInput(_) => None,
+            SiPoeError::InvalidInput(_) | SiPoeError::TimedOut(_) => None,
         }
     }
 
@@ -102,7 +105,7 @@ impl SiPoeError {
             | SiPoeError::VelocityLimit { waypoint, .. }
             | SiPoeError::SweptCollision { waypoint, .. }
             | SiPoeError::SweptSelfCollision { waypoint, .. } => Some(*waypoint),
-            SiPoeError::InvalidInput(_) => None,
+            SiPoeError::InvalidInput(_) | SiPoeError::TimedOut(_) => None,
         }
     }
 }
@@ -116,7 +119,7 @@ impl SiPoeError {
             | SiPoeError::VelocityLimit { partial, .. }
             | SiPoeError::SweptCollision { partial, .. }
             | SiPoeError::SweptSelfCollision { partial, .. } => Some(partial),
-            SiPoeError::InvalidInput(_) => None,
+            SiPoeError::InvalidInput(_) | SiPoeError::TimedOut(_) => None,
         }
     }
 }

@@ -274,6 +274,7 @@ impl<'a> Planner<'a> {
         let mut backtracks = 0;
         let mut k = 0;
         while k < samples.len() {
+            crate::budget::check()?;
             let s = &samples[k];
             let (prev, qd_prev) = if k == 0 {
                 (start, [0.0; MAX_DOF])
