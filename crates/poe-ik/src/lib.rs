@@ -26,6 +26,7 @@
 //! File formats (task and obstacle TOML, MCAP, CSV, URDF) are in `poe-io`, not here.
 //! Conventions are poe-core's: twist (ω, v), SI units, poses in the space frame {s}.
 
+pub mod batch;
 pub mod budget;
 pub mod collision;
 pub mod display;

@@ -147,6 +147,25 @@ impl Method {
         })
     }
 
+    /// This method with named options replaced ([`super::overrides::apply`]): for nr the
+    /// tracking options (the wheel's `NrOptions`), else the method's own options (`SiPoeOptions`,
+    /// `CsaOptions`, `DqnIkOptions`). No options: unchanged.
+    ///
+    /// # Errors
+    /// A name that is not an option (the message lists them), or a bad value.
+    pub fn with_overrides(self, options: &serde_json::Map<String, serde_json::Value>) -> Result<Method, RequestError> {
+        use super::overrides::apply;
+        if options.is_empty() {
+            return Ok(self);
+        }
+        Ok(match self {
+            Method::Nr(m) => Method::Nr(NrMethod { tracking: apply(&m.tracking, options, "NrOptions")? }),
+            Method::SiPoe(m) => Method::SiPoe(apply(&m, options, "SiPoeOptions")?),
+            Method::Csa(m) => Method::Csa(apply(&m, options, "CsaOptions")?),
+            Method::DqnIk(m) => Method::DqnIk(apply(&m, options, "DqnIkOptions")?),
+        })
+    }
+
     /// Whether the method uses the request's seed (NR is deterministic).
     pub fn is_stochastic(&self) -> bool {
         !matches!(self, Method::Nr(_))
