@@ -17,6 +17,7 @@
 //! Everything here allocates and touches files; the algorithms in `poe-ik` and the math in
 //! `poe-core` do neither, so an embedded user of the IK crate compiles no TOML, MCAP or zstd code.
 
+pub mod batch;
 pub mod csv;
 pub mod input;
 pub mod mcap;
