@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 
 echo "== Python oracle (modern-robotics) =="
 python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24" \
-    "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5" "jsonschema>=4.18"
+    "pytest>=7" "mcap>=1.2" "mcap-ros2-support>=0.5" "jsonschema>=4.18" "pyarrow>=14"
 python3 crates/poe-core/tests/golden/gen_mr_golden.py --check
 
 echo "== the house: file sizes and what the IK crate compiles =="

@@ -1,8 +1,9 @@
 //! The command line: global flags and one subcommand per variant. Doc comments become `--help`.
 
 use crate::commands::{
-    dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, inspect::InspectCommand, jacobian::JacobianCommand,
-    model::ModelCommand, plan::PlanCommand, retime::RetimeCommand, simulate::SimulateCommand, view::ViewCommand,
+    batch::BatchCommand, dynamics::DynamicsCommand, fk::FkCommand, ik::IkCommand, inspect::InspectCommand,
+    jacobian::JacobianCommand, model::ModelCommand, plan::PlanCommand, retime::RetimeCommand,
+    simulate::SimulateCommand, tasks::TasksCommand, view::ViewCommand,
 };
 use clap::{Parser, Subcommand};
 
@@ -85,6 +86,8 @@ pub enum Command {
     Simulate(SimulateCommand),
     Inspect(InspectCommand),
     View(ViewCommand),
+    Tasks(TasksCommand),
+    Batch(BatchCommand),
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! One module per subcommand, each with its clap `Args` struct and a `dispatch`.
 
+pub mod batch;
 pub mod dynamics;
 pub mod fk;
 pub mod ik;
@@ -10,6 +11,7 @@ pub mod plan;
 pub mod plan_view;
 pub mod retime;
 pub mod simulate;
+pub mod tasks;
 pub mod view;
 
 use crate::cli::{Command, Context};
@@ -30,6 +32,8 @@ pub fn dispatch(ctx: &Context, command: Command) -> Result<Report> {
         Command::Simulate(cmd) => simulate::dispatch(ctx, &cmd),
         Command::Inspect(cmd) => inspect::dispatch(ctx, &cmd),
         Command::View(cmd) => view::dispatch(ctx, &cmd),
+        Command::Tasks(cmd) => tasks::dispatch(ctx, &cmd),
+        Command::Batch(cmd) => batch::dispatch(ctx, &cmd),
     }
 }
 
