@@ -50,7 +50,10 @@ fn generated_tasks_are_within_limits_reachable_and_clear_of_their_obstacles() {
         let task = t.task(&robot).unwrap();
         let start = model.fk_space(&mut data, &t.start_joints).unwrap().translation;
         match &t.path {
-            GeneratedPath::Line { .. } => lines += 1,
+            GeneratedPath::Line { .. } => {
+                assert_ne!(t.method, "csa", "{}: CSA takes Bézier paths only", t.id);
+                lines += 1;
+            }
             GeneratedPath::Bezier { control_points } => {
                 curves += 1;
                 assert!((nalgebra::Vector3::from(control_points[0]) - start).norm() < 1e-12, "{}", t.id);
@@ -156,6 +159,11 @@ fn runs_give_the_plans_of_single_calls_on_any_number_of_threads() {
         }
     }
     assert!(one.iter().any(|o| o.status == Status::Infeasible), "the infeasible tasks are recorded as such");
+    assert!(
+        one.iter().all(|o| o.status != Status::Error),
+        "a generated task is valid input: {:?}",
+        one.iter().map(|o| &o.message).collect::<Vec<_>>()
+    );
     assert!(one.iter().any(|o| o.status == Status::Ok));
 }
 

@@ -4,8 +4,9 @@
 
 use poe_ik::Robot;
 use poe_ik::batch::{GenerateOptions, RunOptions, Status, generate};
-use poe_io::batch::outdir::{BatchOptions, TaskRecord, run_batch};
+use poe_io::batch::outdir::{BatchOptions, TaskRecord};
 use poe_io::batch::parquet::row_count;
+use poe_io::batch::session::run_batch;
 use poe_io::batch::spec::{RobotSpec, TaskFile, from_generated, parse, to_line};
 use std::path::Path;
 
@@ -53,7 +54,7 @@ fn a_batch_writes_every_output_and_records_failures() {
     })
     .unwrap();
     assert_eq!(s.total, 8);
-    assert_eq!(calls.into_inner(), 8, "one progress call per task");
+    assert_eq!(calls.into_inner(), 7, "one progress call per planned task (the broken one is not planned)");
     assert_eq!(s.ok + s.failed(), 8);
     assert!(s.error >= 1 && s.infeasible >= 1 && s.ok >= 3, "{s:?}");
     let recs = records(&out, &file);

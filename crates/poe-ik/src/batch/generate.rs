@@ -9,6 +9,7 @@
 //! 2. the path: a straight line from the tool position at θ₀ to the tool position at θ₁, or a
 //!    cubic Bézier whose control points are the tool positions at θ₀, at two perturbed points of
 //!    the joint segment θ₀→θ₁ and at θ₁ (so the curve stays near positions the arm reaches);
+//!    always a curve for CSA, which fits a screw motion to a Bézier path;
 //!    position-only (orientation law "free"), quintic time scaling over a random duration;
 //! 3. reachability: the task is kept only when the Newton–Raphson tracker follows it from θ₀
 //!    (the ch. 3 planner, position-only); else the draw is repeated, up to [`MAX_ATTEMPTS`];
@@ -16,9 +17,9 @@
 //!    perpendicular to it by its size plus 4–12 cm), kept when the start posture clears it by
 //!    the scene margin plus 2 cm and every sampled tool position clears it by 2 cm; else redrawn.
 //!
-//! A fraction of deliberately infeasible tasks (for tests of failure handling): a line, without
-//! obstacles, to a point 0.5 m beyond the farthest tool position of 4096 random postures, which
-//! every method must refuse.
+//! A fraction of deliberately infeasible tasks (for tests of failure handling): a line (for CSA
+//! a straight Bézier), without obstacles, to a point 0.5 m beyond the farthest tool position of
+//! 4096 random postures, which every method must refuse.
 
 use crate::collision::{CollisionChecker, Obstacle, Scene, Shape};
 use crate::path::bezier::Bezier;
@@ -197,21 +198,31 @@ fn one(
         let q0 = random_joints(robot, &mut rng);
         let q1 = random_joints(robot, &mut rng);
         let p0 = tool(robot, &mut data, &q0)?;
-        let path = if infeasible {
-            // Along the start position's bearing from the base, 0.5 m beyond the reach.
-            let dir = if p0.norm() > 1e-6 { p0 / p0.norm() } else { Vector3::x() };
-            GeneratedPath::Line { to: (dir * (reach_m + 0.5)).into() }
-        } else if rng.unit() < 0.5 {
-            GeneratedPath::Line { to: tool(robot, &mut data, &q1)?.into() }
-        } else {
-            let mut pts = vec![p0.into()];
-            for s in [1.0 / 3.0, 2.0 / 3.0] {
-                let q: Vec<f64> =
-                    q0.iter().zip(&q1).map(|(a, b)| a + s * (b - a) + rng.sym(0.15 * (b - a).abs())).collect();
-                pts.push(tool(robot, &mut data, &clamped(robot, &q))?.into());
+        // CSA fits a screw motion to a Bézier path: its tasks are always curves.
+        let curve = method == "csa" || rng.unit() < 0.5;
+        let path = match (infeasible, curve) {
+            (true, _) => {
+                // Along the start position's bearing from the base, 0.5 m beyond the reach.
+                let dir = if p0.norm() > 1e-6 { p0 / p0.norm() } else { Vector3::x() };
+                let far = dir * (reach_m + 0.5);
+                if curve {
+                    let pts = [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].map(|s| (p0 + (far - p0) * s).into()).to_vec();
+                    GeneratedPath::Bezier { control_points: pts }
+                } else {
+                    GeneratedPath::Line { to: far.into() }
+                }
             }
-            pts.push(tool(robot, &mut data, &q1)?.into());
-            GeneratedPath::Bezier { control_points: pts }
+            (false, false) => GeneratedPath::Line { to: tool(robot, &mut data, &q1)?.into() },
+            (false, true) => {
+                let mut pts = vec![p0.into()];
+                for s in [1.0 / 3.0, 2.0 / 3.0] {
+                    let q: Vec<f64> =
+                        q0.iter().zip(&q1).map(|(a, b)| a + s * (b - a) + rng.sym(0.15 * (b - a).abs())).collect();
+                    pts.push(tool(robot, &mut data, &clamped(robot, &q))?.into());
+                }
+                pts.push(tool(robot, &mut data, &q1)?.into());
+                GeneratedPath::Bezier { control_points: pts }
+            }
         };
         let mut t = GeneratedTask {
             id: id.clone(),

@@ -4,4 +4,5 @@
 
 pub mod outdir;
 pub mod parquet;
+pub mod session;
 pub mod spec;

@@ -19,14 +19,13 @@
 //! same tables (timings aside) as one that ran through.
 
 use super::parquet::{SummaryRow, TableError, consolidate, row_count, summary_bytes, trajectory_bytes};
-use super::spec::{Robots, TaskFile, TaskSpec, to_line};
+use super::spec::{TaskSpec, to_line};
 use crate::mcap::McapMeta;
 use poe_ik::batch::{BatchTask, Outcome, RunOptions, Status};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The MCAP header library of batch plan files (the same from both faces).
 pub const LIBRARY: &str = concat!("poe-batch/", env!("CARGO_PKG_VERSION"));
@@ -67,7 +66,7 @@ pub struct TaskRecord {
 }
 
 impl TaskRecord {
-    fn summary_row(&self) -> SummaryRow {
+    pub(crate) fn summary_row(&self) -> SummaryRow {
         SummaryRow {
             id: self.id.clone(),
             method: self.method.clone(),
@@ -98,7 +97,7 @@ impl BatchSummary {
         self.infeasible + self.timeout + self.error
     }
 
-    fn count(&mut self, s: Status) {
+    pub(crate) fn count(&mut self, s: Status) {
         match s {
             Status::Ok => self.ok += 1,
             Status::Infeasible => self.infeasible += 1,
@@ -127,9 +126,13 @@ pub enum BatchError {
     /// The worker threads could not start.
     #[error(transparent)]
     Run(#[from] poe_ik::batch::RunError),
+    /// Results that do not belong to the run, a chunk naming a robot it lacks, or tasks never
+    /// planned.
+    #[error("{0}")]
+    Chunk(String),
 }
 
-fn write_error(path: &Path, e: impl std::fmt::Display) -> BatchError {
+pub(crate) fn write_error(path: &Path, e: impl std::fmt::Display) -> BatchError {
     BatchError::Write { path: path.to_path_buf(), message: e.to_string() }
 }
 
@@ -170,24 +173,25 @@ pub fn task_key(spec: &TaskSpec, timeout: Option<Duration>) -> String {
     format!("fnv1a64:{h:016x}")
 }
 
-struct Layout {
-    root: PathBuf,
+/// Where a batch's files go.
+pub(crate) struct Layout {
+    pub(crate) root: PathBuf,
 }
 
 impl Layout {
-    fn record(&self, id: &str) -> PathBuf {
+    pub(crate) fn record(&self, id: &str) -> PathBuf {
         self.root.join("tasks").join(format!("{id}.json"))
     }
-    fn part(&self, id: &str) -> PathBuf {
+    pub(crate) fn part(&self, id: &str) -> PathBuf {
         self.root.join("tasks").join(format!("{id}.parquet"))
     }
-    fn mcap(&self, id: &str) -> PathBuf {
+    pub(crate) fn mcap(&self, id: &str) -> PathBuf {
         self.root.join("plans").join(format!("{id}.mcap"))
     }
 }
 
 /// The record of a completed task whose outputs still check out, if any.
-fn completed(layout: &Layout, id: &str, key: &str, mcap: bool) -> Option<TaskRecord> {
+pub(crate) fn completed(layout: &Layout, id: &str, key: &str, mcap: bool) -> Option<TaskRecord> {
     let text = std::fs::read_to_string(layout.record(id)).ok()?;
     let record: TaskRecord = serde_json::from_str(&text).ok()?;
     if record.key != key || record.id != id {
@@ -208,111 +212,8 @@ fn completed(layout: &Layout, id: &str, key: &str, mcap: bool) -> Option<TaskRec
     Some(record)
 }
 
-/// Plans every task of `file` into `outdir` (module docs: the layout, resuming), calling
-/// `progress` after each task. Tasks whose robot, path, obstacles or options are wrong are
-/// recorded as errors without planning; no task's failure stops the batch.
-///
-/// # Errors
-/// Only when the directory or a file cannot be written, or the threads cannot start.
-pub fn run_batch(
-    file: &TaskFile,
-    outdir: &Path,
-    options: &BatchOptions,
-    progress: &(dyn Fn(BatchProgress) + Sync),
-) -> Result<BatchSummary, BatchError> {
-    let started = Instant::now();
-    let layout = Layout { root: outdir.to_path_buf() };
-    for sub in ["tasks", "plans"] {
-        let d = outdir.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| write_error(&d, e))?;
-        remove_stale_temporaries(&d);
-    }
-    remove_stale_temporaries(outdir);
-    let timeout = options.run.task_timeout;
-    let keys: Vec<String> = file.tasks.iter().map(|t| task_key(t, timeout)).collect();
-    let mut records: Vec<Option<TaskRecord>> =
-        file.tasks.iter().zip(&keys).map(|(t, k)| completed(&layout, &t.id, k, options.mcap)).collect();
-    let resumed = records.iter().filter(|r| r.is_some()).count();
-    let mut robots = Robots::default();
-    let resolved: Vec<Result<BatchTask, String>> = file
-        .tasks
-        .iter()
-        .zip(&records)
-        .map(|(t, r)| match r {
-            Some(_) => Err(String::new()), // not planned: done before
-            None => super::spec::resolve_one(t, &file.base_dir, &mut robots)
-                .map_err(|m| format!("{} task {}: {m}", file.origin, t.id)),
-        })
-        .collect();
-    let total = file.tasks.len();
-    let state = Mutex::new((records.iter().filter(|r| r.is_some()).count(), 0usize, None::<BatchError>));
-    let report = |failed: bool| {
-        if let Ok(mut s) = state.lock() {
-            s.0 += 1;
-            s.1 += usize::from(failed);
-            progress(BatchProgress { done: s.0, failed: s.1, total, elapsed_s: started.elapsed().as_secs_f64() });
-        }
-    };
-    // Tasks that cannot be planned are recorded first.
-    for (i, r) in resolved.iter().enumerate() {
-        if let (Err(message), None) = (r, &records[i]) {
-            let spec = &file.tasks[i];
-            let record = TaskRecord {
-                id: spec.id.clone(),
-                key: keys[i].clone(),
-                method: spec.method.clone(),
-                robot: robot_name(spec),
-                status: Status::Error,
-                message: Some(message.clone()),
-                compute_time_s: 0.0,
-                metrics: Map::new(),
-                mcap: false,
-                trajectory_crc32: None,
-            };
-            write_record(&layout, &record)?;
-            records[i] = Some(record);
-            report(true);
-        }
-    }
-    // The rest on the pool; `tasks` holds a placeholder where nothing is to be planned.
-    let plannable: Vec<Option<&BatchTask>> = resolved.iter().map(|r| r.as_ref().ok()).collect();
-    let batch: Vec<BatchTask> = plannable.iter().filter_map(|t| t.cloned()).collect();
-    let index: Vec<usize> = plannable.iter().enumerate().filter(|(_, t)| t.is_some()).map(|(i, _)| i).collect();
-    let done = Mutex::new(Vec::<(usize, TaskRecord)>::new());
-    poe_ik::batch::run(&batch, &options.run, &|_| false, &|outcome: Outcome| {
-        let i = index[outcome.index];
-        let result = finish_task(&layout, &batch[outcome.index], &keys[i], options.mcap, outcome);
-        match result {
-            Ok(record) => {
-                report(record.status != Status::Ok);
-                if let Ok(mut d) = done.lock() {
-                    d.push((i, record));
-                }
-            }
-            Err(e) => {
-                if let Ok(mut s) = state.lock() {
-                    s.2.get_or_insert(e);
-                }
-            }
-        }
-    })?;
-    if let Some(e) = state.into_inner().ok().and_then(|s| s.2) {
-        return Err(e);
-    }
-    for (i, r) in done.into_inner().unwrap_or_default() {
-        records[i] = Some(r);
-    }
-    let records: Vec<TaskRecord> = records.into_iter().flatten().collect();
-    write_tables(&layout, &records)?;
-    let mut summary = BatchSummary { total, resumed, ..BatchSummary::default() };
-    for r in &records {
-        summary.count(r.status);
-    }
-    Ok(summary)
-}
-
 /// Removes the temporary files of batches that no longer run (killed while writing).
-fn remove_stale_temporaries(dir: &Path) {
+pub(crate) fn remove_stale_temporaries(dir: &Path) {
     let Ok(entries) = std::fs::read_dir(dir) else { return };
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
@@ -325,27 +226,71 @@ fn remove_stale_temporaries(dir: &Path) {
     }
 }
 
-fn robot_name(spec: &TaskSpec) -> String {
+pub(crate) fn robot_name(spec: &TaskSpec) -> String {
     match &spec.robot {
         super::spec::RobotSpec::BuiltIn(n) => n.clone(),
         super::spec::RobotSpec::Urdf(u) => u.urdf.clone(),
     }
 }
 
-fn write_record(layout: &Layout, record: &TaskRecord) -> Result<(), BatchError> {
+pub(crate) fn write_record(layout: &Layout, record: &TaskRecord) -> Result<(), BatchError> {
     let path = layout.record(&record.id);
     let text = serde_json::to_string_pretty(record).map_err(|e| write_error(&path, e))?;
     write_atomic(&path, text.as_bytes())
 }
 
-/// Writes an outcome's outputs, then its record; returns the record.
-fn finish_task(
-    layout: &Layout,
+/// A task's joint trajectory as plain arrays, for the faces' per-task results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    pub joint_names: Vec<String>,
+    /// Sample times [s] (N).
+    pub t: Vec<f64>,
+    /// θ, θ̇, θ̈ and τ, row-major (N, n).
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+    pub tau: Vec<f64>,
+}
+
+impl Trajectory {
+    fn of(plan: &poe_ik::plan::Plan) -> Trajectory {
+        let t = &plan.trajectory;
+        let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..t.len() {
+            q.extend_from_slice(t.q(k));
+            qd.extend_from_slice(t.qd(k));
+            qdd.extend_from_slice(t.qdd(k));
+        }
+        Trajectory { joint_names: plan.joint_names.clone(), t: t.t.clone(), q, qd, qdd, tau: plan.tau.clone() }
+    }
+}
+
+/// What one finished task leaves: its record and, when ok, its plan file and trajectory part
+/// (when asked for) and its trajectory. Made where the task was planned (maybe another process),
+/// written where the batch's directory is ([`write_task`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskOutputs {
+    /// The task's position in its task file.
+    pub index: usize,
+    pub record: TaskRecord,
+    pub mcap: Option<Vec<u8>>,
+    pub part: Option<Vec<u8>>,
+    pub trajectory: Option<Trajectory>,
+}
+
+/// The outputs of an outcome: the record, and for an ok task its trajectory, the Parquet part
+/// (with `files`) and the MCAP plan file (with `files` and `mcap`). No file is touched.
+///
+/// # Errors
+/// A plan that cannot be encoded (a bug: planned trajectories are finite).
+pub fn task_outputs(
+    index: usize,
     task: &BatchTask,
     key: &str,
+    files: bool,
     mcap: bool,
-    outcome: Outcome,
-) -> Result<TaskRecord, BatchError> {
+    outcome: &Outcome,
+) -> Result<TaskOutputs, BatchError> {
     let mut record = TaskRecord {
         id: outcome.id.clone(),
         key: key.to_string(),
@@ -358,32 +303,52 @@ fn finish_task(
         mcap: false,
         trajectory_crc32: None,
     };
+    let mut out = TaskOutputs { index, record: record.clone(), mcap: None, part: None, trajectory: None };
     if let Some(planned) = &outcome.planned {
         record.metrics = planned.metrics.to_json();
-        let part_path = layout.part(&record.id);
-        let part = trajectory_bytes(&record.id, &planned.plan).map_err(|e| write_error(&part_path, e))?;
-        if mcap {
-            let path = layout.mcap(&record.id);
+        out.trajectory = Some(Trajectory::of(&planned.plan));
+        if files {
+            let name = PathBuf::from(format!("tasks/{}.parquet", record.id));
+            let part = trajectory_bytes(&record.id, &planned.plan).map_err(|e| write_error(&name, e))?;
+            record.trajectory_crc32 = Some(crc32fast::hash(&part));
+            out.part = Some(part);
+        }
+        if files && mcap {
+            let name = PathBuf::from(format!("plans/{}.mcap", record.id));
             let mut meta = McapMeta::for_robot(&task.robot, LIBRARY);
             meta.seed = task.request.method.is_stochastic().then_some(task.request.seed);
             meta.request = serde_json::to_value(&task.request).unwrap_or(Value::Null);
             meta.options = serde_json::json!({ "command": "batch", "task": record.id });
             meta.extra_metrics = planned.mcap_metrics();
             let bytes =
-                crate::mcap::plan_bytes(&path, &task.robot.model, &planned.plan, task.request.scene.as_ref(), &meta)
-                    .map_err(|e| write_error(&path, e))?;
-            write_atomic(&path, &bytes)?;
+                crate::mcap::plan_bytes(&name, &task.robot.model, &planned.plan, task.request.scene.as_ref(), &meta)
+                    .map_err(|e| write_error(&name, e))?;
             record.mcap = true;
+            out.mcap = Some(bytes);
         }
-        write_atomic(&part_path, &part)?;
-        record.trajectory_crc32 = Some(crc32fast::hash(&part));
     }
-    write_record(layout, &record)?;
-    Ok(record)
+    out.record = record;
+    Ok(out)
+}
+
+/// Writes a task's outputs into the batch's directory: the part and the plan file, then the
+/// record (last: a record means its files are complete).
+///
+/// # Errors
+/// The OS's reason, naming the file.
+pub(crate) fn write_task(layout: &Layout, out: &TaskOutputs) -> Result<(), BatchError> {
+    let id = &out.record.id;
+    if let Some(bytes) = &out.mcap {
+        write_atomic(&layout.mcap(id), bytes)?;
+    }
+    if let Some(bytes) = &out.part {
+        write_atomic(&layout.part(id), bytes)?;
+    }
+    write_record(layout, &out.record)
 }
 
 /// summary.parquet and trajectories.parquet from the records, in task order.
-fn write_tables(layout: &Layout, records: &[TaskRecord]) -> Result<(), BatchError> {
+pub(crate) fn write_tables(layout: &Layout, records: &[TaskRecord]) -> Result<(), BatchError> {
     let table = |e: TableError, p: &Path| write_error(p, e);
     let summary = layout.root.join("summary.parquet");
     let rows: Vec<SummaryRow> = records.iter().map(TaskRecord::summary_row).collect();
