@@ -82,3 +82,11 @@ zoo_py="${POE_PY_VENV:-$PWD/.venv}/bin/python"
 "$zoo_py" -m pip install --quiet --disable-pip-version-check "pin==4.1.0" "example-robot-data==6.0.0" "jsonschema>=4.18" "mcap>=1.2" \
     "tomli>=2; python_version < '3.11'"
 POE_BIN="$poe_bin" "$zoo_py" -m pytest -q -p no:cacheprovider tests/zoo
+
+echo "== fleets of plans: poe batch, plan_many local and on a local Ray cluster (tests/ray, wheel venv) =="
+# 50 generated mixed tasks (nr, si-poe, csa; some infeasible on purpose) through `poe batch`,
+# plan_many(executor="local") and plan_many(executor="ray") on ray.init(num_cpus=2): the same
+# statuses, messages and bit-identical trajectories; a killed batch resumed on Ray ends with
+# the same summary. ray is the wheel's optional extra (poe_py[ray]), installed here.
+"$zoo_py" -m pip install --quiet --disable-pip-version-check "ray>=2.9" "pyarrow>=14"
+POE_BIN="$poe_bin" "$zoo_py" -m pytest -q -p no:cacheprovider tests/ray

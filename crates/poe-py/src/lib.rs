@@ -8,6 +8,7 @@
 //! `poe_py.mr`), [`convert`]
 //! (arrays, shapes, the rayon batch driver) and [`errors`] (the exception hierarchy).
 
+mod batch;
 mod convert;
 mod errors;
 mod ik;
@@ -39,6 +40,7 @@ fn _poe(m: &Bound<'_, PyModule>) -> PyResult<()> {
     lie::register(m)?;
     trajectory::register(m)?;
     mr::register(m)?;
+    batch::register(m)?;
     m.add("MAX_DOF", poe_core::MAX_DOF)?;
     m.add("MAX_BATCH_ROWS", convert::MAX_BATCH_ROWS)?;
     m.add("MAX_BATCH_BYTES", convert::MAX_BATCH_BYTES)?;

@@ -27,6 +27,10 @@ __all__ = [
     "InverseDynamicsTrajectory",
     "JacobianBody",
     "JacobianSpace",
+    "BatchSession",
+    "generate_task_lines",
+    "plan_chunk_json",
+    "read_task_file",
     "MR_CACHE_CAPACITY",
     "MassMatrix",
     "VelQuadraticForces",
@@ -628,3 +632,43 @@ def ComputedTorque(
     Ki: float,
     Kd: float,
 ) -> _F64: ...
+
+# ---- batches (#21): the native half of poe_py.batch ---------------------------------------------
+@final
+class BatchSession:
+    def __new__(
+        cls,
+        text: str,
+        origin: str,
+        base_dir: _Path,
+        outdir: Optional[_Path] = None,
+        jobs: int = 0,
+        task_timeout: Optional[float] = None,
+        mcap: bool = True,
+    ) -> "BatchSession": ...
+    @property
+    def total(self) -> int: ...
+    @property
+    def done(self) -> int: ...
+    @property
+    def pending(self) -> int: ...
+    def chunks(self, size: int) -> list[str]: ...
+    def run_local(self) -> None: ...
+    def accept(self, outputs: list[dict[str, Any]]) -> None: ...
+    def finish(self) -> Tuple[list[dict[str, Any]], dict[str, int]]: ...
+
+def plan_chunk_json(chunk: str, jobs: int = 1) -> list[dict[str, Any]]: ...
+def read_task_file(path: _Path) -> str: ...
+def generate_task_lines(
+    count: int,
+    seed: int = 0,
+    obstacles: int = 0,
+    methods: Sequence[str] = ...,
+    duration_range: Tuple[float, float] = ...,
+    dt: float = 0.05,
+    infeasible: float = 0.0,
+    margin: float = 0.02,
+    urdf: Optional[_Path] = None,
+    base: Optional[str] = None,
+    tip: Optional[str] = None,
+) -> list[str]: ...

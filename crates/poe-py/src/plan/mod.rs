@@ -9,7 +9,7 @@ mod options;
 mod page;
 mod retiming;
 mod task;
-mod values;
+pub(crate) mod values;
 
 pub use object::Plan;
 pub use options::{CsaOptions, DqnIkOptions, NrOptions, SiPoeOptions};
