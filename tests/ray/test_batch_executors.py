@@ -55,6 +55,16 @@ def test_both_faces_generate_the_same_tasks(tasks):
     assert [json.loads(a) for a in from_wheel] == [json.loads(b) for b in from_cli]
 
 
+def test_both_faces_generate_the_same_urdf_tasks(tmp_path):
+    urdf = Path(__file__).resolve().parents[2] / "assets" / "sawyer.urdf"
+    out = tmp_path / "u.jsonl"
+    args = ["tasks", "generate", "--count", "4", "--seed", "2", "--urdf", str(urdf), "--tip", "right_l6", "-o", str(out)]
+    subprocess.run([poe_bin(), *args], check=True)
+    from_cli = [json.loads(line) for line in out.read_text().splitlines()]
+    assert from_cli == batch.generate_tasks(4, seed=2, urdf=urdf, tip="right_l6")
+    assert from_cli[0]["robot"] == {"urdf": str(urdf.resolve()), "tip": "right_l6"}
+
+
 def same(a, b):
     assert [r["id"] for r in a] == [r["id"] for r in b]
     for x, y in zip(a, b):

@@ -239,11 +239,12 @@ pub fn read_task_file(path: PathBuf) -> PyResult<String> {
 }
 
 /// `poe tasks generate` for the wheel: the task file's lines (JSON text each) of a random,
-/// reproducible task set for `robot` ("sawyer", or the robot a URDF file gives with `base`
-/// and `tip`).
+/// reproducible task set for the built-in Sawyer, or the robot a URDF file gives with `base`,
+/// `tip`, `lock`, `srdf` and `package_paths` (`--urdf`, `--base`, `--tip`, `--lock`, `--srdf`,
+/// `--package-path`).
 #[pyfunction]
 #[pyo3(signature = (count, seed=0, obstacles=0, methods=vec!["si-poe".to_string()], duration_range=(2.0, 4.0),
-    dt=0.05, infeasible=0.0, margin=0.02, urdf=None, base=None, tip=None))]
+    dt=0.05, infeasible=0.0, margin=0.02, urdf=None, base=None, tip=None, lock=None, srdf=None, package_paths=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn generate_task_lines(
     py: Python<'_>,
@@ -258,6 +259,9 @@ pub fn generate_task_lines(
     urdf: Option<PathBuf>,
     base: Option<String>,
     tip: Option<String>,
+    lock: Option<std::collections::BTreeMap<String, f64>>,
+    srdf: Option<PathBuf>,
+    package_paths: Option<Vec<PathBuf>>,
 ) -> PyResult<Vec<String>> {
     guard(|| {
         if !(1..=10_000_000).contains(&count) {
@@ -266,11 +270,33 @@ pub fn generate_task_lines(
         let (robot, robot_spec) = match &urdf {
             None => (poe_ik::Robot::sawyer(), spec::RobotSpec::default()),
             Some(p) => {
-                let abs = std::fs::canonicalize(p)
-                    .map_err(|e| errors::invalid_input(format!("urdf: {}: {e}", p.display())))?;
-                let r = poe_io::robot::load_urdf_file(&abs, base.as_deref(), tip.as_deref())
+                // Absolute names: a task file's relative names resolve against its own directory.
+                let abs = |what: &str, p: &Path| {
+                    std::fs::canonicalize(p).map_err(|e| errors::invalid_input(format!("{what}: {}: {e}", p.display())))
+                };
+                let urdf = abs("urdf", p)?;
+                let srdf = srdf.as_deref().map(|q| abs("srdf", q)).transpose()?;
+                let dirs: Vec<PathBuf> = package_paths
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|d| abs("package_paths", d))
+                    .collect::<PyResult<_>>()?;
+                let lock = lock.unwrap_or_default();
+                let options = poe_io::robot::LoadOptions {
+                    lock: lock.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+                    package_paths: dirs.clone(),
+                    srdf: srdf.clone(),
+                };
+                let r = poe_io::robot::load_urdf_file_with(&urdf, base.as_deref(), tip.as_deref(), &options)
                     .map_err(|e| errors::urdf(&e))?;
-                let s = spec::UrdfSpec { urdf: abs.display().to_string(), base, tip, ..Default::default() };
+                let s = spec::UrdfSpec {
+                    urdf: urdf.display().to_string(),
+                    base,
+                    tip,
+                    lock,
+                    srdf: srdf.map(|p| p.display().to_string()),
+                    package_paths: dirs.iter().map(|d| d.display().to_string()).collect(),
+                };
                 (r, spec::RobotSpec::Urdf(s))
             }
         };

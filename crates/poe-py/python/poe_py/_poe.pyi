@@ -671,4 +671,7 @@ def generate_task_lines(
     urdf: Optional[_Path] = None,
     base: Optional[str] = None,
     tip: Optional[str] = None,
+    lock: Optional[Mapping[str, float]] = None,
+    srdf: Optional[_Path] = None,
+    package_paths: Optional[Sequence[_Path]] = None,
 ) -> list[str]: ...

@@ -71,13 +71,20 @@ def generate_tasks(
     urdf: Optional[PathLike] = None,
     base: Optional[str] = None,
     tip: Optional[str] = None,
+    lock: Optional[Dict[str, float]] = None,
+    srdf: Optional[PathLike] = None,
+    package_paths: Optional[Iterable[PathLike]] = None,
 ) -> List[Dict[str, Any]]:
     """A random, reproducible task set, as ``poe tasks generate`` writes it (the same seed and
     options give the same tasks from both): a list of task dicts, ready for :func:`plan_many`
-    or for a task file (one ``json.dumps`` per line)."""
+    or for a task file (one ``json.dumps`` per line). The robot is the built-in Sawyer, or a
+    URDF's chain with ``base``, ``tip``, ``lock``, ``srdf`` and ``package_paths`` as
+    ``poe tasks generate --urdf`` takes them."""
     lines = _poe.generate_task_lines(
         count, seed, obstacles, list(methods), (float(duration_range[0]), float(duration_range[1])), dt, infeasible, margin,
-        None if urdf is None else os.fspath(urdf), base, tip,
+        None if urdf is None else os.fspath(urdf), base, tip, lock,
+        None if srdf is None else os.fspath(srdf),
+        None if package_paths is None else [os.fspath(p) for p in package_paths],
     )
     return [dict(json.loads(line)) for line in lines]
 
