@@ -126,3 +126,19 @@ fn bad_task_files_and_flags_are_bad_input() {
     assert!(err.contains("rrt"), "{err}");
     assert!(!dir.path().join("t.jsonl").exists());
 }
+
+#[test]
+fn mcap_files_are_on_by_default_and_no_mcap_turns_them_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = run(dir.path(), &["tasks", "generate", "--count", "3", "--method", "nr", "-o", "t.jsonl"]);
+    assert_eq!(code, 0, "{err}");
+    let plans = |d: &str| std::fs::read_dir(dir.path().join(d).join("plans")).unwrap().count();
+    for (out, flags, want) in [("a", vec![], 3), ("b", vec!["--no-mcap"], 0), ("c", vec!["--no-mcap", "--mcap"], 3)] {
+        let mut args = vec!["batch", "t.jsonl", "-o", out];
+        args.extend(flags);
+        let (code, _, err) = run(dir.path(), &args);
+        assert_eq!(code, 0, "{err}");
+        assert_eq!(plans(out), want, "{args:?}");
+        assert!(dir.path().join(out).join("trajectories.parquet").is_file());
+    }
+}

@@ -48,8 +48,12 @@ pub struct BatchCommand {
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub task_timeout: Option<f64>,
 
+    /// Write plans/<id>.mcap for every ok task (the default).
+    #[arg(long, overrides_with = "no_mcap")]
+    pub mcap: bool,
+
     /// Do not write plans/<id>.mcap (the tables and records are still written).
-    #[arg(long)]
+    #[arg(long, overrides_with = "mcap")]
     pub no_mcap: bool,
 }
 
