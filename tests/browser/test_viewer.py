@@ -307,10 +307,17 @@ setTimeout(function () {
   document.dispatchEvent(new MouseEvent("mouseup", { clientX: 360, clientY: 330, bubbles: true }));
   c.dispatchEvent(new WheelEvent("wheel", { deltaY: 120, bubbles: true }));
   location.hash = "#t=0&play";
-  setTimeout(function () {
-    out.push("played=" + (p.time > T[0] ? "ok" : "no (t=" + p.time + ")"));
-    document.body.dataset.poeChecks = out.join(" ");
-  }, 1000);
+  // Wait for the clock to move, checking every 200 ms for up to 4 s: under chromium's virtual
+  // time one 1 s timer could fire before any animation frame had run (a flaky "played=no").
+  var tries = 0;
+  (function check() {
+    if (p.time > T[0] || ++tries >= 20) {
+      out.push("played=" + (p.time > T[0] ? "ok" : "no (t=" + p.time + ")"));
+      document.body.dataset.poeChecks = out.join(" ");
+    } else {
+      setTimeout(check, 200);
+    }
+  })();
 }, 50);
 </script>"""
 
