@@ -24,6 +24,7 @@ use poe_ik::batch::{BatchTask, Outcome, RunOptions, Status};
 use poe_ik::planner::PlanRequest;
 use serde::{Deserialize, Serialize};
 use serde_json::Map;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -101,8 +102,9 @@ pub struct Session {
     options: BatchOptions,
     keys: Vec<String>,
     results: Vec<Option<TaskResult>>,
-    /// Resolved tasks still to plan: (index in the file, task).
-    pending: Vec<(usize, BatchTask)>,
+    /// Resolved tasks still to plan, by index in the file (a map: accepting one of a million
+    /// is a lookup, not a scan).
+    pending: BTreeMap<usize, BatchTask>,
     resumed: usize,
     started: Instant,
 }
@@ -136,13 +138,15 @@ impl Session {
             .collect();
         let resumed = results.iter().filter(|r| r.is_some()).count();
         let mut robots = Robots::default();
-        let mut pending = Vec::new();
+        let mut pending = BTreeMap::new();
         for (i, spec) in file.tasks.iter().enumerate() {
             if results[i].is_some() {
                 continue;
             }
             match resolve_one(spec, &file.base_dir, &mut robots) {
-                Ok(t) => pending.push((i, t)),
+                Ok(t) => {
+                    pending.insert(i, t);
+                }
                 Err(m) => {
                     let record = TaskRecord {
                         id: spec.id.clone(),
@@ -183,7 +187,8 @@ impl Session {
 
     /// The pending tasks in chunks of at most `size` tasks (≥ 1), in task-file order.
     pub fn chunks(&self, size: usize) -> Vec<Chunk> {
-        self.pending
+        let pending: Vec<(usize, &BatchTask)> = self.pending.iter().map(|(i, t)| (*i, t)).collect();
+        pending
             .chunks(size.max(1))
             .map(|part| {
                 let mut robots: Vec<Arc<Robot>> = Vec::new();
@@ -223,17 +228,16 @@ impl Session {
     /// # Errors
     /// Outputs of a task that is not pending, or a file that cannot be written.
     pub fn accept(&mut self, out: TaskOutputs) -> Result<(), BatchError> {
-        let pos = self.pending.iter().position(|(i, t)| *i == out.index && t.id == out.record.id);
-        let Some(pos) = pos else {
+        if self.pending.get(&out.index).is_none_or(|t| t.id != out.record.id) {
             return Err(BatchError::Chunk(format!(
                 "task {} (#{}) is not pending in this run",
                 out.record.id, out.index
             )));
-        };
+        }
         if let Some(l) = &self.layout {
             write_task(l, &out)?;
         }
-        self.pending.swap_remove(pos);
+        self.pending.remove(&out.index);
         self.results[out.index] = Some(TaskResult { record: out.record, trajectory: out.trajectory, resumed: false });
         Ok(())
     }
@@ -244,8 +248,8 @@ impl Session {
     /// # Errors
     /// As [`Session::accept`]; the threads.
     pub fn run_local(&mut self, progress: &(dyn Fn(BatchProgress) + Sync)) -> Result<(), BatchError> {
-        let tasks: Vec<BatchTask> = self.pending.iter().map(|(_, t)| t.clone()).collect();
-        let index: Vec<usize> = self.pending.iter().map(|(i, _)| *i).collect();
+        let tasks: Vec<BatchTask> = self.pending.values().cloned().collect();
+        let index: Vec<usize> = self.pending.keys().copied().collect();
         let (files, mcap) = (self.layout.is_some(), self.options.mcap);
         let total = self.total();
         let failed0 = self.results.iter().flatten().filter(|r| r.record.status != Status::Ok).count();
@@ -285,9 +289,7 @@ impl Session {
         }
         for out in outs {
             // Written above already: only take the result.
-            if let Some(pos) = self.pending.iter().position(|(i, _)| *i == out.index) {
-                self.pending.swap_remove(pos);
-            }
+            self.pending.remove(&out.index);
             self.results[out.index] =
                 Some(TaskResult { record: out.record, trajectory: out.trajectory, resumed: false });
         }
@@ -301,7 +303,7 @@ impl Session {
     /// Tasks never accepted (a lost chunk), or a table that cannot be written.
     pub fn finish(self) -> Result<(Vec<TaskResult>, BatchSummary), BatchError> {
         if !self.pending.is_empty() {
-            let ids: Vec<&str> = self.pending.iter().take(5).map(|(_, t)| t.id.as_str()).collect();
+            let ids: Vec<&str> = self.pending.values().take(5).map(|t| t.id.as_str()).collect();
             return Err(BatchError::Chunk(format!(
                 "{} tasks were never planned (first: {}); run again to finish them",
                 self.pending.len(),
