@@ -7,6 +7,7 @@ use crate::data::Data;
 use crate::error::{Result, check_vec};
 use crate::lanes::sincos::sin_cos_slice;
 use crate::model::{JointKind, MAX_JOINTS, Model};
+use crate::placement::AxisMap;
 use crate::se3::{Pose, exp6};
 use nalgebra::Matrix3;
 
@@ -36,6 +37,17 @@ pub(crate) fn joint_transform(x: &Pose, kind: JointKind, theta: f64, s: f64, c: 
             let t = x.translation + r.column(2) * theta;
             Pose { rotation: x.rotation, translation: t }
         }
+    }
+}
+
+/// T·X for a constant placement X, whose rotation is the signed permutation `axes` when that is
+/// given ([`crate::placement`]: the rotation then takes no arithmetic, with the bits of the
+/// general product).
+#[inline(always)]
+pub(crate) fn place(t: &Pose, x: &Pose, axes: Option<&AxisMap>) -> Pose {
+    match axes {
+        Some(a) => Pose { rotation: a.right_mul(&t.rotation), translation: t.rotation * x.translation + t.translation },
+        None => t.mul(x),
     }
 }
 
@@ -79,17 +91,41 @@ impl Model {
     /// input checks).
     #[inline]
     pub(crate) fn forward_pass(&self, data: &mut Data, qf: &[f64]) {
+        self.joint_frames(data, qf);
+        let l = self.tool_link;
+        data.tool = if l == 0 {
+            self.tool_in_joint
+        } else {
+            place(&data.t_sj[l - 1], &self.tool_in_joint, self.tool_axes.as_ref())
+        };
+    }
+
+    /// [`Model::joint_frames`] from DoF positions `q` (the tool pose is left as it was).
+    #[inline]
+    pub(crate) fn joint_frames_dof(&self, data: &mut Data, q: &[f64]) {
+        let qf = Expanded::new(self, q, true);
+        self.joint_frames(data, qf.get(self.nj));
+    }
+
+    /// Fills the joint frames in {s} from the expanded positions `qf` (no input checks).
+    #[inline(always)]
+    fn joint_frames(&self, data: &mut Data, qf: &[f64]) {
         let nj = self.nj;
         sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
         // T_s,i = (T_s,p · X_i) · Rot_z(θ_i): the constant placement first, then the turn, which
         // changes two columns only.
         for i in 0..nj {
             let p = self.parents[i];
-            let placed = if p == 0 { self.x_rel[i] } else { data.t_sj[p - 1].mul(&self.x_rel[i]) };
-            data.t_sj[i] = joint_transform(&placed, self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
+            let (kind, s, c) = (self.joints[i].kind, data.sin[i], data.cos[i]);
+            data.t_sj[i] = match (p, &self.x_axes[i], kind) {
+                (0, _, _) => joint_transform(&self.x_rel[i], kind, qf[i], s, c),
+                (_, Some(a), JointKind::Revolute) => a.place_turn(&data.t_sj[p - 1], &self.x_rel[i].translation, s, c),
+                _ => {
+                    let placed = place(&data.t_sj[p - 1], &self.x_rel[i], self.x_axes[i].as_ref());
+                    joint_transform(&placed, kind, qf[i], s, c)
+                }
+            };
         }
-        let l = self.tool_link;
-        data.tool = if l == 0 { self.tool_in_joint } else { data.t_sj[l - 1].mul(&self.tool_in_joint) };
     }
 
     /// [`Model::forward_pass`] from DoF positions `q`.

@@ -54,6 +54,7 @@ mod mass_matrix;
 mod math;
 mod model;
 mod name;
+pub mod placement;
 mod rnea;
 pub mod robots;
 pub mod se3;

@@ -52,6 +52,7 @@
 use crate::error::{Error, Result};
 use crate::inertia::SpatialInertia;
 use crate::name::Name;
+use crate::placement::AxisMap;
 use crate::se3::{Pose, Twist, angular, linear, stack};
 use crate::so3::so3_deviation;
 use crate::tolerance;
@@ -244,7 +245,11 @@ pub struct Model {
     pub(crate) body_screws: [Twist; MAX_JOINTS],
     pub(crate) joint_home: [Pose; MAX_JOINTS],
     pub(crate) x_rel: [Pose; MAX_JOINTS],
+    /// The rotation of x_rel[i] as a signed permutation, when it is one ([`crate::placement`]).
+    pub(crate) x_axes: [Option<AxisMap>; MAX_JOINTS],
     pub(crate) tool_in_joint: Pose,
+    /// The rotation of tool_in_joint as a signed permutation, when it is one.
+    pub(crate) tool_axes: Option<AxisMap>,
     pub(crate) inertia_j: [SpatialInertia; MAX_JOINTS],
     pub(crate) frame_in_joint: [Pose; MAX_FRAMES],
 }
@@ -477,7 +482,9 @@ impl Model {
             body_screws: [Twist::zeros(); MAX_JOINTS],
             joint_home: [Pose::IDENTITY; MAX_JOINTS],
             x_rel: [Pose::IDENTITY; MAX_JOINTS],
+            x_axes: [None; MAX_JOINTS],
             tool_in_joint: Pose::IDENTITY,
+            tool_axes: None,
             inertia_j: [SpatialInertia::ZERO; MAX_JOINTS],
             frame_in_joint: [Pose::IDENTITY; MAX_FRAMES],
         };
@@ -529,10 +536,19 @@ impl Model {
                 JointKind::Prismatic => frame_from_axis(&v, parent_origin),
             };
             m.x_rel[i] = if p == 0 { m.joint_home[i] } else { m.joint_home[p - 1].inv_mul(&m.joint_home[i]) };
+            // A rotation that only relabels axes is kept exact (snapped), and multiplied as such.
+            m.x_axes[i] = AxisMap::detect(&m.x_rel[i].rotation);
+            if let Some(a) = &m.x_axes[i] {
+                m.x_rel[i].rotation = a.matrix();
+            }
             let cg_in_joint = m.joint_home[i].inv_mul(&m.links[i].cg_home);
             m.inertia_j[i] = SpatialInertia::from_cg(m.links[i].mass, &m.links[i].inertia, &cg_in_joint);
         }
         m.tool_in_joint = if tool_link == 0 { tool_home } else { m.joint_home[tool_link - 1].inv_mul(&tool_home) };
+        m.tool_axes = AxisMap::detect(&m.tool_in_joint.rotation);
+        if let Some(a) = &m.tool_axes {
+            m.tool_in_joint.rotation = a.matrix();
+        }
         for i in 0..nj {
             let (name, home) = (m.links[i].name.with_suffix("_cg"), m.links[i].cg_home);
             m.push_frame(name, i + 1, home)?;
@@ -731,5 +747,15 @@ impl Model {
     /// The tool frame seen from the joint frame of the tool's link at θ = 0.
     pub fn tool_in_joint(&self) -> &Pose {
         &self.tool_in_joint
+    }
+    /// The rotation of [`Model::joint_relative_home`] `(i)` as a signed permutation, when it is
+    /// one (to within [`crate::placement::SNAP`]; the stored rotation is then exact): the case
+    /// the hot paths multiply without arithmetic ([`crate::placement`]).
+    pub fn joint_placement_axes(&self, i: usize) -> Option<&AxisMap> {
+        self.x_axes.get(i).and_then(Option::as_ref)
+    }
+    /// The same for [`Model::tool_in_joint`].
+    pub fn tool_placement_axes(&self) -> Option<&AxisMap> {
+        self.tool_axes.as_ref()
     }
 }

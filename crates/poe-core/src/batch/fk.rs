@@ -8,17 +8,26 @@ use crate::model::{MAX_JOINTS, Model};
 use crate::se3::Pose;
 
 /// Joint frames T_s,i = (T_s,p · X_i) · Rot_z(θ_i) of one lane set into `t_sj` and the tool
-/// pose, from θ_full lanes (the scalar forward pass's association).
+/// pose, from θ_full lanes (the scalar forward pass's association; a placement whose rotation
+/// relabels axes takes [`PoseL::mul_axes`]).
 #[inline(always)]
 pub(crate) fn forward_lanes(m: &Model, qf: &[F8; MAX_JOINTS], t_sj: &mut [PoseL; MAX_JOINTS]) -> PoseL {
     for i in 0..m.nj {
         let (s, c) = qf[i].sin_cos();
         let p = m.parents[i];
-        let placed = if p == 0 { PoseL::splat(&m.x_rel[i]) } else { t_sj[p - 1].mul_const(&m.x_rel[i]) };
+        let placed = if p == 0 {
+            PoseL::splat(&m.x_rel[i])
+        } else {
+            t_sj[p - 1].mul_placement(&m.x_rel[i], m.x_axes[i].as_ref())
+        };
         t_sj[i] = placed.turn(m.joints[i].kind, qf[i], s, c);
     }
     let l = m.tool_link;
-    if l == 0 { PoseL::splat(&m.tool_in_joint) } else { t_sj[l - 1].mul_const(&m.tool_in_joint) }
+    if l == 0 {
+        PoseL::splat(&m.tool_in_joint)
+    } else {
+        t_sj[l - 1].mul_placement(&m.tool_in_joint, m.tool_axes.as_ref())
+    }
 }
 
 /// The tool pose of one lane set on a serial chain: the running product kept in registers (no
@@ -29,9 +38,9 @@ fn serial_tool_lanes(m: &Model, qf: &[F8; MAX_JOINTS]) -> PoseL {
     let mut t = PoseL::splat(&m.x_rel[0]).turn(m.joints[0].kind, qf[0], s, c);
     for i in 1..m.nj {
         let (s, c) = qf[i].sin_cos();
-        t = t.mul_const(&m.x_rel[i]).turn(m.joints[i].kind, qf[i], s, c);
+        t = t.mul_placement(&m.x_rel[i], m.x_axes[i].as_ref()).turn(m.joints[i].kind, qf[i], s, c);
     }
-    t.mul_const(&m.tool_in_joint)
+    t.mul_placement(&m.tool_in_joint, m.tool_axes.as_ref())
 }
 
 #[inline(always)]

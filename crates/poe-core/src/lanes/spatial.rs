@@ -7,6 +7,7 @@
 use crate::inertia::SpatialInertia;
 use crate::lanes::F8;
 use crate::model::JointKind;
+use crate::placement::AxisMap;
 use crate::se3::Pose;
 
 /// A 3-vector of lanes.
@@ -120,6 +121,33 @@ impl PoseL {
             p[i] = a[i][0] * bp.x + a[i][1] * bp.y + a[i][2] * bp.z + self.p[i];
         }
         PoseL { r, p }
+    }
+
+    /// T·X for a constant X whose rotation is the signed permutation `a`
+    /// ([`crate::placement`]): the rotation's columns are T's, chosen and signed, with the bits
+    /// of [`PoseL::mul_const`] (up to signed zeros); the translation as there.
+    #[inline(always)]
+    pub(crate) fn mul_axes(&self, a: &AxisMap, x: &Pose) -> PoseL {
+        let r0 = &self.r;
+        let bp = &x.translation;
+        let mut r = [[F8::ZERO; 3]; 3];
+        let mut p = [F8::ZERO; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = r0[i][a.row[j].index()] * a.sign[j];
+            }
+            p[i] = r0[i][0] * bp.x + r0[i][1] * bp.y + r0[i][2] * bp.z + self.p[i];
+        }
+        PoseL { r, p }
+    }
+
+    /// T·X with X's rotation a signed permutation when `a` is given, else [`PoseL::mul_const`].
+    #[inline(always)]
+    pub(crate) fn mul_placement(&self, x: &Pose, a: Option<&AxisMap>) -> PoseL {
+        match a {
+            Some(a) => self.mul_axes(a, x),
+            None => self.mul_const(x),
+        }
     }
 
     /// T·Rot_z(θ) (revolute, from sin and cos) or T·Trans_z(θ) (prismatic): the lane form of

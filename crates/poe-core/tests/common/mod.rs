@@ -175,3 +175,30 @@ pub fn coupling_matrix(model: &Model) -> (nalgebra::DMatrix<f64>, Vec<f64>) {
     }
     (g, off)
 }
+
+/// A random serial chain whose joint axes are all ±x, ±y or ±z at θ = 0, as on most arms, so
+/// every joint placement relabels axes ([`poe_core::placement`]); CG frames and inertias random.
+pub fn axis_aligned_chain(rng: &mut Rng, n: usize, prismatic: impl Fn(usize) -> bool) -> Model {
+    let mut joints = Vec::new();
+    let mut links = Vec::new();
+    let mut point = Vector3::zeros();
+    for i in 0..n {
+        point += Vector3::new(rng.uniform(-0.1, 0.3), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.3));
+        let k = (rng.next_u64() % 6) as usize;
+        let mut w = Vector3::zeros();
+        w[k % 3] = if k < 3 { 1.0 } else { -1.0 };
+        let lim = JointLimits { lower: -3.0, upper: 3.0, velocity: 2.0, effort: 100.0 };
+        let joint = if prismatic(i) {
+            Joint::prismatic(&format!("j{i}"), Twist::new(0.0, 0.0, 0.0, w.x, w.y, w.z))
+        } else {
+            let v = -w.cross(&point);
+            Joint::revolute(&format!("j{i}"), Twist::new(w.x, w.y, w.z, v.x, v.y, v.z))
+        };
+        joints.push(joint.with_limits(lim));
+        let cg = Pose::new(rng.rotation(), point + Vector3::new(rng.uniform(-0.1, 0.1), 0.05, rng.uniform(-0.1, 0.1)));
+        links.push(Link::new(&format!("l{i}"), rng.uniform(0.5, 5.0), cg, rng.inertia()));
+    }
+    let tool =
+        Pose::new(Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0), point + Vector3::new(0.1, 0.0, 0.05));
+    Model::new(&joints, &links, tool).expect("axis-aligned chain is valid")
+}
