@@ -1,6 +1,7 @@
 //! Spatial inertia G = [[I_o, [h]], [[h]ᵀ, m·1]] about a frame's origin, with h = m·c, stored in
 //! its ten-number form. Expressed in a CG frame (c = 0) it is MR's G = diag(I_b, m·1) (Eq. 3.3).
 
+use crate::math::mul_add;
 use crate::se3::{Pose, Twist, Wrench, angular, linear, stack};
 use crate::so3::hat;
 use nalgebra::{Matrix3, Matrix6, Vector3};
@@ -53,21 +54,33 @@ impl SpatialInertia {
         let r = &t_ab.rotation;
         let p = t_ab.translation;
         let m = self.mass;
-        let rh = r * self.h;
-        let h = rh + p * m;
-        let ri = r * self.i_o;
-        let diag = rh.dot(&p) + p.dot(&h);
+        let i = &self.i_o;
+        // Products written out so that they fuse where the build has FMA (crate::math::mul_add).
+        let dot3 = |a: [f64; 3], b: [f64; 3]| mul_add(a[2], b[2], mul_add(a[1], b[1], a[0] * b[0]));
+        let row = |k: usize| [r[(k, 0)], r[(k, 1)], r[(k, 2)]];
+        let rows = [row(0), row(1), row(2)];
+        let h0 = [self.h.x, self.h.y, self.h.z];
+        // Written out: `array::map` is not always inlined in the mass matrix's loop.
+        let rh = [dot3(rows[0], h0), dot3(rows[1], h0), dot3(rows[2], h0)];
+        let h = [mul_add(p[0], m, rh[0]), mul_add(p[1], m, rh[1]), mul_add(p[2], m, rh[2])];
+        // ri = R I_o, row by row (I_o's columns are its rows: it is symmetric).
+        let col = |k: usize| [i[(0, k)], i[(1, k)], i[(2, k)]];
+        let cols = [col(0), col(1), col(2)];
+        let ri_row = |rk: [f64; 3]| [dot3(rk, cols[0]), dot3(rk, cols[1]), dot3(rk, cols[2])];
+        let ri = [ri_row(rows[0]), ri_row(rows[1]), ri_row(rows[2])];
+        let pv = [p.x, p.y, p.z];
+        let diag = dot3(rh, pv) + dot3(pv, h);
         let mut i_o = Matrix3::zeros();
-        for i in 0..3 {
-            for j in i..3 {
-                let rot = ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)];
-                let v = rot - rh[i] * p[j] - p[i] * h[j];
-                i_o[(i, j)] = v;
-                i_o[(j, i)] = v;
+        for a in 0..3 {
+            for b in a..3 {
+                let rot = dot3(ri[a], rows[b]);
+                let v = mul_add(-pv[a], h[b], mul_add(-rh[a], pv[b], rot));
+                i_o[(a, b)] = v;
+                i_o[(b, a)] = v;
             }
-            i_o[(i, i)] += diag;
+            i_o[(a, a)] += diag;
         }
-        SpatialInertia { mass: m, h, i_o }
+        SpatialInertia { mass: m, h: Vector3::new(h[0], h[1], h[2]), i_o }
     }
 
     /// Sum of two inertias expressed in the same frame.

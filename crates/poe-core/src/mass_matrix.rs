@@ -2,12 +2,18 @@
 //! §6.2). The dissertation builds M(θ) column by column from n RNEA calls (Eq. 3.1); tests check
 //! CRBA against exactly that.
 //!
+//! On a serial chain the composite inertias are formed in {s} from the joint frames of the
+//! forward pass (Pinocchio's scheme), so that only the forward kinematics is a chain of
+//! dependent steps; forward dynamics, which has the relative transforms from RNEA, recurses in
+//! the joint frames instead.
+//!
 //! On a tree the composite inertias are accumulated onto each joint's parent link, and M_full's
 //! off-diagonal entries walk up each joint's ancestors (Featherstone Table 6.2); other pairs are
 //! zero. Mimic joints: M = GᵀM_full G, accumulated entry by entry, M_kl += G_ik M_full,ij G_jl.
 
 use crate::data::{Data, MassMatrixView};
 use crate::error::{Result, check_vec};
+use crate::math::mul_add;
 use crate::model::{JointKind, Model};
 use crate::se3::{Wrench, stack};
 use nalgebra::Vector3;
@@ -15,9 +21,57 @@ use nalgebra::Vector3;
 impl Model {
     #[inline]
     pub(crate) fn crba_unchecked(&self, data: &mut Data, q: &[f64]) {
+        if self.serial {
+            return self.crba_space(data, q);
+        }
         let qf = crate::fk::Expanded::new(self, q, true);
         self.relative_transforms(data, qf.get(self.nj));
         self.crba_from_transforms(data);
+    }
+
+    /// CRBA on a serial chain with the composite inertias in {s} (Pinocchio's scheme; Featherstone
+    /// 2008 §6.2 in ground coordinates): each link's inertia into {s} from its joint frame,
+    /// I^s_i = Ad_{T_{s,i}⁻¹}ᵀ G_i Ad_{T_{s,i}⁻¹}, the composites as suffix sums I^c_i = Σ_{k≥i} I^s_k,
+    /// and M_ij = S_jᵀ I^c_i S_i for j ≤ i with S the current space screw axes (the columns of
+    /// J_s, Eq. 1.11). The link transforms do not depend on one another and the entries are
+    /// dot products, so only the forward kinematics is a chain of dependent steps; the
+    /// body-frame recursion ([`Model::crba_from_transforms`], used by forward dynamics, which
+    /// has the relative transforms from RNEA) waits on every composite and every column step.
+    /// Also leaves the space screw axes for [`Model::point_jacobian_column`].
+    #[inline]
+    fn crba_space(&self, data: &mut Data, q: &[f64]) {
+        self.joint_frames_dof(data, q);
+        // `min` tells the compiler n ≤ MAX_DOF, so the index checks below fold away.
+        let n = self.n.min(crate::MAX_DOF);
+        for i in 0..n {
+            data.ic[i] = self.inertia_j[i].transformed(&data.t_sj[i]);
+            let t = &data.t_sj[i];
+            let z = Vector3::new(t.rotation[(0, 2)], t.rotation[(1, 2)], t.rotation[(2, 2)]);
+            let col = match self.joints[i].kind {
+                JointKind::Revolute => stack(&z, &t.translation.cross(&z)),
+                JointKind::Prismatic => stack(&Vector3::zeros(), &z),
+            };
+            data.jcol[i] = col;
+        }
+        for i in (0..n - 1).rev() {
+            data.ic[i] = data.ic[i].add(&data.ic[i + 1]);
+        }
+        let (mass, jcol, ic) = (&mut data.mass, &data.jcol, &data.ic);
+        for i in 0..n {
+            let f = ic[i].mul_twist(&jcol[i]);
+            for (j, s) in jcol[..i + 1].iter().enumerate() {
+                let mij = mul_add(
+                    s[5],
+                    f[5],
+                    mul_add(s[4], f[4], mul_add(s[3], f[3], mul_add(s[2], f[2], mul_add(s[1], f[1], s[0] * f[0])))),
+                );
+                // i, j < n ≤ MAX_DOF, a power of two: the masks change nothing and let the
+                // compiler drop the index checks.
+                let (a, b) = (i & (crate::MAX_DOF - 1), j & (crate::MAX_DOF - 1));
+                mass[(a, b)] = mij;
+                mass[(b, a)] = mij;
+            }
+        }
     }
 
     /// CRBA on the relative transforms already in `data.t_rel`.
