@@ -85,11 +85,33 @@ impl Model {
 
     /// Body Jacobian J_b(θ) = Ad_{T_sb⁻¹} J_s(θ) (MR Eq. 5.22): rows (ω, v) in the tool frame;
     /// V_b = J_b θ̇. Writes `data`; never allocates.
+    ///
+    /// On a serial chain each column comes straight from its joint frame (R_i, p_i) and the tool
+    /// pose (R_b, p_b), without forming J_s: with z_i = R_i e_z and d_i = R_bᵀ(p_i − p_b), a
+    /// revolute column is (R_bᵀz_i, d_i × R_bᵀz_i) (Ad_{T⁻¹} of (z_i, p_i × z_i), the rotation
+    /// taken out of the cross product), a prismatic one (0, R_bᵀz_i). The space point-Jacobian
+    /// columns ([`Model::point_jacobian_column`]) are left as the last space Jacobian call
+    /// wrote them. On a tree, J_b = Ad_{T_sb⁻¹} J_s column by column.
     pub fn jacobian_body<'d>(&self, data: &'d mut Data, q: &[f64]) -> Result<JacobianView<'d>> {
         check_vec("joint positions", q, self.n)?;
         self.forward_pass_dof(data, q);
-        self.space_columns(data);
         let tool = data.tool;
+        if self.serial {
+            let (rb, pb) = (&tool.rotation, &tool.translation);
+            // `min` tells the compiler i < MAX_DOF, so the column writes need no index checks.
+            for i in 0..self.n.min(crate::MAX_DOF) {
+                let t = &data.t_sj[i];
+                let z = Vector3::new(t.rotation[(0, 2)], t.rotation[(1, 2)], t.rotation[(2, 2)]);
+                let w = rb.tr_mul(&z);
+                let col = match self.joints[i].kind {
+                    JointKind::Revolute => stack(&w, &rb.tr_mul(&(t.translation - pb)).cross(&w)),
+                    JointKind::Prismatic => stack(&Vector3::zeros(), &w),
+                };
+                data.jac.set_column(i, &col);
+            }
+            return Ok(data.jacobian());
+        }
+        self.space_columns(data);
         for i in 0..self.n {
             let c: Twist = data.jac.column(i).into_owned();
             data.jac.set_column(i, &tool.inv_act_twist(&c));
