@@ -4,7 +4,7 @@
 //!
 //! Bench ids: `batch_fk/{serial,rayon1,rayon2,simd,simd_rayon2}`, `batch_rnea/{…}`, with
 //! criterion's throughput in configurations per second: `serial` loops over the scalar call,
-//! `simd` is one `Model::fk_batch` / `rnea_batch` call on all of them (poe_core::batch, four
+//! `simd` is one `Model::fk_batch` / `rnea_batch` call on all of them (poe_core::batch, eight
 //! configurations per lane set), `simd_rayon2` splits that call in chunks of `MIN_LEN` over 2
 //! threads. After criterion, the bench prints, from 51 interleaved whole-batch runs:
 //! - `speedup <op> median <t1_ms> <t2_ms> <t1/t2> min <t1_ms> <t2_ms> <t1/t2>`: the scalar loop on
@@ -12,12 +12,14 @@
 //!   is the uncontended figure);
 //! - `lanes <op> <scalar_ns> <batch_ns> <scalar/batch> simd=<path>`: ns per configuration of the
 //!   scalar loop and of the batch call, one thread, for fk, jacobian, rnea and crba (issue #20's
-//!   target: ≥ 3 for fk and rnea).
+//!   target: ≥ 3 for fk and rnea), on the CPU's widest path and, where that is AVX-512, on the
+//!   AVX2 path too.
 //!
 //! Run: `cargo bench -p poe-benches --bench batch`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group};
 use poe_benches::{State, sawyer, states};
+use poe_core::batch::Simd;
 use poe_core::{Data, Environment, Model};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -70,29 +72,30 @@ fn rows(xs: &[State]) -> Rows {
 }
 
 /// One batch call over `r` (or over its rows `lo..hi`), reduced to a number.
-fn simd(op: &str, m: &Model, r: &Rows, lo: usize, hi: usize, env: &Environment, out: &mut Vec<f64>) -> f64 {
+#[allow(clippy::too_many_arguments)]
+fn simd(op: &str, path: Simd, m: &Model, r: &Rows, lo: usize, hi: usize, env: &Environment, out: &mut Vec<f64>) -> f64 {
     let n = r.n;
     let (q, qd, qdd) = (&r.q[lo * n..hi * n], &r.qd[lo * n..hi * n], &r.qdd[lo * n..hi * n]);
     let count = hi - lo;
     match op {
         "fk" => {
             let mut poses = vec![poe_core::Pose::IDENTITY; count];
-            m.fk_batch(q, &mut poses).unwrap();
+            m.fk_batch_with(path, q, &mut poses).unwrap();
             poses.iter().map(|p| p.translation.x).sum()
         }
         "jacobian" => {
             out.resize(count * 6 * n, 0.0);
-            m.jacobian_batch(q, out).unwrap();
+            m.jacobian_batch_with(path, q, out).unwrap();
             out[0]
         }
         "rnea" => {
             out.resize(count * n, 0.0);
-            m.rnea_batch(q, qd, qdd, env, out).unwrap();
+            m.rnea_batch_with(path, q, qd, qdd, env, out).unwrap();
             out.iter().sum()
         }
         "crba" => {
             out.resize(count * n * n, 0.0);
-            m.mass_matrix_batch(q, out).unwrap();
+            m.mass_matrix_batch_with(path, q, out).unwrap();
             out[0]
         }
         _ => unreachable!(),
@@ -103,7 +106,9 @@ fn simd_parallel(op: &str, m: &Model, r: &Rows, env: &Environment) -> f64 {
     let count = r.q.len() / r.n;
     (0..count.div_ceil(MIN_LEN))
         .into_par_iter()
-        .map_init(Vec::new, |out, c| simd(op, m, r, c * MIN_LEN, ((c + 1) * MIN_LEN).min(count), env, out))
+        .map_init(Vec::new, |out, c| {
+            simd(op, poe_core::batch::simd(), m, r, c * MIN_LEN, ((c + 1) * MIN_LEN).min(count), env, out)
+        })
         .sum()
 }
 
@@ -150,7 +155,7 @@ fn batch(c: &mut Criterion) {
         let r = rows(&xs);
         let mut out = Vec::new();
         g.bench_function(BenchmarkId::from_parameter("simd"), |b| {
-            b.iter(|| black_box(simd(op.name(), m, black_box(&r), 0, BATCH, &env, &mut out)))
+            b.iter(|| black_box(simd(op.name(), poe_core::batch::simd(), m, black_box(&r), 0, BATCH, &env, &mut out)))
         });
         g.bench_function(BenchmarkId::from_parameter("simd_rayon2"), |b| {
             b.iter(|| pools[1].1.install(|| black_box(simd_parallel(op.name(), m, black_box(&r), &env))))
@@ -188,7 +193,9 @@ fn print_speedups() {
 }
 
 /// ns per configuration of the scalar loop and of one batch call, one thread, from 51
-/// interleaved whole-batch runs (medians).
+/// interleaved whole-batch runs (medians): on the widest path this CPU has, and on a CPU with
+/// AVX-512 also on the AVX2 path (`*_batch_with(Simd::Avx2, ..)`, what an AVX2-only CPU runs;
+/// the scalar call keeps its AVX-512 sin/cos pass there, so that ratio is, if anything, low).
 fn print_lanes() {
     let robot = sawyer();
     let m = &robot.model;
@@ -197,18 +204,22 @@ fn print_lanes() {
     let env = Environment::default();
     let mut d = Data::new(m);
     let mut out = Vec::new();
-    for op in ["fk", "jacobian", "rnea", "crba"] {
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for _ in 0..51 {
-            let start = Instant::now();
-            black_box(scalar_op(op, m, &mut d, black_box(&xs), &env));
-            a.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
-            let start = Instant::now();
-            black_box(simd(op, m, black_box(&r), 0, BATCH, &env, &mut out));
-            b.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+    let detected = poe_core::batch::simd();
+    let paths: &[Simd] = if detected == Simd::Avx512 { &[Simd::Avx512, Simd::Avx2] } else { &[detected] };
+    for &path in paths {
+        for op in ["fk", "jacobian", "rnea", "crba"] {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for _ in 0..51 {
+                let start = Instant::now();
+                black_box(scalar_op(op, m, &mut d, black_box(&xs), &env));
+                a.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+                let start = Instant::now();
+                black_box(simd(op, path, m, black_box(&r), 0, BATCH, &env, &mut out));
+                b.push(start.elapsed().as_secs_f64() * 1e9 / BATCH as f64);
+            }
+            let (a, b) = (median(&mut a), median(&mut b));
+            println!("lanes {op} {a:.1} {b:.1} {:.2} simd={path:?}", a / b);
         }
-        let (a, b) = (median(&mut a), median(&mut b));
-        println!("lanes {op} {a:.1} {b:.1} {:.2} simd={:?}", a / b, poe_core::batch::simd());
     }
 }
 
