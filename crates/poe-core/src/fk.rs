@@ -5,7 +5,7 @@
 
 use crate::data::Data;
 use crate::error::{Result, check_vec};
-use crate::lanes::sincos::sin_cos_slice;
+use crate::lanes::sincos::sin_cos_padded;
 use crate::model::{JointKind, MAX_JOINTS, Model};
 use crate::placement::AxisMap;
 use crate::se3::{Pose, exp6};
@@ -81,7 +81,7 @@ impl Model {
     #[inline]
     pub(crate) fn relative_transforms(&self, data: &mut Data, qf: &[f64]) {
         let nj = self.nj;
-        sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
+        sin_cos_padded(&qf[..nj], &mut data.sin, &mut data.cos);
         for i in 0..nj {
             data.t_rel[i] = joint_transform(&self.x_rel[i], self.joints[i].kind, qf[i], data.sin[i], data.cos[i]);
         }
@@ -111,7 +111,7 @@ impl Model {
     #[inline(always)]
     fn joint_frames(&self, data: &mut Data, qf: &[f64]) {
         let nj = self.nj;
-        sin_cos_slice(qf, &mut data.sin[..nj], &mut data.cos[..nj]);
+        sin_cos_padded(&qf[..nj], &mut data.sin, &mut data.cos);
         // T_s,i = (T_s,p · X_i) · Rot_z(θ_i): the constant placement first, then the turn, which
         // changes two columns only.
         for i in 0..nj {

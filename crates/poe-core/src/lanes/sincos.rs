@@ -126,6 +126,53 @@ pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     sin_cos_lanes(x, s, c)
 }
 
+/// [`sin_cos_slice`] into buffers of `MAX_JOINTS` entries (a [`crate::Data`]'s), `x.len()` ≤
+/// `MAX_JOINTS`: every lane set is stored whole (entries past `x.len()` get the sine and cosine
+/// of the last angle), and the padding lanes repeat the last angle, so neither the loads nor
+/// the stores test each lane. Same bits as [`sin_cos_slice`] for the first `x.len()` entries.
+#[inline]
+pub(crate) fn sin_cos_padded(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn avx512(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
+            sin_cos_padded_lanes(x, s, c)
+        }
+        #[target_feature(enable = "avx2")]
+        fn avx2(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
+            sin_cos_padded_lanes(x, s, c)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked on the line above).
+            return unsafe { avx512(x, s, c) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked on the line above).
+            return unsafe { avx2(x, s, c) };
+        }
+    }
+    sin_cos_padded_lanes(x, s, c)
+}
+
+#[inline(always)]
+fn sin_cos_padded_lanes(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
+    const _: () = assert!(crate::MAX_JOINTS % LANES == 0);
+    let n = x.len().min(crate::MAX_JOINTS);
+    if n == 0 {
+        return;
+    }
+    for set in 0..n.div_ceil(LANES) {
+        let i = set * LANES;
+        let mut xs = F8::ZERO;
+        for l in 0..LANES {
+            xs.0[l] = x[(i + l).min(n - 1)];
+        }
+        let (sl, cl) = xs.sin_cos();
+        s[i..i + LANES].copy_from_slice(&sl.0);
+        c[i..i + LANES].copy_from_slice(&cl.0);
+    }
+}
+
 #[inline(always)]
 fn sin_cos_lanes(x: &[f64], s: &mut [f64], c: &mut [f64]) {
     let n = x.len().min(s.len()).min(c.len());
