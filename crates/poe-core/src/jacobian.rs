@@ -7,6 +7,7 @@
 
 use crate::data::{Data, JacobianView};
 use crate::error::{Result, check_vec};
+use crate::math::mul_add;
 use crate::model::{JointKind, Model};
 use crate::se3::{Twist, ad_mul, point_velocity, stack};
 use nalgebra::Vector3;
@@ -98,13 +99,22 @@ impl Model {
         let tool = data.tool;
         if self.serial {
             let (rb, pb) = (&tool.rotation, &tool.translation);
+            // R_bᵀ v, one column of R_b per entry, written out so that it fuses where the build
+            // has FMA (crate::math::mul_add).
+            let c = [0, 1, 2].map(|k| [rb[(0, k)], rb[(1, k)], rb[(2, k)]]);
+            let rt = |v: [f64; 3]| {
+                let dot = |a: &[f64; 3]| mul_add(a[2], v[2], mul_add(a[1], v[1], a[0] * v[0]));
+                Vector3::new(dot(&c[0]), dot(&c[1]), dot(&c[2]))
+            };
             // `min` tells the compiler i < MAX_DOF, so the column writes need no index checks.
             for i in 0..self.n.min(crate::MAX_DOF) {
                 let t = &data.t_sj[i];
-                let z = Vector3::new(t.rotation[(0, 2)], t.rotation[(1, 2)], t.rotation[(2, 2)]);
-                let w = rb.tr_mul(&z);
+                let w = rt([t.rotation[(0, 2)], t.rotation[(1, 2)], t.rotation[(2, 2)]]);
                 let col = match self.joints[i].kind {
-                    JointKind::Revolute => stack(&w, &rb.tr_mul(&(t.translation - pb)).cross(&w)),
+                    JointKind::Revolute => {
+                        let d = t.translation - pb;
+                        stack(&w, &rt([d.x, d.y, d.z]).cross(&w))
+                    }
                     JointKind::Prismatic => stack(&Vector3::zeros(), &w),
                 };
                 data.jac.set_column(i, &col);

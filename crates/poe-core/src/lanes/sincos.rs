@@ -156,7 +156,7 @@ pub(crate) fn sin_cos_padded(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mu
 
 #[inline(always)]
 fn sin_cos_padded_lanes(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
-    const _: () = assert!(crate::MAX_JOINTS % LANES == 0);
+    const _: () = assert!(crate::MAX_JOINTS.is_multiple_of(LANES));
     let n = x.len().min(crate::MAX_JOINTS);
     if n == 0 {
         return;
