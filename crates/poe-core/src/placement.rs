@@ -130,7 +130,8 @@ impl AxisMap {
         let c1 = [mul_add(cb, b[0], -(sa * a[0])), mul_add(cb, b[1], -(sa * a[1])), mul_add(cb, b[2], -(sa * a[2]))];
         let c2 = [w[0] * sw, w[1] * sw, w[2] * sw];
         let p = &t.translation;
-        let tr = |k: usize| mul_add(r[k + 6], x[2], mul_add(r[k + 3], x[1], mul_add(r[k], x[0], p[k])));
+        // (R x) + p in the batch lanes' order, so that a build without FMA gives their bits.
+        let tr = |k: usize| mul_add(r[k + 6], x[2], mul_add(r[k + 3], x[1], r[k] * x[0])) + p[k];
         let tr = [tr(0), tr(1), tr(2)];
         Pose {
             rotation: Matrix3::new(c0[0], c1[0], c2[0], c0[1], c1[1], c2[1], c0[2], c1[2], c2[2]),

@@ -154,6 +154,14 @@ def test_ik_not_converged_carries_the_best_iterate(sawyer):
 # ----------------------------------------------------------------------------- batch = loop
 
 
+def assert_rows_close(a, b, rel=1e-14):
+    """Each row of `a` within `rel` of the largest entry of that row of `b` (same shapes)."""
+    assert a.shape == b.shape
+    for k in range(len(b)):
+        scale = max(np.abs(b[k]).max(), 1e-300)
+        assert np.abs(a[k] - b[k]).max() <= rel * scale, (k, np.abs(a[k] - b[k]).max() / scale)
+
+
 @pytest.mark.parametrize("robot", ROBOTS, ids=IDS)
 def test_batch_equals_loop(robot):
     q, qd, qdd = states(robot, 300, 5)  # > 64 rows: several rayon tasks
@@ -164,9 +172,12 @@ def test_batch_equals_loop(robot):
     def loop(f, *args, **kw):
         return np.array([f(*[a[k] for a in args], **kw) for k in range(len(args[0]))])
 
-    for name in ("fk_space", "fk_body", "fk_all", "jacobian_space", "jacobian_body", "mass_matrix"):
+    for name in ("fk_space", "fk_body", "fk_all", "jacobian_space", "jacobian_body"):
         f = getattr(robot, name)
         assert np.array_equal(f(q), loop(f, q)), name
+    # The (N, n) mass matrix comes from the lane kernels' body-frame CRBA, the single call from
+    # the {s}-frame one: equal to the contract of poe_core::batch, 1e-14 of the largest entry.
+    assert_rows_close(robot.mass_matrix(q), loop(robot.mass_matrix, q))
     for name in ("velocity_torques", "jacobian_dot_space", "jacobian_dot_body"):
         f = getattr(robot, name)
         assert np.array_equal(f(q, qd), loop(f, q, qd)), name
@@ -179,7 +190,7 @@ def test_batch_equals_loop(robot):
     # A (n,) argument next to (N, n) ones is shared by every row.
     assert np.array_equal(robot.rnea(q, qd[0], qdd[0]), loop(lambda x: robot.rnea(x, qd[0], qdd[0]), q))
     assert np.array_equal(robot.bias(q, qd, f_tip=F[0]), loop(lambda x, v: robot.bias(x, v, f_tip=F[0]), q, qd))
-    # One f_tip for all rows: the lane kernels of poe_core::batch (4 configurations per lane set,
+    # One f_tip for all rows: the lane kernels of poe_core::batch (8 configurations per lane set,
     # 256 rows per task: 300 rows make a full task and a partial one), bit for bit the scalar call.
     assert np.array_equal(
         robot.rnea(q, qd, qdd, gravity=g, f_tip=F[0], friction=0.2),
@@ -187,7 +198,7 @@ def test_batch_equals_loop(robot):
     )
     for rows in (1, 3, 5, 257):  # single rows and partial lane sets
         assert np.array_equal(robot.fk_space(q[:rows]), loop(robot.fk_space, q[:rows])), rows
-        assert np.array_equal(robot.mass_matrix(q[:rows]), loop(robot.mass_matrix, q[:rows])), rows
+        assert_rows_close(robot.mass_matrix(q[:rows]), loop(robot.mass_matrix, q[:rows]))
     tau = robot.rnea(q, qd, qdd)
     assert np.array_equal(robot.forward_dynamics(q, qd, tau), loop(robot.forward_dynamics, q, qd, tau))
     assert robot.fk_space(np.zeros((0, robot.dof))).shape == (0, 4, 4)
