@@ -2,30 +2,11 @@
 //! J̇ against finite differences of J.
 
 mod common;
-use common::{Rng, random_chain};
+use common::{Rng, fd_jacobians, random_chain};
 use nalgebra::{DMatrix, Vector6};
-use poe_core::se3::{exp6, log6};
+use poe_core::se3::exp6;
 use poe_core::{Data, robots};
 use proptest::prelude::*;
-
-/// Central differences of FK: column i of J_s is log(T(θ+h e_i)T(θ−h e_i)⁻¹)/(2h) up to O(h²);
-/// of J_b, log(T(θ−h e_i)⁻¹T(θ+h e_i))/(2h). With h = 1e-6 the error is ~1e-10 (truncation h²
-/// plus rounding ε/h), so we compare to 1e-7.
-fn fd_jacobians(model: &poe_core::Model, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = q.len();
-    let h = 1e-6;
-    let (mut js, mut jb) = (DMatrix::zeros(6, n), DMatrix::zeros(6, n));
-    for i in 0..n {
-        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
-        qp[i] += h;
-        qm[i] -= h;
-        let tp = model.fk_body(&qp).unwrap();
-        let tm = model.fk_body(&qm).unwrap();
-        js.set_column(i, &(log6(&tp.mul(&tm.inverse())) / (2.0 * h)));
-        jb.set_column(i, &(log6(&tm.inv_mul(&tp)) / (2.0 * h)));
-    }
-    (js, jb)
-}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]

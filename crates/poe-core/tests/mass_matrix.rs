@@ -2,9 +2,9 @@
 //! M = Σ_k J_kᵀ G_k J_k from the CG-frame body Jacobians; symmetric positive definite.
 
 mod common;
-use common::{Rng, random_chain, rel_err};
+use common::{Rng, crba_vs_rnea_columns, random_chain};
 use nalgebra::{DMatrix, Vector3};
-use poe_core::{Data, Environment, robots};
+use poe_core::{Data, robots};
 use proptest::prelude::*;
 
 proptest! {
@@ -13,18 +13,9 @@ proptest! {
     fn crba_equals_rnea_columns(seed in any::<u64>(), n in 1usize..=16) {
         let mut rng = Rng(seed);
         let model = random_chain(&mut rng, n, |i| i % 4 == 2);
-        let mut data = Data::new(&model);
         let q = rng.vec(n, -3.0, 3.0);
-        let m = model.mass_matrix(&mut data, &q).unwrap().into_owned();
-        let z = vec![0.0; n];
-        for c in 0..n {
-            let mut e = z.clone();
-            e[c] = 1.0;
-            // Eq. 3.1: θ̇ = 0, g = 0, F_tip = 0, θ̈ = e_c gives column c.
-            let col = model.rnea(&mut data, &q, &z, &e, &Environment::NONE).unwrap().to_vec();
-            let got: Vec<f64> = (0..n).map(|r| m[(r, c)]).collect();
-            prop_assert!(rel_err(&got, &col) < 1e-13, "{}", rel_err(&got, &col));
-        }
+        let err = crba_vs_rnea_columns(&model, &q);
+        prop_assert!(err < 1e-13, "{}", err);
     }
 
     #[test]

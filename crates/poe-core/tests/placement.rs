@@ -4,11 +4,10 @@
 //! are all ±x, ±y, ±z (the Sawyer's kind), with revolute and prismatic joints.
 
 mod common;
-use common::{Rng, axis_aligned_chain, rel_err};
+use common::{Rng, axis_aligned_chain, crba_vs_rnea_columns, fd_jacobians};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use poe_core::placement::{AxisMap, SNAP};
-use poe_core::se3::log6;
-use poe_core::{Data, Environment, Joint, Link, Model, Pose, Twist, robots};
+use poe_core::{Data, Joint, Link, Model, Pose, Twist, robots};
 
 /// All 48 signed permutation matrices.
 fn signed_permutations() -> Vec<Matrix3<f64>> {
@@ -119,26 +118,6 @@ fn the_sawyer_and_a_urdf_style_chain_take_the_fast_path() {
     assert!(model.joint_placement_axes(1).is_none());
 }
 
-/// Central-difference Jacobians of the tool pose (space and body), independent of both paths.
-fn fd_jacobians(model: &Model, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = q.len();
-    let mut data = Data::new(model);
-    let t0 = model.fk_space(&mut data, q).unwrap();
-    let (mut js, mut jb) = (DMatrix::zeros(6, n), DMatrix::zeros(6, n));
-    let h = 1e-6;
-    for i in 0..n {
-        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
-        qp[i] += h;
-        qm[i] -= h;
-        let tp = model.fk_space(&mut data, &qp).unwrap();
-        let tm = model.fk_space(&mut data, &qm).unwrap();
-        js.set_column(i, &(log6(&tp.mul(&tm.inverse())) / (2.0 * h)));
-        jb.set_column(i, &(log6(&tm.inv_mul(&tp)) / (2.0 * h)));
-    }
-    let _ = t0;
-    (js, jb)
-}
-
 #[test]
 fn fast_paths_agree_with_independent_algorithms_on_axis_aligned_chains() {
     let mut rng = Rng(11);
@@ -166,14 +145,7 @@ fn fast_paths_agree_with_independent_algorithms_on_axis_aligned_chains() {
         assert!((&js - mapped).abs().max() < 1e-12, "case {case}: J_s = Ad J_b");
         // The mass matrix (space-frame CRBA) against column-by-column RNEA (Eq. 3.1), which
         // recurses through the relative transforms instead.
-        let m = model.mass_matrix(&mut data, &q).unwrap().into_owned();
-        let z = vec![0.0; n];
-        for c in 0..n {
-            let mut e = z.clone();
-            e[c] = 1.0;
-            let col = model.rnea(&mut data, &q, &z, &e, &Environment::NONE).unwrap().to_vec();
-            let got: Vec<f64> = (0..n).map(|r| m[(r, c)]).collect();
-            assert!(rel_err(&got, &col) < 1e-13, "case {case}: mass column {c}: {}", rel_err(&got, &col));
-        }
+        let err = crba_vs_rnea_columns(&model, &q);
+        assert!(err < 1e-13, "case {case}: mass matrix vs RNEA columns: {err}");
     }
 }

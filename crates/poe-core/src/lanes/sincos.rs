@@ -98,32 +98,40 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= LIMIT { sin_cos_in_range(x) } else { (sin(x), cos(x)) }
 }
 
+/// The body of a function of (x, s, c) that runs `$inner(x, s, c)` compiled for AVX-512F or
+/// AVX2 when the CPU has it (checked at run time), else for the build's baseline target.
+macro_rules! dispatch {
+    ($inner:ident($x:ident: $tx:ty, $s:ident: $ts:ty, $c:ident: $tc:ty)) => {{
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        {
+            #[target_feature(enable = "avx512f")]
+            fn avx512($x: $tx, $s: $ts, $c: $tc) {
+                $inner($x, $s, $c)
+            }
+            #[target_feature(enable = "avx2")]
+            fn avx2($x: $tx, $s: $ts, $c: $tc) {
+                $inner($x, $s, $c)
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the CPU has AVX-512F (checked on the line above).
+                return unsafe { avx512($x, $s, $c) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked on the line above).
+                return unsafe { avx2($x, $s, $c) };
+            }
+        }
+        $inner($x, $s, $c)
+    }};
+}
+
 /// sin and cos of every angle of `x` into `s` and `c` (same length), eight at a time in
 /// [`F8`] lanes (the last set padded), compiled for AVX-512 or AVX2 when the CPU has it. Never
 /// allocates.
 /// Each result has the bits of [`sin_cos`] of its angle.
 #[inline]
 pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn avx512(x: &[f64], s: &mut [f64], c: &mut [f64]) {
-            sin_cos_lanes(x, s, c)
-        }
-        #[target_feature(enable = "avx2")]
-        fn avx2(x: &[f64], s: &mut [f64], c: &mut [f64]) {
-            sin_cos_lanes(x, s, c)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked on the line above).
-            return unsafe { avx512(x, s, c) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked on the line above).
-            return unsafe { avx2(x, s, c) };
-        }
-    }
-    sin_cos_lanes(x, s, c)
+    dispatch!(sin_cos_lanes(x: &[f64], s: &mut [f64], c: &mut [f64]))
 }
 
 /// [`sin_cos_slice`] into buffers of `MAX_JOINTS` entries (a [`crate::Data`]'s), `x.len()` ≤
@@ -132,26 +140,7 @@ pub fn sin_cos_slice(x: &[f64], s: &mut [f64], c: &mut [f64]) {
 /// the stores test each lane. Same bits as [`sin_cos_slice`] for the first `x.len()` entries.
 #[inline]
 pub(crate) fn sin_cos_padded(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn avx512(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
-            sin_cos_padded_lanes(x, s, c)
-        }
-        #[target_feature(enable = "avx2")]
-        fn avx2(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]) {
-            sin_cos_padded_lanes(x, s, c)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked on the line above).
-            return unsafe { avx512(x, s, c) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked on the line above).
-            return unsafe { avx2(x, s, c) };
-        }
-    }
-    sin_cos_padded_lanes(x, s, c)
+    dispatch!(sin_cos_padded_lanes(x: &[f64], s: &mut [f64; crate::MAX_JOINTS], c: &mut [f64; crate::MAX_JOINTS]))
 }
 
 #[inline(always)]

@@ -202,3 +202,42 @@ pub fn axis_aligned_chain(rng: &mut Rng, n: usize, prismatic: impl Fn(usize) -> 
         Pose::new(Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0), point + Vector3::new(0.1, 0.0, 0.05));
     Model::new(&joints, &links, tool).expect("axis-aligned chain is valid")
 }
+
+/// Central differences of FK by the body-screw product (`fk_body`, which uses no joint frames):
+/// column i of J_s is log(T(θ+h e_i)T(θ−h e_i)⁻¹)/(2h) up to O(h²); of J_b,
+/// log(T(θ−h e_i)⁻¹T(θ+h e_i))/(2h). With h = 1e-6 the error is ~1e-10 (truncation h² plus
+/// rounding ε/h): compare to 1e-7.
+pub fn fd_jacobians(model: &Model, q: &[f64]) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    use poe_core::se3::log6;
+    let n = q.len();
+    let h = 1e-6;
+    let (mut js, mut jb) = (nalgebra::DMatrix::zeros(6, n), nalgebra::DMatrix::zeros(6, n));
+    for i in 0..n {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[i] += h;
+        qm[i] -= h;
+        let tp = model.fk_body(&qp).unwrap();
+        let tm = model.fk_body(&qm).unwrap();
+        js.set_column(i, &(log6(&tp.mul(&tm.inverse())) / (2.0 * h)));
+        jb.set_column(i, &(log6(&tm.inv_mul(&tp)) / (2.0 * h)));
+    }
+    (js, jb)
+}
+
+/// The largest relative error (`rel_err`) between the columns of `mass_matrix(q)` and the
+/// thesis's column-by-column RNEA (Eq. 3.1: θ̇ = 0, g = 0, F_tip = 0, θ̈ = e_c gives column c).
+pub fn crba_vs_rnea_columns(model: &Model, q: &[f64]) -> f64 {
+    let n = q.len();
+    let mut data = poe_core::Data::new(model);
+    let m = model.mass_matrix(&mut data, q).unwrap().into_owned();
+    let z = vec![0.0; n];
+    let mut worst = 0.0f64;
+    for c in 0..n {
+        let mut e = z.clone();
+        e[c] = 1.0;
+        let col = model.rnea(&mut data, q, &z, &e, &poe_core::Environment::NONE).unwrap().to_vec();
+        let got: Vec<f64> = (0..n).map(|r| m[(r, c)]).collect();
+        worst = worst.max(rel_err(&got, &col));
+    }
+    worst
+}
