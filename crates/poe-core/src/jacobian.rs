@@ -9,8 +9,19 @@ use crate::data::{Data, JacobianView};
 use crate::error::{Result, check_vec};
 use crate::math::mul_add;
 use crate::model::{JointKind, Model};
-use crate::se3::{Twist, ad_mul, point_velocity, stack};
+use crate::se3::{Pose, Twist, ad_mul, point_velocity, stack};
 use nalgebra::Vector3;
+
+/// The current space screw axis of a joint whose frame in {s} is `t` (z along the axis): ω = R e_z,
+/// v = −ω × p = p × ω (revolute), or (0, R e_z) (prismatic). Column i of J_s on a serial chain.
+#[inline(always)]
+pub(crate) fn screw_axis(kind: JointKind, t: &Pose) -> Twist {
+    let z: Vector3<f64> = t.rotation.column(2).into_owned();
+    match kind {
+        JointKind::Revolute => stack(&z, &t.translation.cross(&z)),
+        JointKind::Prismatic => stack(&Vector3::zeros(), &z),
+    }
+}
 
 impl Model {
     /// Every tree joint's current screw axis into `data.jcol`, and the tool Jacobian
@@ -18,13 +29,7 @@ impl Model {
     #[inline]
     fn space_columns(&self, data: &mut Data) {
         for i in 0..self.nj {
-            let t = &data.t_sj[i];
-            let z: Vector3<f64> = t.rotation.column(2).into_owned();
-            data.jcol[i] = match self.joints[i].kind {
-                // The current axis: ω = R e_z, v = −ω × p = p × ω.
-                JointKind::Revolute => stack(&z, &t.translation.cross(&z)),
-                JointKind::Prismatic => stack(&Vector3::zeros(), &z),
-            };
+            data.jcol[i] = screw_axis(self.joints[i].kind, &data.t_sj[i]);
         }
         if self.serial {
             for i in 0..self.n {

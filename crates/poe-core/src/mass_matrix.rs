@@ -45,13 +45,7 @@ impl Model {
         let n = self.n.min(crate::MAX_DOF);
         for i in 0..n {
             data.ic[i] = self.inertia_j[i].transformed(&data.t_sj[i]);
-            let t = &data.t_sj[i];
-            let z = Vector3::new(t.rotation[(0, 2)], t.rotation[(1, 2)], t.rotation[(2, 2)]);
-            let col = match self.joints[i].kind {
-                JointKind::Revolute => stack(&z, &t.translation.cross(&z)),
-                JointKind::Prismatic => stack(&Vector3::zeros(), &z),
-            };
-            data.jcol[i] = col;
+            data.jcol[i] = crate::jacobian::screw_axis(self.joints[i].kind, &data.t_sj[i]);
         }
         for i in (0..n - 1).rev() {
             data.ic[i] = data.ic[i].add(&data.ic[i + 1]);
