@@ -114,6 +114,17 @@ impl Model {
         sin_cos_padded(&qf[..nj], &mut data.sin, &mut data.cos);
         // T_s,i = (T_s,p · X_i) · Rot_z(θ_i): the constant placement first, then the turn, which
         // changes two columns only.
+        if let Some(axes) = &self.axis_chain {
+            // One straight loop whose running pose stays in registers (see AxisMap::place_turn).
+            let n = nj.min(MAX_JOINTS);
+            let mut t = joint_transform(&self.x_rel[0], JointKind::Revolute, qf[0], data.sin[0], data.cos[0]);
+            data.t_sj[0] = t;
+            for i in 1..n {
+                t = axes[i].place_turn(&t, &self.x_rel[i].translation, data.sin[i], data.cos[i]);
+                data.t_sj[i] = t;
+            }
+            return;
+        }
         for i in 0..nj {
             let p = self.parents[i];
             let (kind, s, c) = (self.joints[i].kind, data.sin[i], data.cos[i]);

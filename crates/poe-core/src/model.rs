@@ -247,6 +247,10 @@ pub struct Model {
     pub(crate) x_rel: [Pose; MAX_JOINTS],
     /// The rotation of x_rel[i] as a signed permutation, when it is one ([`crate::placement`]).
     pub(crate) x_axes: [Option<AxisMap>; MAX_JOINTS],
+    /// `Some` with every placement's map when the model is a serial chain of revolute joints
+    /// whose placements after the first all relabel axes (the Sawyer's): forward kinematics
+    /// then runs one straight loop of [`AxisMap::place_turn`] steps.
+    pub(crate) axis_chain: Option<[AxisMap; MAX_JOINTS]>,
     pub(crate) tool_in_joint: Pose,
     /// The rotation of tool_in_joint as a signed permutation, when it is one.
     pub(crate) tool_axes: Option<AxisMap>,
@@ -483,6 +487,7 @@ impl Model {
             joint_home: [Pose::IDENTITY; MAX_JOINTS],
             x_rel: [Pose::IDENTITY; MAX_JOINTS],
             x_axes: [None; MAX_JOINTS],
+            axis_chain: None,
             tool_in_joint: Pose::IDENTITY,
             tool_axes: None,
             inertia_j: [SpatialInertia::ZERO; MAX_JOINTS],
@@ -543,6 +548,14 @@ impl Model {
             }
             let cg_in_joint = m.joint_home[i].inv_mul(&m.links[i].cg_home);
             m.inertia_j[i] = SpatialInertia::from_cg(m.links[i].mass, &m.links[i].inertia, &cg_in_joint);
+        }
+        let revolute = m.joints[..nj].iter().all(|j| j.kind == JointKind::Revolute);
+        if m.serial && nj > 0 && revolute && m.x_axes[1..nj].iter().all(Option::is_some) {
+            let mut axes = [AxisMap::IDENTITY; MAX_JOINTS];
+            for i in 1..nj {
+                axes[i] = m.x_axes[i].unwrap_or(AxisMap::IDENTITY);
+            }
+            m.axis_chain = Some(axes);
         }
         m.tool_in_joint = if tool_link == 0 { tool_home } else { m.joint_home[tool_link - 1].inv_mul(&tool_home) };
         m.tool_axes = AxisMap::detect(&m.tool_in_joint.rotation);

@@ -57,6 +57,9 @@ pub struct AxisMap {
 }
 
 impl AxisMap {
+    /// The identity (no relabelling).
+    pub const IDENTITY: AxisMap = AxisMap { row: [Axis::X, Axis::Y, Axis::Z], sign: [1.0; 3] };
+
     /// The map of `r` when each entry is within [`SNAP`] of 0 or ±1 and each row and column has
     /// exactly one entry near ±1; `None` otherwise (a general rotation).
     pub fn detect(r: &Matrix3<f64>) -> Option<AxisMap> {
@@ -100,9 +103,16 @@ impl AxisMap {
     #[inline(always)]
     pub fn right_mul(&self, a: &Matrix3<f64>) -> Matrix3<f64> {
         let c = a.as_slice();
+        let cols = [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]];
+        // Chosen by value, as in `place_turn`.
         let col = |j: usize| {
-            let (k, s) = (self.row[j].index() * 3, self.sign[j]);
-            [c[k] * s, c[k + 1] * s, c[k + 2] * s]
+            let v = match self.row[j] {
+                Axis::X => cols[0],
+                Axis::Y => cols[1],
+                Axis::Z => cols[2],
+            };
+            let s = self.sign[j];
+            [v[0] * s, v[1] * s, v[2] * s]
         };
         let (x, y, z) = (col(0), col(1), col(2));
         Matrix3::new(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2])
@@ -116,10 +126,16 @@ impl AxisMap {
     #[inline(always)]
     pub fn place_turn(&self, t: &Pose, x: &Vector3<f64>, s: f64, c: f64) -> Pose {
         let r = t.rotation.as_slice();
-        // An `Axis` is below 3, so the reads below need no index checks.
-        let col = |j: usize| {
-            let k = self.row[j].index() * 3;
-            [r[k], r[k + 1], r[k + 2]]
+        // The columns are chosen by value, not by an indexed load: in a chain of these steps
+        // the parent pose stays in registers, and the choice, the same for a joint on every
+        // call, is a predicted branch instead of a store-to-load round trip on the dependency
+        // chain (measured on the Sawyer: ≈ 8 ns per step with the indexed load, ≈ 3.6 ns
+        // chosen by value; benches/README.md).
+        let cols = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
+        let col = |j: usize| match self.row[j] {
+            Axis::X => cols[0],
+            Axis::Y => cols[1],
+            Axis::Z => cols[2],
         };
         let (a, b, w) = (col(0), col(1), col(2));
         let (ca, sa) = (c * self.sign[0], s * self.sign[0]);
