@@ -47,7 +47,8 @@ impl Axis {
 }
 
 /// A signed permutation matrix R: column j is `sign[j]` times the unit vector along axis
-/// `row[j]`, so (R v)[row[j]] = sign[j] v[j] and (A R)[:, j] = sign[j] A[:, row[j]].
+/// `row[j]`, so (R v)[row[j]] = sign[j] v[j] and (A R)[:, j] = sign[j] A[:, row[j]]. `row` is a
+/// permutation of the three axes (every map [`AxisMap::detect`] makes); the products assume it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AxisMap {
     /// The row of column j's nonzero entry.
@@ -127,17 +128,21 @@ impl AxisMap {
     pub fn place_turn(&self, t: &Pose, x: &Vector3<f64>, s: f64, c: f64) -> Pose {
         let r = t.rotation.as_slice();
         // The columns are chosen by value, not by an indexed load: in a chain of these steps
-        // the parent pose stays in registers, and the choice, the same for a joint on every
-        // call, is a predicted branch instead of a store-to-load round trip on the dependency
-        // chain (measured on the Sawyer: ≈ 8 ns per step with the indexed load, ≈ 3.6 ns
-        // chosen by value; benches/README.md).
+        // the parent pose stays in registers, and the choice of one of the six permutations,
+        // the same for a joint on every call, is a predicted branch instead of a store-to-load
+        // round trip on the dependency chain (measured on the Sawyer: ≈ 8 ns per step with the
+        // indexed load, ≈ 3.6 ns chosen by value; benches/README.md). The arms assume a
+        // permutation, as every map from `detect` is.
         let cols = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
-        let col = |j: usize| match self.row[j] {
-            Axis::X => cols[0],
-            Axis::Y => cols[1],
-            Axis::Z => cols[2],
+        use Axis::{X, Y};
+        let (a, b, w) = match (self.row[0], self.row[1]) {
+            (X, Y) => (cols[0], cols[1], cols[2]),
+            (X, _) => (cols[0], cols[2], cols[1]),
+            (Y, X) => (cols[1], cols[0], cols[2]),
+            (Y, _) => (cols[1], cols[2], cols[0]),
+            (_, X) => (cols[2], cols[0], cols[1]),
+            _ => (cols[2], cols[1], cols[0]),
         };
-        let (a, b, w) = (col(0), col(1), col(2));
         let (ca, sa) = (c * self.sign[0], s * self.sign[0]);
         let (cb, sb) = (c * self.sign[1], s * self.sign[1]);
         let sw = self.sign[2];
