@@ -143,7 +143,18 @@ pub(crate) fn finite_result<'a>(what: &'static str, x: &'a [f64]) -> Result<&'a 
 /// poe (core, planners, file readers, the wheel) builds its message on.
 #[inline]
 pub fn first_non_finite(x: &[f64]) -> Option<usize> {
-    x.iter().position(|v| !v.is_finite())
+    // Eight entries at a time without a branch per entry (the test vectorises), and the exact
+    // index only once a block has one: a batch's check is then a small part of its cost (the
+    // per-entry scan took ≈ 8 % of a 10 000-configuration `fk_batch`).
+    let mut blocks = x.chunks_exact(8);
+    let mut base = 0;
+    for block in &mut blocks {
+        if !block.iter().fold(true, |ok, v| ok & v.is_finite()) {
+            return block.iter().position(|v| !v.is_finite()).map(|i| base + i);
+        }
+        base += 8;
+    }
+    blocks.remainder().iter().position(|v| !v.is_finite()).map(|i| base + i)
 }
 
 /// Checks that every entry of `x` is finite; [`Error::NonFinite`] names `what` and the index.
