@@ -71,16 +71,26 @@ fn rows(xs: &[State]) -> Rows {
     Rows { q: flat(State::q), qd: flat(State::qd), qdd: flat(State::qdd), n }
 }
 
+/// The output buffers of the batch calls, reused from call to call as a caller would (the scalar
+/// loop allocates nothing either).
+#[derive(Default)]
+struct Out {
+    f: Vec<f64>,
+    poses: Vec<poe_core::Pose>,
+}
+
 /// One batch call over `r` (or over its rows `lo..hi`), reduced to a number.
 #[allow(clippy::too_many_arguments)]
-fn simd(op: &str, path: Simd, m: &Model, r: &Rows, lo: usize, hi: usize, env: &Environment, out: &mut Vec<f64>) -> f64 {
+fn simd(op: &str, path: Simd, m: &Model, r: &Rows, lo: usize, hi: usize, env: &Environment, buf: &mut Out) -> f64 {
     let n = r.n;
     let (q, qd, qdd) = (&r.q[lo * n..hi * n], &r.qd[lo * n..hi * n], &r.qdd[lo * n..hi * n]);
     let count = hi - lo;
+    let out = &mut buf.f;
     match op {
         "fk" => {
-            let mut poses = vec![poe_core::Pose::IDENTITY; count];
-            m.fk_batch_with(path, q, &mut poses).unwrap();
+            let poses = &mut buf.poses;
+            poses.resize(count, poe_core::Pose::IDENTITY);
+            m.fk_batch_with(path, q, poses).unwrap();
             poses.iter().map(|p| p.translation.x).sum()
         }
         "jacobian" => {
@@ -106,7 +116,7 @@ fn simd_parallel(op: &str, m: &Model, r: &Rows, env: &Environment) -> f64 {
     let count = r.q.len() / r.n;
     (0..count.div_ceil(MIN_LEN))
         .into_par_iter()
-        .map_init(Vec::new, |out, c| {
+        .map_init(Out::default, |out, c| {
             simd(op, poe_core::batch::simd(), m, r, c * MIN_LEN, ((c + 1) * MIN_LEN).min(count), env, out)
         })
         .sum()
@@ -153,7 +163,7 @@ fn batch(c: &mut Criterion) {
             });
         }
         let r = rows(&xs);
-        let mut out = Vec::new();
+        let mut out = Out::default();
         g.bench_function(BenchmarkId::from_parameter("simd"), |b| {
             b.iter(|| black_box(simd(op.name(), poe_core::batch::simd(), m, black_box(&r), 0, BATCH, &env, &mut out)))
         });
@@ -203,7 +213,7 @@ fn print_lanes() {
     let r = rows(&xs);
     let env = Environment::default();
     let mut d = Data::new(m);
-    let mut out = Vec::new();
+    let mut out = Out::default();
     let detected = poe_core::batch::simd();
     let paths: &[Simd] = if detected == Simd::Avx512 { &[Simd::Avx512, Simd::Avx2] } else { &[detected] };
     for &path in paths {
