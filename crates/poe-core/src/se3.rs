@@ -39,8 +39,10 @@ pub fn point_velocity(w: &Vector3<f64>, v: &Vector3<f64>, p: &Vector3<f64>) -> V
     v + w.cross(p)
 }
 
-/// A rigid transform T = (R, p) ∈ SE(3), stored as a rotation and a translation.
+/// A rigid transform T = (R, p) ∈ SE(3), stored as a rotation and a translation: twelve `f64`
+/// in a row, R column by column, then p (`repr(C)`; the batch FK writes whole poses so).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Pose {
     /// R ∈ SO(3).
     pub rotation: Matrix3<f64>,

@@ -86,7 +86,7 @@ fn batches_equal_the_scalar_calls() {
     let mut rng = Rng(11);
     for (name, model) in models() {
         let n = model.dof();
-        let count = 23; // not a multiple of the 4 lanes
+        let count = 23; // two whole lane sets of eight and a partial one
         let x = inputs(&model, count, &mut rng);
         let r = batch(&model, poe_core::batch::simd(), &x);
         let mut d = Data::new(&model);

@@ -75,10 +75,14 @@ pub fn simd() -> Simd {
     Simd::Baseline
 }
 
-/// `fn $name(args) -> R` runs `$inner(args)` compiled for AVX2 when [`simd`] (or the caller's
-/// `force`) says so, else the same code for the baseline target.
+/// `fn $name(args) -> R` runs `$inner(args)` compiled for AVX-512F or AVX2 when [`simd`] (or the
+/// caller's `force`) says so, else the same code for the baseline target; with a second path,
+/// the AVX-512 build runs that one instead.
 macro_rules! multiversion {
     ($name:ident => $inner:path; ($($arg:ident : $ty:ty),*)) => {
+        multiversion!($name => $inner, $inner; ($($arg: $ty),*));
+    };
+    ($name:ident => $inner:path, $inner512:path; ($($arg:ident : $ty:ty),*)) => {
         fn $name(simd: Simd, $($arg: $ty),*) {
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             {
@@ -88,7 +92,7 @@ macro_rules! multiversion {
                 }
                 #[target_feature(enable = "avx512f")]
                 fn avx512($($arg: $ty),*) {
-                    $inner($($arg),*)
+                    $inner512($($arg),*)
                 }
                 if simd == Simd::Avx512 && std::arch::is_x86_feature_detected!("avx512f") {
                     // SAFETY: the CPU has AVX-512F (checked on the line above).
@@ -105,7 +109,7 @@ macro_rules! multiversion {
     };
 }
 
-multiversion!(fk_run => fk::fk_all_chunks; (m: &Model, q: &[f64], out: &mut [Pose]));
+multiversion!(fk_run => fk::fk_all_chunks::<false>, fk::fk_all_chunks::<true>; (m: &Model, q: &[f64], out: &mut [Pose]));
 multiversion!(jacobian_run => jacobian::jacobian_all_chunks; (m: &Model, q: &[f64], out: &mut [f64]));
 multiversion!(rnea_run => rnea::rnea_all_chunks; (m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env: &Environment, out: &mut [f64]));
 multiversion!(crba_run => crba::crba_all_chunks; (m: &Model, q: &[f64], out: &mut [f64]));
