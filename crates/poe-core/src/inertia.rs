@@ -2,7 +2,7 @@
 //! its ten-number form. Expressed in a CG frame (c = 0) it is MR's G = diag(I_b, m·1) (Eq. 3.3).
 
 use crate::math::mul_add;
-use crate::se3::{Pose, Twist, Wrench, angular, linear, stack};
+use crate::se3::{Pose, Twist, Wrench};
 use crate::so3::hat;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
@@ -37,11 +37,26 @@ impl SpatialInertia {
     }
 
     /// G V = (I_o ω + h × v, m v − h × ω): the momentum of the body moving with twist V.
+    ///
+    /// Written out so that the products fuse where the build has FMA ([`crate::math::mul_add`]);
+    /// a build without FMA performs exactly the operations of `I_o ω + h × v` and `m v − h × ω`
+    /// in nalgebra's order (and of the batch lanes' `const_mul_twist`), so the same bits.
     #[inline(always)]
     pub fn mul_twist(&self, v: &Twist) -> Wrench {
-        let w = angular(v);
-        let l = linear(v);
-        stack(&(self.i_o * w + self.h.cross(&l)), &(l * self.mass - self.h.cross(&w)))
+        let (w, l) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+        let (i, h, m) = (&self.i_o, [self.h.x, self.h.y, self.h.z], self.mass);
+        // a × b, each entry a_j b_k − a_k b_j with the first product fused.
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                mul_add(a[1], b[2], -(a[2] * b[1])),
+                mul_add(a[2], b[0], -(a[0] * b[2])),
+                mul_add(a[0], b[1], -(a[1] * b[0])),
+            ]
+        };
+        let (hl, hw) = (cross(h, l), cross(h, w));
+        let iw = |k: usize| mul_add(w[2], i[(k, 2)], mul_add(w[1], i[(k, 1)], w[0] * i[(k, 0)]));
+        let lin = |k: usize| mul_add(l[k], m, -hw[k]);
+        Wrench::new(iw(0) + hl[0], iw(1) + hl[1], iw(2) + hl[2], lin(0), lin(1), lin(2))
     }
 
     /// This inertia, given in frame b, expressed in frame a, where `t_ab` = (R, p) is b in a:
