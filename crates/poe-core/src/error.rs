@@ -145,7 +145,8 @@ pub(crate) fn finite_result<'a>(what: &'static str, x: &'a [f64]) -> Result<&'a 
 pub fn first_non_finite(x: &[f64]) -> Option<usize> {
     // Eight entries at a time without a branch per entry (the test vectorises), and the exact
     // index only once a block has one: a batch's check is then a small part of its cost (the
-    // per-entry scan took ≈ 8 % of a 10 000-configuration `fk_batch`).
+    // per-entry scan cost ≈ 3 % of a 10 000-configuration `fk_batch`: 19.9 → 19.3 ns per
+    // configuration, benches/README.md).
     let mut blocks = x.chunks_exact(8);
     let mut base = 0;
     for block in &mut blocks {

@@ -100,22 +100,33 @@ impl AxisMap {
         m
     }
 
+    /// Columns `row[0]`, `row[1]`, `row[2]` of `a`, chosen by value, not by an indexed load: in a
+    /// chain of [`AxisMap::place_turn`] steps the parent pose then stays in registers, and the
+    /// choice of one of the six permutations, the same for a joint on every call, is a predicted
+    /// branch instead of a store-to-load round trip on the dependency chain (measured on the
+    /// Sawyer: ≈ 8 ns per step with the indexed load, ≈ 3.6 ns chosen by value;
+    /// benches/README.md). The arms assume a permutation, as every map from `detect` is.
+    #[inline(always)]
+    fn columns(&self, a: &Matrix3<f64>) -> [[f64; 3]; 3] {
+        let c = a.as_slice();
+        let cols = [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]];
+        use Axis::{X, Y};
+        match (self.row[0], self.row[1]) {
+            (X, Y) => [cols[0], cols[1], cols[2]],
+            (X, _) => [cols[0], cols[2], cols[1]],
+            (Y, X) => [cols[1], cols[0], cols[2]],
+            (Y, _) => [cols[1], cols[2], cols[0]],
+            (_, X) => [cols[2], cols[0], cols[1]],
+            _ => [cols[2], cols[1], cols[0]],
+        }
+    }
+
     /// A·R: column j of A at `row[j]`, times `sign[j]`. No arithmetic but the signs.
     #[inline(always)]
     pub fn right_mul(&self, a: &Matrix3<f64>) -> Matrix3<f64> {
-        let c = a.as_slice();
-        let cols = [[c[0], c[1], c[2]], [c[3], c[4], c[5]], [c[6], c[7], c[8]]];
-        // Chosen by value, as in `place_turn`.
-        let col = |j: usize| {
-            let v = match self.row[j] {
-                Axis::X => cols[0],
-                Axis::Y => cols[1],
-                Axis::Z => cols[2],
-            };
-            let s = self.sign[j];
-            [v[0] * s, v[1] * s, v[2] * s]
-        };
-        let (x, y, z) = (col(0), col(1), col(2));
+        let sc = |v: [f64; 3], s: f64| [v[0] * s, v[1] * s, v[2] * s];
+        let [x, y, z] = self.columns(a);
+        let (x, y, z) = (sc(x, self.sign[0]), sc(y, self.sign[1]), sc(z, self.sign[2]));
         Matrix3::new(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2])
     }
 
@@ -127,22 +138,7 @@ impl AxisMap {
     #[inline(always)]
     pub fn place_turn(&self, t: &Pose, x: &Vector3<f64>, s: f64, c: f64) -> Pose {
         let r = t.rotation.as_slice();
-        // The columns are chosen by value, not by an indexed load: in a chain of these steps
-        // the parent pose stays in registers, and the choice of one of the six permutations,
-        // the same for a joint on every call, is a predicted branch instead of a store-to-load
-        // round trip on the dependency chain (measured on the Sawyer: ≈ 8 ns per step with the
-        // indexed load, ≈ 3.6 ns chosen by value; benches/README.md). The arms assume a
-        // permutation, as every map from `detect` is.
-        let cols = [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]];
-        use Axis::{X, Y};
-        let (a, b, w) = match (self.row[0], self.row[1]) {
-            (X, Y) => (cols[0], cols[1], cols[2]),
-            (X, _) => (cols[0], cols[2], cols[1]),
-            (Y, X) => (cols[1], cols[0], cols[2]),
-            (Y, _) => (cols[1], cols[2], cols[0]),
-            (_, X) => (cols[2], cols[0], cols[1]),
-            _ => (cols[2], cols[1], cols[0]),
-        };
+        let [a, b, w] = self.columns(&t.rotation);
         let (ca, sa) = (c * self.sign[0], s * self.sign[0]);
         let (cb, sb) = (c * self.sign[1], s * self.sign[1]);
         let sw = self.sign[2];

@@ -55,10 +55,9 @@ pub(crate) fn fk_all_chunks<const AVX512: bool>(m: &Model, q: &[f64], out: &mut 
         load_lanes(m, q, k0, true, &mut qf);
         let tool = if m.serial { serial_tool_lanes(m, &qf) } else { forward_lanes(m, &qf, &mut t_sj) };
         #[cfg(target_arch = "x86_64")]
-        if AVX512 && k0 + LANES <= count {
-            let chunk: &mut [Pose; LANES] = (&mut out[k0..k0 + LANES]).try_into().expect("a whole lane set");
-            // SAFETY: `AVX512` copies run only inside the dispatch's AVX-512F function, which is
-            // called only after `is_x86_feature_detected!("avx512f")`.
+        if AVX512 && let Ok(chunk) = <&mut [Pose; LANES]>::try_from(&mut out[k0..(k0 + LANES).min(count)]) {
+            // A whole lane set. SAFETY: `AVX512` copies run only inside the dispatch's AVX-512F
+            // function, which is called only after `is_x86_feature_detected!("avx512f")`.
             unsafe { store_poses_avx512(&tool, chunk) };
             continue;
         }
