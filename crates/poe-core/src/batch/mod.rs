@@ -79,19 +79,19 @@ pub fn simd() -> Simd {
 /// caller's `force`) says so, else the same code for the baseline target; with a second path,
 /// the AVX-512 build runs that one instead.
 macro_rules! multiversion {
-    ($name:ident => $inner:path; ($($arg:ident : $ty:ty),*)) => {
-        multiversion!($name => $inner, $inner; ($($arg: $ty),*));
+    ($name:ident => $inner:path; ($($arg:ident : $ty:ty),*) $(-> $ret:ty)?) => {
+        multiversion!($name => $inner, $inner; ($($arg: $ty),*) $(-> $ret)?);
     };
-    ($name:ident => $inner:path, $inner512:path; ($($arg:ident : $ty:ty),*)) => {
-        fn $name(simd: Simd, $($arg: $ty),*) {
+    ($name:ident => $inner:path, $inner512:path; ($($arg:ident : $ty:ty),*) $(-> $ret:ty)?) => {
+        fn $name(simd: Simd, $($arg: $ty),*) $(-> $ret)? {
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             {
                 #[target_feature(enable = "avx2")]
-                fn avx2($($arg: $ty),*) {
+                fn avx2($($arg: $ty),*) $(-> $ret)? {
                     $inner($($arg),*)
                 }
                 #[target_feature(enable = "avx512f")]
-                fn avx512($($arg: $ty),*) {
+                fn avx512($($arg: $ty),*) $(-> $ret)? {
                     $inner512($($arg),*)
                 }
                 if simd == Simd::Avx512 && std::arch::is_x86_feature_detected!("avx512f") {
@@ -113,6 +113,8 @@ multiversion!(fk_run => fk::fk_all_chunks::<false>, fk::fk_all_chunks::<true>; (
 multiversion!(jacobian_run => jacobian::jacobian_all_chunks; (m: &Model, q: &[f64], out: &mut [f64]));
 multiversion!(rnea_run => rnea::rnea_all_chunks; (m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env: &Environment, out: &mut [f64]));
 multiversion!(crba_run => crba::crba_all_chunks; (m: &Model, q: &[f64], out: &mut [f64]));
+// The input and output checks of a batch are long enough for the wider vectors to pay.
+multiversion!(scan_finite => first_non_finite; (x: &[f64]) -> Option<usize>);
 
 /// The expanded joint values θ_full (positions with mimic offsets, or rates) of the lane set
 /// starting at configuration `k0`, lanes past the end repeating the last configuration.
@@ -120,6 +122,15 @@ multiversion!(crba_run => crba::crba_all_chunks; (m: &Model, q: &[f64], out: &mu
 pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: &mut [F8; MAX_JOINTS]) {
     let n = m.dof();
     let count = x.len() / n;
+    if m.serial && k0 + LANES <= count {
+        // θ_full = θ on a whole lane set: a plain transpose, each lane vector built from eight
+        // loads in registers (no per-lane clamp, no scalar stores read back as a vector).
+        let rows: [&[f64]; LANES] = core::array::from_fn(|l| &x[(k0 + l) * n..(k0 + l + 1) * n]);
+        for (i, o) in out[..n].iter_mut().enumerate() {
+            *o = F8(core::array::from_fn(|l| rows[l][i]));
+        }
+        return;
+    }
     for l in 0..LANES {
         let k = (k0 + l).min(count - 1);
         let row = &x[k * n..(k + 1) * n];
@@ -137,11 +148,11 @@ pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: 
 }
 
 /// Checks a row-major (N, n) input: a whole number of rows, all finite; returns N.
-fn check_rows(what: &'static str, x: &[f64], n: usize) -> Result<usize> {
+fn check_rows(simd: Simd, what: &'static str, x: &[f64], n: usize) -> Result<usize> {
     if !x.len().is_multiple_of(n) {
         return Err(Error::SizeMismatch { what, expected: (x.len() / n + 1) * n, got: x.len() });
     }
-    if let Some(index) = first_non_finite(x) {
+    if let Some(index) = scan_finite(simd, x) {
         return Err(Error::NonFinite { what, index });
     }
     Ok(x.len() / n)
@@ -168,7 +179,7 @@ impl Model {
     /// [`Model::fk_batch`] on the given code path ([`Simd::Avx512`] falls back to AVX2, and
     /// AVX2 to the baseline, when the CPU lacks them): for tests and benchmarks that compare the two.
     pub fn fk_batch_with(&self, simd: Simd, q: &[f64], out: &mut [Pose]) -> Result<()> {
-        let count = check_rows("joint positions (batch)", q, self.n)?;
+        let count = check_rows(simd, "joint positions (batch)", q, self.n)?;
         check_out("batch poses", out.len(), count)?;
         if count > 0 {
             fk_run(simd, self, q, out);
@@ -187,7 +198,7 @@ impl Model {
 
     /// [`Model::jacobian_batch`] on the given code path.
     pub fn jacobian_batch_with(&self, simd: Simd, q: &[f64], out: &mut [f64]) -> Result<()> {
-        let count = check_rows("joint positions (batch)", q, self.n)?;
+        let count = check_rows(simd, "joint positions (batch)", q, self.n)?;
         check_out("batch Jacobians", out.len(), count * 6 * self.n)?;
         if count > 0 {
             jacobian_run(simd, self, q, out);
@@ -216,15 +227,18 @@ impl Model {
         out: &mut [f64],
     ) -> Result<()> {
         self.check_dynamics()?;
-        let count = check_rows("joint positions (batch)", q, self.n)?;
-        check_out("joint velocities (batch)", check_rows("joint velocities (batch)", qd, self.n)?, count)?;
-        check_out("joint accelerations (batch)", check_rows("joint accelerations (batch)", qdd, self.n)?, count)?;
+        let count = check_rows(simd, "joint positions (batch)", q, self.n)?;
+        check_out("joint velocities (batch)", check_rows(simd, "joint velocities (batch)", qd, self.n)?, count)?;
+        check_out("joint accelerations (batch)", check_rows(simd, "joint accelerations (batch)", qdd, self.n)?, count)?;
         env.check()?;
         check_out("batch torques", out.len(), count * self.n)?;
         if count > 0 {
             rnea_run(simd, self, q, qd, qdd, env, out);
         }
-        crate::error::finite_result("joint torques (batch)", out).map(|_| ())
+        match scan_finite(simd, out) {
+            Some(index) => Err(Error::NonFiniteResult { what: "joint torques (batch)", index }),
+            None => Ok(()),
+        }
     }
 
     /// Mass matrices M(θ_k) of N configurations into `out`, row-major (N, n, n): the batch form
@@ -239,7 +253,7 @@ impl Model {
     /// [`Model::mass_matrix_batch`] on the given code path.
     pub fn mass_matrix_batch_with(&self, simd: Simd, q: &[f64], out: &mut [f64]) -> Result<()> {
         self.check_dynamics()?;
-        let count = check_rows("joint positions (batch)", q, self.n)?;
+        let count = check_rows(simd, "joint positions (batch)", q, self.n)?;
         check_out("batch mass matrices", out.len(), count * self.n * self.n)?;
         if count > 0 {
             crba_run(simd, self, q, out);

@@ -26,22 +26,28 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
         load_lanes(m, q, k0, true, &mut qf);
         load_lanes(m, qd, k0, false, &mut qdf);
         load_lanes(m, qdd, k0, false, &mut qddf);
-        // The DoF rates for the friction term (θ̇ as given, not expanded).
-        for l in 0..LANES {
-            let k = (k0 + l).min(count - 1);
-            for j in 0..n {
-                qd_dof[j].0[l] = qd[k * n + j];
+        // The DoF rates for the friction term (θ̇ as given, not expanded): on a serial chain,
+        // those already loaded.
+        let rates = if m.serial {
+            &qdf
+        } else {
+            for l in 0..LANES {
+                let k = (k0 + l).min(count - 1);
+                for j in 0..n {
+                    qd_dof[j].0[l] = qd[k * n + j];
+                }
             }
-        }
+            &qd_dof
+        };
         // Forward: V_i = Ad_{T_i,p} V_p + A_i θ̇_i, V̇_i = Ad_{T_i,p} V̇_p + ad_{V_i} A_i θ̇_i + A_i θ̈_i.
         for i in 0..nj {
             let (s, c) = qf[i].sin_cos();
             let t = joint_transform(&m.x_rel[i], m.joints[i].kind, qf[i], s, c);
             t_rel[i] = t;
             let p = m.parents[i];
-            let (v_prev, a_prev) = if p == 0 { (V6_ZERO, a0) } else { (vel[p - 1], acc[p - 1]) };
-            let mut v = t.inv_act_twist(&v_prev);
-            let mut a = t.inv_act_twist(&a_prev);
+            let (v_prev, a_prev) = if p == 0 { (&V6_ZERO, &a0) } else { (&vel[p - 1], &acc[p - 1]) };
+            let mut v = t.inv_act_twist(v_prev);
+            let mut a = t.inv_act_twist(a_prev);
             let (qdi, qddi) = (qdf[i], qddf[i]);
             match m.joints[i].kind {
                 JointKind::Revolute => {
@@ -95,11 +101,21 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
             }
         }
         for j in 0..n {
-            tau[j] += friction * qd_dof[j];
+            tau[j] += friction * rates[j];
         }
-        for l in 0..LANES.min(count - k0) {
-            for j in 0..n {
-                out[(k0 + l) * n + j] = tau[j].0[l];
+        if k0 + LANES <= count {
+            // A whole lane set: eight stores of each torque, unrolled.
+            let rows = &mut out[k0 * n..(k0 + LANES) * n];
+            for (j, t) in tau[..n].iter().enumerate() {
+                for (l, &x) in t.0.iter().enumerate() {
+                    rows[l * n + j] = x;
+                }
+            }
+        } else {
+            for l in 0..count - k0 {
+                for j in 0..n {
+                    out[(k0 + l) * n + j] = tau[j].0[l];
+                }
             }
         }
     }
