@@ -13,13 +13,16 @@
 //! - `lanes <op> <scalar_ns> <batch_ns> <scalar/batch> simd=<path>`: ns per configuration of the
 //!   scalar loop and of the batch call, one thread, for fk, jacobian, rnea and crba (issue #20's
 //!   target: ≥ 3 for fk and rnea), on the CPU's widest path and, where that is AVX-512, on the
-//!   AVX2 path too.
+//!   AVX2 path too;
+//! - `sincos <ns> simd=<path>`: the lanes' sin/cos of one configuration's angles alone, per path
+//!   (a floor under the batch FK there).
 //!
 //! Run: `cargo bench -p poe-benches --bench batch`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group};
 use poe_benches::{State, sawyer, states};
 use poe_core::batch::Simd;
+use poe_core::lanes::{F8, LANES};
 use poe_core::{Data, Environment, Model};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -230,6 +233,61 @@ fn print_lanes() {
             let (a, b) = (median(&mut a), median(&mut b));
             println!("lanes {op} {a:.1} {b:.1} {:.2} simd={path:?}", a / b);
         }
+    }
+    print_sincos(paths, &xs);
+}
+
+/// sin and cos of `x`'s lanes into `out` (s + c, every lane kept).
+#[inline(always)]
+fn sin_cos_sum(x: &[F8], out: &mut [F8]) {
+    for (a, o) in x.iter().zip(out.iter_mut()) {
+        let (s, c) = a.sin_cos();
+        *o = s + c;
+    }
+}
+
+/// [`sin_cos_sum`] compiled for AVX2 or AVX-512F, as the batch kernels are.
+fn sin_cos_on(path: Simd, x: &[F8], out: &mut [F8]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2(x: &[F8], out: &mut [F8]) {
+            sin_cos_sum(x, out)
+        }
+        #[target_feature(enable = "avx512f")]
+        fn avx512(x: &[F8], out: &mut [F8]) {
+            sin_cos_sum(x, out)
+        }
+        // SAFETY: `path` is `Simd::Avx512` or `Simd::Avx2` only when the CPU has it
+        // (print_lanes takes the detected path and, on an AVX-512 CPU, AVX2).
+        match path {
+            Simd::Avx512 => return unsafe { avx512(x, out) },
+            Simd::Avx2 => return unsafe { avx2(x, out) },
+            Simd::Baseline => {}
+        }
+    }
+    let _ = path;
+    sin_cos_sum(x, out)
+}
+
+/// `sincos <ns> simd=<path>`: the batch kernels' sin and cos of one configuration's n angles
+/// alone (n/8 lane sets of the branch-free sin/cos, min of 51 runs over 10 000 configurations):
+/// a floor under the batch FK on that path, since the scalar call computes its n angles in one
+/// lane set too and so pays no more for them.
+fn print_sincos(paths: &[Simd], xs: &[State]) {
+    let n = xs[0].dof();
+    let angles: Vec<f64> = xs.iter().flat_map(|s| s.q().iter().copied()).collect();
+    let lanes: Vec<F8> = angles.chunks(LANES).map(|c| F8(std::array::from_fn(|l| c[l.min(c.len() - 1)]))).collect();
+    let mut out = vec![F8::ZERO; lanes.len()];
+    for &path in paths {
+        let mut best = f64::INFINITY;
+        for _ in 0..51 {
+            let start = Instant::now();
+            sin_cos_on(path, black_box(&lanes), &mut out);
+            black_box(&out);
+            best = best.min(start.elapsed().as_secs_f64() * 1e9 / xs.len() as f64);
+        }
+        println!("sincos {best:.1} simd={path:?} ({n} angles per configuration)");
     }
 }
 
