@@ -2,8 +2,9 @@
 //! under `valgrind --tool=callgrind` (see `benches/README.md`, "Instruction counts").
 //!
 //! ```text
-//! poe_count OP     OP: fk | jacobian | rnea | mass_matrix | ik_space | ik_position_only | ik_warm |
-//!                      si_poe_default | si_poe_default_cold | si_poe_faithful
+//! poe_count OP     OP: fk | jacobian | rnea | mass_matrix | fk_batch | rnea_batch | ik_space |
+//!                      ik_position_only | ik_warm | si_poe_default | si_poe_default_cold |
+//!                      si_poe_faithful
 //! ```
 //! Each op runs a fixed, seeded workload once and prints a checksum (so nothing is optimised
 //! away, and two builds can be compared on the same work).
@@ -92,6 +93,26 @@ fn main() {
                 }
             }
         }
+        // The batch kernels on the widest path the CPU reports (under valgrind, which hides
+        // AVX-512: the AVX2 path), the same 2000 postures as one (2000, n) call, ten times.
+        "fk_batch" => {
+            let rows: Vec<f64> = qs.concat();
+            let mut poses = vec![Pose::IDENTITY; qs.len()];
+            for _ in 0..10 {
+                model.fk_batch(black_box(&rows), &mut poses).unwrap();
+                sum += poses.iter().map(|p| p.translation.x).sum::<f64>();
+            }
+        }
+        "rnea_batch" => {
+            let env = poe_core::Environment::default();
+            let rows: Vec<f64> = qs.concat();
+            let rates: Vec<f64> = qs.iter().rev().flatten().copied().collect();
+            let mut tau = vec![0.0; rows.len()];
+            for _ in 0..10 {
+                model.rnea_batch(black_box(&rows), &rates, &rows, &env, &mut tau).unwrap();
+                sum += tau.iter().step_by(model.dof()).sum::<f64>();
+            }
+        }
         "ik_space" => sum = ik_run(&IkOptions::default(), false, &mut data),
         "ik_position_only" => {
             sum = ik_run(&IkOptions { task: IkTask::PositionOnly, ..IkOptions::default() }, false, &mut data)
@@ -102,7 +123,7 @@ fn main() {
         "si_poe_faithful" => sum = si_poe(SiPoeOptions::faithful()),
         _ => {
             eprintln!(
-                "usage: poe_count fk|jacobian|rnea|mass_matrix|ik_space|ik_position_only|ik_warm|si_poe_default|si_poe_default_cold|si_poe_faithful"
+                "usage: poe_count fk|jacobian|rnea|mass_matrix|fk_batch|rnea_batch|ik_space|ik_position_only|ik_warm|si_poe_default|si_poe_default_cold|si_poe_faithful"
             );
             std::process::exit(2);
         }
