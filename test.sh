@@ -5,6 +5,12 @@
 # non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")"
+# Disk: one build, no incremental caches (they were 2.8 GB of a clean run and a one-shot build
+# never reads them back), no pip cache. With the line-tables-only dev profile (Cargo.toml) a clean
+# run stays near 5 GB in the clone; before, it took 17 GB and CI ran out of space.
+export CARGO_INCREMENTAL="${CARGO_INCREMENTAL:-0}"
+export PIP_NO_CACHE_DIR="${PIP_NO_CACHE_DIR:-1}"
+target_dir="${CARGO_TARGET_DIR:-$PWD/target}"
 
 echo "== Python oracle (modern-robotics) =="
 python3 -m pip install --quiet --disable-pip-version-check "modern-robotics==1.1.1" "numpy>=1.24" \
@@ -46,16 +52,20 @@ cargo test --workspace --locked
 echo "== examples ladder =="
 # The Rust steps (examples/examples/NN_name.rs), in order: each checks its own results and exits
 # non-zero if a check fails. Sorted by name, so new steps are picked up without editing this loop.
+# `cargo test` has built them with the workspace's features under the test profile; this build
+# only links their names (`cargo run -p poe-examples` would build every crate a second time,
+# with that package's features alone).
+cargo build -q --workspace --examples --profile test --locked
 for example in examples/examples/*.rs; do
     name=$(basename "$example" .rs)
     echo "-- $name"
-    cargo run -q -p poe-examples --example "$name" --locked
+    "$target_dir/debug/examples/$name"
 done
 
 echo "== Python readers of poe's MCAP files (written by the poe binary) =="
 # With the poe binary `cargo test` just built for the CLI's end-to-end tests, the readers plan the
 # default SI-PoE scenario and an NR path and read the files back.
-poe_bin="${CARGO_TARGET_DIR:-$PWD/target}/debug/poe"
+poe_bin="$target_dir/debug/poe"
 [ -x "$poe_bin" ] || { echo "error: $poe_bin missing: cargo test should have built it" >&2; exit 1; }
 POE_BIN="$poe_bin" python3 -m pytest -q tests/python
 
@@ -71,7 +81,7 @@ fi
 POE_BIN="$poe_bin" python3 -m pytest -q tests/browser
 
 echo "== Python wheel poe_py (built from source, stubtest, pytest) =="
-bash crates/poe-py/run_tests.sh
+POE_BIN="$poe_bin" bash crates/poe-py/run_tests.sh
 
 echo "== the example-robot-data zoo against Pinocchio (tests/zoo, wheel venv) =="
 # Every fixed-base chain of tests/zoo/zoo.toml loaded by poe_py and compared with Pinocchio 4's
@@ -90,3 +100,6 @@ echo "== fleets of plans: poe batch, plan_many local and on a local Ray cluster 
 # the same summary. ray is the wheel's optional extra (poe_py[ray]), installed here.
 "$zoo_py" -m pip install --quiet --disable-pip-version-check "ray>=2.9" "pyarrow>=14"
 POE_BIN="$poe_bin" "$zoo_py" -m pytest -q -p no:cacheprovider tests/ray
+
+echo "== disk used by this run =="
+du -sh "$target_dir" "${POE_PY_VENV:-$PWD/.venv}" fuzz/target 2>/dev/null || true

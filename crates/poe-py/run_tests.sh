@@ -34,9 +34,14 @@ echo "== stub check: mypy.stubtest poe_py._poe =="
 (cd "$repo" && "$py" -m mypy.stubtest poe_py._poe)
 
 echo "== the poe binary, for the CLI = wheel parity test =="
-# The parity test runs the real CLI next to the wheel; cargo test has usually built it already.
-(cd "$repo" && cargo build -q -p poe-cli --locked)
-export POE_BIN="${CARGO_TARGET_DIR:-$repo/target}/debug/poe"
+# The parity test runs the real CLI next to the wheel. ./test.sh passes the one `cargo test`
+# built (POE_BIN); run alone, this script builds it.
+if [ -z "${POE_BIN:-}" ] || [ ! -x "$POE_BIN" ]; then
+    (cd "$repo" && cargo build -q -p poe-cli --locked)
+    POE_BIN="${CARGO_TARGET_DIR:-$repo/target}/debug/poe"
+fi
+export POE_BIN
+echo "POE_BIN=$POE_BIN"
 
 echo "== pytest crates/poe-py/tests =="
 cd "$here"
