@@ -121,10 +121,29 @@ multiversion!(scan_finite => first_non_finite; (x: &[f64]) -> Option<usize>);
 #[inline(always)]
 pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: &mut [F8; MAX_JOINTS]) {
     let n = m.dof();
+    if m.serial {
+        // θ_full = θ.
+        transpose_lanes(x, n, k0, out);
+        return;
+    }
     let count = x.len() / n;
-    if m.serial && k0 + LANES <= count {
-        // θ_full = θ on a whole lane set: a plain transpose, each lane vector built from eight
-        // loads in registers (no per-lane clamp, no scalar stores read back as a vector).
+    for l in 0..LANES {
+        let k = (k0 + l).min(count - 1);
+        let row = &x[k * n..(k + 1) * n];
+        for i in 0..m.joint_count() {
+            out[i].0[l] = m.expand_one(row, i, positions);
+        }
+    }
+}
+
+/// The rows of `x` (row-major, `n` per row) as given, lane `l` holding configuration `k0 + l`
+/// and lanes past the end repeating the last one: a plain transpose into `out[..n]`.
+#[inline(always)]
+pub(crate) fn transpose_lanes(x: &[f64], n: usize, k0: usize, out: &mut [F8; MAX_JOINTS]) {
+    let count = x.len() / n;
+    if k0 + LANES <= count {
+        // A whole lane set: each lane vector built from eight loads in registers (no per-lane
+        // clamp, no scalar stores read back as a vector).
         let rows: [&[f64]; LANES] = core::array::from_fn(|l| &x[(k0 + l) * n..(k0 + l + 1) * n]);
         for (i, o) in out[..n].iter_mut().enumerate() {
             *o = F8(core::array::from_fn(|l| rows[l][i]));
@@ -134,15 +153,8 @@ pub(crate) fn load_lanes(m: &Model, x: &[f64], k0: usize, positions: bool, out: 
     for l in 0..LANES {
         let k = (k0 + l).min(count - 1);
         let row = &x[k * n..(k + 1) * n];
-        if m.serial {
-            // θ_full = θ: a plain transpose.
-            for i in 0..n {
-                out[i].0[l] = row[i];
-            }
-        } else {
-            for i in 0..m.joint_count() {
-                out[i].0[l] = m.expand_one(row, i, positions);
-            }
+        for i in 0..n {
+            out[i].0[l] = row[i];
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Batch inverse dynamics by recursive Newton–Euler (Eq. 1.1, §3.1.1), eight states per lane
 //! set: the lane form of [`crate::Model::rnea`], on trees and mimic joints too (τ = Gᵀτ_full).
 
-use super::load_lanes;
+use super::{load_lanes, transpose_lanes};
 use crate::lanes::spatial::{InertiaL, PoseL, V6, V6_ZERO, cross, joint_transform, splat6};
 use crate::lanes::{F8, LANES};
 use crate::model::{JointKind, MAX_DOF, MAX_JOINTS, Model};
@@ -31,12 +31,7 @@ pub(crate) fn rnea_all_chunks(m: &Model, q: &[f64], qd: &[f64], qdd: &[f64], env
         let rates = if m.serial {
             &qdf
         } else {
-            for l in 0..LANES {
-                let k = (k0 + l).min(count - 1);
-                for j in 0..n {
-                    qd_dof[j].0[l] = qd[k * n + j];
-                }
-            }
+            transpose_lanes(qd, n, k0, &mut qd_dof);
             &qd_dof
         };
         // Forward: V_i = Ad_{T_i,p} V_p + A_i θ̇_i, V̇_i = Ad_{T_i,p} V̇_p + ad_{V_i} A_i θ̇_i + A_i θ̈_i.
